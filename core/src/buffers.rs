@@ -1,0 +1,326 @@
+//! Feature maps: `C × H × W` grids of `f32`, channel-major (CHW), rows top to bottom.
+//!
+//! Element `(c, j, i)` (channel, row, column) is at index `(c·H + j)·W + i`. One owned type
+//! ([`FeatureMap`], with the `alloc` feature) and two borrowed views, so an embedder can hand the
+//! core its own memory.
+
+use crate::Error;
+use crate::coords::Equirect;
+
+/// The number of elements of a `channels × height × width` map, with checked arithmetic.
+fn element_count(channels: usize, height: usize, width: usize) -> Result<usize, Error> {
+    channels
+        .checked_mul(height)
+        .and_then(|n| n.checked_mul(width))
+        .ok_or(Error::ShapeOverflow)
+}
+
+fn check_shape(len: usize, channels: usize, height: usize, width: usize) -> Result<(), Error> {
+    if channels == 0 || height == 0 || width == 0 {
+        return Err(Error::OutOfRange { what: "feature map shape", allowed: "non-zero in every dimension" });
+    }
+    let expected = element_count(channels, height, width)?;
+    if len != expected {
+        return Err(Error::BufferLength { what: "feature map", expected, actual: len });
+    }
+    Ok(())
+}
+
+macro_rules! shape_accessors {
+    () => {
+        /// The `H·W` values of channel `c`, or `None` when `c ≥ C`.
+        #[must_use]
+        pub fn channel(&self, c: usize) -> Option<&[f32]> {
+            let n = self.plane_len();
+            self.data.get(c * n..(c + 1) * n)
+        }
+
+        /// Number of channels `C`.
+        #[must_use]
+        pub const fn channels(&self) -> usize {
+            self.channels
+        }
+
+        /// Number of rows `H`.
+        #[must_use]
+        pub const fn height(&self) -> usize {
+            self.height
+        }
+
+        /// Number of columns `W`.
+        #[must_use]
+        pub const fn width(&self) -> usize {
+            self.width
+        }
+
+        /// Number of pixels per channel, `H·W`.
+        #[must_use]
+        pub const fn plane_len(&self) -> usize {
+            self.height * self.width
+        }
+
+        /// The equirectangular grid of this map.
+        ///
+        /// # Errors
+        /// [`Error::Grid`] when the map is not `W = 2H` or exceeds the grid limits.
+        pub fn grid(&self) -> Result<Equirect, Error> {
+            let (Ok(w), Ok(h)) = (u32::try_from(self.width), u32::try_from(self.height)) else {
+                return Err(Error::Grid { width: u32::MAX, height: u32::MAX });
+            };
+            Equirect::new(w, h)
+        }
+    };
+}
+
+/// A borrowed read-only `C × H × W` feature map (CHW, row-major).
+///
+/// # Examples
+/// ```
+/// use pnvs_core::FeatureMapRef;
+/// let data = [0.0f32; 2 * 4 * 8];
+/// let map = FeatureMapRef::from_slice(&data, 2, 4, 8).unwrap();
+/// assert_eq!(map.channel(1).unwrap().len(), 32);
+/// assert!(FeatureMapRef::from_slice(&data, 3, 4, 8).is_err());
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct FeatureMapRef<'a> {
+    data: &'a [f32],
+    channels: usize,
+    height: usize,
+    width: usize,
+}
+
+impl<'a> FeatureMapRef<'a> {
+    /// Wraps `data` as a `channels × height × width` map.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] for a zero dimension, [`Error::ShapeOverflow`] when the element count
+    /// overflows, [`Error::BufferLength`] when `data.len()` differs from it.
+    pub fn from_slice(data: &'a [f32], channels: usize, height: usize, width: usize) -> Result<Self, Error> {
+        check_shape(data.len(), channels, height, width)?;
+        Ok(Self { data, channels, height, width })
+    }
+
+    /// All elements, CHW.
+    #[must_use]
+    pub const fn as_slice(&self) -> &'a [f32] {
+        self.data
+    }
+
+    /// The `H·W` values of channel `c` (borrowed for the map's lifetime), or `None` when `c ≥ C`.
+    #[must_use]
+    pub fn plane(&self, c: usize) -> Option<&'a [f32]> {
+        let n = self.plane_len();
+        self.data.get(c * n..(c + 1) * n)
+    }
+
+    shape_accessors!();
+}
+
+/// A borrowed mutable `C × H × W` feature map (CHW, row-major).
+///
+/// # Examples
+/// ```
+/// use pnvs_core::FeatureMapMut;
+/// let mut data = [0.0f32; 4 * 8];
+/// let mut map = FeatureMapMut::from_slice(&mut data, 1, 4, 8).unwrap();
+/// map.as_mut_slice()[3] = 1.0;
+/// assert_eq!(data[3], 1.0);
+/// ```
+#[derive(Debug)]
+pub struct FeatureMapMut<'a> {
+    data: &'a mut [f32],
+    channels: usize,
+    height: usize,
+    width: usize,
+}
+
+impl<'a> FeatureMapMut<'a> {
+    /// Wraps `data` as a mutable `channels × height × width` map.
+    ///
+    /// # Errors
+    /// As [`FeatureMapRef::from_slice`].
+    pub fn from_slice(data: &'a mut [f32], channels: usize, height: usize, width: usize) -> Result<Self, Error> {
+        check_shape(data.len(), channels, height, width)?;
+        Ok(Self { data, channels, height, width })
+    }
+
+    /// All elements, CHW.
+    #[must_use]
+    pub fn as_slice(&self) -> &[f32] {
+        self.data
+    }
+
+    /// All elements, CHW, mutable.
+    #[must_use]
+    pub fn as_mut_slice(&mut self) -> &mut [f32] {
+        self.data
+    }
+
+    /// The `H·W` values of channel `c`, mutable, or `None` when `c ≥ C`.
+    #[must_use]
+    pub fn channel_mut(&mut self, c: usize) -> Option<&mut [f32]> {
+        let n = self.plane_len();
+        self.data.get_mut(c * n..(c + 1) * n)
+    }
+
+    /// A read-only view of the same memory.
+    #[must_use]
+    pub fn as_ref(&self) -> FeatureMapRef<'_> {
+        FeatureMapRef { data: self.data, channels: self.channels, height: self.height, width: self.width }
+    }
+
+    /// A shorter-lived mutable view of the same memory.
+    #[must_use]
+    pub fn reborrow(&mut self) -> FeatureMapMut<'_> {
+        FeatureMapMut { data: self.data, channels: self.channels, height: self.height, width: self.width }
+    }
+
+    shape_accessors!();
+}
+
+/// An owned `C × H × W` feature map (CHW, row-major).
+///
+/// # Examples
+/// ```
+/// use pnvs_core::FeatureMap;
+/// let map = FeatureMap::zeros(3, 2, 4).unwrap();
+/// assert_eq!(map.as_slice().len(), 24);
+/// assert_eq!(map.view().width(), 4);
+/// ```
+#[cfg(feature = "alloc")]
+#[derive(Clone, Debug, PartialEq)]
+pub struct FeatureMap {
+    data: alloc::vec::Vec<f32>,
+    channels: usize,
+    height: usize,
+    width: usize,
+}
+
+#[cfg(feature = "alloc")]
+impl FeatureMap {
+    /// Largest map [`FeatureMap::zeros`] allocates: 2³⁰ elements (4 GiB).
+    pub const MAX_ELEMENTS: usize = 1 << 30;
+
+    /// A map of zeros.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] for a zero dimension or more than [`Self::MAX_ELEMENTS`] elements
+    /// (checked before allocating), [`Error::ShapeOverflow`] on overflow.
+    pub fn zeros(channels: usize, height: usize, width: usize) -> Result<Self, Error> {
+        if channels == 0 || height == 0 || width == 0 {
+            return Err(Error::OutOfRange { what: "feature map shape", allowed: "non-zero in every dimension" });
+        }
+        let n = element_count(channels, height, width)?;
+        if n > Self::MAX_ELEMENTS {
+            return Err(Error::OutOfRange { what: "feature map size", allowed: "at most 2^30 elements" });
+        }
+        Ok(Self { data: alloc::vec![0.0; n], channels, height, width })
+    }
+
+    /// Takes ownership of `data` as a `channels × height × width` map.
+    ///
+    /// # Errors
+    /// As [`FeatureMapRef::from_slice`].
+    pub fn from_vec(data: alloc::vec::Vec<f32>, channels: usize, height: usize, width: usize) -> Result<Self, Error> {
+        check_shape(data.len(), channels, height, width)?;
+        Ok(Self { data, channels, height, width })
+    }
+
+    /// A read-only view.
+    #[must_use]
+    pub fn view(&self) -> FeatureMapRef<'_> {
+        FeatureMapRef { data: &self.data, channels: self.channels, height: self.height, width: self.width }
+    }
+
+    /// A mutable view.
+    #[must_use]
+    pub fn view_mut(&mut self) -> FeatureMapMut<'_> {
+        FeatureMapMut { data: &mut self.data, channels: self.channels, height: self.height, width: self.width }
+    }
+
+    /// All elements, CHW.
+    #[must_use]
+    pub fn as_slice(&self) -> &[f32] {
+        &self.data
+    }
+
+    /// All elements, CHW, mutable.
+    #[must_use]
+    pub fn as_mut_slice(&mut self) -> &mut [f32] {
+        &mut self.data
+    }
+
+    /// The underlying vector.
+    #[must_use]
+    pub fn into_vec(self) -> alloc::vec::Vec<f32> {
+        self.data
+    }
+
+    shape_accessors!();
+}
+
+/// Nearest-neighbour 2× upsampling: `dst(c, j, i) = src(c, ⌊j/2⌋, ⌊i/2⌋)`.
+///
+/// The paper upsamples the source features (and depth) 2× before splatting so each source pixel
+/// becomes four splatted points and the target has fewer holes.
+///
+/// # Errors
+/// [`Error::ShapeMismatch`] unless `dst` has the channels of `src` and exactly twice its height
+/// and width.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{upsample_nearest_2x, FeatureMapMut, FeatureMapRef};
+/// let src = [1.0f32, 2.0];
+/// let mut dst = [0.0f32; 8];
+/// upsample_nearest_2x(
+///     FeatureMapRef::from_slice(&src, 1, 1, 2).unwrap(),
+///     FeatureMapMut::from_slice(&mut dst, 1, 2, 4).unwrap(),
+/// )
+/// .unwrap();
+/// assert_eq!(dst, [1.0, 1.0, 2.0, 2.0, 1.0, 1.0, 2.0, 2.0]);
+/// ```
+pub fn upsample_nearest_2x(src: FeatureMapRef<'_>, dst: FeatureMapMut<'_>) -> Result<(), Error> {
+    if dst.channels != src.channels || dst.height != 2 * src.height || dst.width != 2 * src.width {
+        return Err(Error::ShapeMismatch { what: "upsampled map must have the same channels and twice the height and width" });
+    }
+    let (w, dw) = (src.width, dst.width);
+    for (src_plane, dst_plane) in src.data.chunks_exact(src.plane_len()).zip(dst.data.chunks_exact_mut(4 * src.plane_len())) {
+        for (src_row, dst_rows) in src_plane.chunks_exact(w).zip(dst_plane.chunks_exact_mut(2 * dw)) {
+            let (top, bottom) = dst_rows.split_at_mut(dw);
+            for (pair, &x) in top.chunks_exact_mut(2).zip(src_row) {
+                pair[0] = x;
+                pair[1] = x;
+            }
+            bottom.copy_from_slice(top);
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shapes_are_checked() {
+        let data = [0.0f32; 12];
+        assert!(FeatureMapRef::from_slice(&data, 1, 3, 4).is_ok());
+        assert!(matches!(FeatureMapRef::from_slice(&data, 1, 0, 4), Err(Error::OutOfRange { .. })));
+        assert!(matches!(
+            FeatureMapRef::from_slice(&data, 2, 3, 4),
+            Err(Error::BufferLength { expected: 24, actual: 12, .. })
+        ));
+        assert_eq!(FeatureMapRef::from_slice(&data, usize::MAX, 3, 4).unwrap_err(), Error::ShapeOverflow);
+    }
+
+    #[test]
+    fn upsample_rejects_wrong_shapes() {
+        let src = [0.0f32; 8];
+        let mut dst = [0.0f32; 32];
+        let s = FeatureMapRef::from_slice(&src, 1, 2, 4).unwrap();
+        assert!(upsample_nearest_2x(s, FeatureMapMut::from_slice(&mut dst, 2, 2, 8).unwrap()).is_err());
+        assert!(upsample_nearest_2x(s, FeatureMapMut::from_slice(&mut dst, 1, 4, 8).unwrap()).is_ok());
+    }
+}

@@ -1,0 +1,429 @@
+//! Equirectangular coordinates: pixels ↔ angles ↔ directions ↔ camera-frame points, and the
+//! source → target pixel map of the paper's Eq. (1).
+//!
+//! Conventions (DESIGN.md, as in HorizonNet / py360convert, axes as in Structured3D):
+//! - a `W × H` image with `W = 2H`; pixel `(i, j)` covers `[i, i+1) × [j, j+1)` in continuous
+//!   image coordinates `(u, v)`, its centre is `(i + ½, j + ½)`;
+//! - longitude `φ = (u/W − ½)·2π ∈ [−π, π)`, latitude `θ = (½ − v/H)·π ∈ [−π/2, π/2]`, up positive;
+//! - camera frame X right, Y forward, Z up: `x = r cos θ sin φ`, `y = r cos θ cos φ`, `z = r sin θ`,
+//!   so `u = W/2` looks along +Y and `u = 3W/4` along +X;
+//! - `r` (depth) is the Euclidean distance from the camera centre, in metres.
+//!
+//! All geometry is `f64`: a round trip pixel → point → pixel is exact to ~1e-10 px.
+
+use glam::{DVec2, DVec3};
+
+use crate::error::finite;
+use crate::{Error, math};
+
+/// A validated equirectangular grid: `W = 2H`, `0 < H ≤ MAX_HEIGHT`.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::Equirect;
+/// let grid = Equirect::new(1024, 512).unwrap();
+/// assert_eq!(grid.pixels(), 1024 * 512);
+/// assert!(Equirect::new(1000, 512).is_err());
+/// assert!(Equirect::new(0, 0).is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Equirect {
+    width: u32,
+    height: u32,
+}
+
+/// A direction on the sphere: longitude `φ` and latitude `θ`, radians (see the module docs).
+///
+/// # Examples
+/// ```
+/// use pnvs_core::LonLat;
+/// let ahead = LonLat::new(0.0, 0.0).unwrap();
+/// assert_eq!(ahead.direction(), glam::DVec3::Y);
+/// assert!(LonLat::new(0.0, 2.0).is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LonLat {
+    lon: f64,
+    lat: f64,
+}
+
+impl LonLat {
+    /// A validated direction: `lon` any finite angle (wrapped into `[−π, π)`), `lat ∈ [−π/2, π/2]`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN/∞, [`Error::OutOfRange`] for `|lat| > π/2`.
+    pub fn new(lon: f64, lat: f64) -> Result<Self, Error> {
+        let lon = finite(lon, "longitude")?;
+        let lat = finite(lat, "latitude")?;
+        if math::abs(lat) > math::FRAC_PI_2 {
+            return Err(Error::OutOfRange { what: "latitude", allowed: "within [−π/2, π/2]" });
+        }
+        Ok(Self { lon: math::wrap_angle(lon), lat })
+    }
+
+    /// Longitude `φ ∈ [−π, π)`.
+    #[must_use]
+    pub const fn lon(self) -> f64 {
+        self.lon
+    }
+
+    /// Latitude `θ ∈ [−π/2, π/2]`.
+    #[must_use]
+    pub const fn lat(self) -> f64 {
+        self.lat
+    }
+
+    /// The unit vector `(cos θ sin φ, cos θ cos φ, sin θ)` in the camera frame.
+    #[must_use]
+    pub fn direction(self) -> DVec3 {
+        let (sl, cl) = math::sin_cos(self.lon);
+        let (st, ct) = math::sin_cos(self.lat);
+        DVec3::new(ct * sl, ct * cl, st)
+    }
+
+    /// The direction of a non-zero finite vector: `φ = atan2(x, y)`, `θ = atan2(z, √(x²+y²))`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite vector, [`Error::OutOfRange`] for the zero vector.
+    pub fn from_vector(v: DVec3) -> Result<Self, Error> {
+        if !v.is_finite() {
+            return Err(Error::NonFinite { what: "direction vector" });
+        }
+        if v == DVec3::ZERO {
+            return Err(Error::OutOfRange { what: "direction vector", allowed: "non-zero" });
+        }
+        Ok(lonlat_of(v))
+    }
+}
+
+/// Direction of a finite non-zero vector, unchecked.
+#[inline]
+pub(crate) fn lonlat_of(v: DVec3) -> LonLat {
+    LonLat { lon: math::wrap_angle(math::atan2(v.x, v.y)), lat: math::atan2(v.z, math::hypot(v.x, v.y)) }
+}
+
+/// Where a source point lands in the target view: the output of the warp map [`Warp::map`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Warped {
+    /// Continuous target image coordinates `(u, v)`, `u ∈ [0, W)`, `v ∈ [0, H]`.
+    pub uv: DVec2,
+    /// Distance of the point from the target camera, metres.
+    pub distance: f64,
+}
+
+impl Equirect {
+    /// Largest accepted height (width `2·MAX_HEIGHT`): 32768.
+    pub const MAX_HEIGHT: u32 = 1 << 15;
+
+    /// A grid of `width × height` pixels.
+    ///
+    /// # Errors
+    /// [`Error::Grid`] unless `width = 2·height` and `0 < height ≤ MAX_HEIGHT`.
+    pub const fn new(width: u32, height: u32) -> Result<Self, Error> {
+        if height == 0 || height > Self::MAX_HEIGHT || width != 2 * height {
+            return Err(Error::Grid { width, height });
+        }
+        Ok(Self { width, height })
+    }
+
+    /// A grid of height `height` (width `2·height`).
+    ///
+    /// # Errors
+    /// As [`Equirect::new`].
+    pub const fn with_height(height: u32) -> Result<Self, Error> {
+        if height > Self::MAX_HEIGHT {
+            return Err(Error::Grid { width: u32::MAX, height });
+        }
+        Self::new(2 * height, height)
+    }
+
+    /// Width `W` in pixels.
+    #[must_use]
+    pub const fn width(self) -> u32 {
+        self.width
+    }
+
+    /// Height `H` in pixels.
+    #[must_use]
+    pub const fn height(self) -> u32 {
+        self.height
+    }
+
+    /// `W·H`, the number of pixels.
+    #[must_use]
+    pub const fn pixels(self) -> usize {
+        self.width as usize * self.height as usize
+    }
+
+    /// The centre `(i + ½, j + ½)` of pixel column `i`, row `j`.
+    #[must_use]
+    pub fn pixel_center(self, i: u32, j: u32) -> DVec2 {
+        DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5)
+    }
+
+    /// Longitude of continuous column `u`: `φ = (u/W − ½)·2π` (not wrapped).
+    #[inline]
+    pub(crate) fn lon_of_u(self, u: f64) -> f64 {
+        (u / f64::from(self.width) - 0.5) * math::TAU
+    }
+
+    /// Latitude of continuous row `v`: `θ = (½ − v/H)·π`.
+    #[inline]
+    pub(crate) fn lat_of_v(self, v: f64) -> f64 {
+        (0.5 - v / f64::from(self.height)) * math::PI
+    }
+
+    /// Continuous column of a longitude, wrapped into `[0, W)`.
+    #[inline]
+    pub(crate) fn u_of_lon(self, lon: f64) -> f64 {
+        let w = f64::from(self.width);
+        math::rem_euclid((lon / math::TAU + 0.5) * w, w)
+    }
+
+    /// Continuous row of a latitude, `v = (½ − θ/π)·H`.
+    #[inline]
+    pub(crate) fn v_of_lat(self, lat: f64) -> f64 {
+        (0.5 - lat / math::PI) * f64::from(self.height)
+    }
+
+    /// Image coordinates `(u, v)` → `(φ, θ)`.
+    ///
+    /// `u` may be any finite value (it wraps around the seam); `v` must lie in `[0, H]`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN/∞, [`Error::OutOfRange`] for `v ∉ [0, H]`.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::Equirect;
+    /// let grid = Equirect::new(1024, 512).unwrap();
+    /// let ll = grid.uv_to_lonlat(glam::DVec2::new(768.0, 256.0)).unwrap();
+    /// assert!((ll.lon() - core::f64::consts::FRAC_PI_2).abs() < 1e-12 && ll.lat() == 0.0);
+    /// ```
+    pub fn uv_to_lonlat(self, uv: DVec2) -> Result<LonLat, Error> {
+        if !uv.is_finite() {
+            return Err(Error::NonFinite { what: "image coordinates" });
+        }
+        if !(0.0..=f64::from(self.height)).contains(&uv.y) {
+            return Err(Error::OutOfRange { what: "image row v", allowed: "within [0, H]" });
+        }
+        Ok(LonLat { lon: math::wrap_angle(self.lon_of_u(uv.x)), lat: self.lat_of_v(uv.y) })
+    }
+
+    /// `(φ, θ)` → image coordinates `(u, v)`, `u ∈ [0, W)`, `v ∈ [0, H]`.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::{Equirect, LonLat};
+    /// let grid = Equirect::new(1024, 512).unwrap();
+    /// let uv = grid.lonlat_to_uv(LonLat::new(0.0, 0.0).unwrap());
+    /// assert_eq!(uv, glam::DVec2::new(512.0, 256.0));
+    /// ```
+    #[must_use]
+    pub fn lonlat_to_uv(self, ll: LonLat) -> DVec2 {
+        DVec2::new(self.u_of_lon(ll.lon), self.v_of_lat(ll.lat))
+    }
+
+    /// Image coordinates → unit direction in the camera frame.
+    ///
+    /// # Errors
+    /// As [`Equirect::uv_to_lonlat`].
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::Equirect;
+    /// let grid = Equirect::new(1024, 512).unwrap();
+    /// let right = grid.uv_to_direction(glam::DVec2::new(768.0, 256.0)).unwrap();
+    /// assert!((right - glam::DVec3::X).length() < 1e-12);
+    /// ```
+    pub fn uv_to_direction(self, uv: DVec2) -> Result<DVec3, Error> {
+        self.uv_to_lonlat(uv).map(LonLat::direction)
+    }
+
+    /// A non-zero camera-frame vector → image coordinates of its direction.
+    ///
+    /// # Errors
+    /// As [`LonLat::from_vector`].
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::Equirect;
+    /// let grid = Equirect::new(1024, 512).unwrap();
+    /// let uv = grid.direction_to_uv(glam::DVec3::new(0.0, 2.0, 0.0)).unwrap();
+    /// assert_eq!(uv, glam::DVec2::new(512.0, 256.0));
+    /// ```
+    pub fn direction_to_uv(self, v: DVec3) -> Result<DVec2, Error> {
+        LonLat::from_vector(v).map(|ll| self.lonlat_to_uv(ll))
+    }
+
+    /// Image coordinates and a distance → the camera-frame point `r·d(u, v)`.
+    ///
+    /// # Errors
+    /// As [`Equirect::uv_to_lonlat`]; [`Error::NonFinite`] / [`Error::OutOfRange`] for a
+    /// non-finite or negative distance.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::Equirect;
+    /// let grid = Equirect::new(1024, 512).unwrap();
+    /// let p = grid.uv_to_point(glam::DVec2::new(512.0, 256.0), 3.0).unwrap();
+    /// assert_eq!(p, glam::DVec3::new(0.0, 3.0, 0.0));
+    /// ```
+    pub fn uv_to_point(self, uv: DVec2, distance: f64) -> Result<DVec3, Error> {
+        let r = finite(distance, "distance")?;
+        if r < 0.0 {
+            return Err(Error::OutOfRange { what: "distance", allowed: "non-negative" });
+        }
+        Ok(self.uv_to_direction(uv)? * r)
+    }
+
+    /// A camera-frame point → its image coordinates and distance.
+    ///
+    /// # Errors
+    /// As [`LonLat::from_vector`] (the camera centre itself has no direction).
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::Equirect;
+    /// let grid = Equirect::new(1024, 512).unwrap();
+    /// let (uv, r) = grid.point_to_uv(glam::DVec3::new(0.0, 0.0, 2.0)).unwrap();
+    /// assert_eq!((uv.y, r), (0.0, 2.0));
+    /// ```
+    pub fn point_to_uv(self, p: DVec3) -> Result<(DVec2, f64), Error> {
+        let uv = self.direction_to_uv(p)?;
+        Ok((uv, p.length()))
+    }
+}
+
+/// The pixel correspondence of the paper's Eq. (1) for a camera translation `t`:
+/// `f = f_{C→P,t} ∘ f_{C_s→C_t} ∘ f_{S→C,s} ∘ f_{P→S,s}`.
+///
+/// A source pixel `(u_s, v_s)` with depth `D` is the point `P = D·d(u_s, v_s)` in the source camera
+/// frame; the target camera sits at `t` (no rotation), so the point is `P − t` in the target frame
+/// and lands at the target pixel of that direction. Source and target grids may differ in size.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{Equirect, Warp};
+/// use glam::{DVec2, DVec3};
+/// let grid = Equirect::new(1024, 512).unwrap();
+/// // Move 1 m forward towards a point 2 m ahead: it stays ahead, now 1 m away.
+/// let warp = Warp::new(grid, grid, DVec3::new(0.0, 1.0, 0.0)).unwrap();
+/// let w = warp.map(DVec2::new(512.0, 256.0), 2.0).unwrap();
+/// assert!((w.uv - DVec2::new(512.0, 256.0)).length() < 1e-9);
+/// assert!((w.distance - 1.0).abs() < 1e-12);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Warp {
+    source: Equirect,
+    target: Equirect,
+    translation: DVec3,
+}
+
+impl Warp {
+    /// Points closer than this to the target camera (metres) have no direction there.
+    pub const MIN_DISTANCE: f64 = 1e-9;
+
+    /// The map from `source` pixels to `target` pixels for a camera translation `t` (metres, camera
+    /// frame: X right, Y forward, Z up).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite translation.
+    pub fn new(source: Equirect, target: Equirect, translation: DVec3) -> Result<Self, Error> {
+        if !translation.is_finite() {
+            return Err(Error::NonFinite { what: "translation" });
+        }
+        Ok(Self { source, target, translation })
+    }
+
+    /// The source grid.
+    #[must_use]
+    pub const fn source(&self) -> Equirect {
+        self.source
+    }
+
+    /// The target grid.
+    #[must_use]
+    pub const fn target(&self) -> Equirect {
+        self.target
+    }
+
+    /// The camera translation `t`.
+    #[must_use]
+    pub const fn translation(&self) -> DVec3 {
+        self.translation
+    }
+
+    /// The inverse map: target pixels back to source pixels (translation `−t`).
+    #[must_use]
+    pub fn inverse(&self) -> Self {
+        Self { source: self.target, target: self.source, translation: -self.translation }
+    }
+
+    /// Maps source image coordinates `uv` with depth `depth` (distance from the source camera,
+    /// metres) to the target view.
+    ///
+    /// Returns `None` when `uv` or `depth` is not finite, `depth ≤ 0`, `v ∉ [0, H]`, or the point
+    /// lies within [`Warp::MIN_DISTANCE`] of the target camera.
+    #[must_use]
+    pub fn map(&self, uv: DVec2, depth: f64) -> Option<Warped> {
+        if !(depth.is_finite() && depth > 0.0) {
+            return None;
+        }
+        let dir = self.source.uv_to_direction(uv).ok()?;
+        self.map_point(dir * depth)
+    }
+
+    /// Maps a source camera-frame point to the target view (`None` at the target camera).
+    #[inline]
+    pub(crate) fn map_point(&self, p: DVec3) -> Option<Warped> {
+        let q = p - self.translation;
+        let distance = q.length();
+        if !(distance >= Self::MIN_DISTANCE && distance.is_finite()) {
+            return None;
+        }
+        Some(Warped { uv: self.target.lonlat_to_uv(lonlat_of(q)), distance })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes_follow_the_conventions() {
+        let g = Equirect::new(8, 4).unwrap();
+        let d = |u, v| g.uv_to_direction(DVec2::new(u, v)).unwrap();
+        assert!((d(4.0, 2.0) - DVec3::Y).length() < 1e-12);
+        assert!((d(6.0, 2.0) - DVec3::X).length() < 1e-12);
+        assert!((d(2.0, 2.0) + DVec3::X).length() < 1e-12);
+        assert!((d(0.0, 2.0) + DVec3::Y).length() < 1e-12);
+        assert!((d(3.0, 0.0) - DVec3::Z).length() < 1e-12);
+        assert!((d(3.0, 4.0) + DVec3::Z).length() < 1e-12);
+    }
+
+    #[test]
+    fn seam_wraps_to_the_left_edge() {
+        let g = Equirect::new(8, 4).unwrap();
+        // Straight back (φ = ±π) is u = 0, never u = W.
+        assert_eq!(g.direction_to_uv(DVec3::new(0.0, -1.0, 0.0)).unwrap().x, 0.0);
+        assert_eq!(g.direction_to_uv(DVec3::new(-0.0, -1.0, 0.0)).unwrap().x, 0.0);
+        let u = g.direction_to_uv(DVec3::new(-1e-300, -1.0, 0.0)).unwrap().x;
+        assert!((0.0..8.0).contains(&u));
+    }
+
+    #[test]
+    fn bad_input_is_rejected() {
+        let g = Equirect::new(8, 4).unwrap();
+        assert!(g.uv_to_lonlat(DVec2::new(f64::NAN, 1.0)).is_err());
+        assert!(g.uv_to_lonlat(DVec2::new(1.0, 4.5)).is_err());
+        assert!(g.direction_to_uv(DVec3::ZERO).is_err());
+        assert!(g.uv_to_point(DVec2::new(1.0, 1.0), -1.0).is_err());
+        assert!(Warp::new(g, g, DVec3::new(f64::INFINITY, 0.0, 0.0)).is_err());
+        let w = Warp::new(g, g, DVec3::Y).unwrap();
+        assert!(w.map(DVec2::new(4.0, 2.0), 1.0).is_none(), "point at the target camera");
+        assert!(w.map(DVec2::new(4.0, 2.0), 0.0).is_none());
+        assert!(w.map(DVec2::new(4.0, 2.0), f64::NAN).is_none());
+        assert!(Equirect::with_height(u32::MAX).is_err());
+    }
+}

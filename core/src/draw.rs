@@ -1,0 +1,218 @@
+//! Layout maps: the boundary map B and corner map C of a room seen from its camera.
+//!
+//! B has 3 channels in LayoutNet's order — 0 wall–wall, 1 ceiling–wall, 2 floor–wall — and C one.
+//! Each curve (or corner point) is drawn exactly: a pixel's value is `exp(−d²/2σ²)`, `d` the
+//! distance in pixels from the pixel centre to the true curve, so the map is the curve blurred by a
+//! Gaussian of `σ` px and normalized to peak 1 on the curve itself, with sub-pixel positions kept.
+//! The Gaussian is cut at `4σ`; overlapping curves combine by maximum. Curves wrap around the
+//! seam; only what the camera sees is drawn (occluded walls and corners are not).
+//!
+//! The ceiling and floor boundaries are sampled along each visible wall span
+//! ([`Room::visible_spans`]) at most 1 px apart in both `u` and `v` and drawn as the polyline
+//! through the samples, so steep curves have no gaps; wall–wall boundaries are the vertical segments
+//! of the visible corners.
+
+use glam::DVec2;
+
+use crate::error::finite;
+use crate::room::{ProjectedCorner, VisibleSpan};
+use crate::{Equirect, Error, FeatureMapMut, MAX_CORNERS, Room, math};
+
+/// The Gaussian width of drawn curves, pixels: finite, `0 < σ ≤ 64`.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::Sigma;
+/// assert_eq!(Sigma::new(1.5).unwrap().get(), 1.5);
+/// assert!(Sigma::new(0.0).is_err() && Sigma::new(100.0).is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+pub struct Sigma(f64);
+
+impl Sigma {
+    /// The largest accepted σ, pixels.
+    pub const MAX: f64 = 64.0;
+
+    /// A validated σ in pixels.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN/∞, [`Error::OutOfRange`] outside `(0, 64]`.
+    pub fn new(sigma: f64) -> Result<Self, Error> {
+        let sigma = finite(sigma, "sigma")?;
+        if !(sigma > 0.0 && sigma <= Self::MAX) {
+            return Err(Error::OutOfRange { what: "sigma", allowed: "within (0, 64] pixels" });
+        }
+        Ok(Self(sigma))
+    }
+
+    /// σ in pixels.
+    #[must_use]
+    pub const fn get(self) -> f64 {
+        self.0
+    }
+}
+
+impl Default for Sigma {
+    /// σ = 1.5 px.
+    fn default() -> Self {
+        Self(1.5)
+    }
+}
+
+/// One channel plane being drawn into, with the Gaussian.
+struct Canvas<'a> {
+    plane: &'a mut [f32],
+    width: usize,
+    height: usize,
+    inv_two_sigma2: f64,
+    radius: f64,
+}
+
+impl Canvas<'_> {
+    /// Draws the segment `a`–`b` (continuous image coordinates, `u` unwrapped).
+    fn segment(&mut self, a: DVec2, b: DVec2) {
+        let r = self.radius;
+        let (w, h) = (self.width as i64, self.height as i64);
+        let i0 = math::floor(a.x.min(b.x) - r) as i64;
+        let i1 = (math::ceil(a.x.max(b.x) + r) as i64).min(i0 + w - 1);
+        let j0 = (math::floor(a.y.min(b.y) - r) as i64).max(0);
+        let j1 = (math::ceil(a.y.max(b.y) + r) as i64).min(h - 1);
+        let ab = b - a;
+        let len2 = ab.length_squared();
+        for j in j0..=j1 {
+            let row = &mut self.plane[j as usize * self.width..][..self.width];
+            for i in i0..=i1 {
+                let p = DVec2::new(i as f64 + 0.5, j as f64 + 0.5);
+                let t = if len2 > 0.0 { ((p - a).dot(ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+                let d2 = (a + ab * t - p).length_squared();
+                if d2 <= r * r {
+                    let value = math::exp(-d2 * self.inv_two_sigma2) as f32;
+                    let cell = &mut row[i.rem_euclid(w) as usize];
+                    *cell = cell.max(value);
+                }
+            }
+        }
+    }
+}
+
+fn canvas<'a>(map: &'a mut FeatureMapMut<'_>, c: usize, sigma: Sigma) -> Canvas<'a> {
+    let (width, height) = (map.width(), map.height());
+    let s = sigma.get();
+    Canvas {
+        plane: map.channel_mut(c).unwrap_or_default(),
+        width,
+        height,
+        inv_two_sigma2: 1.0 / (2.0 * s * s),
+        radius: 4.0 * s,
+    }
+}
+
+fn check_map(map: &FeatureMapMut<'_>, channels: usize, what: &'static str) -> Result<Equirect, Error> {
+    if map.channels() != channels {
+        return Err(Error::ShapeMismatch { what });
+    }
+    map.grid()
+}
+
+fn project(room: &Room, grid: Equirect) -> ([ProjectedCorner; MAX_CORNERS], usize) {
+    let mut corners = [ProjectedCorner { ceiling: DVec2::ZERO, floor: DVec2::ZERO, distance: 0.0, visible: false }; MAX_CORNERS];
+    // The buffer holds MAX_CORNERS, the most a room has.
+    let n = room.project_corners(grid, &mut corners).unwrap_or(0);
+    (corners, n)
+}
+
+/// Draws the boundary map B of `room` seen from its camera into a 3-channel map (module docs).
+///
+/// The map is overwritten; its size is any `W = 2H` grid.
+///
+/// # Errors
+/// [`Error::ShapeMismatch`] unless `out` has 3 channels, [`Error::Grid`] unless it is `W = 2H`.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{draw_boundaries, FeatureMap, Room, Sigma};
+/// use glam::DVec2;
+/// let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+/// let room = Room::new(&square, -2.0, 2.0).unwrap();
+/// let mut b = FeatureMap::zeros(3, 128, 256).unwrap();
+/// draw_boundaries(&room, b.view_mut(), Sigma::default()).unwrap();
+/// // Straight ahead (column 128) the ceiling boundary is 45° up: row 32, and the peak is ~1.
+/// let ceiling = b.view().channel(1).unwrap()[31 * 256 + 128];
+/// assert!(ceiling > 0.9 && ceiling <= 1.0);
+/// assert!(b.as_slice().iter().all(|&x| (0.0..=1.0).contains(&x)));
+/// ```
+pub fn draw_boundaries(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) -> Result<(), Error> {
+    let grid = check_map(&out, 3, "boundary map must have 3 channels")?;
+    out.as_mut_slice().fill(0.0);
+    let w = f64::from(grid.width());
+
+    let (corners, n) = project(room, grid);
+    let mut walls = canvas(&mut out, 0, sigma);
+    for c in corners[..n].iter().filter(|c| c.visible) {
+        walls.segment(c.ceiling, c.floor);
+    }
+
+    let mut spans = [VisibleSpan { start: 0.0, end: 0.0, wall: 0 }; MAX_CORNERS];
+    let count = room.visible_spans(&mut spans).unwrap_or(0);
+    let point = |span: &VisibleSpan, lon: f64| {
+        let (s, c) = math::sin_cos(lon);
+        let rho = room.distance_to_wall_line(span.wall, DVec2::new(s, c));
+        let (vc, vf) = room.boundary_rows(grid, rho);
+        let u = (lon / math::TAU + 0.5) * w;
+        (DVec2::new(u, vc), DVec2::new(u, vf))
+    };
+    for channel in [1, 2] {
+        let mut curve = canvas(&mut out, channel, sigma);
+        let pick = |pair: (DVec2, DVec2)| if channel == 1 { pair.0 } else { pair.1 };
+        for span in &spans[..count] {
+            let steps = math::ceil((span.end - span.start) / math::TAU * w).max(1.0) as usize;
+            let dlon = (span.end - span.start) / steps as f64;
+            let mut prev = pick(point(span, span.start));
+            for k in 1..=steps {
+                let lon = if k == steps { span.end } else { span.start + k as f64 * dlon };
+                let next = pick(point(span, lon));
+                // Subdivide steep steps so samples stay within 1 px in v as well.
+                let sub = math::ceil(math::abs(next.y - prev.y)).clamp(1.0, 256.0) as usize;
+                let lon0 = lon - dlon;
+                let mut a = prev;
+                for m in 1..sub {
+                    let b = pick(point(span, lon0 + dlon * m as f64 / sub as f64));
+                    curve.segment(a, b);
+                    a = b;
+                }
+                curve.segment(a, next);
+                prev = next;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Draws the corner map C of `room` seen from its camera into a 1-channel map: a Gaussian at the
+/// ceiling and floor ends of every visible corner (module docs). The map is overwritten.
+///
+/// # Errors
+/// [`Error::ShapeMismatch`] unless `out` has 1 channel, [`Error::Grid`] unless it is `W = 2H`.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{draw_corners, FeatureMap, Room, Sigma};
+/// use glam::DVec2;
+/// let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+/// let room = Room::new(&square, -2.0, 2.0).unwrap();
+/// let mut c = FeatureMap::zeros(1, 128, 256).unwrap();
+/// draw_corners(&room, c.view_mut(), Sigma::new(1.0).unwrap()).unwrap();
+/// let peak = c.as_slice().iter().cloned().fold(0.0, f32::max);
+/// assert!(peak > 0.6 && peak <= 1.0);
+/// ```
+pub fn draw_corners(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) -> Result<(), Error> {
+    let grid = check_map(&out, 1, "corner map must have 1 channel")?;
+    out.as_mut_slice().fill(0.0);
+    let (corners, n) = project(room, grid);
+    let mut canvas = canvas(&mut out, 0, sigma);
+    for c in corners[..n].iter().filter(|c| c.visible) {
+        canvas.segment(c.ceiling, c.ceiling);
+        canvas.segment(c.floor, c.floor);
+    }
+    Ok(())
+}

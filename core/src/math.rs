@@ -1,0 +1,85 @@
+//! The one place the core calls floating-point functions.
+//!
+//! Everything routes to `libm` so native, bare-metal and wasm builds agree bit for bit and nothing
+//! depends on `std`'s platform math.
+
+pub(crate) use core::f64::consts::{FRAC_PI_2, PI, TAU};
+
+#[inline]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
+
+#[inline]
+pub(crate) fn tan(x: f64) -> f64 {
+    libm::tan(x)
+}
+
+#[inline]
+pub(crate) fn atan2(y: f64, x: f64) -> f64 {
+    libm::atan2(y, x)
+}
+
+#[inline]
+pub(crate) fn hypot(x: f64, y: f64) -> f64 {
+    libm::hypot(x, y)
+}
+
+#[inline]
+pub(crate) fn exp(x: f64) -> f64 {
+    libm::exp(x)
+}
+
+#[inline]
+pub(crate) fn expf(x: f32) -> f32 {
+    libm::expf(x)
+}
+
+#[inline]
+pub(crate) fn floor(x: f64) -> f64 {
+    libm::floor(x)
+}
+
+#[inline]
+pub(crate) fn ceil(x: f64) -> f64 {
+    libm::ceil(x)
+}
+
+#[inline]
+pub(crate) fn abs(x: f64) -> f64 {
+    libm::fabs(x)
+}
+
+/// `x mod m` in `[0, m)` for finite `x` and `m > 0`.
+#[inline]
+pub(crate) fn rem_euclid(x: f64, m: f64) -> f64 {
+    let r = x - floor(x / m) * m;
+    // Rounding can land exactly on `m` for tiny negative `x`.
+    if r >= m { r - m } else { r }
+}
+
+/// Wraps an angle into `[−π, π)`.
+#[inline]
+pub(crate) fn wrap_angle(a: f64) -> f64 {
+    rem_euclid(a + PI, TAU) - PI
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rem_euclid_stays_in_range() {
+        assert_eq!(rem_euclid(-1e-300, 1024.0), 0.0);
+        assert_eq!(rem_euclid(1024.0, 1024.0), 0.0);
+        assert_eq!(rem_euclid(-1.0, 1024.0), 1023.0);
+        let r = rem_euclid(-1e-17, 1.0);
+        assert!((0.0..1.0).contains(&r));
+    }
+
+    #[test]
+    fn wrap_angle_is_half_open() {
+        assert_eq!(wrap_angle(PI), -PI);
+        assert!((wrap_angle(3.0 * PI + 0.5) - (-PI + 0.5)).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,735 @@
+//! Rooms: a floor polygon between a floor plane and a ceiling plane, in the frame of the camera
+//! that views them.
+//!
+//! The frame is the camera frame of `coords` (X right, Y forward, Z up, metres) with the camera at
+//! the origin: the floor is the plane `z = floor_z < 0` (so the camera height is `−floor_z`), the
+//! ceiling `z = ceiling_z > 0`, and the walls are the vertical faces over the polygon's edges. Wall
+//! `k` runs from corner `k` to corner `k + 1` (mod N). Moving the camera by `t` is
+//! [`Room::moved`]: the same room, re-expressed around the new camera.
+//!
+//! A layout (DESIGN.md) is the room's corners in polygon order, each a (ceiling, floor) pair of
+//! image points in one column. [`Room::from_corners`] builds the room from a layout and the camera
+//! height: a floor corner at `(φ, θ < 0)` lies at horizontal distance `ρ = h / tan(−θ)`; the
+//! ceiling height is the median over corners of `ρ·tan θ_ceiling`. Corner depths never come from a
+//! depth map, since corners may be occluded.
+
+use glam::{DVec2, DVec3};
+
+use crate::coords::LonLat;
+use crate::error::finite;
+use crate::{Equirect, Error, FeatureMapMut, LayoutFault, math};
+
+/// Most wall corners a room may have.
+pub const MAX_CORNERS: usize = 64;
+
+/// Smallest accepted floor area, m².
+const MIN_AREA: f64 = 1e-6;
+/// Smallest accepted wall length and camera clearance, metres.
+const MIN_LENGTH: f64 = 1e-9;
+
+/// The height of the camera above the floor, metres: finite and positive.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::CameraHeight;
+/// assert_eq!(CameraHeight::new(1.6).unwrap().get(), 1.6);
+/// assert!(CameraHeight::new(0.0).is_err());
+/// assert!(CameraHeight::new(f64::NAN).is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+pub struct CameraHeight(f64);
+
+impl CameraHeight {
+    /// A validated camera height.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN/∞, [`Error::OutOfRange`] for `h ≤ 0`.
+    pub fn new(h: f64) -> Result<Self, Error> {
+        let h = finite(h, "camera height")?;
+        if h <= 0.0 {
+            return Err(Error::OutOfRange { what: "camera height", allowed: "positive" });
+        }
+        Ok(Self(h))
+    }
+
+    /// The height in metres.
+    #[must_use]
+    pub const fn get(self) -> f64 {
+        self.0
+    }
+}
+
+/// Tolerances of [`Room::from_corners`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CornerOptions {
+    /// Largest longitude difference between a corner's ceiling and floor points, radians
+    /// (default 0.02 rad, 3.3 px at width 1024). The corner's longitude is the floor point's.
+    pub column_tolerance: f64,
+}
+
+impl Default for CornerOptions {
+    fn default() -> Self {
+        Self { column_tolerance: 0.02 }
+    }
+}
+
+/// A wall corner seen from the camera: [`Room::project_corners`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProjectedCorner {
+    /// Image coordinates of the ceiling end of the vertical corner edge.
+    pub ceiling: DVec2,
+    /// Image coordinates of the floor end (same column as `ceiling`).
+    pub floor: DVec2,
+    /// Horizontal distance from the camera, metres.
+    pub distance: f64,
+    /// False when another wall hides the corner from the camera.
+    pub visible: bool,
+}
+
+/// The wall a horizontal ray hits first.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallHit {
+    /// Wall index (wall `k` joins corners `k` and `k + 1`).
+    pub wall: usize,
+    /// Horizontal distance to the wall along the ray, metres.
+    pub distance: f64,
+}
+
+/// The exact layout of one image column: [`Room::column`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColumnLayout {
+    /// The visible wall and its horizontal distance.
+    pub hit: WallHit,
+    /// Continuous row `v` of the ceiling–wall boundary.
+    pub ceiling_v: f64,
+    /// Continuous row `v` of the floor–wall boundary.
+    pub floor_v: f64,
+}
+
+/// A longitude interval over which one wall is the visible one: [`Room::visible_spans`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VisibleSpan {
+    /// Start longitude, radians, in `[−π, π)`.
+    pub start: f64,
+    /// End longitude, radians, `start < end ≤ start + 2π` (not wrapped).
+    pub end: f64,
+    /// The visible wall.
+    pub wall: usize,
+}
+
+/// A room: simple floor polygon, floor and ceiling planes, camera at the origin (module docs).
+///
+/// # Examples
+/// ```
+/// use pnvs_core::Room;
+/// use glam::DVec2;
+/// let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+/// let room = Room::new(&square, -1.5, 1.0).unwrap();
+/// assert_eq!(room.corners().len(), 4);
+/// assert!((room.area() - 16.0).abs() < 1e-12);
+/// // A camera outside the polygon is refused.
+/// assert!(Room::new(&square.map(|p| p + DVec2::new(5.0, 0.0)), -1.5, 1.0).is_err());
+/// ```
+#[derive(Clone, Debug)]
+pub struct Room {
+    corners: [DVec2; MAX_CORNERS],
+    len: usize,
+    floor_z: f64,
+    ceiling_z: f64,
+}
+
+impl PartialEq for Room {
+    fn eq(&self, other: &Self) -> bool {
+        self.corners() == other.corners() && self.floor_z == other.floor_z && self.ceiling_z == other.ceiling_z
+    }
+}
+
+#[inline]
+fn cross(a: DVec2, b: DVec2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// Whether closed segments `ab` and `cd` share a point.
+fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let orient = |p: DVec2, q: DVec2, r: DVec2| cross(q - p, r - p);
+    let on_segment = |p: DVec2, q: DVec2, r: DVec2| {
+        r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
+    };
+    let (d1, d2) = (orient(c, d, a), orient(c, d, b));
+    let (d3, d4) = (orient(a, b, c), orient(a, b, d));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
+        return true;
+    }
+    (d1 == 0.0 && on_segment(c, d, a))
+        || (d2 == 0.0 && on_segment(c, d, b))
+        || (d3 == 0.0 && on_segment(a, b, c))
+        || (d4 == 0.0 && on_segment(a, b, d))
+}
+
+/// Distance from `p` to the segment `ab`.
+fn point_segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let t = ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+    (a + ab * t - p).length()
+}
+
+/// Sorts a short slice ascending (insertion sort; the core has no allocator and `n ≤ 64`).
+fn sort_small(xs: &mut [f64]) {
+    for i in 1..xs.len() {
+        let mut j = i;
+        while j > 0 && xs[j - 1] > xs[j] {
+            xs.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+}
+
+impl Room {
+    /// A room from its floor polygon (corner `xy` in polygon order, metres, camera frame) and the
+    /// floor and ceiling planes `z = floor_z`, `z = ceiling_z`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN/∞; [`Error::Layout`] for fewer than 3 or more than
+    /// [`MAX_CORNERS`] corners, a zero-length wall, crossing walls, zero area, or
+    /// `floor_z ≥ 0 ≥ ceiling_z` ordering violated ([`LayoutFault::CeilingBelowFloor`]);
+    /// [`Error::CameraOutsideRoom`] unless the origin is strictly inside the polygon.
+    pub fn new(polygon: &[DVec2], floor_z: f64, ceiling_z: f64) -> Result<Self, Error> {
+        let n = polygon.len();
+        if !(3..=MAX_CORNERS).contains(&n) {
+            return Err(LayoutFault::WallCount { walls: n }.into());
+        }
+        if let Some(index) = polygon.iter().position(|p| !p.is_finite()) {
+            return Err(LayoutFault::NonFiniteCorner { index }.into());
+        }
+        finite(floor_z, "floor height")?;
+        finite(ceiling_z, "ceiling height")?;
+        if !(floor_z < 0.0 && ceiling_z > 0.0) {
+            return Err(LayoutFault::CeilingBelowFloor.into());
+        }
+        let mut corners = [DVec2::ZERO; MAX_CORNERS];
+        corners[..n].copy_from_slice(polygon);
+        let room = Self { corners, len: n, floor_z, ceiling_z };
+        room.check_polygon()?;
+        if !room.contains_xy(DVec2::ZERO) {
+            return Err(Error::CameraOutsideRoom);
+        }
+        Ok(room)
+    }
+
+    fn check_polygon(&self) -> Result<(), Error> {
+        let n = self.len;
+        for k in 0..n {
+            let (a, b) = self.wall(k);
+            if (b - a).length() < MIN_LENGTH {
+                return Err(LayoutFault::DegenerateWall { wall: k }.into());
+            }
+            // The next wall must not fold back onto this one.
+            let (_, c) = self.wall((k + 1) % n);
+            if cross(b - a, c - b) == 0.0 && (b - a).dot(c - b) < 0.0 {
+                return Err(LayoutFault::SelfIntersecting { first: k, second: (k + 1) % n }.into());
+            }
+        }
+        for first in 0..n {
+            for second in first + 2..n {
+                if first == 0 && second == n - 1 {
+                    continue; // adjacent through the wrap
+                }
+                let (a, b) = self.wall(first);
+                let (c, d) = self.wall(second);
+                if segments_touch(a, b, c, d) {
+                    return Err(LayoutFault::SelfIntersecting { first, second }.into());
+                }
+            }
+        }
+        if math::abs(self.signed_area()) < MIN_AREA {
+            return Err(LayoutFault::ZeroArea.into());
+        }
+        Ok(())
+    }
+
+    /// A room from a layout: corner points in image coordinates on `grid`, in polygon order, even
+    /// entries ceiling, odd entries floor (the `layout.txt` order), and the camera height.
+    ///
+    /// Floor corner `k` at `(φ_k, θ_k)` is placed at `ρ_k (sin φ_k, cos φ_k)`, `ρ_k = h / tan(−θ_k)`;
+    /// the ceiling height above the camera is the median of `ρ_k tan θ'_k` over the ceiling
+    /// latitudes `θ'_k`, robust to a few bad ceiling corners.
+    ///
+    /// # Errors
+    /// [`Error::Layout`] with the reason: odd count, too few or many walls, non-finite point, point
+    /// outside the image rows, ceiling point not above / floor point not below the horizon, ceiling
+    /// and floor columns further apart than `options.column_tolerance`, then the polygon checks
+    /// of [`Room::new`] (and [`Error::CameraOutsideRoom`]).
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::{CameraHeight, CornerOptions, Equirect, Room};
+    /// use glam::DVec2;
+    /// let grid = Equirect::new(1024, 512).unwrap();
+    /// // A square room seen from its centre: corners at φ = ±45°, ±135°, floor 45° down.
+    /// let (c, f) = (128.0, 384.0);
+    /// let corners = [
+    ///     DVec2::new(128.0, c), DVec2::new(128.0, f), DVec2::new(384.0, c), DVec2::new(384.0, f),
+    ///     DVec2::new(640.0, c), DVec2::new(640.0, f), DVec2::new(896.0, c), DVec2::new(896.0, f),
+    /// ];
+    /// let h = CameraHeight::new(1.5).unwrap();
+    /// let room = Room::from_corners(grid, &corners, h, CornerOptions::default()).unwrap();
+    /// assert!((room.area() - 4.5).abs() < 1e-9); // corners 1.5 m away: a 2.12 m square
+    /// assert!((room.ceiling_z() - 1.5).abs() < 1e-9);
+    /// assert!(Room::from_corners(grid, &corners[..7], h, CornerOptions::default()).is_err());
+    /// ```
+    pub fn from_corners(
+        grid: Equirect,
+        points: &[DVec2],
+        camera_height: CameraHeight,
+        options: CornerOptions,
+    ) -> Result<Self, Error> {
+        let tolerance = finite(options.column_tolerance, "column tolerance")?;
+        if tolerance < 0.0 {
+            return Err(Error::OutOfRange { what: "column tolerance", allowed: "non-negative" });
+        }
+        if points.len() % 2 != 0 {
+            return Err(LayoutFault::OddCornerCount { points: points.len() }.into());
+        }
+        let n = points.len() / 2;
+        if !(3..=MAX_CORNERS).contains(&n) {
+            return Err(LayoutFault::WallCount { walls: n }.into());
+        }
+        let h = camera_height.get();
+        let mut floor = [DVec2::ZERO; MAX_CORNERS];
+        let mut heights = [0.0; MAX_CORNERS];
+        for k in 0..n {
+            let mut lonlat = [LonLat::new(0.0, 0.0)?; 2];
+            for (s, ll) in lonlat.iter_mut().enumerate() {
+                let index = 2 * k + s;
+                let p = points[index];
+                if !p.is_finite() {
+                    return Err(LayoutFault::NonFiniteCorner { index }.into());
+                }
+                *ll = grid.uv_to_lonlat(p).map_err(|_| LayoutFault::CornerOutsideImage { index })?;
+            }
+            let [ceiling, floor_point] = lonlat;
+            if ceiling.lat() <= 0.0 {
+                return Err(LayoutFault::CeilingNotAboveHorizon { corner: k }.into());
+            }
+            if floor_point.lat() >= 0.0 {
+                return Err(LayoutFault::FloorNotBelowHorizon { corner: k }.into());
+            }
+            if math::abs(math::wrap_angle(ceiling.lon() - floor_point.lon())) > tolerance {
+                return Err(LayoutFault::UnpairedColumns { corner: k }.into());
+            }
+            let rho = h / math::tan(-floor_point.lat());
+            let (s, c) = math::sin_cos(floor_point.lon());
+            floor[k] = DVec2::new(rho * s, rho * c);
+            heights[k] = rho * math::tan(ceiling.lat());
+        }
+        let heights = &mut heights[..n];
+        sort_small(heights);
+        let ceiling_z = if n % 2 == 1 { heights[n / 2] } else { 0.5 * (heights[n / 2 - 1] + heights[n / 2]) };
+        Self::new(&floor[..n], -h, ceiling_z)
+    }
+
+    /// The floor polygon's corners, metres, in polygon order.
+    #[must_use]
+    pub fn corners(&self) -> &[DVec2] {
+        &self.corners[..self.len]
+    }
+
+    /// The floor plane's height `z` (negative: the camera height is `−floor_z`).
+    #[must_use]
+    pub const fn floor_z(&self) -> f64 {
+        self.floor_z
+    }
+
+    /// The ceiling plane's height `z` (positive).
+    #[must_use]
+    pub const fn ceiling_z(&self) -> f64 {
+        self.ceiling_z
+    }
+
+    /// The camera height above the floor, `−floor_z`.
+    #[must_use]
+    pub fn camera_height(&self) -> CameraHeight {
+        CameraHeight(-self.floor_z)
+    }
+
+    /// Wall `k` as its two floor corners.
+    fn wall(&self, k: usize) -> (DVec2, DVec2) {
+        (self.corners[k], self.corners[(k + 1) % self.len])
+    }
+
+    /// Signed shoelace area (positive when the corners run counter-clockwise seen from above).
+    fn signed_area(&self) -> f64 {
+        let mut twice = 0.0;
+        for k in 0..self.len {
+            let (a, b) = self.wall(k);
+            twice += cross(a, b);
+        }
+        0.5 * twice
+    }
+
+    /// Floor area, m².
+    #[must_use]
+    pub fn area(&self) -> f64 {
+        math::abs(self.signed_area())
+    }
+
+    /// Whether a floor-plane point is strictly inside the polygon (and not within 1 nm of a wall).
+    fn contains_xy(&self, p: DVec2) -> bool {
+        let mut inside = false;
+        for k in 0..self.len {
+            let (a, b) = self.wall(k);
+            if point_segment_distance(p, a, b) < MIN_LENGTH {
+                return false;
+            }
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                inside = !inside;
+            }
+        }
+        inside
+    }
+
+    /// Whether a point (camera frame) is strictly inside the room: inside the polygon and strictly
+    /// between floor and ceiling. False for non-finite points.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::Room; use glam::{DVec2, DVec3};
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
+    /// assert!(room.contains(DVec3::new(1.0, 1.0, 0.5)));
+    /// assert!(!room.contains(DVec3::new(1.0, 1.0, 1.5)));
+    /// ```
+    #[must_use]
+    pub fn contains(&self, p: DVec3) -> bool {
+        p.is_finite() && p.z > self.floor_z && p.z < self.ceiling_z && self.contains_xy(p.truncate())
+    }
+
+    /// The same room seen from a camera moved by `t` (the target camera `p_t = p_s + t`): every
+    /// coordinate shifts by `−t`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite `t`, [`Error::CameraOutsideRoom`] unless the moved
+    /// camera is strictly inside the room.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::Room; use glam::{DVec2, DVec3};
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
+    /// let moved = room.moved(DVec3::new(1.0, 0.0, 0.5)).unwrap();
+    /// assert_eq!(moved.corners()[0], DVec2::new(-3.0, -2.0));
+    /// assert_eq!((moved.floor_z(), moved.ceiling_z()), (-2.0, 0.5));
+    /// assert!(room.moved(DVec3::new(3.0, 0.0, 0.0)).is_err());
+    /// ```
+    pub fn moved(&self, t: DVec3) -> Result<Self, Error> {
+        if !t.is_finite() {
+            return Err(Error::NonFinite { what: "camera translation" });
+        }
+        if !self.contains(t) {
+            return Err(Error::CameraOutsideRoom);
+        }
+        let mut room = self.clone();
+        let shift = t.truncate();
+        for c in &mut room.corners[..room.len] {
+            *c -= shift;
+        }
+        room.floor_z -= t.z;
+        room.ceiling_z -= t.z;
+        Ok(room)
+    }
+
+    /// The wall that the horizontal ray at longitude `lon` from the camera hits first.
+    ///
+    /// The camera is strictly inside a simple polygon, so every ray hits a wall.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite longitude.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::Room; use glam::DVec2;
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
+    /// let ahead = room.nearest_wall(0.0).unwrap(); // +Y
+    /// assert_eq!((ahead.wall, ahead.distance), (2, 2.0));
+    /// ```
+    pub fn nearest_wall(&self, lon: f64) -> Result<WallHit, Error> {
+        let lon = finite(lon, "longitude")?;
+        let (s, c) = math::sin_cos(lon);
+        Ok(self.cast(DVec2::new(s, c)))
+    }
+
+    /// Nearest wall along the horizontal direction `d` (unit), from the origin.
+    pub(crate) fn cast(&self, d: DVec2) -> WallHit {
+        let mut best = WallHit { wall: 0, distance: f64::INFINITY };
+        for k in 0..self.len {
+            let (a, b) = self.wall(k);
+            let e = b - a;
+            let denom = cross(d, e);
+            if denom == 0.0 {
+                continue;
+            }
+            let s = cross(a, e) / denom;
+            let tau = cross(a, d) / denom;
+            if s > 0.0 && (0.0..=1.0).contains(&tau) && s < best.distance {
+                best = WallHit { wall: k, distance: s };
+            }
+        }
+        best
+    }
+
+    /// Horizontal distance along direction `d` (unit) to the infinite line of wall `k`.
+    pub(crate) fn distance_to_wall_line(&self, k: usize, d: DVec2) -> f64 {
+        let (a, b) = self.wall(k);
+        let e = b - a;
+        cross(a, e) / cross(d, e)
+    }
+
+    /// Rows of the ceiling and floor boundaries at horizontal distance `rho` on `grid`.
+    pub(crate) fn boundary_rows(&self, grid: Equirect, rho: f64) -> (f64, f64) {
+        (
+            grid.v_of_lat(math::atan2(self.ceiling_z, rho)),
+            grid.v_of_lat(math::atan2(self.floor_z, rho)),
+        )
+    }
+
+    /// The exact layout of pixel column `i` of `grid` (at its centre longitude): visible wall,
+    /// its distance, and the ceiling and floor boundary rows.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] for `i ≥ W`.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::{Equirect, Room}; use glam::DVec2;
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+    /// let room = Room::new(&square, -2.0, 2.0).unwrap();
+    /// let grid = Equirect::new(1024, 512).unwrap();
+    /// let col = room.column(grid, 512).unwrap(); // just right of straight ahead
+    /// assert!((col.ceiling_v - 128.0).abs() < 0.1 && (col.floor_v - 384.0).abs() < 0.1);
+    /// ```
+    pub fn column(&self, grid: Equirect, i: u32) -> Result<ColumnLayout, Error> {
+        if i >= grid.width() {
+            return Err(Error::OutOfRange { what: "column", allowed: "below the grid width" });
+        }
+        let lon = grid.lon_of_u(f64::from(i) + 0.5);
+        let (s, c) = math::sin_cos(lon);
+        let hit = self.cast(DVec2::new(s, c));
+        let (ceiling_v, floor_v) = self.boundary_rows(grid, hit.distance);
+        Ok(ColumnLayout { hit, ceiling_v, floor_v })
+    }
+
+    /// Distance from the camera to the room's surface (wall, floor or ceiling) along the
+    /// direction of `ll`.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::{LonLat, Room}; use glam::DVec2;
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
+    /// assert_eq!(room.surface_distance(LonLat::new(0.0, -core::f64::consts::FRAC_PI_2).unwrap()), 1.5);
+    /// ```
+    #[must_use]
+    pub fn surface_distance(&self, ll: LonLat) -> f64 {
+        let (s, c) = math::sin_cos(ll.lon());
+        let rho = self.cast(DVec2::new(s, c)).distance;
+        let (st, ct) = math::sin_cos(ll.lat());
+        self.distance_in_column(rho, st, ct)
+    }
+
+    /// Distance along a ray of latitude `(sin θ, cos θ)` in a column whose wall is at `rho`.
+    #[inline]
+    fn distance_in_column(&self, rho: f64, sin_lat: f64, cos_lat: f64) -> f64 {
+        let wall = if cos_lat > 0.0 { rho / cos_lat } else { f64::INFINITY };
+        let plane = if sin_lat > 0.0 {
+            self.ceiling_z / sin_lat
+        } else if sin_lat < 0.0 {
+            self.floor_z / sin_lat
+        } else {
+            f64::INFINITY
+        };
+        wall.min(plane)
+    }
+
+    /// Writes the layout depth of every pixel: the distance from the camera to the room's
+    /// surface along the pixel-centre ray, metres, into a 1-channel map on an equirectangular grid.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] unless `out` has 1 channel, [`Error::Grid`] unless it is `W = 2H`.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::{FeatureMapMut, Room}; use glam::DVec2;
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
+    /// let mut depth = vec![0.0f32; 64 * 128];
+    /// room.layout_depth(FeatureMapMut::from_slice(&mut depth, 1, 64, 128).unwrap()).unwrap();
+    /// assert!(depth.iter().all(|&d| d > 0.9 && d < 3.5));
+    /// ```
+    pub fn layout_depth(&self, mut out: FeatureMapMut<'_>) -> Result<(), Error> {
+        if out.channels() != 1 {
+            return Err(Error::OutOfRange { what: "layout depth channels", allowed: "exactly 1" });
+        }
+        let grid = out.grid()?;
+        let w = grid.width() as usize;
+        let data = out.as_mut_slice();
+        for i in 0..w {
+            let (s, c) = math::sin_cos(grid.lon_of_u(i as f64 + 0.5));
+            let rho = self.cast(DVec2::new(s, c)).distance;
+            for (j, row) in data.chunks_exact_mut(w).enumerate() {
+                let (st, ct) = math::sin_cos(grid.lat_of_v(j as f64 + 0.5));
+                row[i] = self.distance_in_column(rho, st, ct) as f32;
+            }
+        }
+        Ok(())
+    }
+
+    /// Projects every corner into `grid`, with visibility, into `out[..N]`; returns `N`.
+    ///
+    /// A corner is hidden when the horizontal segment from the camera to it crosses a wall that
+    /// does not end at it (walls span floor to ceiling, so the floor plan decides).
+    ///
+    /// # Errors
+    /// [`Error::BufferLength`] when `out` is shorter than the number of corners.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::{Equirect, ProjectedCorner, Room}; use glam::DVec2;
+    /// // An L-shaped room: the reflex corner hides the far end of the leg.
+    /// let l = [DVec2::new(-1.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(1.0, 1.0),
+    ///          DVec2::new(5.0, 1.0), DVec2::new(5.0, 3.0), DVec2::new(-1.0, 3.0)];
+    /// let room = Room::new(&l, -1.5, 1.0).unwrap();
+    /// let mut out = [ProjectedCorner { ceiling: DVec2::ZERO, floor: DVec2::ZERO, distance: 0.0, visible: false }; 6];
+    /// let n = room.project_corners(Equirect::new(512, 256).unwrap(), &mut out).unwrap();
+    /// assert_eq!(n, 6);
+    /// assert!(out[2].visible && !out[3].visible && !out[4].visible && out[5].visible);
+    /// ```
+    pub fn project_corners(&self, grid: Equirect, out: &mut [ProjectedCorner]) -> Result<usize, Error> {
+        let n = self.len;
+        if out.len() < n {
+            return Err(Error::BufferLength { what: "projected corners", expected: n, actual: out.len() });
+        }
+        for (k, slot) in out[..n].iter_mut().enumerate() {
+            let p = self.corners[k];
+            let distance = p.length();
+            let (ceiling_v, floor_v) = self.boundary_rows(grid, distance);
+            let u = grid.u_of_lon(math::atan2(p.x, p.y));
+            *slot = ProjectedCorner {
+                ceiling: DVec2::new(u, ceiling_v),
+                floor: DVec2::new(u, floor_v),
+                distance,
+                visible: self.corner_visible(k),
+            };
+        }
+        Ok(n)
+    }
+
+    fn corner_visible(&self, k: usize) -> bool {
+        let n = self.len;
+        let p = self.corners[k];
+        (0..n).filter(|&m| m != k && (m + 1) % n != k).all(|m| {
+            let (a, b) = self.wall(m);
+            let e = b - a;
+            let denom = cross(p, e);
+            if denom == 0.0 {
+                return true; // parallel walls cannot cut the sight line
+            }
+            // Sight line s·p (s ∈ [0, 1)) against wall a + τ e (τ ∈ [0, 1]).
+            let s = cross(a, e) / denom;
+            let tau = cross(a, p) / denom;
+            !(s > 0.0 && s < 1.0 - 1e-12 && (0.0..=1.0).contains(&tau))
+        })
+    }
+
+    /// Writes the room's layout as seen from the camera in the file order (ceiling, floor, … per
+    /// corner, polygon order) into `out[..2N]`; returns `2N`.
+    ///
+    /// # Errors
+    /// [`Error::BufferLength`] when `out` is shorter than `2N`.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::{CameraHeight, CornerOptions, Equirect, Room}; use glam::DVec2;
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-3.0, 2.0)];
+    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
+    /// let grid = Equirect::new(1024, 512).unwrap();
+    /// let mut points = [DVec2::ZERO; 8];
+    /// room.layout_points(grid, &mut points).unwrap();
+    /// let again = Room::from_corners(grid, &points, room.camera_height(), CornerOptions::default()).unwrap();
+    /// assert!((again.corners()[3] - DVec2::new(-3.0, 2.0)).length() < 1e-9);
+    /// ```
+    pub fn layout_points(&self, grid: Equirect, out: &mut [DVec2]) -> Result<usize, Error> {
+        let n = 2 * self.len;
+        if out.len() < n {
+            return Err(Error::BufferLength { what: "layout points", expected: n, actual: out.len() });
+        }
+        for (k, pair) in out[..n].chunks_exact_mut(2).enumerate() {
+            let p = self.corners[k];
+            let (ceiling_v, floor_v) = self.boundary_rows(grid, p.length());
+            let u = grid.u_of_lon(math::atan2(p.x, p.y));
+            pair[0] = DVec2::new(u, ceiling_v);
+            pair[1] = DVec2::new(u, floor_v);
+        }
+        Ok(n)
+    }
+
+    /// The longitude intervals over which a single wall is visible, in increasing longitude,
+    /// covering the full circle once, into `out`; returns how many.
+    ///
+    /// The visible wall can only change at a corner's longitude (walls never cross), so the spans
+    /// run between consecutive corner longitudes, merged where the same wall continues.
+    ///
+    /// # Errors
+    /// [`Error::BufferLength`] when `out` is shorter than the number of corners (the most spans).
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::{Room, VisibleSpan}; use glam::DVec2;
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
+    /// let mut spans = [VisibleSpan { start: 0.0, end: 0.0, wall: 0 }; 4];
+    /// let n = room.visible_spans(&mut spans).unwrap();
+    /// assert_eq!(n, 4);
+    /// let total: f64 = spans.iter().map(|s| s.end - s.start).sum();
+    /// assert!((total - 2.0 * core::f64::consts::PI).abs() < 1e-12);
+    /// ```
+    pub fn visible_spans(&self, out: &mut [VisibleSpan]) -> Result<usize, Error> {
+        let n = self.len;
+        if out.len() < n {
+            return Err(Error::BufferLength { what: "visible spans", expected: n, actual: out.len() });
+        }
+        let mut lons = [0.0; MAX_CORNERS];
+        for (lon, p) in lons.iter_mut().zip(self.corners()) {
+            *lon = math::wrap_angle(math::atan2(p.x, p.y));
+        }
+        let lons = &mut lons[..n];
+        sort_small(lons);
+        let mut count = 0;
+        for k in 0..n {
+            let start = lons[k];
+            let end = if k + 1 < n { lons[k + 1] } else { lons[0] + math::TAU };
+            if end - start <= 0.0 {
+                continue; // two corners in one direction
+            }
+            let (s, c) = math::sin_cos(0.5 * (start + end));
+            let wall = self.cast(DVec2::new(s, c)).wall;
+            if count > 0 && out[count - 1].wall == wall {
+                out[count - 1].end = end;
+            } else {
+                out[count] = VisibleSpan { start, end, wall };
+                count += 1;
+            }
+        }
+        // The last span may continue the first one across the start angle.
+        if count > 1 && out[count - 1].wall == out[0].wall {
+            out[0].start = out[count - 1].start - math::TAU;
+            count -= 1;
+        }
+        if out[0].start < -math::PI {
+            out[0].start += math::TAU;
+            out[0].end += math::TAU;
+            out[..count].rotate_left(1);
+        }
+        Ok(count)
+    }
+}

@@ -1,0 +1,136 @@
+//! Property tests of the named invariants: coordinate round trips, the warp map, the splat.
+
+mod common;
+
+use common::{column, column_distance, row};
+use pnvs_core::{
+    DVec2, DVec3, Equirect, FeatureMap, FeatureMapRef, SplatOptions, SplatOutput, Warp, WeightDepth, ZBuffer,
+    splat,
+};
+use proptest::prelude::*;
+
+fn grid() -> impl Strategy<Value = Equirect> {
+    prop_oneof![Just(1u32), Just(2), Just(3), Just(64), Just(256), Just(512), Just(4096)]
+        .prop_map(|h| Equirect::with_height(h).unwrap())
+}
+
+fn grid_and_uv() -> impl Strategy<Value = (Equirect, DVec2)> {
+    grid().prop_flat_map(|g| (Just(g), column(g.width()), row(g.height())).prop_map(|(g, u, v)| (g, DVec2::new(u, v))))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// pixel → sphere → camera point → sphere → pixel returns within 1e-4 px, at the seam and the poles too.
+    #[test]
+    fn pixel_point_round_trip((g, uv) in grid_and_uv(), r in prop_oneof![1e-3f64..1e3, Just(1.0)]) {
+        let p = g.uv_to_point(uv, r).unwrap();
+        let (back, dist) = g.point_to_uv(p).unwrap();
+        let du = column_distance(back.x, uv.x, f64::from(g.width()));
+        prop_assert!(du <= 1e-4 && (back.y - uv.y).abs() <= 1e-4, "{uv:?} → {p:?} → {back:?}");
+        prop_assert!((0.0..f64::from(g.width())).contains(&back.x), "u out of [0, W): {back:?}");
+        prop_assert!((dist - r).abs() <= 1e-9 * r);
+    }
+
+    /// The warp map with t = 0 on one grid is the identity.
+    #[test]
+    fn warp_with_zero_translation_is_identity((g, uv) in grid_and_uv(), d in 1e-2f64..100.0) {
+        let w = Warp::new(g, g, DVec3::ZERO).unwrap().map(uv, d).unwrap();
+        prop_assert!(column_distance(w.uv.x, uv.x, f64::from(g.width())) <= 1e-6, "{uv:?} → {w:?}");
+        prop_assert!((w.uv.y - uv.y).abs() <= 1e-6);
+        prop_assert!((w.distance - d).abs() <= 1e-9 * d);
+    }
+
+    /// f(t) then f(−t) returns to the source pixel (onto a target grid of another size and back).
+    #[test]
+    fn warp_there_and_back(
+        (g, uv) in grid_and_uv(),
+        target_height in prop_oneof![Just(128u32), Just(256), Just(1024)],
+        d in 0.1f64..50.0,
+        t in (-2.0f64..2.0, -2.0f64..2.0, -1.0f64..1.0),
+    ) {
+        let target = Equirect::with_height(target_height).unwrap();
+        let t = DVec3::new(t.0, t.1, t.2);
+        let warp = Warp::new(g, target, t).unwrap();
+        let Some(there) = warp.map(uv, d) else { return Ok(()) };
+        let back = warp.inverse().map(there.uv, there.distance).unwrap();
+        prop_assert!(column_distance(back.uv.x, uv.x, f64::from(g.width())) <= 1e-4, "{uv:?} → {there:?} → {back:?}");
+        prop_assert!((back.uv.y - uv.y).abs() <= 1e-4);
+        prop_assert!((back.distance - d).abs() <= 1e-9 * d.max(1.0));
+    }
+}
+
+fn splat_case() -> impl Strategy<Value = (usize, usize, Vec<f32>, Vec<f32>)> {
+    (1usize..=4, prop_oneof![Just(1usize), Just(2), Just(5), Just(16)]).prop_flat_map(|(c, h)| {
+        let n = h * 2 * h;
+        (Just(c), Just(h), prop::collection::vec(-10.0f32..10.0, c * n), prop::collection::vec(0.2f32..30.0, n))
+    })
+}
+
+fn run_splat(
+    c: usize,
+    (sh, th): (usize, usize),
+    features: &[f32],
+    depth: &[f32],
+    t: DVec3,
+    options: SplatOptions,
+) -> (FeatureMap, Vec<f32>, Vec<f32>) {
+    let mut out = FeatureMap::zeros(c, th, 2 * th).unwrap();
+    let mut weights = vec![0.0; th * 2 * th];
+    let mut zbuf = vec![0.0; th * 2 * th];
+    let src = FeatureMapRef::from_slice(features, c, sh, 2 * sh).unwrap();
+    let output = SplatOutput { features: out.view_mut(), weights: &mut weights, depth: &mut zbuf };
+    splat(src, depth, t, output, options).unwrap();
+    (out, weights, zbuf)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// With t = 0 onto the source grid, every z-buffer reproduces the input.
+    #[test]
+    fn splat_with_zero_translation_reproduces_input(
+        (c, h, features, depth) in splat_case(),
+        zbuffer in prop_oneof![
+            Just(ZBuffer::Soft { d_max: 10.0 }),
+            Just(ZBuffer::Softmax { temperature: 0.5 }),
+            Just(ZBuffer::Hard),
+        ],
+    ) {
+        let options = SplatOptions { zbuffer, ..Default::default() };
+        let (out, weights, zbuf) = run_splat(c, (h, h), &features, &depth, DVec3::ZERO, options);
+        for (k, (&a, &b)) in out.as_slice().iter().zip(&features).enumerate() {
+            prop_assert!((a - b).abs() <= 1e-5 * b.abs().max(1.0), "element {k}: {a} vs {b}");
+        }
+        prop_assert!(weights.iter().all(|&w| w > 0.0));
+        for (&z, &d) in zbuf.iter().zip(&depth) {
+            prop_assert!((z - d).abs() <= 1e-5 * d, "{z} vs {d}");
+        }
+    }
+
+    /// Σ over the target of Σw equals Σ over the source of exp(−D/d_max), for either depth.
+    #[test]
+    fn splat_conserves_weight(
+        (c, h, features, depth) in splat_case(),
+        target_height in prop_oneof![Just(1usize), Just(3), Just(8)],
+        t in (-1.0f64..1.0, -1.0f64..1.0, -0.5f64..0.5),
+        source_depth in any::<bool>(),
+    ) {
+        let t = DVec3::new(t.0, t.1, t.2);
+        let weight_depth = if source_depth { WeightDepth::Source } else { WeightDepth::Target };
+        let options = SplatOptions { weight_depth, ..Default::default() };
+        let (_, weights, _) = run_splat(c, (h, target_height), &features, &depth, t, options);
+        let src = Equirect::with_height(h as u32).unwrap();
+        let warp = Warp::new(src, Equirect::with_height(target_height as u32).unwrap(), t).unwrap();
+        let mut expected = 0.0f64;
+        for (k, &d) in depth.iter().enumerate() {
+            let uv = src.pixel_center((k % (2 * h)) as u32, (k / (2 * h)) as u32);
+            if let Some(hit) = warp.map(uv, f64::from(d)) {
+                let dz = if source_depth { f64::from(d) } else { hit.distance };
+                expected += (-dz / 10.0).exp();
+            }
+        }
+        let total: f64 = weights.iter().map(|&w| f64::from(w)).sum();
+        prop_assert!((total - expected).abs() <= 1e-4 * expected, "{total} vs {expected}");
+    }
+}
