@@ -1,1 +1,5 @@
+//! The library behind the `pnvs` command: file formats and the jobs the subcommands run.
 
+pub mod image_io;
+pub mod layout_file;
+pub mod warp;

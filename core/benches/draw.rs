@@ -9,8 +9,18 @@ use std::hint::black_box;
 fn rooms() -> [(&'static str, Room); 2] {
     let p = DVec2::new;
     let cuboid = [p(-2.0, -1.5), p(3.0, -1.5), p(3.0, 2.5), p(-2.0, 2.5)];
-    let l = [p(-1.0, -1.0), p(4.0, -1.0), p(4.0, 1.0), p(1.0, 1.0), p(1.0, 4.0), p(-1.0, 4.0)];
-    [("cuboid", Room::new(&cuboid, -1.6, 1.2).unwrap()), ("l_shape", Room::new(&l, -1.6, 1.2).unwrap())]
+    let l = [
+        p(-1.0, -1.0),
+        p(4.0, -1.0),
+        p(4.0, 1.0),
+        p(1.0, 1.0),
+        p(1.0, 4.0),
+        p(-1.0, 4.0),
+    ];
+    [
+        ("cuboid", Room::new(&cuboid, -1.6, 1.2).unwrap()),
+        ("l_shape", Room::new(&l, -1.6, 1.2).unwrap()),
+    ]
 }
 
 fn bench_draw(c: &mut Criterion) {

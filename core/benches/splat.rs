@@ -10,7 +10,12 @@ const SRC_H: usize = 512;
 const DST_H: usize = 256;
 
 fn scene_depth() -> Vec<f32> {
-    let poly = [DVec2::new(-2.0, -1.5), DVec2::new(3.0, -1.5), DVec2::new(3.0, 2.5), DVec2::new(-2.0, 2.5)];
+    let poly = [
+        DVec2::new(-2.0, -1.5),
+        DVec2::new(3.0, -1.5),
+        DVec2::new(3.0, 2.5),
+        DVec2::new(-2.0, 2.5),
+    ];
     let room = Room::new(&poly, -1.6, 1.2).unwrap();
     let mut depth = FeatureMap::zeros(1, SRC_H, 2 * SRC_H).unwrap();
     room.layout_depth(depth.view_mut()).unwrap();
@@ -19,7 +24,9 @@ fn scene_depth() -> Vec<f32> {
 
 fn features(c: usize) -> FeatureMap {
     let n = SRC_H * 2 * SRC_H;
-    let data = (0..c * n).map(|k| ((k * 2_654_435_761) % 1000) as f32 / 1000.0).collect();
+    let data = (0..c * n)
+        .map(|k| ((k * 2_654_435_761) % 1000) as f32 / 1000.0)
+        .collect();
     FeatureMap::from_vec(data, c, SRC_H, 2 * SRC_H).unwrap()
 }
 
@@ -28,18 +35,31 @@ fn features(c: usize) -> FeatureMap {
 fn reference(src: &FeatureMap, depth: &[f32], t: DVec3, out: &mut [f32], weights: &mut [f32]) {
     let (c, sh, sw) = (src.channels(), src.height(), src.width());
     let (th, tw) = (DST_H, 2 * DST_H);
-    let warp = Warp::new(Equirect::with_height(sh as u32).unwrap(), Equirect::with_height(th as u32).unwrap(), t).unwrap();
+    let warp = Warp::new(
+        Equirect::with_height(sh as u32).unwrap(),
+        Equirect::with_height(th as u32).unwrap(),
+        t,
+    )
+    .unwrap();
     out.fill(0.0);
     weights.fill(0.0);
     for j in 0..sh {
         for i in 0..sw {
             let d = depth[j * sw + i];
-            let Some(hit) = warp.map(DVec2::new(i as f64 + 0.5, j as f64 + 0.5), f64::from(d)) else { continue };
+            let Some(hit) = warp.map(DVec2::new(i as f64 + 0.5, j as f64 + 0.5), f64::from(d))
+            else {
+                continue;
+            };
             let z = (-hit.distance / 10.0).exp() as f32;
             let (x, y) = (hit.uv.x - 0.5, hit.uv.y - 0.5);
             let (fx, fy) = ((x - x.floor()) as f32, (y - y.floor()) as f32);
             let (i0, j0) = (x.floor() as i64, y.floor() as i64);
-            for (di, dj, b) in [(0, 0, (1.0 - fx) * (1.0 - fy)), (1, 0, fx * (1.0 - fy)), (0, 1, (1.0 - fx) * fy), (1, 1, fx * fy)] {
+            for (di, dj, b) in [
+                (0, 0, (1.0 - fx) * (1.0 - fy)),
+                (1, 0, fx * (1.0 - fy)),
+                (0, 1, (1.0 - fx) * fy),
+                (1, 1, fx * fy),
+            ] {
                 let (mut ti, mut tj) = (i0 + di, j0 + dj);
                 if tj < 0 {
                     tj = -1 - tj;
@@ -58,7 +78,10 @@ fn reference(src: &FeatureMap, depth: &[f32], t: DVec3, out: &mut [f32], weights
         }
     }
     for ch in 0..c {
-        for (x, &w) in out[ch * th * tw..][..th * tw].iter_mut().zip(weights.iter()) {
+        for (x, &w) in out[ch * th * tw..][..th * tw]
+            .iter_mut()
+            .zip(weights.iter())
+        {
             *x /= w + 1e-8;
         }
     }
@@ -77,7 +100,11 @@ fn bench_splat(c: &mut Criterion) {
         let mut zbuf = vec![0.0f32; DST_H * 2 * DST_H];
         group.bench_function(BenchmarkId::new("pnvs_core", channels), |b| {
             b.iter(|| {
-                let output = SplatOutput { features: out.view_mut(), weights: &mut weights, depth: &mut zbuf };
+                let output = SplatOutput {
+                    features: out.view_mut(),
+                    weights: &mut weights,
+                    depth: &mut zbuf,
+                };
                 black_box(splat(src.view(), &depth, t, output, SplatOptions::default()).unwrap())
             });
         });
@@ -87,9 +114,18 @@ fn bench_splat(c: &mut Criterion) {
         });
         // Same formula: the two must agree.
         reference(&src, &depth, t, &mut ref_out, &mut weights);
-        let output = SplatOutput { features: out.view_mut(), weights: &mut weights, depth: &mut zbuf };
+        let output = SplatOutput {
+            features: out.view_mut(),
+            weights: &mut weights,
+            depth: &mut zbuf,
+        };
         splat(src.view(), &depth, t, output, SplatOptions::default()).unwrap();
-        let max_diff = out.as_slice().iter().zip(&ref_out).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+        let max_diff = out
+            .as_slice()
+            .iter()
+            .zip(&ref_out)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f32::max);
         assert!(max_diff < 1e-4, "splat and reference differ by {max_diff}");
     }
     group.finish();

@@ -17,11 +17,18 @@ fn element_count(channels: usize, height: usize, width: usize) -> Result<usize, 
 
 fn check_shape(len: usize, channels: usize, height: usize, width: usize) -> Result<(), Error> {
     if channels == 0 || height == 0 || width == 0 {
-        return Err(Error::OutOfRange { what: "feature map shape", allowed: "non-zero in every dimension" });
+        return Err(Error::OutOfRange {
+            what: "feature map shape",
+            allowed: "non-zero in every dimension",
+        });
     }
     let expected = element_count(channels, height, width)?;
     if len != expected {
-        return Err(Error::BufferLength { what: "feature map", expected, actual: len });
+        return Err(Error::BufferLength {
+            what: "feature map",
+            expected,
+            actual: len,
+        });
     }
     Ok(())
 }
@@ -65,7 +72,10 @@ macro_rules! shape_accessors {
         /// [`Error::Grid`] when the map is not `W = 2H` or exceeds the grid limits.
         pub fn grid(&self) -> Result<Equirect, Error> {
             let (Ok(w), Ok(h)) = (u32::try_from(self.width), u32::try_from(self.height)) else {
-                return Err(Error::Grid { width: u32::MAX, height: u32::MAX });
+                return Err(Error::Grid {
+                    width: u32::MAX,
+                    height: u32::MAX,
+                });
             };
             Equirect::new(w, h)
         }
@@ -96,9 +106,19 @@ impl<'a> FeatureMapRef<'a> {
     /// # Errors
     /// [`Error::OutOfRange`] for a zero dimension, [`Error::ShapeOverflow`] when the element count
     /// overflows, [`Error::BufferLength`] when `data.len()` differs from it.
-    pub fn from_slice(data: &'a [f32], channels: usize, height: usize, width: usize) -> Result<Self, Error> {
+    pub fn from_slice(
+        data: &'a [f32],
+        channels: usize,
+        height: usize,
+        width: usize,
+    ) -> Result<Self, Error> {
         check_shape(data.len(), channels, height, width)?;
-        Ok(Self { data, channels, height, width })
+        Ok(Self {
+            data,
+            channels,
+            height,
+            width,
+        })
     }
 
     /// All elements, CHW.
@@ -140,9 +160,19 @@ impl<'a> FeatureMapMut<'a> {
     ///
     /// # Errors
     /// As [`FeatureMapRef::from_slice`].
-    pub fn from_slice(data: &'a mut [f32], channels: usize, height: usize, width: usize) -> Result<Self, Error> {
+    pub fn from_slice(
+        data: &'a mut [f32],
+        channels: usize,
+        height: usize,
+        width: usize,
+    ) -> Result<Self, Error> {
         check_shape(data.len(), channels, height, width)?;
-        Ok(Self { data, channels, height, width })
+        Ok(Self {
+            data,
+            channels,
+            height,
+            width,
+        })
     }
 
     /// All elements, CHW.
@@ -167,13 +197,23 @@ impl<'a> FeatureMapMut<'a> {
     /// A read-only view of the same memory.
     #[must_use]
     pub fn as_ref(&self) -> FeatureMapRef<'_> {
-        FeatureMapRef { data: self.data, channels: self.channels, height: self.height, width: self.width }
+        FeatureMapRef {
+            data: self.data,
+            channels: self.channels,
+            height: self.height,
+            width: self.width,
+        }
     }
 
     /// A shorter-lived mutable view of the same memory.
     #[must_use]
     pub fn reborrow(&mut self) -> FeatureMapMut<'_> {
-        FeatureMapMut { data: self.data, channels: self.channels, height: self.height, width: self.width }
+        FeatureMapMut {
+            data: self.data,
+            channels: self.channels,
+            height: self.height,
+            width: self.width,
+        }
     }
 
     shape_accessors!();
@@ -209,34 +249,65 @@ impl FeatureMap {
     /// (checked before allocating), [`Error::ShapeOverflow`] on overflow.
     pub fn zeros(channels: usize, height: usize, width: usize) -> Result<Self, Error> {
         if channels == 0 || height == 0 || width == 0 {
-            return Err(Error::OutOfRange { what: "feature map shape", allowed: "non-zero in every dimension" });
+            return Err(Error::OutOfRange {
+                what: "feature map shape",
+                allowed: "non-zero in every dimension",
+            });
         }
         let n = element_count(channels, height, width)?;
         if n > Self::MAX_ELEMENTS {
-            return Err(Error::OutOfRange { what: "feature map size", allowed: "at most 2^30 elements" });
+            return Err(Error::OutOfRange {
+                what: "feature map size",
+                allowed: "at most 2^30 elements",
+            });
         }
-        Ok(Self { data: alloc::vec![0.0; n], channels, height, width })
+        Ok(Self {
+            data: alloc::vec![0.0; n],
+            channels,
+            height,
+            width,
+        })
     }
 
     /// Takes ownership of `data` as a `channels × height × width` map.
     ///
     /// # Errors
     /// As [`FeatureMapRef::from_slice`].
-    pub fn from_vec(data: alloc::vec::Vec<f32>, channels: usize, height: usize, width: usize) -> Result<Self, Error> {
+    pub fn from_vec(
+        data: alloc::vec::Vec<f32>,
+        channels: usize,
+        height: usize,
+        width: usize,
+    ) -> Result<Self, Error> {
         check_shape(data.len(), channels, height, width)?;
-        Ok(Self { data, channels, height, width })
+        Ok(Self {
+            data,
+            channels,
+            height,
+            width,
+        })
     }
 
     /// A read-only view.
     #[must_use]
     pub fn view(&self) -> FeatureMapRef<'_> {
-        FeatureMapRef { data: &self.data, channels: self.channels, height: self.height, width: self.width }
+        FeatureMapRef {
+            data: &self.data,
+            channels: self.channels,
+            height: self.height,
+            width: self.width,
+        }
     }
 
     /// A mutable view.
     #[must_use]
     pub fn view_mut(&mut self) -> FeatureMapMut<'_> {
-        FeatureMapMut { data: &mut self.data, channels: self.channels, height: self.height, width: self.width }
+        FeatureMapMut {
+            data: &mut self.data,
+            channels: self.channels,
+            height: self.height,
+            width: self.width,
+        }
     }
 
     /// All elements, CHW.
@@ -283,11 +354,20 @@ impl FeatureMap {
 /// ```
 pub fn upsample_nearest_2x(src: FeatureMapRef<'_>, dst: FeatureMapMut<'_>) -> Result<(), Error> {
     if dst.channels != src.channels || dst.height != 2 * src.height || dst.width != 2 * src.width {
-        return Err(Error::ShapeMismatch { what: "upsampled map must have the same channels and twice the height and width" });
+        return Err(Error::ShapeMismatch {
+            what: "upsampled map must have the same channels and twice the height and width",
+        });
     }
     let (w, dw) = (src.width, dst.width);
-    for (src_plane, dst_plane) in src.data.chunks_exact(src.plane_len()).zip(dst.data.chunks_exact_mut(4 * src.plane_len())) {
-        for (src_row, dst_rows) in src_plane.chunks_exact(w).zip(dst_plane.chunks_exact_mut(2 * dw)) {
+    for (src_plane, dst_plane) in src
+        .data
+        .chunks_exact(src.plane_len())
+        .zip(dst.data.chunks_exact_mut(4 * src.plane_len()))
+    {
+        for (src_row, dst_rows) in src_plane
+            .chunks_exact(w)
+            .zip(dst_plane.chunks_exact_mut(2 * dw))
+        {
             let (top, bottom) = dst_rows.split_at_mut(dw);
             for (pair, &x) in top.chunks_exact_mut(2).zip(src_row) {
                 pair[0] = x;
@@ -307,12 +387,22 @@ mod tests {
     fn shapes_are_checked() {
         let data = [0.0f32; 12];
         assert!(FeatureMapRef::from_slice(&data, 1, 3, 4).is_ok());
-        assert!(matches!(FeatureMapRef::from_slice(&data, 1, 0, 4), Err(Error::OutOfRange { .. })));
+        assert!(matches!(
+            FeatureMapRef::from_slice(&data, 1, 0, 4),
+            Err(Error::OutOfRange { .. })
+        ));
         assert!(matches!(
             FeatureMapRef::from_slice(&data, 2, 3, 4),
-            Err(Error::BufferLength { expected: 24, actual: 12, .. })
+            Err(Error::BufferLength {
+                expected: 24,
+                actual: 12,
+                ..
+            })
         ));
-        assert_eq!(FeatureMapRef::from_slice(&data, usize::MAX, 3, 4).unwrap_err(), Error::ShapeOverflow);
+        assert_eq!(
+            FeatureMapRef::from_slice(&data, usize::MAX, 3, 4).unwrap_err(),
+            Error::ShapeOverflow
+        );
     }
 
     #[test]
@@ -320,7 +410,11 @@ mod tests {
         let src = [0.0f32; 8];
         let mut dst = [0.0f32; 32];
         let s = FeatureMapRef::from_slice(&src, 1, 2, 4).unwrap();
-        assert!(upsample_nearest_2x(s, FeatureMapMut::from_slice(&mut dst, 2, 2, 8).unwrap()).is_err());
-        assert!(upsample_nearest_2x(s, FeatureMapMut::from_slice(&mut dst, 1, 4, 8).unwrap()).is_ok());
+        assert!(
+            upsample_nearest_2x(s, FeatureMapMut::from_slice(&mut dst, 2, 2, 8).unwrap()).is_err()
+        );
+        assert!(
+            upsample_nearest_2x(s, FeatureMapMut::from_slice(&mut dst, 1, 4, 8).unwrap()).is_ok()
+        );
     }
 }

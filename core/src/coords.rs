@@ -56,9 +56,15 @@ impl LonLat {
         let lon = finite(lon, "longitude")?;
         let lat = finite(lat, "latitude")?;
         if math::abs(lat) > math::FRAC_PI_2 {
-            return Err(Error::OutOfRange { what: "latitude", allowed: "within [−π/2, π/2]" });
+            return Err(Error::OutOfRange {
+                what: "latitude",
+                allowed: "within [−π/2, π/2]",
+            });
         }
-        Ok(Self { lon: math::wrap_angle(lon), lat })
+        Ok(Self {
+            lon: math::wrap_angle(lon),
+            lat,
+        })
     }
 
     /// Longitude `φ ∈ [−π, π)`.
@@ -87,10 +93,15 @@ impl LonLat {
     /// [`Error::NonFinite`] for a non-finite vector, [`Error::OutOfRange`] for the zero vector.
     pub fn from_vector(v: DVec3) -> Result<Self, Error> {
         if !v.is_finite() {
-            return Err(Error::NonFinite { what: "direction vector" });
+            return Err(Error::NonFinite {
+                what: "direction vector",
+            });
         }
         if v == DVec3::ZERO {
-            return Err(Error::OutOfRange { what: "direction vector", allowed: "non-zero" });
+            return Err(Error::OutOfRange {
+                what: "direction vector",
+                allowed: "non-zero",
+            });
         }
         Ok(lonlat_of(v))
     }
@@ -99,7 +110,10 @@ impl LonLat {
 /// Direction of a finite non-zero vector, unchecked.
 #[inline]
 pub(crate) fn lonlat_of(v: DVec3) -> LonLat {
-    LonLat { lon: math::wrap_angle(math::atan2(v.x, v.y)), lat: math::atan2(v.z, math::hypot(v.x, v.y)) }
+    LonLat {
+        lon: math::wrap_angle(math::atan2(v.x, v.y)),
+        lat: math::atan2(v.z, math::hypot(v.x, v.y)),
+    }
 }
 
 /// Where a source point lands in the target view: the output of the warp map [`Warp::map`].
@@ -132,7 +146,10 @@ impl Equirect {
     /// As [`Equirect::new`].
     pub const fn with_height(height: u32) -> Result<Self, Error> {
         if height > Self::MAX_HEIGHT {
-            return Err(Error::Grid { width: u32::MAX, height });
+            return Err(Error::Grid {
+                width: u32::MAX,
+                height,
+            });
         }
         Self::new(2 * height, height)
     }
@@ -202,12 +219,20 @@ impl Equirect {
     /// ```
     pub fn uv_to_lonlat(self, uv: DVec2) -> Result<LonLat, Error> {
         if !uv.is_finite() {
-            return Err(Error::NonFinite { what: "image coordinates" });
+            return Err(Error::NonFinite {
+                what: "image coordinates",
+            });
         }
         if !(0.0..=f64::from(self.height)).contains(&uv.y) {
-            return Err(Error::OutOfRange { what: "image row v", allowed: "within [0, H]" });
+            return Err(Error::OutOfRange {
+                what: "image row v",
+                allowed: "within [0, H]",
+            });
         }
-        Ok(LonLat { lon: math::wrap_angle(self.lon_of_u(uv.x)), lat: self.lat_of_v(uv.y) })
+        Ok(LonLat {
+            lon: math::wrap_angle(self.lon_of_u(uv.x)),
+            lat: self.lat_of_v(uv.y),
+        })
     }
 
     /// `(φ, θ)` → image coordinates `(u, v)`, `u ∈ [0, W)`, `v ∈ [0, H]`.
@@ -272,7 +297,10 @@ impl Equirect {
     pub fn uv_to_point(self, uv: DVec2, distance: f64) -> Result<DVec3, Error> {
         let r = finite(distance, "distance")?;
         if r < 0.0 {
-            return Err(Error::OutOfRange { what: "distance", allowed: "non-negative" });
+            return Err(Error::OutOfRange {
+                what: "distance",
+                allowed: "non-negative",
+            });
         }
         Ok(self.uv_to_direction(uv)? * r)
     }
@@ -331,9 +359,15 @@ impl Warp {
     /// [`Error::NonFinite`] for a non-finite translation.
     pub fn new(source: Equirect, target: Equirect, translation: DVec3) -> Result<Self, Error> {
         if !translation.is_finite() {
-            return Err(Error::NonFinite { what: "translation" });
+            return Err(Error::NonFinite {
+                what: "translation",
+            });
         }
-        Ok(Self { source, target, translation })
+        Ok(Self {
+            source,
+            target,
+            translation,
+        })
     }
 
     /// The source grid.
@@ -357,7 +391,11 @@ impl Warp {
     /// The inverse map: target pixels back to source pixels (translation `−t`).
     #[must_use]
     pub fn inverse(&self) -> Self {
-        Self { source: self.target, target: self.source, translation: -self.translation }
+        Self {
+            source: self.target,
+            target: self.source,
+            translation: -self.translation,
+        }
     }
 
     /// Maps source image coordinates `uv` with depth `depth` (distance from the source camera,
@@ -382,7 +420,10 @@ impl Warp {
         if !(distance >= Self::MIN_DISTANCE && distance.is_finite()) {
             return None;
         }
-        Some(Warped { uv: self.target.lonlat_to_uv(lonlat_of(q)), distance })
+        Some(Warped {
+            uv: self.target.lonlat_to_uv(lonlat_of(q)),
+            distance,
+        })
     }
 }
 
@@ -406,8 +447,14 @@ mod tests {
     fn seam_wraps_to_the_left_edge() {
         let g = Equirect::new(8, 4).unwrap();
         // Straight back (φ = ±π) is u = 0, never u = W.
-        assert_eq!(g.direction_to_uv(DVec3::new(0.0, -1.0, 0.0)).unwrap().x, 0.0);
-        assert_eq!(g.direction_to_uv(DVec3::new(-0.0, -1.0, 0.0)).unwrap().x, 0.0);
+        assert_eq!(
+            g.direction_to_uv(DVec3::new(0.0, -1.0, 0.0)).unwrap().x,
+            0.0
+        );
+        assert_eq!(
+            g.direction_to_uv(DVec3::new(-0.0, -1.0, 0.0)).unwrap().x,
+            0.0
+        );
         let u = g.direction_to_uv(DVec3::new(-1e-300, -1.0, 0.0)).unwrap().x;
         assert!((0.0..8.0).contains(&u));
     }
@@ -421,7 +468,10 @@ mod tests {
         assert!(g.uv_to_point(DVec2::new(1.0, 1.0), -1.0).is_err());
         assert!(Warp::new(g, g, DVec3::new(f64::INFINITY, 0.0, 0.0)).is_err());
         let w = Warp::new(g, g, DVec3::Y).unwrap();
-        assert!(w.map(DVec2::new(4.0, 2.0), 1.0).is_none(), "point at the target camera");
+        assert!(
+            w.map(DVec2::new(4.0, 2.0), 1.0).is_none(),
+            "point at the target camera"
+        );
         assert!(w.map(DVec2::new(4.0, 2.0), 0.0).is_none());
         assert!(w.map(DVec2::new(4.0, 2.0), f64::NAN).is_none());
         assert!(Equirect::with_height(u32::MAX).is_err());

@@ -40,7 +40,10 @@ impl Sigma {
     pub fn new(sigma: f64) -> Result<Self, Error> {
         let sigma = finite(sigma, "sigma")?;
         if !(sigma > 0.0 && sigma <= Self::MAX) {
-            return Err(Error::OutOfRange { what: "sigma", allowed: "within (0, 64] pixels" });
+            return Err(Error::OutOfRange {
+                what: "sigma",
+                allowed: "within (0, 64] pixels",
+            });
         }
         Ok(Self(sigma))
     }
@@ -83,7 +86,11 @@ impl Canvas<'_> {
             let row = &mut self.plane[j as usize * self.width..][..self.width];
             for i in i0..=i1 {
                 let p = DVec2::new(i as f64 + 0.5, j as f64 + 0.5);
-                let t = if len2 > 0.0 { ((p - a).dot(ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+                let t = if len2 > 0.0 {
+                    ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
                 let d2 = (a + ab * t - p).length_squared();
                 if d2 <= r * r {
                     let value = math::exp(-d2 * self.inv_two_sigma2) as f32;
@@ -107,7 +114,11 @@ fn canvas<'a>(map: &'a mut FeatureMapMut<'_>, c: usize, sigma: Sigma) -> Canvas<
     }
 }
 
-fn check_map(map: &FeatureMapMut<'_>, channels: usize, what: &'static str) -> Result<Equirect, Error> {
+fn check_map(
+    map: &FeatureMapMut<'_>,
+    channels: usize,
+    what: &'static str,
+) -> Result<Equirect, Error> {
     if map.channels() != channels {
         return Err(Error::ShapeMismatch { what });
     }
@@ -115,7 +126,12 @@ fn check_map(map: &FeatureMapMut<'_>, channels: usize, what: &'static str) -> Re
 }
 
 fn project(room: &Room, grid: Equirect) -> ([ProjectedCorner; MAX_CORNERS], usize) {
-    let mut corners = [ProjectedCorner { ceiling: DVec2::ZERO, floor: DVec2::ZERO, distance: 0.0, visible: false }; MAX_CORNERS];
+    let mut corners = [ProjectedCorner {
+        ceiling: DVec2::ZERO,
+        floor: DVec2::ZERO,
+        distance: 0.0,
+        visible: false,
+    }; MAX_CORNERS];
     // The buffer holds MAX_CORNERS, the most a room has.
     let n = room.project_corners(grid, &mut corners).unwrap_or(0);
     (corners, n)
@@ -152,7 +168,11 @@ pub fn draw_boundaries(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) ->
         walls.segment(c.ceiling, c.floor);
     }
 
-    let mut spans = [VisibleSpan { start: 0.0, end: 0.0, wall: 0 }; MAX_CORNERS];
+    let mut spans = [VisibleSpan {
+        start: 0.0,
+        end: 0.0,
+        wall: 0,
+    }; MAX_CORNERS];
     let count = room.visible_spans(&mut spans).unwrap_or(0);
     let point = |span: &VisibleSpan, lon: f64| {
         let (s, c) = math::sin_cos(lon);
@@ -169,7 +189,11 @@ pub fn draw_boundaries(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) ->
             let dlon = (span.end - span.start) / steps as f64;
             let mut prev = pick(point(span, span.start));
             for k in 1..=steps {
-                let lon = if k == steps { span.end } else { span.start + k as f64 * dlon };
+                let lon = if k == steps {
+                    span.end
+                } else {
+                    span.start + k as f64 * dlon
+                };
                 let next = pick(point(span, lon));
                 // Subdivide steep steps so samples stay within 1 px in v as well.
                 let sub = math::ceil(math::abs(next.y - prev.y)).clamp(1.0, 256.0) as usize;

@@ -115,13 +115,22 @@ impl fmt::Display for Error {
                 "invalid equirectangular grid {width}×{height}: need width = 2·height, 0 < height ≤ {}",
                 crate::Equirect::MAX_HEIGHT
             ),
-            Self::BufferLength { what, expected, actual } => {
-                write!(f, "{what}: buffer has {actual} elements, the shape needs {expected}")
+            Self::BufferLength {
+                what,
+                expected,
+                actual,
+            } => {
+                write!(
+                    f,
+                    "{what}: buffer has {actual} elements, the shape needs {expected}"
+                )
             }
             Self::ShapeOverflow => write!(f, "buffer shape overflows the address space"),
             Self::ShapeMismatch { what } => write!(f, "shape mismatch: {what}"),
             Self::NonFinite { what } => write!(f, "{what} is not finite"),
-            Self::OutOfRange { what, allowed } => write!(f, "{what} out of range: must be {allowed}"),
+            Self::OutOfRange { what, allowed } => {
+                write!(f, "{what} out of range: must be {allowed}")
+            }
             Self::Layout(fault) => write!(f, "invalid layout: {fault}"),
             Self::CameraOutsideRoom => write!(f, "camera is not strictly inside the room"),
         }
@@ -132,15 +141,25 @@ impl fmt::Display for LayoutFault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             Self::OddCornerCount { points } => {
-                write!(f, "{points} points: corners come in (ceiling, floor) pairs, the count must be even")
+                write!(
+                    f,
+                    "{points} points: corners come in (ceiling, floor) pairs, the count must be even"
+                )
             }
             Self::WallCount { walls } => {
-                write!(f, "{walls} walls: need between 3 and {}", crate::MAX_CORNERS)
+                write!(
+                    f,
+                    "{walls} walls: need between 3 and {}",
+                    crate::MAX_CORNERS
+                )
             }
             Self::NonFiniteCorner { index } => write!(f, "point {index} is not finite"),
             Self::CornerOutsideImage { index } => write!(f, "point {index} is outside the image"),
             Self::CeilingNotAboveHorizon { corner } => {
-                write!(f, "ceiling point of corner {corner} is not above the horizon")
+                write!(
+                    f,
+                    "ceiling point of corner {corner} is not above the horizon"
+                )
             }
             Self::FloorNotBelowHorizon { corner } => {
                 write!(f, "floor point of corner {corner} is not below the horizon")
@@ -151,10 +170,16 @@ impl fmt::Display for LayoutFault {
             ),
             Self::DegenerateWall { wall } => write!(f, "wall {wall} has zero length"),
             Self::SelfIntersecting { first, second } => {
-                write!(f, "walls {first} and {second} cross: the floor polygon is not simple")
+                write!(
+                    f,
+                    "walls {first} and {second} cross: the floor polygon is not simple"
+                )
             }
             Self::ZeroArea => write!(f, "the floor polygon has zero area"),
-            Self::CeilingBelowFloor => write!(f, "the ceiling is not above the camera and the floor below it"),
+            Self::CeilingBelowFloor => write!(
+                f,
+                "the ceiling is not above the camera and the floor below it"
+            ),
         }
     }
 }
@@ -170,5 +195,9 @@ impl From<LayoutFault> for Error {
 
 /// Checks that `x` is finite, naming it in the error.
 pub(crate) fn finite(x: f64, what: &'static str) -> Result<f64, Error> {
-    if x.is_finite() { Ok(x) } else { Err(Error::NonFinite { what }) }
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(Error::NonFinite { what })
+    }
 }

@@ -55,5 +55,8 @@ pub use coords::{Equirect, LonLat, Warp, Warped};
 pub use draw::{Sigma, draw_boundaries, draw_corners};
 pub use error::{Error, LayoutFault};
 pub use glam::{DVec2, DVec3};
-pub use room::{CameraHeight, ColumnLayout, CornerOptions, MAX_CORNERS, ProjectedCorner, Room, VisibleSpan, WallHit};
+pub use room::{
+    CameraHeight, ColumnLayout, CornerOptions, MAX_CORNERS, ProjectedCorner, Room, VisibleSpan,
+    WallHit,
+};
 pub use splat::{SplatOptions, SplatOutput, SplatStats, WeightDepth, ZBuffer, splat};

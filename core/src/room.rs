@@ -47,7 +47,10 @@ impl CameraHeight {
     pub fn new(h: f64) -> Result<Self, Error> {
         let h = finite(h, "camera height")?;
         if h <= 0.0 {
-            return Err(Error::OutOfRange { what: "camera height", allowed: "positive" });
+            return Err(Error::OutOfRange {
+                what: "camera height",
+                allowed: "positive",
+            });
         }
         Ok(Self(h))
     }
@@ -69,7 +72,9 @@ pub struct CornerOptions {
 
 impl Default for CornerOptions {
     fn default() -> Self {
-        Self { column_tolerance: 0.02 }
+        Self {
+            column_tolerance: 0.02,
+        }
     }
 }
 
@@ -140,7 +145,9 @@ pub struct Room {
 
 impl PartialEq for Room {
     fn eq(&self, other: &Self) -> bool {
-        self.corners() == other.corners() && self.floor_z == other.floor_z && self.ceiling_z == other.ceiling_z
+        self.corners() == other.corners()
+            && self.floor_z == other.floor_z
+            && self.ceiling_z == other.ceiling_z
     }
 }
 
@@ -157,7 +164,9 @@ fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
     };
     let (d1, d2) = (orient(c, d, a), orient(c, d, b));
     let (d3, d4) = (orient(a, b, c), orient(a, b, d));
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
         return true;
     }
     (d1 == 0.0 && on_segment(c, d, a))
@@ -208,7 +217,12 @@ impl Room {
         }
         let mut corners = [DVec2::ZERO; MAX_CORNERS];
         corners[..n].copy_from_slice(polygon);
-        let room = Self { corners, len: n, floor_z, ceiling_z };
+        let room = Self {
+            corners,
+            len: n,
+            floor_z,
+            ceiling_z,
+        };
         room.check_polygon()?;
         if !room.contains_xy(DVec2::ZERO) {
             return Err(Error::CameraOutsideRoom);
@@ -226,7 +240,11 @@ impl Room {
             // The next wall must not fold back onto this one.
             let (_, c) = self.wall((k + 1) % n);
             if cross(b - a, c - b) == 0.0 && (b - a).dot(c - b) < 0.0 {
-                return Err(LayoutFault::SelfIntersecting { first: k, second: (k + 1) % n }.into());
+                return Err(LayoutFault::SelfIntersecting {
+                    first: k,
+                    second: (k + 1) % n,
+                }
+                .into());
             }
         }
         for first in 0..n {
@@ -285,10 +303,16 @@ impl Room {
     ) -> Result<Self, Error> {
         let tolerance = finite(options.column_tolerance, "column tolerance")?;
         if tolerance < 0.0 {
-            return Err(Error::OutOfRange { what: "column tolerance", allowed: "non-negative" });
+            return Err(Error::OutOfRange {
+                what: "column tolerance",
+                allowed: "non-negative",
+            });
         }
         if points.len() % 2 != 0 {
-            return Err(LayoutFault::OddCornerCount { points: points.len() }.into());
+            return Err(LayoutFault::OddCornerCount {
+                points: points.len(),
+            }
+            .into());
         }
         let n = points.len() / 2;
         if !(3..=MAX_CORNERS).contains(&n) {
@@ -305,7 +329,9 @@ impl Room {
                 if !p.is_finite() {
                     return Err(LayoutFault::NonFiniteCorner { index }.into());
                 }
-                *ll = grid.uv_to_lonlat(p).map_err(|_| LayoutFault::CornerOutsideImage { index })?;
+                *ll = grid
+                    .uv_to_lonlat(p)
+                    .map_err(|_| LayoutFault::CornerOutsideImage { index })?;
             }
             let [ceiling, floor_point] = lonlat;
             if ceiling.lat() <= 0.0 {
@@ -324,7 +350,11 @@ impl Room {
         }
         let heights = &mut heights[..n];
         sort_small(heights);
-        let ceiling_z = if n % 2 == 1 { heights[n / 2] } else { 0.5 * (heights[n / 2 - 1] + heights[n / 2]) };
+        let ceiling_z = if n % 2 == 1 {
+            heights[n / 2]
+        } else {
+            0.5 * (heights[n / 2 - 1] + heights[n / 2])
+        };
         Self::new(&floor[..n], -h, ceiling_z)
     }
 
@@ -401,7 +431,10 @@ impl Room {
     /// ```
     #[must_use]
     pub fn contains(&self, p: DVec3) -> bool {
-        p.is_finite() && p.z > self.floor_z && p.z < self.ceiling_z && self.contains_xy(p.truncate())
+        p.is_finite()
+            && p.z > self.floor_z
+            && p.z < self.ceiling_z
+            && self.contains_xy(p.truncate())
     }
 
     /// The same room seen from a camera moved by `t` (the target camera `p_t = p_s + t`): every
@@ -423,7 +456,9 @@ impl Room {
     /// ```
     pub fn moved(&self, t: DVec3) -> Result<Self, Error> {
         if !t.is_finite() {
-            return Err(Error::NonFinite { what: "camera translation" });
+            return Err(Error::NonFinite {
+                what: "camera translation",
+            });
         }
         if !self.contains(t) {
             return Err(Error::CameraOutsideRoom);
@@ -461,7 +496,10 @@ impl Room {
 
     /// Nearest wall along the horizontal direction `d` (unit), from the origin.
     pub(crate) fn cast(&self, d: DVec2) -> WallHit {
-        let mut best = WallHit { wall: 0, distance: f64::INFINITY };
+        let mut best = WallHit {
+            wall: 0,
+            distance: f64::INFINITY,
+        };
         for k in 0..self.len {
             let (a, b) = self.wall(k);
             let e = b - a;
@@ -472,7 +510,10 @@ impl Room {
             let s = cross(a, e) / denom;
             let tau = cross(a, d) / denom;
             if s > 0.0 && (0.0..=1.0).contains(&tau) && s < best.distance {
-                best = WallHit { wall: k, distance: s };
+                best = WallHit {
+                    wall: k,
+                    distance: s,
+                };
             }
         }
         best
@@ -510,13 +551,20 @@ impl Room {
     /// ```
     pub fn column(&self, grid: Equirect, i: u32) -> Result<ColumnLayout, Error> {
         if i >= grid.width() {
-            return Err(Error::OutOfRange { what: "column", allowed: "below the grid width" });
+            return Err(Error::OutOfRange {
+                what: "column",
+                allowed: "below the grid width",
+            });
         }
         let lon = grid.lon_of_u(f64::from(i) + 0.5);
         let (s, c) = math::sin_cos(lon);
         let hit = self.cast(DVec2::new(s, c));
         let (ceiling_v, floor_v) = self.boundary_rows(grid, hit.distance);
-        Ok(ColumnLayout { hit, ceiling_v, floor_v })
+        Ok(ColumnLayout {
+            hit,
+            ceiling_v,
+            floor_v,
+        })
     }
 
     /// Distance from the camera to the room's surface (wall, floor or ceiling) along the
@@ -540,7 +588,11 @@ impl Room {
     /// Distance along a ray of latitude `(sin θ, cos θ)` in a column whose wall is at `rho`.
     #[inline]
     fn distance_in_column(&self, rho: f64, sin_lat: f64, cos_lat: f64) -> f64 {
-        let wall = if cos_lat > 0.0 { rho / cos_lat } else { f64::INFINITY };
+        let wall = if cos_lat > 0.0 {
+            rho / cos_lat
+        } else {
+            f64::INFINITY
+        };
         let plane = if sin_lat > 0.0 {
             self.ceiling_z / sin_lat
         } else if sin_lat < 0.0 {
@@ -568,7 +620,10 @@ impl Room {
     /// ```
     pub fn layout_depth(&self, mut out: FeatureMapMut<'_>) -> Result<(), Error> {
         if out.channels() != 1 {
-            return Err(Error::OutOfRange { what: "layout depth channels", allowed: "exactly 1" });
+            return Err(Error::OutOfRange {
+                what: "layout depth channels",
+                allowed: "exactly 1",
+            });
         }
         let grid = out.grid()?;
         let w = grid.width() as usize;
@@ -604,10 +659,18 @@ impl Room {
     /// assert_eq!(n, 6);
     /// assert!(out[2].visible && !out[3].visible && !out[4].visible && out[5].visible);
     /// ```
-    pub fn project_corners(&self, grid: Equirect, out: &mut [ProjectedCorner]) -> Result<usize, Error> {
+    pub fn project_corners(
+        &self,
+        grid: Equirect,
+        out: &mut [ProjectedCorner],
+    ) -> Result<usize, Error> {
         let n = self.len;
         if out.len() < n {
-            return Err(Error::BufferLength { what: "projected corners", expected: n, actual: out.len() });
+            return Err(Error::BufferLength {
+                what: "projected corners",
+                expected: n,
+                actual: out.len(),
+            });
         }
         for (k, slot) in out[..n].iter_mut().enumerate() {
             let p = self.corners[k];
@@ -661,7 +724,11 @@ impl Room {
     pub fn layout_points(&self, grid: Equirect, out: &mut [DVec2]) -> Result<usize, Error> {
         let n = 2 * self.len;
         if out.len() < n {
-            return Err(Error::BufferLength { what: "layout points", expected: n, actual: out.len() });
+            return Err(Error::BufferLength {
+                what: "layout points",
+                expected: n,
+                actual: out.len(),
+            });
         }
         for (k, pair) in out[..n].chunks_exact_mut(2).enumerate() {
             let p = self.corners[k];
@@ -696,7 +763,11 @@ impl Room {
     pub fn visible_spans(&self, out: &mut [VisibleSpan]) -> Result<usize, Error> {
         let n = self.len;
         if out.len() < n {
-            return Err(Error::BufferLength { what: "visible spans", expected: n, actual: out.len() });
+            return Err(Error::BufferLength {
+                what: "visible spans",
+                expected: n,
+                actual: out.len(),
+            });
         }
         let mut lons = [0.0; MAX_CORNERS];
         for (lon, p) in lons.iter_mut().zip(self.corners()) {
@@ -707,7 +778,11 @@ impl Room {
         let mut count = 0;
         for k in 0..n {
             let start = lons[k];
-            let end = if k + 1 < n { lons[k + 1] } else { lons[0] + math::TAU };
+            let end = if k + 1 < n {
+                lons[k + 1]
+            } else {
+                lons[0] + math::TAU
+            };
             if end - start <= 0.0 {
                 continue; // two corners in one direction
             }

@@ -75,7 +75,11 @@ pub struct SplatOptions {
 
 impl Default for SplatOptions {
     fn default() -> Self {
-        Self { zbuffer: ZBuffer::Soft { d_max: 10.0 }, weight_depth: WeightDepth::Target, epsilon: 1e-8 }
+        Self {
+            zbuffer: ZBuffer::Soft { d_max: 10.0 },
+            weight_depth: WeightDepth::Target,
+            epsilon: 1e-8,
+        }
     }
 }
 
@@ -135,8 +139,18 @@ fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
         (j * wi + i.rem_euclid(wi)) as u32
     };
     (
-        [at(i0, j0), at(i0 + 1, j0), at(i0, j0 + 1), at(i0 + 1, j0 + 1)],
-        [(1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy],
+        [
+            at(i0, j0),
+            at(i0 + 1, j0),
+            at(i0, j0 + 1),
+            at(i0 + 1, j0 + 1),
+        ],
+        [
+            (1.0 - fx) * (1.0 - fy),
+            fx * (1.0 - fy),
+            (1.0 - fx) * fy,
+            fx * fy,
+        ],
     )
 }
 
@@ -153,7 +167,10 @@ fn check_options(options: &SplatOptions) -> Result<(), Error> {
         if !x.is_finite() {
             Err(Error::NonFinite { what })
         } else if x <= 0.0 {
-            Err(Error::OutOfRange { what, allowed: "positive" })
+            Err(Error::OutOfRange {
+                what,
+                allowed: "positive",
+            })
         } else {
             Ok(())
         }
@@ -167,7 +184,10 @@ fn check_options(options: &SplatOptions) -> Result<(), Error> {
         return Err(Error::NonFinite { what: "epsilon" });
     }
     if options.epsilon < 0.0 {
-        return Err(Error::OutOfRange { what: "epsilon", allowed: "non-negative" });
+        return Err(Error::OutOfRange {
+            what: "epsilon",
+            allowed: "non-negative",
+        });
     }
     Ok(())
 }
@@ -212,14 +232,28 @@ pub fn splat(
     out: SplatOutput<'_>,
     options: SplatOptions,
 ) -> Result<SplatStats, Error> {
-    let SplatOutput { features: mut target, weights, depth: zbuf } = out;
+    let SplatOutput {
+        features: mut target,
+        weights,
+        depth: zbuf,
+    } = out;
     let src_grid = source.grid()?;
     let dst_grid = target.grid()?;
     if target.channels() != source.channels() {
-        return Err(Error::ShapeMismatch { what: "splat target must have the source's channel count" });
+        return Err(Error::ShapeMismatch {
+            what: "splat target must have the source's channel count",
+        });
     }
     let check_len = |what, len: usize, expected: usize| {
-        if len == expected { Ok(()) } else { Err(Error::BufferLength { what, expected, actual: len }) }
+        if len == expected {
+            Ok(())
+        } else {
+            Err(Error::BufferLength {
+                what,
+                expected,
+                actual: len,
+            })
+        }
     };
     check_len("source depth", depth.len(), source.plane_len())?;
     check_len("splat weights", weights.len(), target.plane_len())?;
@@ -231,12 +265,27 @@ pub fn splat(
     weights.fill(0.0);
     zbuf.fill(f32::INFINITY);
 
-    let mut pass = Pass { source, depth, warp, options, target, weights, zbuf, stats: SplatStats::default() };
+    let mut pass = Pass {
+        source,
+        depth,
+        warp,
+        options,
+        target,
+        weights,
+        zbuf,
+        stats: SplatStats::default(),
+    };
     if !matches!(options.zbuffer, ZBuffer::Soft { .. }) {
         pass.run(Stage::NearestDepth);
     }
     pass.run(Stage::Accumulate);
-    let Pass { mut target, weights, zbuf, stats, .. } = pass;
+    let Pass {
+        mut target,
+        weights,
+        zbuf,
+        stats,
+        ..
+    } = pass;
 
     let eps = options.epsilon;
     let n = weights.len();
@@ -413,9 +462,20 @@ mod tests {
     #[test]
     fn options_are_validated() {
         let bad = [
-            SplatOptions { zbuffer: ZBuffer::Soft { d_max: 0.0 }, ..Default::default() },
-            SplatOptions { zbuffer: ZBuffer::Softmax { temperature: f32::NAN }, ..Default::default() },
-            SplatOptions { epsilon: -1.0, ..Default::default() },
+            SplatOptions {
+                zbuffer: ZBuffer::Soft { d_max: 0.0 },
+                ..Default::default()
+            },
+            SplatOptions {
+                zbuffer: ZBuffer::Softmax {
+                    temperature: f32::NAN,
+                },
+                ..Default::default()
+            },
+            SplatOptions {
+                epsilon: -1.0,
+                ..Default::default()
+            },
         ];
         for options in bad {
             assert!(check_options(&options).is_err(), "{options:?}");

@@ -3,7 +3,9 @@
 mod common;
 
 use common::scene;
-use pnvs_core::{DVec2, DVec3, Equirect, FeatureMap, ProjectedCorner, Room, Sigma, draw_boundaries, draw_corners};
+use pnvs_core::{
+    DVec2, DVec3, Equirect, FeatureMap, ProjectedCorner, Room, Sigma, draw_boundaries, draw_corners,
+};
 use proptest::prelude::*;
 
 const H: usize = 64;
@@ -104,7 +106,12 @@ proptest! {
 
 #[test]
 fn camera_next_to_a_wall_draws_steep_curves_without_gaps() {
-    let square = [DVec2::new(-0.05, -2.0), DVec2::new(3.0, -2.0), DVec2::new(3.0, 2.0), DVec2::new(-0.05, 2.0)];
+    let square = [
+        DVec2::new(-0.05, -2.0),
+        DVec2::new(3.0, -2.0),
+        DVec2::new(3.0, 2.0),
+        DVec2::new(-0.05, 2.0),
+    ];
     let room = Room::new(&square, -1.6, 1.2).unwrap();
     let (b, _) = maps(&room, 1.0);
     let threshold = (-0.5f64 / 2.0).exp() as f32 - 1e-6;
@@ -121,7 +128,12 @@ fn camera_next_to_a_wall_draws_steep_curves_without_gaps() {
 
 #[test]
 fn wrong_buffers_are_refused() {
-    let square = [DVec2::new(-1.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(1.0, 1.0), DVec2::new(-1.0, 1.0)];
+    let square = [
+        DVec2::new(-1.0, -1.0),
+        DVec2::new(1.0, -1.0),
+        DVec2::new(1.0, 1.0),
+        DVec2::new(-1.0, 1.0),
+    ];
     let room = Room::new(&square, -1.6, 1.2).unwrap();
     let mut two = FeatureMap::zeros(2, 8, 16).unwrap();
     assert!(draw_boundaries(&room, two.view_mut(), Sigma::default()).is_err());

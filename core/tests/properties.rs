@@ -4,18 +4,28 @@ mod common;
 
 use common::{column, column_distance, row};
 use pnvs_core::{
-    DVec2, DVec3, Equirect, FeatureMap, FeatureMapRef, SplatOptions, SplatOutput, Warp, WeightDepth, ZBuffer,
-    splat,
+    DVec2, DVec3, Equirect, FeatureMap, FeatureMapRef, SplatOptions, SplatOutput, Warp,
+    WeightDepth, ZBuffer, splat,
 };
 use proptest::prelude::*;
 
 fn grid() -> impl Strategy<Value = Equirect> {
-    prop_oneof![Just(1u32), Just(2), Just(3), Just(64), Just(256), Just(512), Just(4096)]
-        .prop_map(|h| Equirect::with_height(h).unwrap())
+    prop_oneof![
+        Just(1u32),
+        Just(2),
+        Just(3),
+        Just(64),
+        Just(256),
+        Just(512),
+        Just(4096)
+    ]
+    .prop_map(|h| Equirect::with_height(h).unwrap())
 }
 
 fn grid_and_uv() -> impl Strategy<Value = (Equirect, DVec2)> {
-    grid().prop_flat_map(|g| (Just(g), column(g.width()), row(g.height())).prop_map(|(g, u, v)| (g, DVec2::new(u, v))))
+    grid().prop_flat_map(|g| {
+        (Just(g), column(g.width()), row(g.height())).prop_map(|(g, u, v)| (g, DVec2::new(u, v)))
+    })
 }
 
 proptest! {
@@ -61,10 +71,19 @@ proptest! {
 }
 
 fn splat_case() -> impl Strategy<Value = (usize, usize, Vec<f32>, Vec<f32>)> {
-    (1usize..=4, prop_oneof![Just(1usize), Just(2), Just(5), Just(16)]).prop_flat_map(|(c, h)| {
-        let n = h * 2 * h;
-        (Just(c), Just(h), prop::collection::vec(-10.0f32..10.0, c * n), prop::collection::vec(0.2f32..30.0, n))
-    })
+    (
+        1usize..=4,
+        prop_oneof![Just(1usize), Just(2), Just(5), Just(16)],
+    )
+        .prop_flat_map(|(c, h)| {
+            let n = h * 2 * h;
+            (
+                Just(c),
+                Just(h),
+                prop::collection::vec(-10.0f32..10.0, c * n),
+                prop::collection::vec(0.2f32..30.0, n),
+            )
+        })
 }
 
 fn run_splat(
@@ -79,7 +98,11 @@ fn run_splat(
     let mut weights = vec![0.0; th * 2 * th];
     let mut zbuf = vec![0.0; th * 2 * th];
     let src = FeatureMapRef::from_slice(features, c, sh, 2 * sh).unwrap();
-    let output = SplatOutput { features: out.view_mut(), weights: &mut weights, depth: &mut zbuf };
+    let output = SplatOutput {
+        features: out.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
     splat(src, depth, t, output, options).unwrap();
     (out, weights, zbuf)
 }

@@ -4,8 +4,8 @@ mod common;
 
 use common::{Scene, Shape, column_distance, scene};
 use pnvs_core::{
-    CameraHeight, CornerOptions, DVec2, DVec3, Equirect, Error, FeatureMap, LayoutFault, LonLat, ProjectedCorner,
-    Room,
+    CameraHeight, CornerOptions, DVec2, DVec3, Equirect, Error, FeatureMap, LayoutFault, LonLat,
+    ProjectedCorner, Room,
 };
 use proptest::prelude::*;
 
@@ -21,7 +21,15 @@ fn layout_of(room: &Room) -> Vec<DVec2> {
 }
 
 fn projected(room: &Room) -> Vec<ProjectedCorner> {
-    let mut out = vec![ProjectedCorner { ceiling: DVec2::ZERO, floor: DVec2::ZERO, distance: 0.0, visible: false }; room.corners().len()];
+    let mut out = vec![
+        ProjectedCorner {
+            ceiling: DVec2::ZERO,
+            floor: DVec2::ZERO,
+            distance: 0.0,
+            visible: false
+        };
+        room.corners().len()
+    ];
     room.project_corners(GRID, &mut out).unwrap();
     out
 }
@@ -53,7 +61,11 @@ fn brute_force_distance(room: &Room, d: DVec3) -> f64 {
         let t = normal.dot(a) / denom;
         let hit = d * t;
         let s = (hit.truncate() - a).dot(e) / e.length_squared();
-        if t > 0.0 && (-1e-12..=1.0 + 1e-12).contains(&s) && hit.z >= room.floor_z() - 1e-9 && hit.z <= room.ceiling_z() + 1e-9 {
+        if t > 0.0
+            && (-1e-12..=1.0 + 1e-12).contains(&s)
+            && hit.z >= room.floor_z() - 1e-9
+            && hit.z <= room.ceiling_z() + 1e-9
+        {
             best = best.min(t);
         }
     }
@@ -167,11 +179,19 @@ fn cuboid_sees_every_corner_l_hides_some() {
 }
 
 fn square_layout() -> Vec<DVec2> {
-    [128.0, 384.0, 640.0, 896.0].iter().flat_map(|&u| [DVec2::new(u, 128.0), DVec2::new(u, 384.0)]).collect()
+    [128.0, 384.0, 640.0, 896.0]
+        .iter()
+        .flat_map(|&u| [DVec2::new(u, 128.0), DVec2::new(u, 384.0)])
+        .collect()
 }
 
 fn from(points: &[DVec2]) -> Result<Room, Error> {
-    Room::from_corners(GRID, points, CameraHeight::new(1.6).unwrap(), CornerOptions::default())
+    Room::from_corners(
+        GRID,
+        points,
+        CameraHeight::new(1.6).unwrap(),
+        CornerOptions::default(),
+    )
 }
 
 #[test]
@@ -184,20 +204,32 @@ fn bad_corner_lists_say_why() {
     };
     assert_eq!(fault(&good[..7]), LayoutFault::OddCornerCount { points: 7 });
     assert_eq!(fault(&good[..4]), LayoutFault::WallCount { walls: 2 });
-    assert_eq!(fault(&good.repeat(17)), LayoutFault::WallCount { walls: 68 });
+    assert_eq!(
+        fault(&good.repeat(17)),
+        LayoutFault::WallCount { walls: 68 }
+    );
 
     let mut nan = good.clone();
     nan[3].x = f64::NAN;
     assert_eq!(fault(&nan), LayoutFault::NonFiniteCorner { index: 3 });
     let mut outside = good.clone();
     outside[5].y = 600.0;
-    assert_eq!(fault(&outside), LayoutFault::CornerOutsideImage { index: 5 });
+    assert_eq!(
+        fault(&outside),
+        LayoutFault::CornerOutsideImage { index: 5 }
+    );
     let mut low_ceiling = good.clone();
     low_ceiling[2].y = 300.0;
-    assert_eq!(fault(&low_ceiling), LayoutFault::CeilingNotAboveHorizon { corner: 1 });
+    assert_eq!(
+        fault(&low_ceiling),
+        LayoutFault::CeilingNotAboveHorizon { corner: 1 }
+    );
     let mut high_floor = good.clone();
     high_floor[3].y = 256.0;
-    assert_eq!(fault(&high_floor), LayoutFault::FloorNotBelowHorizon { corner: 1 });
+    assert_eq!(
+        fault(&high_floor),
+        LayoutFault::FloorNotBelowHorizon { corner: 1 }
+    );
     let mut unpaired = good.clone();
     unpaired[4].x += 20.0;
     assert_eq!(fault(&unpaired), LayoutFault::UnpairedColumns { corner: 2 });
@@ -205,7 +237,10 @@ fn bad_corner_lists_say_why() {
     let mut crossing = good.clone();
     crossing.swap(2, 4);
     crossing.swap(3, 5);
-    assert!(matches!(fault(&crossing), LayoutFault::SelfIntersecting { .. }));
+    assert!(matches!(
+        fault(&crossing),
+        LayoutFault::SelfIntersecting { .. }
+    ));
     let mut repeated = good.clone();
     repeated[2] = good[0];
     repeated[3] = good[1];
@@ -215,12 +250,27 @@ fn bad_corner_lists_say_why() {
 #[test]
 fn cameras_outside_are_refused() {
     let room = from(&square_layout()).unwrap();
-    assert_eq!(room.moved(DVec3::new(5.0, 0.0, 0.0)).unwrap_err(), Error::CameraOutsideRoom);
-    assert_eq!(room.moved(DVec3::new(0.0, 0.0, -1.6)).unwrap_err(), Error::CameraOutsideRoom);
-    assert_eq!(room.moved(DVec3::new(0.0, 0.0, 1.6)).unwrap_err(), Error::CameraOutsideRoom);
-    assert!(matches!(room.moved(DVec3::new(f64::NAN, 0.0, 0.0)), Err(Error::NonFinite { .. })));
+    assert_eq!(
+        room.moved(DVec3::new(5.0, 0.0, 0.0)).unwrap_err(),
+        Error::CameraOutsideRoom
+    );
+    assert_eq!(
+        room.moved(DVec3::new(0.0, 0.0, -1.6)).unwrap_err(),
+        Error::CameraOutsideRoom
+    );
+    assert_eq!(
+        room.moved(DVec3::new(0.0, 0.0, 1.6)).unwrap_err(),
+        Error::CameraOutsideRoom
+    );
+    assert!(matches!(
+        room.moved(DVec3::new(f64::NAN, 0.0, 0.0)),
+        Err(Error::NonFinite { .. })
+    ));
     // A layout whose polygon does not surround the camera: all corners on one side.
-    let one_side: Vec<DVec2> = [520.0, 600.0, 700.0].iter().flat_map(|&u| [DVec2::new(u, 128.0), DVec2::new(u, 384.0)]).collect();
+    let one_side: Vec<DVec2> = [520.0, 600.0, 700.0]
+        .iter()
+        .flat_map(|&u| [DVec2::new(u, 128.0), DVec2::new(u, 384.0)])
+        .collect();
     assert_eq!(from(&one_side).unwrap_err(), Error::CameraOutsideRoom);
 }
 
@@ -228,11 +278,17 @@ fn cameras_outside_are_refused() {
 fn buffers_of_the_wrong_length_are_refused() {
     let room = from(&square_layout()).unwrap();
     let mut short = [DVec2::ZERO; 7];
-    assert!(matches!(room.layout_points(GRID, &mut short), Err(Error::BufferLength { expected: 8, .. })));
+    assert!(matches!(
+        room.layout_points(GRID, &mut short),
+        Err(Error::BufferLength { expected: 8, .. })
+    ));
     let mut depth = FeatureMap::zeros(2, 8, 16).unwrap();
     assert!(room.layout_depth(depth.view_mut()).is_err());
     let mut odd = FeatureMap::zeros(1, 8, 15).unwrap();
-    assert!(matches!(room.layout_depth(odd.view_mut()), Err(Error::Grid { .. })));
+    assert!(matches!(
+        room.layout_depth(odd.view_mut()),
+        Err(Error::Grid { .. })
+    ));
     assert!(room.column(GRID, 1024).is_err());
     assert!(room.nearest_wall(f64::INFINITY).is_err());
 }

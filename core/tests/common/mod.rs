@@ -31,12 +31,16 @@ impl Scene {
     pub fn room(&self) -> Room {
         let c = self.camera.truncate();
         let local: Vec<DVec2> = self.polygon.iter().map(|&p| p - c).collect();
-        Room::new(&local, -self.camera.z, self.room_height - self.camera.z).expect("generated room is valid")
+        Room::new(&local, -self.camera.z, self.room_height - self.camera.z)
+            .expect("generated room is valid")
     }
 
     /// The true 3D corners (floor, ceiling) in world coordinates.
     pub fn corners_3d(&self) -> Vec<(DVec3, DVec3)> {
-        self.polygon.iter().map(|p| (p.extend(0.0), p.extend(self.room_height))).collect()
+        self.polygon
+            .iter()
+            .map(|p| (p.extend(0.0), p.extend(self.room_height)))
+            .collect()
     }
 }
 
@@ -45,11 +49,21 @@ impl Scene {
 fn outline(shape: Shape, w: f64, h: f64, a: f64, b: f64) -> (Vec<DVec2>, [DVec2; 2]) {
     let p = DVec2::new;
     match shape {
-        Shape::Cuboid => (vec![p(0.0, 0.0), p(w, 0.0), p(w, h), p(0.0, h)], [p(0.0, 0.0), p(w, h)]),
+        Shape::Cuboid => (
+            vec![p(0.0, 0.0), p(w, 0.0), p(w, h), p(0.0, h)],
+            [p(0.0, 0.0), p(w, h)],
+        ),
         Shape::L => {
             let (ya, xb) = (a * h, b * w);
             (
-                vec![p(0.0, 0.0), p(w, 0.0), p(w, ya), p(xb, ya), p(xb, h), p(0.0, h)],
+                vec![
+                    p(0.0, 0.0),
+                    p(w, 0.0),
+                    p(w, ya),
+                    p(xb, ya),
+                    p(xb, h),
+                    p(0.0, h),
+                ],
                 [p(0.0, 0.0), p(w, ya)],
             )
         }
@@ -58,7 +72,16 @@ fn outline(shape: Shape, w: f64, h: f64, a: f64, b: f64) -> (Vec<DVec2>, [DVec2;
             let bar = h - a * h;
             let (x0, x1) = (0.5 * w * (1.0 - b), 0.5 * w * (1.0 + b));
             (
-                vec![p(x0, 0.0), p(x1, 0.0), p(x1, bar), p(w, bar), p(w, h), p(0.0, h), p(0.0, bar), p(x0, bar)],
+                vec![
+                    p(x0, 0.0),
+                    p(x1, 0.0),
+                    p(x1, bar),
+                    p(w, bar),
+                    p(w, h),
+                    p(0.0, h),
+                    p(0.0, bar),
+                    p(x0, bar),
+                ],
                 [p(0.0, bar), p(w, h)],
             )
         }
@@ -66,7 +89,16 @@ fn outline(shape: Shape, w: f64, h: f64, a: f64, b: f64) -> (Vec<DVec2>, [DVec2;
             // Two arms of width `b·w/2` joined by a base of depth `a·h`.
             let (arm, base) = (0.5 * b * w, a * h);
             (
-                vec![p(0.0, 0.0), p(w, 0.0), p(w, h), p(w - arm, h), p(w - arm, base), p(arm, base), p(arm, h), p(0.0, h)],
+                vec![
+                    p(0.0, 0.0),
+                    p(w, 0.0),
+                    p(w, h),
+                    p(w - arm, h),
+                    p(w - arm, base),
+                    p(arm, base),
+                    p(arm, h),
+                    p(0.0, h),
+                ],
                 [p(0.0, 0.0), p(w, base)],
             )
         }
@@ -74,7 +106,12 @@ fn outline(shape: Shape, w: f64, h: f64, a: f64, b: f64) -> (Vec<DVec2>, [DVec2;
 }
 
 pub fn shape() -> impl Strategy<Value = Shape> {
-    prop_oneof![Just(Shape::Cuboid), Just(Shape::L), Just(Shape::T), Just(Shape::U)]
+    prop_oneof![
+        Just(Shape::Cuboid),
+        Just(Shape::L),
+        Just(Shape::T),
+        Just(Shape::U)
+    ]
 }
 
 /// Rooms 2.5–8 m across, 2.4–3.3 m high, rotated and oriented at random, camera 1.2–1.8 m high and
@@ -91,23 +128,30 @@ pub fn scene() -> impl Strategy<Value = Scene> {
         2.4f64..3.3,
         (0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0),
     )
-        .prop_map(|(shape, w, h, a, b, angle, reverse, room_height, (s, t, z))| {
-            let (mut polygon, [lo, hi]) = outline(shape, w, h, a, b);
-            let margin = 0.3f64.min(0.25 * (hi - lo).min_element());
-            let cam = DVec2::new(
-                lo.x + margin + s * (hi.x - lo.x - 2.0 * margin),
-                lo.y + margin + t * (hi.y - lo.y - 2.0 * margin),
-            );
-            let rot = DVec2::from_angle(angle);
-            for q in &mut polygon {
-                *q = rot.rotate(*q);
-            }
-            if reverse {
-                polygon.reverse();
-            }
-            let cam = rot.rotate(cam);
-            Scene { shape, polygon, camera: cam.extend(1.2 + 0.6 * z), room_height }
-        })
+        .prop_map(
+            |(shape, w, h, a, b, angle, reverse, room_height, (s, t, z))| {
+                let (mut polygon, [lo, hi]) = outline(shape, w, h, a, b);
+                let margin = 0.3f64.min(0.25 * (hi - lo).min_element());
+                let cam = DVec2::new(
+                    lo.x + margin + s * (hi.x - lo.x - 2.0 * margin),
+                    lo.y + margin + t * (hi.y - lo.y - 2.0 * margin),
+                );
+                let rot = DVec2::from_angle(angle);
+                for q in &mut polygon {
+                    *q = rot.rotate(*q);
+                }
+                if reverse {
+                    polygon.reverse();
+                }
+                let cam = rot.rotate(cam);
+                Scene {
+                    shape,
+                    polygon,
+                    camera: cam.extend(1.2 + 0.6 * z),
+                    room_height,
+                }
+            },
+        )
 }
 
 /// A translation that keeps the camera inside the scene's room (or `None` if the sampled one

@@ -1,0 +1,113 @@
+//! Image files for the command line: panoramas (PNG/JPEG), 16-bit depth PNGs, masks, with limits.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail, ensure};
+use image::{ImageReader, Limits};
+use pnvs_core::{Equirect, FeatureMap, FeatureMapRef};
+
+/// Largest decoded image accepted: 16384 × 8192 pixels, 1 GiB of decoder memory.
+fn limits() -> Limits {
+    let mut limits = Limits::default();
+    limits.max_image_width = Some(16_384);
+    limits.max_image_height = Some(8_192);
+    limits.max_alloc = Some(1 << 30);
+    limits
+}
+
+fn open(path: &Path) -> Result<image::DynamicImage> {
+    let mut reader = ImageReader::open(path)
+        .with_context(|| format!("cannot open {}", path.display()))?
+        .with_guessed_format()
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    reader.limits(limits());
+    reader.decode().with_context(|| {
+        format!(
+            "cannot decode {} (corrupt, unsupported or over the size limit)",
+            path.display()
+        )
+    })
+}
+
+fn grid_of(path: &Path, width: u32, height: u32) -> Result<Equirect> {
+    Equirect::new(width, height).with_context(|| {
+        format!(
+            "{} is {width}×{height}: an equirectangular panorama must be 2:1",
+            path.display()
+        )
+    })
+}
+
+/// Reads an RGB panorama as a `3 × H × W` map with values in `[0, 1]`.
+///
+/// # Errors
+/// When the file cannot be read or decoded, exceeds the limits, or is not 2:1.
+pub fn read_panorama(path: &Path) -> Result<FeatureMap> {
+    let rgb = open(path)?.into_rgb8();
+    let (w, h) = rgb.dimensions();
+    grid_of(path, w, h)?;
+    let plane = (w * h) as usize;
+    let mut map = FeatureMap::zeros(3, h as usize, w as usize)?;
+    let data = map.as_mut_slice();
+    for (k, px) in rgb.pixels().enumerate() {
+        for c in 0..3 {
+            data[c * plane + k] = f32::from(px[c]) / 255.0;
+        }
+    }
+    Ok(map)
+}
+
+/// Reads a 16-bit depth PNG in millimetres (0 = no reading) as metres; it must be `width × height`.
+///
+/// # Errors
+/// When the file cannot be read, is not single-channel 16-bit, or has another size.
+pub fn read_depth_mm(path: &Path, width: usize, height: usize) -> Result<Vec<f32>> {
+    let image = open(path)?;
+    let image::DynamicImage::ImageLuma16(depth) = image else {
+        bail!(
+            "{} is not a single-channel 16-bit PNG (depth in millimetres)",
+            path.display()
+        );
+    };
+    ensure!(
+        depth.width() as usize == width && depth.height() as usize == height,
+        "{} is {}×{}, the panorama is {width}×{height}",
+        path.display(),
+        depth.width(),
+        depth.height()
+    );
+    Ok(depth.pixels().map(|p| f32::from(p[0]) / 1000.0).collect())
+}
+
+/// Converts a 3-channel map in `[0, 1]` to an 8-bit RGB image (values clamped, rounded).
+///
+/// # Errors
+/// When the map does not have 3 channels.
+pub fn to_rgb8(map: FeatureMapRef<'_>) -> Result<image::RgbImage> {
+    ensure!(
+        map.channels() == 3,
+        "an RGB image needs 3 channels, the map has {}",
+        map.channels()
+    );
+    let (w, h, plane) = (map.width(), map.height(), map.plane_len());
+    let data = map.as_slice();
+    let quantize = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    Ok(image::RgbImage::from_fn(w as u32, h as u32, |i, j| {
+        let k = j as usize * w + i as usize;
+        image::Rgb([
+            quantize(data[k]),
+            quantize(data[plane + k]),
+            quantize(data[2 * plane + k]),
+        ])
+    }))
+}
+
+/// Writes an image, naming the path on failure.
+///
+/// # Errors
+/// When the file cannot be written.
+pub fn save(image: &image::DynamicImage, path: &Path) -> Result<()> {
+    image
+        .save(path)
+        .with_context(|| format!("cannot write {}", path.display()))
+}

@@ -1,0 +1,204 @@
+//! The geometric view synthesis path without networks: room from the layout and camera height,
+//! depth from the layout (or a depth map), 2× nearest upsampling, splat into the moved camera, the
+//! moved layout drawn over the result.
+
+use anyhow::{Context, Result, ensure};
+use pnvs_core::{
+    CameraHeight, CornerOptions, DVec2, DVec3, FeatureMap, FeatureMapRef, Room, Sigma,
+    SplatOptions, SplatOutput, SplatStats, draw_boundaries, draw_corners, splat,
+    upsample_nearest_2x,
+};
+
+/// What to warp.
+#[derive(Clone, Copy, Debug)]
+pub struct WarpInput<'a> {
+    /// The source panorama, `3 × H × W`, values in `[0, 1]`.
+    pub image: &'a FeatureMap,
+    /// Per-pixel distance from the camera, metres (`H·W`); `None` uses the layout depth.
+    pub depth: Option<&'a [f32]>,
+    /// Layout corner points on the image's grid, file order (ceiling, floor per corner).
+    pub layout: &'a [DVec2],
+    /// Camera height above the floor.
+    pub camera_height: CameraHeight,
+    /// Camera translation, metres, camera frame (X right, Y forward, Z up).
+    pub translation: DVec3,
+}
+
+/// How to warp.
+#[derive(Clone, Copy, Debug)]
+pub struct WarpSettings {
+    /// Splat the 2× nearest-upsampled source (four points per pixel, fewer holes).
+    pub upsample: bool,
+    /// Splat options (z-buffer, depth, ε).
+    pub splat: SplatOptions,
+    /// σ of the drawn layout curves, pixels.
+    pub sigma: Sigma,
+    /// Target pixels whose splat weight `Σw` is at most this are holes.
+    pub hole_threshold: f32,
+}
+
+impl Default for WarpSettings {
+    fn default() -> Self {
+        Self {
+            upsample: true,
+            splat: SplatOptions::default(),
+            sigma: Sigma::default(),
+            hole_threshold: 0.01,
+        }
+    }
+}
+
+/// The result of [`warp`].
+#[derive(Clone, Debug)]
+pub struct WarpOutput {
+    /// The room built from the layout, in the source camera frame.
+    pub room: Room,
+    /// The target view, `3 × H × W`, holes black.
+    pub image: FeatureMap,
+    /// `true` where the target pixel is a hole (`H·W`).
+    pub holes: Vec<bool>,
+    /// The target view with the moved layout drawn over it.
+    pub overlay: FeatureMap,
+    /// What the splat did with the source pixels.
+    pub stats: SplatStats,
+}
+
+impl WarpOutput {
+    /// The fraction of target pixels that are holes.
+    #[must_use]
+    pub fn hole_fraction(&self) -> f64 {
+        self.holes.iter().filter(|&&h| h).count() as f64 / self.holes.len() as f64
+    }
+}
+
+/// Warps the panorama into the view of the moved camera (module docs).
+///
+/// # Errors
+/// When the layout does not make a valid room, the moved camera leaves the room, or the inputs
+/// disagree in size.
+pub fn warp(input: WarpInput<'_>, settings: &WarpSettings) -> Result<WarpOutput> {
+    let image = input.image;
+    let grid = image.grid()?;
+    ensure!(image.channels() == 3, "the panorama must have 3 channels");
+    let room = Room::from_corners(
+        grid,
+        input.layout,
+        input.camera_height,
+        CornerOptions::default(),
+    )
+    .context("the layout does not describe a room around the camera")?;
+    let moved = room.moved(input.translation).with_context(|| {
+        format!(
+            "the move {:?} m leaves the room (its floor spans {:.2} m²)",
+            input.translation,
+            room.area()
+        )
+    })?;
+
+    let mut layout_depth;
+    let depth = match input.depth {
+        Some(d) => {
+            ensure!(
+                d.len() == grid.pixels(),
+                "the depth map has {} pixels, the panorama {}",
+                d.len(),
+                grid.pixels()
+            );
+            d
+        }
+        None => {
+            layout_depth = FeatureMap::zeros(1, image.height(), image.width())?;
+            room.layout_depth(layout_depth.view_mut())?;
+            layout_depth.as_slice()
+        }
+    };
+
+    let (h, w) = (image.height(), image.width());
+    let (mut target, mut weights, mut zbuf) = (
+        FeatureMap::zeros(3, h, w)?,
+        vec![0.0; h * w],
+        vec![0.0; h * w],
+    );
+    let output = SplatOutput {
+        features: target.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
+    let stats = if settings.upsample {
+        let mut image2 = FeatureMap::zeros(3, 2 * h, 2 * w)?;
+        upsample_nearest_2x(image.view(), image2.view_mut())?;
+        let mut depth2 = FeatureMap::zeros(1, 2 * h, 2 * w)?;
+        upsample_nearest_2x(
+            FeatureMapRef::from_slice(depth, 1, h, w)?,
+            depth2.view_mut(),
+        )?;
+        splat(
+            image2.view(),
+            depth2.as_slice(),
+            input.translation,
+            output,
+            settings.splat,
+        )?
+    } else {
+        splat(
+            image.view(),
+            depth,
+            input.translation,
+            output,
+            settings.splat,
+        )?
+    };
+
+    let holes: Vec<bool> = weights
+        .iter()
+        .map(|&s| s <= settings.hole_threshold)
+        .collect();
+    let plane = h * w;
+    for (k, _) in holes.iter().enumerate().filter(|(_, hole)| **hole) {
+        for c in 0..3 {
+            target.as_mut_slice()[c * plane + k] = 0.0;
+        }
+    }
+    let overlay = overlay_layout(&moved, target.view(), settings.sigma)?;
+    Ok(WarpOutput {
+        room,
+        image: target,
+        holes,
+        overlay,
+        stats,
+    })
+}
+
+/// The image with the room's layout, seen from its camera, drawn over it: wall–wall red,
+/// ceiling–wall green, floor–wall blue (the paper's colours), corners yellow.
+///
+/// # Errors
+/// When the image is not a 3-channel 2:1 map.
+pub fn overlay_layout(room: &Room, image: FeatureMapRef<'_>, sigma: Sigma) -> Result<FeatureMap> {
+    ensure!(image.channels() == 3, "the image must have 3 channels");
+    let (h, w) = (image.height(), image.width());
+    let mut boundary = FeatureMap::zeros(3, h, w)?;
+    let mut corners = FeatureMap::zeros(1, h, w)?;
+    draw_boundaries(room, boundary.view_mut(), sigma)?;
+    draw_corners(room, corners.view_mut(), sigma)?;
+    let mut out = FeatureMap::from_vec(image.as_slice().to_vec(), 3, h, w)?;
+    let plane = h * w;
+    let colours = [
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.4, 1.0],
+        [1.0, 1.0, 0.0],
+    ];
+    let b = boundary.as_slice();
+    let data = out.as_mut_slice();
+    for k in 0..plane {
+        let alphas = [b[k], b[plane + k], b[2 * plane + k], corners.as_slice()[k]];
+        for (alpha, colour) in alphas.iter().zip(&colours) {
+            let a = 0.9 * alpha;
+            for c in 0..3 {
+                data[c * plane + k] = data[c * plane + k] * (1.0 - a) + colour[c] * a;
+            }
+        }
+    }
+    Ok(out)
+}
