@@ -54,7 +54,7 @@ struct WarpArgs {
     #[arg(long)]
     layout: PathBuf,
     /// Camera height above the floor, metres [default: from --camera, else 1.6].
-    #[arg(long, conflicts_with = "camera")]
+    #[arg(long, conflicts_with = "camera", allow_hyphen_values = true)]
     camera_height: Option<f64>,
     /// PNVS camera file ("x y z" in millimetres, z the height above the floor).
     #[arg(long)]

@@ -9,7 +9,7 @@
 //! - [`room`]: rooms from layout corners and the camera height, camera moves, corner projection with
 //!   visibility, exact per-column layout and layout depth;
 //! - [`draw`]: the boundary map B and corner map C of a room from any viewpoint;
-//! - [`splat`]: forward splatting with the paper's soft z-buffer (Eq. 4) and its variants;
+//! - [`splat`](mod@splat): forward splatting with the paper's soft z-buffer (Eq. 4) and its variants;
 //! - [`buffers`]: `C × H × W` feature maps over caller memory, nearest 2× upsampling.
 //!
 //! Conventions (pixel centres, angles, axes, units, layout order) are those of the project's

@@ -2,7 +2,7 @@
 //!
 //! Each source pixel — its centre direction `d(u_s, v_s)` and its depth `D_s` — is the point
 //! `P = D_s·d`; moved into the target camera frame (`P − t`) it lands at a continuous target
-//! position (the warp map of [`Warp`](crate::Warp)). Its feature vector is splatted onto the four
+//! position (the warp map of [`Warp`]). Its feature vector is splatted onto the four
 //! target pixel centres around that position with bilinear weights `b`, each times a z-buffer
 //! weight, and
 //!

@@ -64,8 +64,11 @@ proptest! {
         let warp = Warp::new(g, target, t).unwrap();
         let Some(there) = warp.map(uv, d) else { return Ok(()) };
         let back = warp.inverse().map(there.uv, there.distance).unwrap();
-        prop_assert!(column_distance(back.uv.x, uv.x, f64::from(g.width())) <= 1e-4, "{uv:?} → {there:?} → {back:?}");
-        prop_assert!((back.uv.y - uv.y).abs() <= 1e-4);
+        // Measured on the sphere (radians × H/π px): at the poles a column is no position at all.
+        let a = g.uv_to_direction(uv).unwrap();
+        let b = g.uv_to_direction(back.uv).unwrap();
+        let error_px = a.cross(b).length().atan2(a.dot(b)) * f64::from(g.height()) / std::f64::consts::PI;
+        prop_assert!(error_px <= 1e-4, "{uv:?} → {there:?} → {back:?}: {error_px} px");
         prop_assert!((back.distance - d).abs() <= 1e-9 * d.max(1.0));
     }
 }

@@ -1,0 +1,254 @@
+//! The `pnvs` binary end to end: the warp on the real fixture, and clear errors (never a panic)
+//! for bad files and arguments.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared/fixtures/real")
+        .join(name)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli")
+        .join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn pnvs(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pnvs"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn warp(image: &Path, layout: &Path, extra: &[&str], out: &Path) -> Output {
+    let mut args = vec![
+        "warp",
+        "--image",
+        image.to_str().unwrap(),
+        "--layout",
+        layout.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["-o", out.to_str().unwrap()]);
+    pnvs(&args)
+}
+
+/// Fails unless the command failed cleanly with a message containing `needle`.
+fn assert_clean_failure(out: &Output, needle: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "expected failure, stderr: {stderr}");
+    assert!(!stderr.contains("panicked"), "panic: {stderr}");
+    assert!(stderr.contains(needle), "expected {needle:?} in: {stderr}");
+}
+
+fn crc32(data: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in data {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+/// A PNG that only declares its size: signature, IHDR, IEND.
+fn png_header_only(width: u32, height: u32) -> Vec<u8> {
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    let mut chunk = |kind: &[u8], data: &[u8]| {
+        png.extend_from_slice(&(data.len() as u32).to_be_bytes());
+        let mut body = kind.to_vec();
+        body.extend_from_slice(data);
+        png.extend_from_slice(&body);
+        png.extend_from_slice(&crc32(&body).to_be_bytes());
+    };
+    let mut ihdr = Vec::new();
+    ihdr.extend_from_slice(&width.to_be_bytes());
+    ihdr.extend_from_slice(&height.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
+    chunk(b"IHDR", &ihdr);
+    chunk(b"IEND", &[]);
+    png
+}
+
+#[test]
+fn warps_the_real_bedroom() {
+    let dir = scratch("bedroom");
+    let out = dir.join("forward.png");
+    let result = warp(
+        &fixture("bedroom_aligned.png"),
+        &fixture("bedroom_aligned.layout.json"),
+        &["--move", "0,1.5,0"],
+        &out,
+    );
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(stdout.contains("8 walls"), "{stdout}");
+    for path in [
+        out.clone(),
+        dir.join("forward_mask.png"),
+        dir.join("forward_layout.png"),
+    ] {
+        let image = image::open(&path).unwrap();
+        assert_eq!(
+            (image.width(), image.height()),
+            (1024, 512),
+            "{}",
+            path.display()
+        );
+    }
+}
+
+#[test]
+fn hard_and_softmax_zbuffers_and_source_depth_run() {
+    let dir = scratch("modes");
+    for (k, extra) in [
+        &["--zbuffer", "hard", "--no-upsample"][..],
+        &["--zbuffer", "softmax", "--temperature", "0.05"],
+        &["--weight-depth", "source", "--camera-height", "1.4"],
+    ]
+    .iter()
+    .enumerate()
+    {
+        let mut args = vec!["--move", "-0.5,0.3,0"];
+        args.extend_from_slice(extra);
+        let out = dir.join(format!("mode{k}.png"));
+        let result = warp(
+            &fixture("bedroom_aligned.png"),
+            &fixture("bedroom_aligned.layout.json"),
+            &args,
+            &out,
+        );
+        assert!(
+            result.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+    }
+}
+
+#[test]
+fn bad_images_are_reported() {
+    let dir = scratch("bad_images");
+    let layout = fixture("bedroom_aligned.layout.json");
+    let out = dir.join("out.png");
+
+    let corrupt = dir.join("corrupt.png");
+    let mut bytes = std::fs::read(fixture("bedroom_aligned.png")).unwrap();
+    bytes.truncate(bytes.len() / 3);
+    std::fs::write(&corrupt, &bytes).unwrap();
+    assert_clean_failure(
+        &warp(&corrupt, &layout, &["--move", "0,1,0"], &out),
+        "cannot decode",
+    );
+
+    let huge = dir.join("huge.png");
+    std::fs::write(&huge, png_header_only(200_000, 100_000)).unwrap();
+    assert_clean_failure(
+        &warp(&huge, &layout, &["--move", "0,1,0"], &out),
+        "cannot decode",
+    );
+
+    let not_image = dir.join("text.png");
+    std::fs::write(&not_image, "hello").unwrap();
+    assert_clean_failure(
+        &warp(&not_image, &layout, &["--move", "0,1,0"], &out),
+        "text.png",
+    );
+
+    let square = dir.join("square.png");
+    image::RgbImage::new(64, 64).save(&square).unwrap();
+    assert_clean_failure(&warp(&square, &layout, &["--move", "0,1,0"], &out), "2:1");
+
+    let missing = dir.join("missing.png");
+    assert_clean_failure(
+        &warp(&missing, &layout, &["--move", "0,1,0"], &out),
+        "cannot open",
+    );
+}
+
+#[test]
+fn bad_layouts_and_moves_are_reported() {
+    let dir = scratch("bad_layouts");
+    let image = fixture("bedroom_aligned.png");
+    let layout = fixture("bedroom_aligned.layout.json");
+    let out = dir.join("out.png");
+    let write = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let odd = write("odd.txt", "100 100\n100 400\n300 100\n");
+    assert_clean_failure(&warp(&image, &odd, &["--move", "0,1,0"], &out), "pairs");
+    let garbage = write("garbage.txt", "100 100\n100 abc\n");
+    assert_clean_failure(
+        &warp(&image, &garbage, &["--move", "0,1,0"], &out),
+        "line 2",
+    );
+    let json = write("bad.json", "{\"uv\": [[0.1, 0.2]");
+    assert_clean_failure(
+        &warp(&image, &json, &["--move", "0,1,0"], &out),
+        "layout JSON",
+    );
+    let upside_down = write(
+        "upside.txt",
+        "100 400\n100 100\n400 400\n400 100\n700 400\n700 100\n900 400\n900 100\n",
+    );
+    assert_clean_failure(
+        &warp(&image, &upside_down, &["--move", "0,1,0"], &out),
+        "horizon",
+    );
+    let big = write("big.txt", &"1 1\n".repeat(300_000));
+    assert_clean_failure(&warp(&image, &big, &["--move", "0,1,0"], &out), "bytes");
+
+    assert_clean_failure(
+        &warp(&image, &layout, &["--move", "0,9,0"], &out),
+        "leaves the room",
+    );
+    assert_clean_failure(&warp(&image, &layout, &["--move", "0,1"], &out), "X,Y,Z");
+    assert_clean_failure(
+        &warp(&image, &layout, &["--move", "0,nan,0"], &out),
+        "finite",
+    );
+    assert_clean_failure(
+        &warp(
+            &image,
+            &layout,
+            &["--move", "0,1,0", "--camera-height", "-1"],
+            &out,
+        ),
+        "camera height",
+    );
+    assert_clean_failure(
+        &warp(&image, &layout, &["--move", "0,1,0", "--d-max", "0"], &out),
+        "d_max",
+    );
+
+    let depth = dir.join("depth.png");
+    image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::new(64, 32)
+        .save(&depth)
+        .unwrap();
+    let depth_arg = depth.to_str().unwrap();
+    assert_clean_failure(
+        &warp(
+            &image,
+            &layout,
+            &["--move", "0,1,0", "--depth", depth_arg],
+            &out,
+        ),
+        "64×32",
+    );
+}

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Builds `pnvs` and warps the real bedroom panorama (shared/fixtures/real) to three new camera
+# positions, writing each view, its hole mask and the moved layout drawn over it to out/demo/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export PATH="$HOME/.cargo/bin:$PATH"
+fixtures=../shared/fixtures/real
+[ -f "$fixtures/bedroom_aligned.png" ] || { echo "$fixtures is missing: clone next to shared/" >&2; exit 1; }
+
+cargo build --release --locked -p pnvs-cli
+pnvs=${CARGO_TARGET_DIR:-target}/release/pnvs
+mkdir -p out/demo
+for move in 0,1,0 -1,0,0 0.6,-0.8,0.3; do
+  "$pnvs" warp --image "$fixtures/bedroom_aligned.png" --layout "$fixtures/bedroom_aligned.layout.json" \
+    --move "$move" -o "out/demo/bedroom_move_${move//,/_}.png"
+done
+echo "open out/demo/*.png to see the views"
