@@ -229,8 +229,9 @@ impl Equirect {
                 allowed: "within [0, H]",
             });
         }
+        let u = math::rem_euclid(uv.x, f64::from(self.width));
         Ok(LonLat {
-            lon: math::wrap_angle(self.lon_of_u(uv.x)),
+            lon: math::wrap_angle(self.lon_of_u(u)),
             lat: self.lat_of_v(uv.y),
         })
     }
@@ -416,12 +417,16 @@ impl Warp {
     #[inline]
     pub(crate) fn map_point(&self, p: DVec3) -> Option<Warped> {
         let q = p - self.translation;
-        let distance = q.length();
+        let horizontal2 = q.x * q.x + q.y * q.y;
+        let distance = math::sqrt(horizontal2 + q.z * q.z);
         if !(distance >= Self::MIN_DISTANCE && distance.is_finite()) {
             return None;
         }
+        // The squares are finite here, so √(x² + y²) needs no hypot, and `u_of_lon` wraps φ.
+        let lon = math::atan2(q.x, q.y);
+        let lat = math::atan2(q.z, math::sqrt(horizontal2));
         Some(Warped {
-            uv: self.target.lonlat_to_uv(lonlat_of(q)),
+            uv: DVec2::new(self.target.u_of_lon(lon), self.target.v_of_lat(lat)),
             distance,
         })
     }

@@ -59,4 +59,4 @@ pub use room::{
     CameraHeight, ColumnLayout, CornerOptions, MAX_CORNERS, ProjectedCorner, Room, VisibleSpan,
     WallHit,
 };
-pub use splat::{SplatOptions, SplatOutput, SplatStats, WeightDepth, ZBuffer, splat};
+pub use splat::{MAX_FEATURE, SplatOptions, SplatOutput, SplatStats, WeightDepth, ZBuffer, splat};

@@ -21,6 +21,11 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
 }
 
 #[inline]
+pub(crate) fn sqrt(x: f64) -> f64 {
+    libm::sqrt(x)
+}
+
+#[inline]
 pub(crate) fn hypot(x: f64, y: f64) -> f64 {
     libm::hypot(x, y)
 }
@@ -54,8 +59,14 @@ pub(crate) fn abs(x: f64) -> f64 {
 #[inline]
 pub(crate) fn rem_euclid(x: f64, m: f64) -> f64 {
     let r = x - floor(x / m) * m;
-    // Rounding can land exactly on `m` for tiny negative `x`.
-    if r >= m { r - m } else { r }
+    // Rounding can land on `m` for tiny negative `x`, or just outside `[0, m)` for huge `x`.
+    if r >= m {
+        r - m
+    } else if r < 0.0 {
+        (r + m).min(m * (1.0 - f64::EPSILON))
+    } else {
+        r
+    }
 }
 
 /// Wraps an angle into `[−π, π)`.
@@ -75,6 +86,10 @@ mod tests {
         assert_eq!(rem_euclid(-1.0, 1024.0), 1023.0);
         let r = rem_euclid(-1e-17, 1.0);
         assert!((0.0..1.0).contains(&r));
+        for x in [1e300, -1e300, f64::MAX, -f64::MAX, 1e17 + 3.0] {
+            let r = rem_euclid(x, 1024.0);
+            assert!((0.0..1024.0).contains(&r), "{x} → {r}");
+        }
     }
 
     #[test]

@@ -24,8 +24,8 @@
 //!
 //! Neighbours wrap horizontally across the seam; across a pole, row `−1` of column `i` is row `0`
 //! of column `i + W/2 (mod W)` (and likewise below the last row). Source pixels with a non-finite or
-//! non-positive depth, a non-finite feature, or that land on the target camera are skipped and
-//! counted in [`SplatStats`]. Source and target grids are independent `W = 2H` sizes.
+//! non-positive depth, a feature that is not finite or exceeds [`MAX_FEATURE`] in magnitude, or
+//! that land on the target camera are skipped and counted in [`SplatStats`]. Source and target grids are independent `W = 2H` sizes.
 //!
 //! Nothing allocates: the caller owns every buffer, and the work runs in blocks of 64 source
 //! columns so each channel is scattered with good locality.
@@ -102,21 +102,33 @@ pub struct SplatStats {
     pub splatted: usize,
     /// Pixels skipped for a non-finite or non-positive depth.
     pub bad_depth: usize,
-    /// Pixels skipped for a non-finite feature value.
+    /// Pixels skipped for a feature value that is not finite or exceeds [`MAX_FEATURE`].
     pub bad_feature: usize,
     /// Pixels skipped because their point is at the target camera.
     pub at_camera: usize,
 }
 
+/// Source columns per tile.
 const BLOCK: usize = 64;
+/// Source rows per tile.
+const TILE_ROWS: usize = 4;
+/// Source pixels per tile: the geometry of a tile is computed once, then each channel is scattered
+/// for the whole tile, so the channel planes (a power-of-two stride apart) are switched rarely.
+const TILE: usize = BLOCK * TILE_ROWS;
 
-/// Per-block scratch: where each source pixel of a block row goes.
+/// Largest feature magnitude splatted: larger (or non-finite) values are skipped as bad, so sums
+/// of many weighted features cannot overflow `f32`.
+pub const MAX_FEATURE: f32 = 1e30;
+
+/// Per-tile scratch: where each source pixel of a tile goes.
 struct Footprints {
-    index: [[u32; 4]; BLOCK],
-    bilinear: [[f32; 4]; BLOCK],
-    nearest: [u32; BLOCK],
-    depth: [f32; BLOCK],
-    ok: [bool; BLOCK],
+    /// Source pixel index (row-major) of each tile point.
+    source: [u32; TILE],
+    index: [[u32; 4]; TILE],
+    bilinear: [[f32; 4]; TILE],
+    nearest: [u32; TILE],
+    depth: [f32; TILE],
+    ok: [bool; TILE],
 }
 
 /// The target pixels and bilinear weights around continuous position `(u, v)`.
@@ -329,34 +341,40 @@ impl Pass<'_, '_> {
         let mut sin_lon = [0.0; BLOCK];
         let mut cos_lon = [0.0; BLOCK];
         let mut fp = Footprints {
-            index: [[0; 4]; BLOCK],
-            bilinear: [[0.0; 4]; BLOCK],
-            nearest: [0; BLOCK],
-            depth: [0.0; BLOCK],
-            ok: [false; BLOCK],
+            source: [0; TILE],
+            index: [[0; 4]; TILE],
+            bilinear: [[0.0; 4]; TILE],
+            nearest: [0; TILE],
+            depth: [0.0; TILE],
+            ok: [false; TILE],
         };
         for i0 in (0..sw).step_by(BLOCK) {
-            let n = BLOCK.min(sw - i0);
-            for k in 0..n {
+            let width = BLOCK.min(sw - i0);
+            for k in 0..width {
                 (sin_lon[k], cos_lon[k]) = math::sin_cos(grid.lon_of_u((i0 + k) as f64 + 0.5));
             }
-            for j in 0..sh {
-                let (st, ct) = math::sin_cos(grid.lat_of_v(j as f64 + 0.5));
-                let row = j * sw + i0;
-                for k in 0..n {
-                    let dir = DVec3::new(ct * sin_lon[k], ct * cos_lon[k], st);
-                    self.footprint(&mut fp, k, dir, self.depth[row + k], stage);
+            for j0 in (0..sh).step_by(TILE_ROWS) {
+                let mut n = 0;
+                for j in j0..sh.min(j0 + TILE_ROWS) {
+                    let (st, ct) = math::sin_cos(grid.lat_of_v(j as f64 + 0.5));
+                    for k in 0..width {
+                        let pixel = j * sw + i0 + k;
+                        let dir = DVec3::new(ct * sin_lon[k], ct * cos_lon[k], st);
+                        fp.source[n] = pixel as u32;
+                        self.footprint(&mut fp, n, dir, self.depth[pixel], stage);
+                        n += 1;
+                    }
                 }
-                self.check_features(&mut fp, row, n, stage);
+                self.check_features(&mut fp, n, stage);
                 match stage {
                     Stage::NearestDepth => self.nearest_depth(&fp, n),
-                    Stage::Accumulate => self.accumulate(&mut fp, row, n),
+                    Stage::Accumulate => self.accumulate(&mut fp, n),
                 }
             }
         }
     }
 
-    /// Where source point `k` of the block goes (sets `fp.ok[k] = false` when it is skipped).
+    /// Where tile point `k` goes (sets `fp.ok[k] = false` when it is skipped).
     #[inline]
     fn footprint(&mut self, fp: &mut Footprints, k: usize, dir: DVec3, d: f32, stage: Stage) {
         let count = stage == Stage::Accumulate;
@@ -384,13 +402,15 @@ impl Pass<'_, '_> {
         fp.ok[k] = true;
     }
 
-    /// Drops the block's pixels that have a non-finite feature.
-    fn check_features(&mut self, fp: &mut Footprints, row: usize, n: usize, stage: Stage) {
+    /// Drops the tile's points that have a feature outside `±MAX_FEATURE` (or NaN).
+    fn check_features(&mut self, fp: &mut Footprints, n: usize, stage: Stage) {
+        let src = self.source.as_slice();
         let plane = self.source.plane_len();
         for c in 0..self.source.channels() {
-            let values = &self.source.as_slice()[c * plane + row..][..n];
-            for (ok, x) in fp.ok[..n].iter_mut().zip(values) {
-                if *ok && !x.is_finite() {
+            let values = &src[c * plane..][..plane];
+            for (ok, &pixel) in fp.ok[..n].iter_mut().zip(&fp.source[..n]) {
+                let x = values[pixel as usize];
+                if *ok && (x.is_nan() || x.abs() > MAX_FEATURE) {
                     *ok = false;
                     self.stats.bad_feature += usize::from(stage == Stage::Accumulate);
                 }
@@ -405,7 +425,7 @@ impl Pass<'_, '_> {
         }
     }
 
-    fn accumulate(&mut self, fp: &mut Footprints, row: usize, n: usize) {
+    fn accumulate(&mut self, fp: &mut Footprints, n: usize) {
         // Turn the bilinear weights into the full weights w = b·z(D).
         for k in (0..n).filter(|&k| fp.ok[k]) {
             self.stats.splatted += 1;
@@ -427,17 +447,37 @@ impl Pass<'_, '_> {
                 self.weights[index as usize] += *b;
             }
         }
+        // Consecutive points often share their four target pixels (the source is usually denser
+        // than the target): sum such runs in registers and write each run once, instead of a
+        // read-modify-write chain through memory per point.
+        let mut runs = [(0u16, 0u16); TILE];
+        let mut count = 0;
+        for k in (0..n).filter(|&k| fp.ok[k]) {
+            if count > 0 && fp.index[usize::from(runs[count - 1].0)] == fp.index[k] {
+                runs[count - 1].1 = k as u16 + 1;
+            } else {
+                runs[count] = (k as u16, k as u16 + 1);
+                count += 1;
+            }
+        }
+        let runs = &runs[..count];
         let plane = self.source.plane_len();
         let target_plane = self.target.plane_len();
         let src = self.source.as_slice();
         let dst = self.target.as_mut_slice();
         for c in 0..self.source.channels() {
-            let values = &src[c * plane + row..][..n];
+            let values = &src[c * plane..][..plane];
             let out = &mut dst[c * target_plane..][..target_plane];
-            for k in (0..n).filter(|&k| fp.ok[k]) {
-                let x = values[k];
-                for (&index, &w) in fp.index[k].iter().zip(&fp.bilinear[k]) {
-                    out[index as usize] += w * x;
+            for &(start, end) in runs {
+                let mut sum = [0.0f32; 4];
+                for k in (usize::from(start)..usize::from(end)).filter(|&k| fp.ok[k]) {
+                    let x = values[fp.source[k] as usize];
+                    for (s, &w) in sum.iter_mut().zip(&fp.bilinear[k]) {
+                        *s += w * x;
+                    }
+                }
+                for (&index, s) in fp.index[usize::from(start)].iter().zip(sum) {
+                    out[index as usize] += s;
                 }
             }
         }

@@ -160,3 +160,110 @@ proptest! {
         prop_assert!((total - expected).abs() <= 1e-4 * expected, "{total} vs {expected}");
     }
 }
+
+fn any_f32() -> impl Strategy<Value = f32> {
+    prop_oneof![
+        6 => 0.1f32..20.0,
+        1 => Just(f32::NAN),
+        1 => Just(f32::INFINITY),
+        1 => Just(f32::NEG_INFINITY),
+        1 => Just(0.0),
+        1 => Just(-1.0),
+        1 => Just(f32::MAX),
+        1 => Just(f32::MIN_POSITIVE / 4.0),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(500))]
+
+    /// Bad per-pixel depths and features are skipped and counted; every output stays finite.
+    #[test]
+    fn splat_skips_and_counts_bad_pixels(
+        h in 1usize..6,
+        values in prop::collection::vec((any_f32(), any_f32()), 72),
+        t in (-3.0f64..3.0, -3.0f64..3.0, -3.0f64..3.0),
+        zbuffer in prop_oneof![
+            Just(ZBuffer::Soft { d_max: 10.0 }),
+            Just(ZBuffer::Softmax { temperature: 1e-3 }),
+            Just(ZBuffer::Hard),
+        ],
+    ) {
+        let n = h * 2 * h;
+        let depth: Vec<f32> = values.iter().take(n).map(|v| v.0).collect();
+        let features: Vec<f32> = values.iter().take(n).map(|v| v.1).collect();
+        let t = DVec3::new(t.0, t.1, t.2);
+        let mut out = FeatureMap::zeros(1, 4, 8).unwrap();
+        let (mut weights, mut zbuf) = (vec![0.0; 32], vec![0.0; 32]);
+        let output = SplatOutput { features: out.view_mut(), weights: &mut weights, depth: &mut zbuf };
+        let src = FeatureMapRef::from_slice(&features, 1, h, 2 * h).unwrap();
+        let stats = splat(src, &depth, t, output, SplatOptions { zbuffer, ..Default::default() }).unwrap();
+        prop_assert_eq!(stats.splatted + stats.bad_depth + stats.bad_feature + stats.at_camera, n);
+        let bad_depth = depth.iter().filter(|d| !(d.is_finite() && **d > 0.0)).count();
+        prop_assert_eq!(stats.bad_depth, bad_depth);
+        prop_assert!(out.as_slice().iter().all(|x| x.is_finite()), "{:?}", out.as_slice());
+        prop_assert!(weights.iter().all(|w| w.is_finite() && *w >= 0.0));
+        prop_assert!(zbuf.iter().all(|z| z.is_finite() && *z >= 0.0));
+    }
+}
+
+#[test]
+fn splat_rejects_wrong_buffers() {
+    let src = vec![0.0f32; 2 * 8 * 16];
+    let depth = vec![1.0f32; 8 * 16];
+    let mut out = FeatureMap::zeros(2, 4, 8).unwrap();
+    let (mut weights, mut zbuf) = (vec![0.0; 32], vec![0.0; 31]);
+    let src = FeatureMapRef::from_slice(&src, 2, 8, 16).unwrap();
+    let output = SplatOutput {
+        features: out.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
+    assert!(splat(src, &depth, DVec3::ZERO, output, SplatOptions::default()).is_err());
+    let mut zbuf = vec![0.0; 32];
+    let output = SplatOutput {
+        features: out.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
+    assert!(
+        splat(
+            src,
+            &depth[1..],
+            DVec3::ZERO,
+            output,
+            SplatOptions::default()
+        )
+        .is_err()
+    );
+    let output = SplatOutput {
+        features: out.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
+    assert!(
+        splat(
+            src,
+            &depth,
+            DVec3::new(f64::NAN, 0.0, 0.0),
+            output,
+            SplatOptions::default()
+        )
+        .is_err()
+    );
+    let mut one = FeatureMap::zeros(1, 4, 8).unwrap();
+    let output = SplatOutput {
+        features: one.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
+    assert!(splat(src, &depth, DVec3::ZERO, output, SplatOptions::default()).is_err());
+    let mut odd = FeatureMap::zeros(2, 4, 9).unwrap();
+    let (mut w9, mut z9) = (vec![0.0; 36], vec![0.0; 36]);
+    let output = SplatOutput {
+        features: odd.view_mut(),
+        weights: &mut w9,
+        depth: &mut z9,
+    };
+    assert!(splat(src, &depth, DVec3::ZERO, output, SplatOptions::default()).is_err());
+}

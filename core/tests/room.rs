@@ -292,3 +292,44 @@ fn buffers_of_the_wrong_length_are_refused() {
     assert!(room.column(GRID, 1024).is_err());
     assert!(room.nearest_wall(f64::INFINITY).is_err());
 }
+
+fn any_f64() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -2000.0f64..2000.0,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(f64::MAX),
+        1 => Just(-f64::MAX),
+        1 => Just(f64::MIN_POSITIVE / 2.0),
+        1 => Just(0.0),
+        1 => Just(256.0),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(3000))]
+
+    /// Any corner list and camera height: a room with finite geometry or a typed error, no panic.
+    #[test]
+    fn arbitrary_corner_lists_never_panic(
+        points in prop::collection::vec((any_f64(), any_f64()), 0..24),
+        h in any_f64(),
+        tolerance in any_f64(),
+        t in (any_f64(), any_f64(), any_f64()),
+    ) {
+        let points: Vec<DVec2> = points.into_iter().map(|(x, y)| DVec2::new(x, y)).collect();
+        let Ok(h) = CameraHeight::new(h) else { return Ok(()) };
+        let Ok(room) = Room::from_corners(GRID, &points, h, CornerOptions { column_tolerance: tolerance }) else { return Ok(()) };
+        prop_assert!(room.corners().iter().all(|c| c.is_finite()) && room.ceiling_z().is_finite());
+        prop_assert!(room.area() > 0.0);
+        let moved = room.moved(DVec3::new(t.0, t.1, t.2)).unwrap_or(room);
+        let mut depth = FeatureMap::zeros(1, 8, 16).unwrap();
+        moved.layout_depth(depth.view_mut()).unwrap();
+        prop_assert!(depth.as_slice().iter().all(|d| d.is_finite() && *d > 0.0));
+        for p in projected(&moved) {
+            prop_assert!(p.ceiling.is_finite() && p.floor.is_finite());
+            prop_assert!((0.0..1024.0).contains(&p.floor.x));
+        }
+    }
+}
