@@ -27,8 +27,8 @@
 //! non-positive depth, a feature that is not finite or exceeds [`MAX_FEATURE`] in magnitude, or
 //! that land on the target camera are skipped and counted in [`SplatStats`]. Source and target grids are independent `W = 2H` sizes.
 //!
-//! Nothing allocates: the caller owns every buffer, and the work runs in blocks of 64 source
-//! columns so each channel is scattered with good locality.
+//! Nothing allocates: the caller owns every buffer, and the work runs in tiles of up to 1024
+//! source pixels of one row, so each channel is read and scattered with good locality.
 
 use glam::DVec3;
 
@@ -108,13 +108,11 @@ pub struct SplatStats {
     pub at_camera: usize,
 }
 
-/// Source columns per tile.
-const BLOCK: usize = 64;
-/// Source rows per tile.
-const TILE_ROWS: usize = 4;
-/// Source pixels per tile: the geometry of a tile is computed once, then each channel is scattered
-/// for the whole tile, so the channel planes (a power-of-two stride apart) are switched rarely.
-const TILE: usize = BLOCK * TILE_ROWS;
+/// Source pixels per tile: a row segment of up to 1024 pixels. Its geometry is computed once,
+/// then each channel is scattered for the whole tile, reading the channel's row contiguously (the
+/// planes lie a power-of-two stride apart, and switching between them per point thrashes caches).
+/// The tile's scratch takes about 62 KB of stack.
+const TILE: usize = 1024;
 
 /// Largest feature magnitude splatted: larger (or non-finite) values are skipped as bad, so sums
 /// of many weighted features cannot overflow `f32`.
@@ -338,8 +336,8 @@ impl Pass<'_, '_> {
     fn run(&mut self, stage: Stage) {
         let (sw, sh) = (self.source.width(), self.source.height());
         let grid = self.warp.source();
-        let mut sin_lon = [0.0; BLOCK];
-        let mut cos_lon = [0.0; BLOCK];
+        let mut sin_lon = [0.0; TILE];
+        let mut cos_lon = [0.0; TILE];
         let mut fp = Footprints {
             source: [0; TILE],
             index: [[0; 4]; TILE],
@@ -348,22 +346,18 @@ impl Pass<'_, '_> {
             depth: [0.0; TILE],
             ok: [false; TILE],
         };
-        for i0 in (0..sw).step_by(BLOCK) {
-            let width = BLOCK.min(sw - i0);
-            for k in 0..width {
+        for i0 in (0..sw).step_by(TILE) {
+            let n = TILE.min(sw - i0);
+            for k in 0..n {
                 (sin_lon[k], cos_lon[k]) = math::sin_cos(grid.lon_of_u((i0 + k) as f64 + 0.5));
             }
-            for j0 in (0..sh).step_by(TILE_ROWS) {
-                let mut n = 0;
-                for j in j0..sh.min(j0 + TILE_ROWS) {
-                    let (st, ct) = math::sin_cos(grid.lat_of_v(j as f64 + 0.5));
-                    for k in 0..width {
-                        let pixel = j * sw + i0 + k;
-                        let dir = DVec3::new(ct * sin_lon[k], ct * cos_lon[k], st);
-                        fp.source[n] = pixel as u32;
-                        self.footprint(&mut fp, n, dir, self.depth[pixel], stage);
-                        n += 1;
-                    }
+            for j in 0..sh {
+                let (st, ct) = math::sin_cos(grid.lat_of_v(j as f64 + 0.5));
+                for k in 0..n {
+                    let pixel = j * sw + i0 + k;
+                    let dir = DVec3::new(ct * sin_lon[k], ct * cos_lon[k], st);
+                    fp.source[k] = pixel as u32;
+                    self.footprint(&mut fp, k, dir, self.depth[pixel], stage);
                 }
                 self.check_features(&mut fp, n, stage);
                 match stage {
