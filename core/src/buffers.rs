@@ -36,6 +36,14 @@ fn check_shape(len: usize, channels: usize, height: usize, width: usize) -> Resu
 macro_rules! shape_accessors {
     () => {
         /// The `H·W` values of channel `c`, or `None` when `c ≥ C`.
+        ///
+        /// # Examples
+        /// ```
+        /// let data = [1.0f32, 1.0, 2.0, 2.0];
+        /// let map = pnvs_core::FeatureMapRef::from_slice(&data, 2, 1, 2).unwrap();
+        /// assert_eq!(map.channel(1), Some(&[2.0, 2.0][..]));
+        /// assert_eq!(map.channel(2), None);
+        /// ```
         #[must_use]
         pub fn channel(&self, c: usize) -> Option<&[f32]> {
             let n = self.plane_len();
@@ -43,24 +51,52 @@ macro_rules! shape_accessors {
         }
 
         /// Number of channels `C`.
+        ///
+        /// # Examples
+        /// ```
+        /// let data = [0.0f32; 2 * 3 * 6];
+        /// let map = pnvs_core::FeatureMapRef::from_slice(&data, 2, 3, 6).unwrap();
+        /// assert_eq!(map.channels(), 2);
+        /// ```
         #[must_use]
         pub const fn channels(&self) -> usize {
             self.channels
         }
 
         /// Number of rows `H`.
+        ///
+        /// # Examples
+        /// ```
+        /// let data = [0.0f32; 2 * 3 * 6];
+        /// let map = pnvs_core::FeatureMapRef::from_slice(&data, 2, 3, 6).unwrap();
+        /// assert_eq!(map.height(), 3);
+        /// ```
         #[must_use]
         pub const fn height(&self) -> usize {
             self.height
         }
 
         /// Number of columns `W`.
+        ///
+        /// # Examples
+        /// ```
+        /// let data = [0.0f32; 2 * 3 * 6];
+        /// let map = pnvs_core::FeatureMapRef::from_slice(&data, 2, 3, 6).unwrap();
+        /// assert_eq!(map.width(), 6);
+        /// ```
         #[must_use]
         pub const fn width(&self) -> usize {
             self.width
         }
 
         /// Number of pixels per channel, `H·W`.
+        ///
+        /// # Examples
+        /// ```
+        /// let data = [0.0f32; 2 * 3 * 6];
+        /// let map = pnvs_core::FeatureMapRef::from_slice(&data, 2, 3, 6).unwrap();
+        /// assert_eq!(map.plane_len(), 18);
+        /// ```
         #[must_use]
         pub const fn plane_len(&self) -> usize {
             self.height * self.width
@@ -70,6 +106,15 @@ macro_rules! shape_accessors {
         ///
         /// # Errors
         /// [`Error::Grid`] when the map is not `W = 2H` or exceeds the grid limits.
+        ///
+        /// # Examples
+        /// ```
+        /// let data = [0.0f32; 4 * 8];
+        /// let map = pnvs_core::FeatureMapRef::from_slice(&data, 1, 4, 8).unwrap();
+        /// assert_eq!(map.grid().unwrap().width(), 8);
+        /// let square = [0.0f32; 16];
+        /// assert!(pnvs_core::FeatureMapRef::from_slice(&square, 1, 4, 4).unwrap().grid().is_err());
+        /// ```
         pub fn grid(&self) -> Result<Equirect, Error> {
             let (Ok(w), Ok(h)) = (u32::try_from(self.width), u32::try_from(self.height)) else {
                 return Err(Error::Grid {
@@ -106,6 +151,13 @@ impl<'a> FeatureMapRef<'a> {
     /// # Errors
     /// [`Error::OutOfRange`] for a zero dimension, [`Error::ShapeOverflow`] when the element count
     /// overflows, [`Error::BufferLength`] when `data.len()` differs from it.
+    ///
+    /// # Examples
+    /// ```
+    /// let data = [0.0f32; 6];
+    /// assert!(pnvs_core::FeatureMapRef::from_slice(&data, 1, 2, 3).is_ok());
+    /// assert!(pnvs_core::FeatureMapRef::from_slice(&data, 1, 2, 4).is_err());
+    /// ```
     pub fn from_slice(
         data: &'a [f32],
         channels: usize,
@@ -122,12 +174,26 @@ impl<'a> FeatureMapRef<'a> {
     }
 
     /// All elements, CHW.
+    ///
+    /// # Examples
+    /// ```
+    /// let data = [3.0f32; 2];
+    /// let map = pnvs_core::FeatureMapRef::from_slice(&data, 1, 1, 2).unwrap();
+    /// assert_eq!(map.as_slice(), &[3.0, 3.0]);
+    /// ```
     #[must_use]
     pub const fn as_slice(&self) -> &'a [f32] {
         self.data
     }
 
     /// The `H·W` values of channel `c` (borrowed for the map's lifetime), or `None` when `c ≥ C`.
+    ///
+    /// # Examples
+    /// ```
+    /// let data = [1.0f32, 2.0];
+    /// let plane = pnvs_core::FeatureMapRef::from_slice(&data, 2, 1, 1).unwrap().plane(1).unwrap();
+    /// assert_eq!(plane, &[2.0]);
+    /// ```
     #[must_use]
     pub fn plane(&self, c: usize) -> Option<&'a [f32]> {
         let n = self.plane_len();
@@ -160,6 +226,13 @@ impl<'a> FeatureMapMut<'a> {
     ///
     /// # Errors
     /// As [`FeatureMapRef::from_slice`].
+    ///
+    /// # Examples
+    /// ```
+    /// let mut data = [0.0f32; 6];
+    /// assert!(pnvs_core::FeatureMapMut::from_slice(&mut data, 2, 1, 3).is_ok());
+    /// assert!(pnvs_core::FeatureMapMut::from_slice(&mut data, 0, 1, 3).is_err());
+    /// ```
     pub fn from_slice(
         data: &'a mut [f32],
         channels: usize,
@@ -176,18 +249,42 @@ impl<'a> FeatureMapMut<'a> {
     }
 
     /// All elements, CHW.
+    ///
+    /// # Examples
+    /// ```
+    /// let mut data = [1.0f32; 2];
+    /// let map = pnvs_core::FeatureMapMut::from_slice(&mut data, 1, 1, 2).unwrap();
+    /// assert_eq!(map.as_slice(), &[1.0, 1.0]);
+    /// ```
     #[must_use]
     pub fn as_slice(&self) -> &[f32] {
         self.data
     }
 
     /// All elements, CHW, mutable.
+    ///
+    /// # Examples
+    /// ```
+    /// let mut data = [1.0f32; 2];
+    /// let mut map = pnvs_core::FeatureMapMut::from_slice(&mut data, 1, 1, 2).unwrap();
+    /// map.as_mut_slice()[1] = 5.0;
+    /// assert_eq!(data, [1.0, 5.0]);
+    /// ```
     #[must_use]
     pub fn as_mut_slice(&mut self) -> &mut [f32] {
         self.data
     }
 
     /// The `H·W` values of channel `c`, mutable, or `None` when `c ≥ C`.
+    ///
+    /// # Examples
+    /// ```
+    /// let mut data = [0.0f32; 4];
+    /// let mut map = pnvs_core::FeatureMapMut::from_slice(&mut data, 2, 1, 2).unwrap();
+    /// map.channel_mut(1).unwrap().fill(7.0);
+    /// assert!(map.channel_mut(2).is_none());
+    /// assert_eq!(data, [0.0, 0.0, 7.0, 7.0]);
+    /// ```
     #[must_use]
     pub fn channel_mut(&mut self, c: usize) -> Option<&mut [f32]> {
         let n = self.plane_len();
@@ -195,6 +292,13 @@ impl<'a> FeatureMapMut<'a> {
     }
 
     /// A read-only view of the same memory.
+    ///
+    /// # Examples
+    /// ```
+    /// let mut data = [2.0f32; 2];
+    /// let map = pnvs_core::FeatureMapMut::from_slice(&mut data, 1, 1, 2).unwrap();
+    /// assert_eq!(map.as_ref().as_slice(), &[2.0, 2.0]);
+    /// ```
     #[must_use]
     pub fn as_ref(&self) -> FeatureMapRef<'_> {
         FeatureMapRef {
@@ -206,6 +310,14 @@ impl<'a> FeatureMapMut<'a> {
     }
 
     /// A shorter-lived mutable view of the same memory.
+    ///
+    /// # Examples
+    /// ```
+    /// let mut data = [0.0f32; 2];
+    /// let mut map = pnvs_core::FeatureMapMut::from_slice(&mut data, 1, 1, 2).unwrap();
+    /// map.reborrow().as_mut_slice()[0] = 1.0;
+    /// assert_eq!(map.as_slice()[0], 1.0);
+    /// ```
     #[must_use]
     pub fn reborrow(&mut self) -> FeatureMapMut<'_> {
         FeatureMapMut {
@@ -240,6 +352,11 @@ pub struct FeatureMap {
 #[cfg(feature = "alloc")]
 impl FeatureMap {
     /// Largest map [`FeatureMap::zeros`] allocates: 2³⁰ elements (4 GiB).
+    ///
+    /// # Examples
+    /// ```
+    /// assert!(pnvs_core::FeatureMap::zeros(1, 1 << 15, 1 << 16).is_err()); // 2³¹ elements
+    /// ```
     pub const MAX_ELEMENTS: usize = 1 << 30;
 
     /// A map of zeros.
@@ -247,6 +364,13 @@ impl FeatureMap {
     /// # Errors
     /// [`Error::OutOfRange`] for a zero dimension or more than [`Self::MAX_ELEMENTS`] elements
     /// (checked before allocating), [`Error::ShapeOverflow`] on overflow.
+    ///
+    /// # Examples
+    /// ```
+    /// let map = pnvs_core::FeatureMap::zeros(2, 4, 8).unwrap();
+    /// assert!(map.as_slice().iter().all(|&x| x == 0.0));
+    /// assert!(pnvs_core::FeatureMap::zeros(0, 4, 8).is_err());
+    /// ```
     pub fn zeros(channels: usize, height: usize, width: usize) -> Result<Self, Error> {
         if channels == 0 || height == 0 || width == 0 {
             return Err(Error::OutOfRange {
@@ -273,6 +397,13 @@ impl FeatureMap {
     ///
     /// # Errors
     /// As [`FeatureMapRef::from_slice`].
+    ///
+    /// # Examples
+    /// ```
+    /// let map = pnvs_core::FeatureMap::from_vec(vec![1.0; 8], 1, 2, 4).unwrap();
+    /// assert_eq!(map.height(), 2);
+    /// assert!(pnvs_core::FeatureMap::from_vec(vec![1.0; 7], 1, 2, 4).is_err());
+    /// ```
     pub fn from_vec(
         data: alloc::vec::Vec<f32>,
         channels: usize,
@@ -289,6 +420,12 @@ impl FeatureMap {
     }
 
     /// A read-only view.
+    ///
+    /// # Examples
+    /// ```
+    /// let map = pnvs_core::FeatureMap::zeros(3, 2, 4).unwrap();
+    /// assert_eq!(map.view().channels(), 3);
+    /// ```
     #[must_use]
     pub fn view(&self) -> FeatureMapRef<'_> {
         FeatureMapRef {
@@ -300,6 +437,13 @@ impl FeatureMap {
     }
 
     /// A mutable view.
+    ///
+    /// # Examples
+    /// ```
+    /// let mut map = pnvs_core::FeatureMap::zeros(1, 2, 4).unwrap();
+    /// map.view_mut().as_mut_slice()[0] = 1.0;
+    /// assert_eq!(map.as_slice()[0], 1.0);
+    /// ```
     #[must_use]
     pub fn view_mut(&mut self) -> FeatureMapMut<'_> {
         FeatureMapMut {
@@ -311,18 +455,37 @@ impl FeatureMap {
     }
 
     /// All elements, CHW.
+    ///
+    /// # Examples
+    /// ```
+    /// let map = pnvs_core::FeatureMap::zeros(1, 1, 2).unwrap();
+    /// assert_eq!(map.as_slice(), &[0.0, 0.0]);
+    /// ```
     #[must_use]
     pub fn as_slice(&self) -> &[f32] {
         &self.data
     }
 
     /// All elements, CHW, mutable.
+    ///
+    /// # Examples
+    /// ```
+    /// let mut map = pnvs_core::FeatureMap::zeros(1, 1, 2).unwrap();
+    /// map.as_mut_slice()[1] = 4.0;
+    /// assert_eq!(map.as_slice(), &[0.0, 4.0]);
+    /// ```
     #[must_use]
     pub fn as_mut_slice(&mut self) -> &mut [f32] {
         &mut self.data
     }
 
     /// The underlying vector.
+    ///
+    /// # Examples
+    /// ```
+    /// let map = pnvs_core::FeatureMap::zeros(1, 1, 2).unwrap();
+    /// assert_eq!(map.into_vec(), vec![0.0, 0.0]);
+    /// ```
     #[must_use]
     pub fn into_vec(self) -> alloc::vec::Vec<f32> {
         self.data

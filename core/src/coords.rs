@@ -52,6 +52,13 @@ impl LonLat {
     ///
     /// # Errors
     /// [`Error::NonFinite`] for NaN/∞, [`Error::OutOfRange`] for `|lat| > π/2`.
+    ///
+    /// # Examples
+    /// ```
+    /// let ll = pnvs_core::LonLat::new(4.0, 0.5).unwrap();
+    /// assert!((ll.lon() - (4.0 - 2.0 * core::f64::consts::PI)).abs() < 1e-12); // wrapped
+    /// assert!(pnvs_core::LonLat::new(f64::NAN, 0.0).is_err());
+    /// ```
     pub fn new(lon: f64, lat: f64) -> Result<Self, Error> {
         let lon = finite(lon, "longitude")?;
         let lat = finite(lat, "latitude")?;
@@ -68,18 +75,34 @@ impl LonLat {
     }
 
     /// Longitude `φ ∈ [−π, π)`.
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_core::LonLat::new(-1.0, 0.2).unwrap().lon(), -1.0);
+    /// ```
     #[must_use]
     pub const fn lon(self) -> f64 {
         self.lon
     }
 
     /// Latitude `θ ∈ [−π/2, π/2]`.
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_core::LonLat::new(-1.0, 0.2).unwrap().lat(), 0.2);
+    /// ```
     #[must_use]
     pub const fn lat(self) -> f64 {
         self.lat
     }
 
     /// The unit vector `(cos θ sin φ, cos θ cos φ, sin θ)` in the camera frame.
+    ///
+    /// # Examples
+    /// ```
+    /// let up = pnvs_core::LonLat::new(0.3, core::f64::consts::FRAC_PI_2).unwrap().direction();
+    /// assert!((up - glam::DVec3::Z).length() < 1e-12);
+    /// ```
     #[must_use]
     pub fn direction(self) -> DVec3 {
         let (sl, cl) = math::sin_cos(self.lon);
@@ -91,6 +114,14 @@ impl LonLat {
     ///
     /// # Errors
     /// [`Error::NonFinite`] for a non-finite vector, [`Error::OutOfRange`] for the zero vector.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::LonLat;
+    /// let right = LonLat::from_vector(glam::DVec3::new(2.0, 0.0, 0.0)).unwrap();
+    /// assert!((right.lon() - core::f64::consts::FRAC_PI_2).abs() < 1e-12 && right.lat() == 0.0);
+    /// assert!(LonLat::from_vector(glam::DVec3::ZERO).is_err());
+    /// ```
     pub fn from_vector(v: DVec3) -> Result<Self, Error> {
         if !v.is_finite() {
             return Err(Error::NonFinite {
@@ -117,6 +148,14 @@ pub(crate) fn lonlat_of(v: DVec3) -> LonLat {
 }
 
 /// Where a source point lands in the target view: the output of the warp map [`Warp::map`].
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{Equirect, Warp};
+/// let g = Equirect::new(64, 32).unwrap();
+/// let w = Warp::new(g, g, glam::DVec3::ZERO).unwrap().map(glam::DVec2::new(1.5, 2.5), 3.0).unwrap();
+/// assert!((w.uv - glam::DVec2::new(1.5, 2.5)).length() < 1e-9 && (w.distance - 3.0).abs() < 1e-12);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Warped {
     /// Continuous target image coordinates `(u, v)`, `u ∈ [0, W)`, `v ∈ [0, H]`.
@@ -127,12 +166,25 @@ pub struct Warped {
 
 impl Equirect {
     /// Largest accepted height (width `2·MAX_HEIGHT`): 32768.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::Equirect;
+    /// assert!(Equirect::with_height(Equirect::MAX_HEIGHT).is_ok());
+    /// assert!(Equirect::with_height(Equirect::MAX_HEIGHT + 1).is_err());
+    /// ```
     pub const MAX_HEIGHT: u32 = 1 << 15;
 
     /// A grid of `width × height` pixels.
     ///
     /// # Errors
     /// [`Error::Grid`] unless `width = 2·height` and `0 < height ≤ MAX_HEIGHT`.
+    ///
+    /// # Examples
+    /// ```
+    /// assert!(pnvs_core::Equirect::new(1024, 512).is_ok());
+    /// assert!(pnvs_core::Equirect::new(1024, 511).is_err());
+    /// ```
     pub const fn new(width: u32, height: u32) -> Result<Self, Error> {
         if height == 0 || height > Self::MAX_HEIGHT || width != 2 * height {
             return Err(Error::Grid { width, height });
@@ -144,6 +196,11 @@ impl Equirect {
     ///
     /// # Errors
     /// As [`Equirect::new`].
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_core::Equirect::with_height(256).unwrap().width(), 512);
+    /// ```
     pub const fn with_height(height: u32) -> Result<Self, Error> {
         if height > Self::MAX_HEIGHT {
             return Err(Error::Grid {
@@ -155,24 +212,45 @@ impl Equirect {
     }
 
     /// Width `W` in pixels.
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_core::Equirect::new(512, 256).unwrap().width(), 512);
+    /// ```
     #[must_use]
     pub const fn width(self) -> u32 {
         self.width
     }
 
     /// Height `H` in pixels.
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_core::Equirect::new(512, 256).unwrap().height(), 256);
+    /// ```
     #[must_use]
     pub const fn height(self) -> u32 {
         self.height
     }
 
     /// `W·H`, the number of pixels.
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_core::Equirect::new(8, 4).unwrap().pixels(), 32);
+    /// ```
     #[must_use]
     pub const fn pixels(self) -> usize {
         self.width as usize * self.height as usize
     }
 
     /// The centre `(i + ½, j + ½)` of pixel column `i`, row `j`.
+    ///
+    /// # Examples
+    /// ```
+    /// let g = pnvs_core::Equirect::new(8, 4).unwrap();
+    /// assert_eq!(g.pixel_center(0, 3), glam::DVec2::new(0.5, 3.5));
+    /// ```
     #[must_use]
     pub fn pixel_center(self, i: u32, j: u32) -> DVec2 {
         DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5)
@@ -351,6 +429,14 @@ pub struct Warp {
 
 impl Warp {
     /// Points closer than this to the target camera (metres) have no direction there.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::{Equirect, Warp};
+    /// let g = Equirect::new(8, 4).unwrap();
+    /// let w = Warp::new(g, g, glam::DVec3::new(0.0, 1.0, 0.0)).unwrap();
+    /// assert!(w.map(glam::DVec2::new(4.0, 2.0), 1.0 + Warp::MIN_DISTANCE / 2.0).is_none());
+    /// ```
     pub const MIN_DISTANCE: f64 = 1e-9;
 
     /// The map from `source` pixels to `target` pixels for a camera translation `t` (metres, camera
@@ -358,6 +444,14 @@ impl Warp {
     ///
     /// # Errors
     /// [`Error::NonFinite`] for a non-finite translation.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::{Equirect, Warp};
+    /// let (s, t) = (Equirect::new(1024, 512).unwrap(), Equirect::new(512, 256).unwrap());
+    /// assert!(Warp::new(s, t, glam::DVec3::new(0.5, 0.0, 0.0)).is_ok());
+    /// assert!(Warp::new(s, t, glam::DVec3::new(f64::NAN, 0.0, 0.0)).is_err());
+    /// ```
     pub fn new(source: Equirect, target: Equirect, translation: DVec3) -> Result<Self, Error> {
         if !translation.is_finite() {
             return Err(Error::NonFinite {
@@ -372,24 +466,53 @@ impl Warp {
     }
 
     /// The source grid.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::{Equirect, Warp};
+    /// let (s, t) = (Equirect::new(1024, 512).unwrap(), Equirect::new(512, 256).unwrap());
+    /// assert_eq!(Warp::new(s, t, glam::DVec3::ZERO).unwrap().source(), s);
+    /// ```
     #[must_use]
     pub const fn source(&self) -> Equirect {
         self.source
     }
 
     /// The target grid.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::{Equirect, Warp};
+    /// let (s, t) = (Equirect::new(1024, 512).unwrap(), Equirect::new(512, 256).unwrap());
+    /// assert_eq!(Warp::new(s, t, glam::DVec3::ZERO).unwrap().target(), t);
+    /// ```
     #[must_use]
     pub const fn target(&self) -> Equirect {
         self.target
     }
 
     /// The camera translation `t`.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::{Equirect, Warp};
+    /// let g = Equirect::new(8, 4).unwrap();
+    /// assert_eq!(Warp::new(g, g, glam::DVec3::X).unwrap().translation(), glam::DVec3::X);
+    /// ```
     #[must_use]
     pub const fn translation(&self) -> DVec3 {
         self.translation
     }
 
     /// The inverse map: target pixels back to source pixels (translation `−t`).
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::{Equirect, Warp};
+    /// let (s, t) = (Equirect::new(1024, 512).unwrap(), Equirect::new(512, 256).unwrap());
+    /// let back = Warp::new(s, t, glam::DVec3::X).unwrap().inverse();
+    /// assert_eq!((back.source(), back.target(), back.translation()), (t, s, -glam::DVec3::X));
+    /// ```
     #[must_use]
     pub fn inverse(&self) -> Self {
         Self {
@@ -404,6 +527,19 @@ impl Warp {
     ///
     /// Returns `None` when `uv` or `depth` is not finite, `depth ≤ 0`, `v ∉ [0, H]`, or the point
     /// lies within [`Warp::MIN_DISTANCE`] of the target camera.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::{Equirect, Warp};
+    /// let g = Equirect::new(1024, 512).unwrap();
+    /// // A point 2 m to the right, seen after stepping 1 m forward: now right and behind.
+    /// let w = Warp::new(g, g, glam::DVec3::new(0.0, 1.0, 0.0)).unwrap();
+    /// let hit = w.map(glam::DVec2::new(768.0, 256.0), 2.0).unwrap();
+    /// let expected_u = (2f64.atan2(-1.0) / core::f64::consts::TAU + 0.5) * 1024.0;
+    /// assert!((hit.uv.x - expected_u).abs() < 1e-9 && (hit.uv.y - 256.0).abs() < 1e-9);
+    /// assert!((hit.distance - 5f64.sqrt()).abs() < 1e-12);
+    /// assert!(w.map(glam::DVec2::new(768.0, 256.0), -1.0).is_none());
+    /// ```
     #[must_use]
     pub fn map(&self, uv: DVec2, depth: f64) -> Option<Warped> {
         if !(depth.is_finite() && depth > 0.0) {

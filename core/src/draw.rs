@@ -31,12 +31,24 @@ pub struct Sigma(f64);
 
 impl Sigma {
     /// The largest accepted σ, pixels.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::Sigma;
+    /// assert!(Sigma::new(Sigma::MAX).is_ok() && Sigma::new(Sigma::MAX * 1.01).is_err());
+    /// ```
     pub const MAX: f64 = 64.0;
 
     /// A validated σ in pixels.
     ///
     /// # Errors
     /// [`Error::NonFinite`] for NaN/∞, [`Error::OutOfRange`] outside `(0, 64]`.
+    ///
+    /// # Examples
+    /// ```
+    /// assert!(pnvs_core::Sigma::new(2.0).is_ok());
+    /// assert!(pnvs_core::Sigma::new(-1.0).is_err());
+    /// ```
     pub fn new(sigma: f64) -> Result<Self, Error> {
         let sigma = finite(sigma, "sigma")?;
         if !(sigma > 0.0 && sigma <= Self::MAX) {
@@ -49,6 +61,11 @@ impl Sigma {
     }
 
     /// σ in pixels.
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_core::Sigma::default().get(), 1.5);
+    /// ```
     #[must_use]
     pub const fn get(self) -> f64 {
         self.0

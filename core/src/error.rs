@@ -5,6 +5,14 @@ use core::fmt;
 /// Everything a core function can reject.
 ///
 /// Every variant is the caller's input fault unless its doc says otherwise; none is a bug.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{Equirect, Error};
+/// let e = Equirect::new(100, 40).unwrap_err();
+/// assert_eq!(e, Error::Grid { width: 100, height: 40 });
+/// assert!(e.to_string().contains("2·height"));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum Error {
@@ -51,6 +59,15 @@ pub enum Error {
 }
 
 /// Why a corner list or room polygon was rejected.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{CameraHeight, CornerOptions, Equirect, Error, LayoutFault, Room};
+/// let grid = Equirect::new(1024, 512).unwrap();
+/// let odd = [glam::DVec2::new(1.0, 100.0); 7];
+/// let e = Room::from_corners(grid, &odd, CameraHeight::new(1.6).unwrap(), CornerOptions::default());
+/// assert_eq!(e.unwrap_err(), Error::Layout(LayoutFault::OddCornerCount { points: 7 }));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum LayoutFault {

@@ -20,6 +20,13 @@ use crate::error::finite;
 use crate::{Equirect, Error, FeatureMapMut, LayoutFault, math};
 
 /// Most wall corners a room may have.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{Room, MAX_CORNERS};
+/// let many: Vec<glam::DVec2> = (0..MAX_CORNERS + 1).map(|k| glam::DVec2::from_angle(k as f64 * 0.09)).collect();
+/// assert!(Room::new(&many, -1.0, 1.0).is_err());
+/// ```
 pub const MAX_CORNERS: usize = 64;
 
 /// Smallest accepted floor area, m².
@@ -44,6 +51,12 @@ impl CameraHeight {
     ///
     /// # Errors
     /// [`Error::NonFinite`] for NaN/∞, [`Error::OutOfRange`] for `h ≤ 0`.
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_core::CameraHeight::new(1.5).unwrap().get(), 1.5);
+    /// assert!(pnvs_core::CameraHeight::new(-1.5).is_err());
+    /// ```
     pub fn new(h: f64) -> Result<Self, Error> {
         let h = finite(h, "camera height")?;
         if h <= 0.0 {
@@ -56,6 +69,11 @@ impl CameraHeight {
     }
 
     /// The height in metres.
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_core::CameraHeight::new(1.2).unwrap().get(), 1.2);
+    /// ```
     #[must_use]
     pub const fn get(self) -> f64 {
         self.0
@@ -63,6 +81,11 @@ impl CameraHeight {
 }
 
 /// Tolerances of [`Room::from_corners`].
+///
+/// # Examples
+/// ```
+/// assert_eq!(pnvs_core::CornerOptions::default().column_tolerance, 0.02);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CornerOptions {
     /// Largest longitude difference between a corner's ceiling and floor points, radians
@@ -79,6 +102,16 @@ impl Default for CornerOptions {
 }
 
 /// A wall corner seen from the camera: [`Room::project_corners`].
+///
+/// # Examples
+/// ```
+/// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
+/// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
+/// let grid = pnvs_core::Equirect::new(1024, 512).unwrap();
+/// let mut out = [pnvs_core::ProjectedCorner { ceiling: glam::DVec2::ZERO, floor: glam::DVec2::ZERO, distance: 0.0, visible: false }; 4];
+/// room.project_corners(grid, &mut out).unwrap();
+/// assert!(out.iter().all(|c| c.visible && c.ceiling.x == c.floor.x && c.ceiling.y < c.floor.y));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ProjectedCorner {
     /// Image coordinates of the ceiling end of the vertical corner edge.
@@ -92,6 +125,14 @@ pub struct ProjectedCorner {
 }
 
 /// The wall a horizontal ray hits first.
+///
+/// # Examples
+/// ```
+/// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
+/// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
+/// let hit = room.nearest_wall(core::f64::consts::PI).unwrap(); // straight back
+/// assert_eq!((hit.wall, hit.distance), (0, 1.0));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WallHit {
     /// Wall index (wall `k` joins corners `k` and `k + 1`).
@@ -101,6 +142,15 @@ pub struct WallHit {
 }
 
 /// The exact layout of one image column: [`Room::column`].
+///
+/// # Examples
+/// ```
+/// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
+/// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
+/// let col = room.column(pnvs_core::Equirect::new(1024, 512).unwrap(), 0).unwrap();
+/// assert_eq!(col.hit.wall, 0);
+/// assert!(col.ceiling_v < 256.0 && col.floor_v > 256.0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ColumnLayout {
     /// The visible wall and its horizontal distance.
@@ -112,6 +162,15 @@ pub struct ColumnLayout {
 }
 
 /// A longitude interval over which one wall is the visible one: [`Room::visible_spans`].
+///
+/// # Examples
+/// ```
+/// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
+/// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
+/// let mut spans = [pnvs_core::VisibleSpan { start: 0.0, end: 0.0, wall: 0 }; 4];
+/// let n = room.visible_spans(&mut spans).unwrap();
+/// assert!(spans[..n].windows(2).all(|w| (w[0].end - w[1].start).abs() < 1e-12));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VisibleSpan {
     /// Start longitude, radians, in `[−π, π)`.
@@ -202,6 +261,15 @@ impl Room {
     /// [`MAX_CORNERS`] corners, a zero-length wall, crossing walls, zero area, or
     /// `floor_z ≥ 0 ≥ ceiling_z` ordering violated ([`LayoutFault::CeilingBelowFloor`]);
     /// [`Error::CameraOutsideRoom`] unless the origin is strictly inside the polygon.
+    ///
+    /// # Examples
+    /// ```
+    /// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
+    /// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
+    /// assert_eq!(room.corners().len(), 4);
+    /// assert!(pnvs_core::Room::new(&square[..2], -1.5, 1.0).is_err());
+    /// assert!(pnvs_core::Room::new(&square, 0.5, 1.0).is_err()); // floor above the camera
+    /// ```
     pub fn new(polygon: &[DVec2], floor_z: f64, ceiling_z: f64) -> Result<Self, Error> {
         let n = polygon.len();
         if !(3..=MAX_CORNERS).contains(&n) {
@@ -359,24 +427,52 @@ impl Room {
     }
 
     /// The floor polygon's corners, metres, in polygon order.
+    ///
+    /// # Examples
+    /// ```
+    /// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
+    /// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
+    /// assert_eq!(room.corners()[2], glam::DVec2::new(2.0, 3.0));
+    /// ```
     #[must_use]
     pub fn corners(&self) -> &[DVec2] {
         &self.corners[..self.len]
     }
 
     /// The floor plane's height `z` (negative: the camera height is `−floor_z`).
+    ///
+    /// # Examples
+    /// ```
+    /// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
+    /// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
+    /// assert_eq!(room.floor_z(), -1.5);
+    /// ```
     #[must_use]
     pub const fn floor_z(&self) -> f64 {
         self.floor_z
     }
 
     /// The ceiling plane's height `z` (positive).
+    ///
+    /// # Examples
+    /// ```
+    /// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
+    /// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
+    /// assert_eq!(room.ceiling_z(), 1.0);
+    /// ```
     #[must_use]
     pub const fn ceiling_z(&self) -> f64 {
         self.ceiling_z
     }
 
     /// The camera height above the floor, `−floor_z`.
+    ///
+    /// # Examples
+    /// ```
+    /// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
+    /// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
+    /// assert_eq!(room.camera_height().get(), 1.5);
+    /// ```
     #[must_use]
     pub fn camera_height(&self) -> CameraHeight {
         CameraHeight(-self.floor_z)
@@ -398,6 +494,13 @@ impl Room {
     }
 
     /// Floor area, m².
+    ///
+    /// # Examples
+    /// ```
+    /// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
+    /// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
+    /// assert_eq!(room.area(), 16.0);
+    /// ```
     #[must_use]
     pub fn area(&self) -> f64 {
         math::abs(self.signed_area())

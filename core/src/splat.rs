@@ -35,6 +35,12 @@ use glam::DVec3;
 use crate::{Error, FeatureMapMut, FeatureMapRef, Warp, math};
 
 /// The z-buffer that resolves many source points landing on one target pixel.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{SplatOptions, ZBuffer};
+/// assert_eq!(SplatOptions::default().zbuffer, ZBuffer::Soft { d_max: 10.0 });
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum ZBuffer {
@@ -53,6 +59,12 @@ pub enum ZBuffer {
 }
 
 /// Which depth the z-buffer weighs.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{SplatOptions, WeightDepth};
+/// assert_eq!(SplatOptions::default().weight_depth, WeightDepth::Target);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum WeightDepth {
     /// Distance of the point from the target camera, `|P − t|` (default).
@@ -63,6 +75,13 @@ pub enum WeightDepth {
 }
 
 /// Options of [`splat`].
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{SplatOptions, ZBuffer};
+/// let hard = SplatOptions { zbuffer: ZBuffer::Hard, ..SplatOptions::default() };
+/// assert_eq!(hard.epsilon, 1e-8);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SplatOptions {
     /// The z-buffer (default: soft, `d_max = 10` m).
@@ -84,6 +103,15 @@ impl Default for SplatOptions {
 }
 
 /// The caller's buffers that [`splat`] overwrites, all on the target grid.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{FeatureMap, SplatOutput};
+/// let mut features = FeatureMap::zeros(8, 4, 8).unwrap();
+/// let (mut weights, mut depth) = (vec![0.0; 32], vec![0.0; 32]);
+/// let out = SplatOutput { features: features.view_mut(), weights: &mut weights, depth: &mut depth };
+/// assert_eq!(out.features.channels(), 8);
+/// ```
 #[derive(Debug)]
 pub struct SplatOutput<'a> {
     /// `F_t`, with the source's channel count.
@@ -96,6 +124,18 @@ pub struct SplatOutput<'a> {
 }
 
 /// What [`splat`] did with the source pixels.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{splat, FeatureMap, FeatureMapRef, SplatOptions, SplatOutput};
+/// let src = [1.0f32; 8];
+/// let depth = [1.0, f32::NAN, 2.0, 0.0, 1.0, 1.0, 1.0, 1.0];
+/// let mut out = FeatureMap::zeros(1, 2, 4).unwrap();
+/// let (mut w, mut z) = (vec![0.0; 8], vec![0.0; 8]);
+/// let stats = splat(FeatureMapRef::from_slice(&src, 1, 2, 4).unwrap(), &depth, glam::DVec3::ZERO,
+///     SplatOutput { features: out.view_mut(), weights: &mut w, depth: &mut z }, SplatOptions::default()).unwrap();
+/// assert_eq!((stats.splatted, stats.bad_depth), (6, 2));
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct SplatStats {
     /// Pixels splatted.
@@ -116,6 +156,17 @@ const TILE: usize = 1024;
 
 /// Largest feature magnitude splatted: larger (or non-finite) values are skipped as bad, so sums
 /// of many weighted features cannot overflow `f32`.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{splat, FeatureMap, FeatureMapRef, SplatOptions, SplatOutput, MAX_FEATURE};
+/// let src = [1.0f32, MAX_FEATURE * 2.0];
+/// let mut out = FeatureMap::zeros(1, 1, 2).unwrap();
+/// let (mut w, mut z) = (vec![0.0; 2], vec![0.0; 2]);
+/// let stats = splat(FeatureMapRef::from_slice(&src, 1, 1, 2).unwrap(), &[1.0, 1.0], glam::DVec3::ZERO,
+///     SplatOutput { features: out.view_mut(), weights: &mut w, depth: &mut z }, SplatOptions::default()).unwrap();
+/// assert_eq!(stats.bad_feature, 1);
+/// ```
 pub const MAX_FEATURE: f32 = 1e30;
 
 /// Per-tile scratch: where each source pixel of a tile goes.

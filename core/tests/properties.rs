@@ -272,10 +272,24 @@ fn splat_rejects_wrong_buffers() {
 #[test]
 fn splat_across_tiles_reproduces_input() {
     let (h, w) = (1024usize, 2048usize);
-    let features: Vec<f32> = (0..h * w).map(|k| ((k * 7919) % 997) as f32 / 997.0).collect();
+    let features: Vec<f32> = (0..h * w)
+        .map(|k| ((k * 7919) % 997) as f32 / 997.0)
+        .collect();
     let depth: Vec<f32> = (0..h * w).map(|k| 1.0 + (k % 13) as f32).collect();
-    let (out, weights, _) = run_splat(1, (h, h), &features, &depth, DVec3::ZERO, SplatOptions::default());
-    let worst = out.as_slice().iter().zip(&features).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+    let (out, weights, _) = run_splat(
+        1,
+        (h, h),
+        &features,
+        &depth,
+        DVec3::ZERO,
+        SplatOptions::default(),
+    );
+    let worst = out
+        .as_slice()
+        .iter()
+        .zip(&features)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
     assert!(worst <= 1e-5, "worst difference {worst}");
     assert!(weights.iter().all(|&x| x > 0.0));
 }
