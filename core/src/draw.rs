@@ -93,8 +93,14 @@ impl Canvas<'_> {
     fn segment(&mut self, a: DVec2, b: DVec2) {
         let r = self.radius;
         let (w, h) = (self.width as i64, self.height as i64);
-        let i0 = math::floor(a.x.min(b.x) - r) as i64;
-        let i1 = (math::ceil(a.x.max(b.x) + r) as i64).min(i0 + w - 1);
+        let mut i0 = math::floor(a.x.min(b.x) - r) as i64;
+        let mut i1 = math::ceil(a.x.max(b.x) + r) as i64;
+        if i1 - i0 >= w {
+            // The window wraps all the way round: visit each column once, at its copy nearest
+            // the segment (segments are short across, so the nearest copy to the midpoint).
+            i0 = math::floor(0.5 * (a.x + b.x) - 0.5 * w as f64) as i64;
+            i1 = i0 + w - 1;
+        }
         let j0 = (math::floor(a.y.min(b.y) - r) as i64).max(0);
         let j1 = (math::ceil(a.y.max(b.y) + r) as i64).min(h - 1);
         let ab = b - a;

@@ -56,7 +56,7 @@ pub use draw::{Sigma, draw_boundaries, draw_corners};
 pub use error::{Error, LayoutFault};
 pub use glam::{DVec2, DVec3};
 pub use room::{
-    CameraHeight, ColumnLayout, CornerOptions, MAX_CORNERS, ProjectedCorner, Room, VisibleSpan,
-    WallHit,
+    CameraHeight, ColumnLayout, CornerOptions, MAX_CORNERS, MAX_EXTENT, ProjectedCorner, Room,
+    VisibleSpan, WallHit,
 };
 pub use splat::{MAX_FEATURE, SplatOptions, SplatOutput, SplatStats, WeightDepth, ZBuffer, splat};

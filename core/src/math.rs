@@ -55,18 +55,13 @@ pub(crate) fn abs(x: f64) -> f64 {
     libm::fabs(x)
 }
 
-/// `x mod m` in `[0, m)` for finite `x` and `m > 0`.
+/// `x mod m` in `[0, m)` for finite `x` and `m > 0` (exact: `fmod` has no rounding error).
 #[inline]
 pub(crate) fn rem_euclid(x: f64, m: f64) -> f64 {
-    let r = x - floor(x / m) * m;
-    // Rounding can land on `m` for tiny negative `x`, or just outside `[0, m)` for huge `x`.
-    if r >= m {
-        r - m
-    } else if r < 0.0 {
-        (r + m).min(m * (1.0 - f64::EPSILON))
-    } else {
-        r
-    }
+    let r = libm::fmod(x, m);
+    let r = if r < 0.0 { r + m } else { r };
+    // `r + m` rounds up to `m` for tiny negative `r`: that is 0 on the circle.
+    if r >= m { 0.0 } else { r }
 }
 
 /// Wraps an angle into `[−π, π)`.

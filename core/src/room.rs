@@ -29,6 +29,16 @@ use crate::{Equirect, Error, FeatureMapMut, LayoutFault, math};
 /// ```
 pub const MAX_CORNERS: usize = 64;
 
+/// Largest accepted coordinate of a room in its camera's frame, metres: rooms are rooms, and the
+/// bound keeps every product of coordinates far from overflow.
+///
+/// # Examples
+/// ```
+/// let far = [glam::DVec2::new(-1.0, -1.0), glam::DVec2::new(2e6, -1.0), glam::DVec2::new(-1.0, 1.0)];
+/// assert!(pnvs_core::Room::new(&far, -1.0, 1.0).is_err());
+/// ```
+pub const MAX_EXTENT: f64 = 1e6;
+
 /// Smallest accepted floor area, m².
 const MIN_AREA: f64 = 1e-6;
 /// Smallest accepted wall length and camera clearance, metres.
@@ -260,6 +270,8 @@ impl Room {
     /// [`Error::NonFinite`] for NaN/∞; [`Error::Layout`] for fewer than 3 or more than
     /// [`MAX_CORNERS`] corners, a zero-length wall, crossing walls, zero area, or
     /// `floor_z ≥ 0 ≥ ceiling_z` ordering violated ([`LayoutFault::CeilingBelowFloor`]);
+    /// [`Error::OutOfRange`] for a coordinate beyond [`MAX_EXTENT`] (a floor corner at the horizon
+    /// with a large camera height, say);
     /// [`Error::CameraOutsideRoom`] unless the origin is strictly inside the polygon.
     ///
     /// # Examples
@@ -282,6 +294,17 @@ impl Room {
         finite(ceiling_z, "ceiling height")?;
         if !(floor_z < 0.0 && ceiling_z > 0.0) {
             return Err(LayoutFault::CeilingBelowFloor.into());
+        }
+        let extent = polygon
+            .iter()
+            .fold(math::abs(floor_z).max(ceiling_z), |m, p| {
+                m.max(p.abs().max_element())
+            });
+        if extent > MAX_EXTENT {
+            return Err(Error::OutOfRange {
+                what: "room extent",
+                allowed: "within ±10⁶ m of the camera",
+            });
         }
         let mut corners = [DVec2::ZERO; MAX_CORNERS];
         corners[..n].copy_from_slice(polygon);
@@ -899,14 +922,11 @@ impl Room {
             }
         }
         // The last span may continue the first one across the start angle.
+        // Then the merged span runs on from the last start, and the second span comes first.
         if count > 1 && out[count - 1].wall == out[0].wall {
-            out[0].start = out[count - 1].start - math::TAU;
-            count -= 1;
-        }
-        if out[0].start < -math::PI {
-            out[0].start += math::TAU;
-            out[0].end += math::TAU;
+            out[count - 1].end = out[0].end + math::TAU;
             out[..count].rotate_left(1);
+            count -= 1;
         }
         Ok(count)
     }

@@ -191,3 +191,27 @@ pub fn column_distance(a: f64, b: f64, w: f64) -> f64 {
     let d = (a - b).rem_euclid(w);
     d.min(w - d)
 }
+
+/// Star-shaped rooms around the camera: 3–16 corners at jittered increasing angles and random
+/// distances, so some corners hide behind others and walls cross the seam behind the camera.
+pub fn star_room() -> impl Strategy<Value = Room> {
+    (3usize..=16).prop_flat_map(|n| {
+        (
+            prop::collection::vec((-0.45f64..0.45, 0.2f64..6.0), n),
+            0.1f64..2.0,
+            0.1f64..2.0,
+        )
+            .prop_filter_map("valid star room", move |(corners, floor, ceiling)| {
+                let polygon: Vec<DVec2> = corners
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &(jitter, r))| {
+                        DVec2::from_angle(
+                            (k as f64 + 0.5 + jitter) / n as f64 * std::f64::consts::TAU,
+                        ) * r
+                    })
+                    .collect();
+                Room::new(&polygon, -floor, ceiling).ok()
+            })
+    })
+}

@@ -1,0 +1,133 @@
+//! Inputs the fuzzers found that once broke an invariant, kept as tests that run on stable.
+
+mod common;
+
+use pnvs_core::{
+    DVec2, DVec3, Equirect, Error, FeatureMap, ProjectedCorner, Room, Sigma, VisibleSpan,
+    draw_corners,
+};
+use proptest::prelude::*;
+
+/// A huge column wrapped to NaN (inexact `x − ⌊x/m⌋·m`), so a zero distance gave a NaN point.
+#[test]
+fn huge_columns_wrap_exactly() {
+    let g = Equirect::new(8192, 4096).unwrap();
+    for u in [f64::MAX, -f64::MAX, 1e300, -1e300, 1.7976931348623157e308] {
+        let p = g.uv_to_point(DVec2::new(u, 10.5), 0.0).unwrap();
+        assert_eq!(p, DVec3::ZERO, "u = {u}");
+        let ll = g.uv_to_lonlat(DVec2::new(u, 10.5)).unwrap();
+        assert!(
+            (-std::f64::consts::PI..std::f64::consts::PI).contains(&ll.lon()),
+            "u = {u}: {ll:?}"
+        );
+    }
+}
+
+/// Coordinates near 1e300 overflowed the area and the inside test; rooms are now bounded.
+#[test]
+fn rooms_beyond_the_extent_limit_are_refused() {
+    let p = DVec2::new;
+    let huge = [
+        p(-2.8e300, -2.2e300),
+        p(4.7e298, -2.2e300),
+        p(4.7e298, 4.7e298),
+        p(-5.2e299, 4.7e298),
+        p(-5.2e299, 6.1e299),
+        p(-2.8e300, 6.1e299),
+    ];
+    assert!(matches!(
+        Room::new(&huge, -1e300, 1e300),
+        Err(Error::OutOfRange {
+            what: "room extent",
+            ..
+        })
+    ));
+    let small = huge.map(|q| q * 1e-300);
+    assert!(Room::new(&small, -1.0, 1.0).is_ok());
+}
+
+/// On a grid narrower than the Gaussian window, a corner was drawn at the wrong periodic copy of
+/// its column.
+#[test]
+fn corners_on_tiny_grids_light_their_own_pixel() {
+    let square = [
+        DVec2::new(-1.0, -1.0),
+        DVec2::new(1.0, -1.0),
+        DVec2::new(1.0, 1.0),
+        DVec2::new(-1.0, 1.0),
+    ];
+    let room = Room::new(&square, -1.2, 1.2).unwrap();
+    for h in [1usize, 2, 3, 5] {
+        let grid = Equirect::with_height(h as u32).unwrap();
+        let mut c = FeatureMap::zeros(1, h, 2 * h).unwrap();
+        draw_corners(&room, c.view_mut(), Sigma::new(1.0).unwrap()).unwrap();
+        let mut corners = [ProjectedCorner {
+            ceiling: DVec2::ZERO,
+            floor: DVec2::ZERO,
+            distance: 0.0,
+            visible: false,
+        }; 4];
+        room.project_corners(grid, &mut corners).unwrap();
+        for p in corners {
+            let i = (p.floor.x.floor() as usize).min(2 * h - 1);
+            let j = (p.floor.y.floor() as usize).min(h - 1);
+            let value = c.as_slice()[j * 2 * h + i];
+            assert!(value >= 0.6, "{h}: corner {p:?} → {value}");
+        }
+    }
+}
+
+/// The star room (seen from a moved camera) in which the fuzzer found the gap.
+#[test]
+fn visible_spans_of_the_fuzzed_room_are_contiguous() {
+    let corners = [
+        (4.3245655629367965, -0.18801230716298162),
+        (-0.09516540857657274, -0.19825323337937176),
+        (0.5417924263123303, 0.5746508212166537),
+        (1.9813140992507288, 5.495129595504582),
+        (-0.4001318932558944, 5.920401890988802),
+        (-2.763045765239473, 5.401962334126243),
+        (-4.747695299558097, 4.018738647782943),
+        (-6.051935595504582, 1.9813140992507279),
+        (-6.477207890988802, -0.4001318932558954),
+        (-5.958768334126243, -2.7630457652394735),
+        (-4.575544647782943, -4.747695299558097),
+        (-2.5381200992507256, -6.051935595504583),
+        (-0.15667410674410492, -6.477207890988802),
+        (2.2062397652394763, -5.958768334126241),
+        (4.190889299558096, -4.575544647782943),
+        (5.495129595504583, -2.538120099250726),
+    ]
+    .map(|(x, y)| DVec2::new(x, y));
+    let room = Room::new(&corners, -2.378403, 1.821597).unwrap();
+    let mut spans = [VisibleSpan {
+        start: 0.0,
+        end: 0.0,
+        wall: 0,
+    }; 16];
+    let n = room.visible_spans(&mut spans).unwrap();
+    assert!(
+        spans[..n].windows(2).all(|p| p[0].end == p[1].start),
+        "{:?}",
+        &spans[..n]
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// Merging the spans on both sides of the seam rounded (x − 2π) + 2π ≠ x, leaving a gap
+    /// between two spans. They must tile the circle exactly.
+    #[test]
+    fn visible_spans_tile_the_circle_exactly(room in common::star_room()) {
+        let mut spans = [VisibleSpan { start: 0.0, end: 0.0, wall: 0 }; 16];
+        let n = room.visible_spans(&mut spans).unwrap();
+        let spans = &spans[..n];
+        prop_assert!((-std::f64::consts::PI..std::f64::consts::PI).contains(&spans[0].start), "{spans:?}");
+        for pair in spans.windows(2) {
+            prop_assert!(pair[0].end == pair[1].start && pair[0].wall != pair[1].wall, "{spans:?}");
+        }
+        let total: f64 = spans.iter().map(|s| s.end - s.start).sum();
+        prop_assert!((total - std::f64::consts::TAU).abs() < 1e-12, "{spans:?}");
+    }
+}
