@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets up what the checks need (idempotent, fast when present) and runs every check CI runs:
-# formatting, clippy -D warnings, all tests and doctests, docs, and the core's no_std builds for
-# a bare-metal target and wasm32.
+# formatting, clippy -D warnings, all tests and doctests, docs, the core's no_std builds for a
+# bare-metal target and wasm32, and the fuzz targets: every committed corpus replayed, then each
+# target fuzzed for FUZZ_SECONDS (default 20).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -18,9 +19,12 @@ for component in rustfmt clippy; do
   grep -q "^$component" <<<"$installed_components" || rustup component add "$component"
 done
 [ -d ../shared/fixtures/real ] || { echo "../shared/fixtures/real is missing: clone next to shared/" >&2; exit 1; }
+rustup toolchain list | grep -q '^nightly' || { echo "the fuzz step needs a nightly toolchain (rustup toolchain install nightly)" >&2; exit 1; }
+command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz
 
 step "format"
 cargo fmt --all -- --check
+cargo fmt --manifest-path fuzz/Cargo.toml -- --check
 
 step "clippy"
 cargo clippy --workspace --all-targets --locked -- -D warnings
@@ -35,3 +39,31 @@ cargo build -p pnvs-core --no-default-features --features alloc --target wasm32-
 
 step "tests and doctests"
 cargo test --workspace --locked
+
+step "fuzz"
+fuzz_target_dir=${CARGO_TARGET_DIR:-$PWD/target}/fuzz
+fuzz_seconds=${FUZZ_SECONDS:-20}
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
+fuzz_run() {
+  local target=$1 log="$scratch/$1.log"
+  shift
+  if ! cargo +nightly fuzz run --target-dir "$fuzz_target_dir" "$target" "$@" >"$log" 2>&1; then
+    tail -n 40 "$log" >&2
+    echo "fuzz target $target failed (input under $scratch)" >&2
+    trap - EXIT
+    exit 1
+  fi
+  grep -E '^Done' "$log" | sed "s/^/$target: /"
+}
+cd fuzz
+cargo +nightly fuzz build --target-dir "$fuzz_target_dir"
+targets=$(cargo +nightly fuzz list)
+for target in $targets; do
+  # Replay every committed input, then explore; new inputs go to a scratch corpus, not the tree.
+  fuzz_run "$target" "corpus/$target" -- -runs=0
+  mkdir -p "$scratch/$target"
+  fuzz_run "$target" "$scratch/$target" "corpus/$target" -- \
+    -max_total_time="$fuzz_seconds" -max_len=4096 -artifact_prefix="$scratch/"
+done
+echo "fuzz: $(wc -w <<<"$targets") targets, corpora replayed, ${fuzz_seconds} s of fuzzing each"

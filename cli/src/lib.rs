@@ -1,5 +1,6 @@
 //! The library behind the `pnvs` command: file formats and the jobs the subcommands run.
 
+pub mod dataset;
 pub mod image_io;
 pub mod layout_file;
 pub mod warp;

@@ -5,9 +5,10 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
+use pnvs_cli::dataset::{self, DatasetSpec, Set};
 use pnvs_cli::warp::{WarpInput, WarpSettings, warp};
 use pnvs_cli::{image_io, layout_file};
-use pnvs_core::{CameraHeight, DVec3, Sigma, SplatOptions, WeightDepth, ZBuffer};
+use pnvs_core::{CameraHeight, DVec3, Equirect, Sigma, SplatOptions, WeightDepth, ZBuffer};
 
 #[derive(Parser)]
 #[command(
@@ -25,6 +26,105 @@ enum Command {
     /// Warp a panorama into a moved camera with the room layout's geometry (no networks): writes
     /// OUT, OUT's stem + `_mask.png` (white = hole) and + `_layout.png` (moved layout drawn over).
     Warp(WarpArgs),
+    /// Render the synthetic dataset in the PNVS format (one room, one source and 3 targets per
+    /// scene; deterministic from the seed).
+    Dataset(DatasetArgs),
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SetArg {
+    /// Targets 0.2–0.3 m from the source.
+    Easy,
+    /// Targets 1.0–2.0 m from the source.
+    Hard,
+}
+
+#[derive(clap::Args)]
+struct DatasetArgs {
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// Translation range of the targets.
+    #[arg(long, value_enum)]
+    set: SetArg,
+    /// Number of scenes.
+    #[arg(long)]
+    scenes: usize,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Panorama size HxW (W = 2H).
+    #[arg(long, default_value = "512x1024", value_parser = parse_resolution)]
+    resolution: Equirect,
+    /// Write only shard K of M (scenes i with i mod M = K − 1), e.g. 2/4.
+    #[arg(long, default_value = "1/1", value_parser = parse_shard)]
+    shard: (usize, usize),
+    /// Fraction of scenes listed in val.txt.
+    #[arg(long, default_value_t = 0.1)]
+    val_fraction: f64,
+    /// First scene index.
+    #[arg(long, default_value_t = 0)]
+    first_scene: usize,
+    /// Rays per pixel along each axis (anti-aliasing).
+    #[arg(long, default_value_t = 2)]
+    samples: u32,
+    /// Render threads [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+fn parse_resolution(s: &str) -> Result<Equirect, String> {
+    let (h, w) = s
+        .split_once('x')
+        .ok_or_else(|| format!("expected HxW such as 512x1024, got {s:?}"))?;
+    let (h, w) = (
+        h.trim().parse::<u32>().map_err(|e| e.to_string())?,
+        w.trim().parse::<u32>().map_err(|e| e.to_string())?,
+    );
+    Equirect::new(w, h).map_err(|e| e.to_string())
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (k, m) = s
+        .split_once('/')
+        .ok_or_else(|| format!("expected K/M such as 2/4, got {s:?}"))?;
+    let (k, m) = (
+        k.trim().parse::<usize>().map_err(|e| e.to_string())?,
+        m.trim().parse::<usize>().map_err(|e| e.to_string())?,
+    );
+    if m == 0 || k == 0 || k > m {
+        return Err(format!("shard {k}/{m}: need 1 ≤ K ≤ M"));
+    }
+    Ok((k, m))
+}
+
+fn run_dataset(args: DatasetArgs) -> Result<()> {
+    let spec = DatasetSpec {
+        out: args.out,
+        set: match args.set {
+            SetArg::Easy => Set::Easy,
+            SetArg::Hard => Set::Hard,
+        },
+        scenes: args.scenes,
+        seed: args.seed,
+        grid: args.resolution,
+        shard: args.shard,
+        val_fraction: args.val_fraction,
+        samples: args.samples,
+        threads: args
+            .threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from)),
+        first_scene: args.first_scene,
+    };
+    let (panoramas, seconds) = dataset::write(&spec)?;
+    println!(
+        "wrote {panoramas} panoramas ({}×{}) to {} in {seconds:.1} s: {:.2} panoramas/s",
+        spec.grid.width(),
+        spec.grid.height(),
+        spec.out.display(),
+        panoramas as f64 / seconds.max(1e-9)
+    );
+    Ok(())
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -226,5 +326,6 @@ fn run_warp(args: WarpArgs) -> Result<()> {
 fn main() -> Result<()> {
     match Cli::parse().command {
         Command::Warp(args) => run_warp(args),
+        Command::Dataset(args) => run_dataset(args),
     }
 }

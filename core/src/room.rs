@@ -635,7 +635,9 @@ impl Room {
             }
             let s = cross(a, e) / denom;
             let tau = cross(a, d) / denom;
-            if s > 0.0 && (0.0..=1.0).contains(&tau) && s < best.distance {
+            // A little slack at the wall's ends: a ray through a corner must not slip between
+            // the two walls that meet there by rounding.
+            if s > 0.0 && (-1e-9..=1.0 + 1e-9).contains(&tau) && s < best.distance {
                 best = WallHit {
                     wall: k,
                     distance: s,

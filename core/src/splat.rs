@@ -4,7 +4,8 @@
 //! `P = D_s·d`; moved into the target camera frame (`P − t`) it lands at a continuous target
 //! position (the warp map of [`Warp`]). Its feature vector is splatted onto the four
 //! target pixel centres around that position with bilinear weights `b`, each times a z-buffer
-//! weight, and
+//! weight (a weight below `f32::MIN_POSITIVE` counts as zero: subnormals lack the precision the
+//! normalization needs), and
 //!
 //! `F_t = Σ w·F_s / (Σ w + ε)`,  `w = b · z(D)`.
 //!
@@ -489,6 +490,10 @@ impl Pass<'_, '_> {
                     ZBuffer::Softmax { temperature } => math::expf(-(d - z).max(0.0) / temperature),
                     ZBuffer::Hard => f32::from(u8::from(d <= z)),
                 };
+                // Subnormal weights have too few bits for the ratio Σw·F / Σw to stay exact.
+                if *b < f32::MIN_POSITIVE {
+                    *b = 0.0;
+                }
                 self.weights[index as usize] += *b;
             }
         }

@@ -131,3 +131,71 @@ proptest! {
         prop_assert!((total - std::f64::consts::TAU).abs() < 1e-12, "{spans:?}");
     }
 }
+
+/// Subnormal z-buffer weights made the normalized feature leave the range of the inputs
+/// (1.5806 out of features within ±π/2).
+#[test]
+fn subnormal_weights_do_not_distort_the_average() {
+    use pnvs_core::{FeatureMapRef, SplatOptions, SplatOutput, ZBuffer, splat};
+    let features = [
+        0.5f32, -1.5707964, 0.5, 0.5, 0.5, 0.5, 1.5707964, 0.0, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.0,
+        0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0,
+    ];
+    let depth = [0.0f32, 2.220446e-16, 0.0, -0.0, 0.0, 0.0, 16.61304, 0.0];
+    let t = DVec3::new(4.15198, 2.220446049250313e-16, 4.34488);
+    let options = SplatOptions {
+        zbuffer: ZBuffer::Soft { d_max: 0.1887 },
+        epsilon: 0.0,
+        ..SplatOptions::default()
+    };
+    let mut out = FeatureMap::zeros(3, 5, 10).unwrap();
+    let (mut weights, mut zbuf) = (vec![0.0; 50], vec![0.0; 50]);
+    let src = FeatureMapRef::from_slice(&features, 3, 2, 4).unwrap();
+    splat(
+        src,
+        &depth,
+        t,
+        SplatOutput {
+            features: out.view_mut(),
+            weights: &mut weights,
+            depth: &mut zbuf,
+        },
+        options,
+    )
+    .unwrap();
+    let max = features.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+    assert!(
+        out.as_slice().iter().all(|x| x.abs() <= max * (1.0 + 1e-6)),
+        "{:?}",
+        out.as_slice()
+    );
+    assert!(weights.iter().all(|&x| x == 0.0 || x >= f32::MIN_POSITIVE));
+}
+
+/// A horizontal ray through a corner slipped between its two walls by rounding and found no
+/// wall at all: an infinite layout depth in this fuzzed star room.
+#[test]
+fn rays_through_corners_hit_a_wall() {
+    let corners = [
+        (0.18742430375062477, 0.0698006473006773),
+        (1.0063624717762882, 1.161404204385501),
+        (0.03974685095001315, 0.1960106829730396),
+        (-0.08308300260037726, 0.1819263990709037),
+        (-0.16825070656623628, 0.10812816349111949),
+        (-0.2, 2.4492935982947065e-17),
+        (-1.3382368523837034, -0.7554781780343874),
+        (-0.08308300260037743, -0.1819263990709036),
+        (0.028462967654656973, -0.19796428837618657),
+        (0.13097214678905708, -0.15114991487085164),
+        (0.1918985947228995, -0.05634651136828596),
+    ]
+    .map(|(x, y)| DVec2::new(x, y));
+    let room = Room::new(&corners, -1.95048, 0.1).unwrap();
+    let mut depth = FeatureMap::zeros(1, 11, 22).unwrap();
+    room.layout_depth(depth.view_mut()).unwrap();
+    assert!(
+        depth.as_slice().iter().all(|x| x.is_finite() && *x > 0.0),
+        "{:?}",
+        depth.as_slice()
+    );
+}

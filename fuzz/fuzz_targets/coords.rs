@@ -15,32 +15,57 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
         Ok(point) => {
             assert!(point.is_finite(), "{p:?} r={r} → {point:?}");
             if (1e-100..1e100).contains(&r) {
-                let (back, d) = g.point_to_uv(point).expect("a non-zero point has a direction");
-                assert!((0.0..w).contains(&back.x) && (0.0..=h).contains(&back.y), "{back:?}");
-                let (a, b) = (g.uv_to_direction(p).unwrap(), g.uv_to_direction(back).unwrap());
+                let (back, d) = g
+                    .point_to_uv(point)
+                    .expect("a non-zero point has a direction");
+                assert!(
+                    (0.0..w).contains(&back.x) && (0.0..=h).contains(&back.y),
+                    "{back:?}"
+                );
+                let (a, b) = (
+                    g.uv_to_direction(p).unwrap(),
+                    g.uv_to_direction(back).unwrap(),
+                );
                 let error_px = a.cross(b).length().atan2(a.dot(b)) * h / std::f64::consts::PI;
-                assert!(error_px <= 1e-4, "{p:?} → {point:?} → {back:?}: {error_px} px");
+                assert!(
+                    error_px <= 1e-4,
+                    "{p:?} → {point:?} → {back:?}: {error_px} px"
+                );
                 assert!((d - r).abs() <= 1e-9 * r, "{d} vs {r}");
             }
         }
-        Err(_) => assert!(!p.is_finite() || !(0.0..=h).contains(&p.y) || !r.is_finite() || r < 0.0, "{p:?} r={r}"),
+        Err(_) => assert!(
+            !p.is_finite() || !(0.0..=h).contains(&p.y) || !r.is_finite() || r < 0.0,
+            "{p:?} r={r}"
+        ),
     }
 
     let (lon, lat) = (float(u, 4.0)?, float(u, 2.0)?);
     match LonLat::new(lon, lat) {
         Ok(ll) => {
-            assert!((-std::f64::consts::PI..std::f64::consts::PI).contains(&ll.lon()), "{ll:?}");
+            assert!(
+                (-std::f64::consts::PI..std::f64::consts::PI).contains(&ll.lon()),
+                "{ll:?}"
+            );
             let d = ll.direction();
             assert!((d.length() - 1.0).abs() < 1e-12, "{d:?}");
             let uv = g.lonlat_to_uv(ll);
-            assert!((0.0..w).contains(&uv.x) && (0.0..=h).contains(&uv.y), "{ll:?} → {uv:?}");
+            assert!(
+                (0.0..w).contains(&uv.x) && (0.0..=h).contains(&uv.y),
+                "{ll:?} → {uv:?}"
+            );
         }
-        Err(_) => assert!(!lon.is_finite() || !lat.is_finite() || lat.abs() > std::f64::consts::FRAC_PI_2),
+        Err(_) => {
+            assert!(!lon.is_finite() || !lat.is_finite() || lat.abs() > std::f64::consts::FRAC_PI_2)
+        }
     }
 
     let v = vec3(u, 10.0)?;
     match g.direction_to_uv(v) {
-        Ok(uv) => assert!((0.0..w).contains(&uv.x) && (0.0..=h).contains(&uv.y), "{v:?} → {uv:?}"),
+        Ok(uv) => assert!(
+            (0.0..w).contains(&uv.x) && (0.0..=h).contains(&uv.y),
+            "{v:?} → {uv:?}"
+        ),
         Err(_) => assert!(!v.is_finite() || v == pnvs_core::DVec3::ZERO, "{v:?}"),
     }
     Ok(())

@@ -3,14 +3,17 @@
 
 use arbitrary::Unstructured;
 use libfuzzer_sys::fuzz_target;
-use pnvs_core::{draw_boundaries, draw_corners, DVec2, FeatureMap, ProjectedCorner, Sigma, MAX_CORNERS};
+use pnvs_core::{
+    DVec2, FeatureMap, MAX_CORNERS, ProjectedCorner, Sigma, draw_boundaries, draw_corners,
+};
 use pnvs_fuzz::{float, grid, room, vec3};
 
 fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
     let source = room(u)?;
     let view = source.moved(vec3(u, 2.0)?).unwrap_or(source);
-    let g = grid(u, 24)?;
-    let s = float(u, 3.0)?;
+    // Small grids and mostly small σ keep an execution in the tens of microseconds.
+    let g = grid(u, 8)?;
+    let s = float(u, 1.5)?;
     let Ok(sigma) = Sigma::new(s) else {
         assert!(!(s > 0.0 && s <= Sigma::MAX));
         return Ok(());
@@ -20,7 +23,12 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
     let mut c = FeatureMap::zeros(1, h, w).unwrap();
     draw_boundaries(&view, b.view_mut(), sigma).unwrap();
     draw_corners(&view, c.view_mut(), sigma).unwrap();
-    assert!(b.as_slice().iter().chain(c.as_slice()).all(|x| (0.0..=1.0).contains(x)));
+    assert!(
+        b.as_slice()
+            .iter()
+            .chain(c.as_slice())
+            .all(|x| (0.0..=1.0).contains(x))
+    );
     // Every column carries the ceiling and floor curves when σ is at least a pixel.
     if s >= 1.0 {
         let floor = (-0.5f64 / (2.0 * s * s)).exp() as f32 * 0.999;
@@ -28,14 +36,27 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
             let plane = b.view().plane(channel).unwrap();
             for i in 0..w {
                 let best = (0..h).map(|j| plane[j * w + i]).fold(0.0f32, f32::max);
-                assert!(best >= floor || h < 4, "column {i} channel {channel}: {best}");
+                assert!(
+                    best >= floor || h < 4,
+                    "column {i} channel {channel}: {best}"
+                );
             }
         }
-        let mut corners = [ProjectedCorner { ceiling: DVec2::ZERO, floor: DVec2::ZERO, distance: 0.0, visible: false }; MAX_CORNERS];
+        let mut corners = [ProjectedCorner {
+            ceiling: DVec2::ZERO,
+            floor: DVec2::ZERO,
+            distance: 0.0,
+            visible: false,
+        }; MAX_CORNERS];
         let n = view.project_corners(g, &mut corners).unwrap();
         for p in corners[..n].iter().filter(|p| p.visible) {
-            let k = (p.floor.y.floor() as usize).min(h - 1) * w + (p.floor.x.floor() as usize).min(w - 1);
-            assert!(c.as_slice()[k] >= floor, "corner {p:?}, σ {s}, {w}×{h}: {:?}", c.as_slice());
+            let k = (p.floor.y.floor() as usize).min(h - 1) * w
+                + (p.floor.x.floor() as usize).min(w - 1);
+            assert!(
+                c.as_slice()[k] >= floor,
+                "corner {p:?}, σ {s}, {w}×{h}: {:?}",
+                c.as_slice()
+            );
         }
     }
     let mut wrong = FeatureMap::zeros(2, h, w).unwrap();

@@ -6,13 +6,18 @@ use pnvs_cli::layout_file::parse_json;
 use pnvs_core::{Equirect, MAX_CORNERS};
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else { return };
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
     let grid = Equirect::new(1024, 512).unwrap();
     match parse_json(text, grid) {
         Ok(layout) => {
             assert!(layout.points.len() <= 2 * MAX_CORNERS);
             for p in &layout.points {
-                assert!((0.0..=1024.0).contains(&p.x) && (0.0..=512.0).contains(&p.y), "{p}");
+                assert!(
+                    (0.0..=1024.0).contains(&p.x) && (0.0..=512.0).contains(&p.y),
+                    "{p}"
+                );
             }
             if let Some(r) = layout.ceiling_ratio {
                 assert!(r.is_finite() && r > 0.0);

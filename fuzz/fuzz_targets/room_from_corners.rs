@@ -30,7 +30,9 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
         assert!(!h.is_finite() || h <= 0.0);
         return Ok(());
     };
-    let options = CornerOptions { column_tolerance: tolerance };
+    let options = CornerOptions {
+        column_tolerance: tolerance,
+    };
     let room = match Room::from_corners(g, &points, height, options) {
         Ok(room) => room,
         Err(e) => {
@@ -40,7 +42,10 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
     };
     assert!(points.len() % 2 == 0 && points.iter().all(|p| p.is_finite()));
     assert!(room.corners().iter().all(|c| c.is_finite()), "{room:?}");
-    assert!(room.ceiling_z().is_finite() && room.ceiling_z() > 0.0 && room.area() > 0.0, "{room:?}");
+    assert!(
+        room.ceiling_z().is_finite() && room.ceiling_z() > 0.0 && room.area() > 0.0,
+        "{room:?}"
+    );
     assert_eq!(room.camera_height(), height);
 
     let mut again = vec![DVec2::ZERO; points.len()];
@@ -48,13 +53,24 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
     match Room::from_corners(g, &again, height, CornerOptions::default()) {
         Ok(rebuilt) => {
             for (a, b) in rebuilt.corners().iter().zip(room.corners()) {
-                assert!((*a - *b).length() <= 1e-6 * b.length().max(1.0), "{a} vs {b}");
+                assert!(
+                    (*a - *b).length() <= 1e-6 * b.length().max(1.0),
+                    "{a} vs {b}"
+                );
             }
             let c = room.ceiling_z();
-            assert!((rebuilt.ceiling_z() - c).abs() <= 1e-6 * c.max(1.0), "{} vs {c}", rebuilt.ceiling_z());
+            assert!(
+                (rebuilt.ceiling_z() - c).abs() <= 1e-6 * c.max(1.0),
+                "{} vs {c}",
+                rebuilt.ceiling_z()
+            );
         }
         // A room on the edge of validity may fall off it by rounding; only geometric reasons.
-        Err(Error::Layout(LayoutFault::SelfIntersecting { .. } | LayoutFault::ZeroArea | LayoutFault::DegenerateWall { .. }))
+        Err(Error::Layout(
+            LayoutFault::SelfIntersecting { .. }
+            | LayoutFault::ZeroArea
+            | LayoutFault::DegenerateWall { .. },
+        ))
         | Err(Error::CameraOutsideRoom) => {}
         Err(e) => panic!("a valid room's own layout was refused: {e} ({room:?})"),
     }

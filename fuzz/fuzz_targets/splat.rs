@@ -5,7 +5,9 @@
 
 use arbitrary::{Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
-use pnvs_core::{splat, FeatureMap, FeatureMapRef, SplatOptions, SplatOutput, WeightDepth, ZBuffer, MAX_FEATURE};
+use pnvs_core::{
+    FeatureMap, FeatureMapRef, MAX_FEATURE, SplatOptions, SplatOutput, WeightDepth, ZBuffer, splat,
+};
 use pnvs_fuzz::{float, grid, vec3};
 
 fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
@@ -22,19 +24,41 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
     }
     let t = vec3(u, 5.0)?;
     let zbuffer = match u.int_in_range(0u8..=2)? {
-        0 => ZBuffer::Soft { d_max: float(u, 20.0)? as f32 },
-        1 => ZBuffer::Softmax { temperature: float(u, 1.0)? as f32 },
+        0 => ZBuffer::Soft {
+            d_max: float(u, 20.0)? as f32,
+        },
+        1 => ZBuffer::Softmax {
+            temperature: float(u, 1.0)? as f32,
+        },
         _ => ZBuffer::Hard,
     };
-    let weight_depth = if bool::arbitrary(u)? { WeightDepth::Source } else { WeightDepth::Target };
-    let epsilon = if bool::arbitrary(u)? { 1e-8 } else { float(u, 1e-3)? as f32 };
-    let options = SplatOptions { zbuffer, weight_depth, epsilon };
+    let weight_depth = if bool::arbitrary(u)? {
+        WeightDepth::Source
+    } else {
+        WeightDepth::Target
+    };
+    let epsilon = if bool::arbitrary(u)? {
+        1e-8
+    } else {
+        float(u, 1e-3)? as f32
+    };
+    let options = SplatOptions {
+        zbuffer,
+        weight_depth,
+        epsilon,
+    };
 
     let (th, tw) = (dst.height() as usize, dst.width() as usize);
     let mut out = FeatureMap::zeros(c, th, tw).unwrap();
     let (mut weights, mut zbuf) = (vec![-1.0f32; th * tw], vec![-1.0f32; th * tw]);
-    let source = FeatureMapRef::from_slice(&features, c, src.height() as usize, src.width() as usize).unwrap();
-    let output = SplatOutput { features: out.view_mut(), weights: &mut weights, depth: &mut zbuf };
+    let source =
+        FeatureMapRef::from_slice(&features, c, src.height() as usize, src.width() as usize)
+            .unwrap();
+    let output = SplatOutput {
+        features: out.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
     let stats = match splat(source, &depth, t, output, options) {
         Ok(stats) => stats,
         Err(_) => {
@@ -51,15 +75,37 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
             return Ok(());
         }
     };
-    assert_eq!(stats.splatted + stats.bad_depth + stats.bad_feature + stats.at_camera, n);
-    assert_eq!(stats.bad_depth, depth.iter().filter(|d| !(d.is_finite() && **d > 0.0)).count());
-    assert!(weights.iter().all(|w| w.is_finite() && *w >= 0.0), "{weights:?}");
+    assert_eq!(
+        stats.splatted + stats.bad_depth + stats.bad_feature + stats.at_camera,
+        n
+    );
+    assert_eq!(
+        stats.bad_depth,
+        depth
+            .iter()
+            .filter(|d| !(d.is_finite() && **d > 0.0))
+            .count()
+    );
+    assert!(
+        weights.iter().all(|w| w.is_finite() && *w >= 0.0),
+        "{weights:?}"
+    );
     assert!(zbuf.iter().all(|z| z.is_finite() && *z >= 0.0), "{zbuf:?}");
     let total: f32 = weights.iter().sum();
-    assert!(total <= stats.splatted as f32 * (1.0 + 1e-5), "Σw {total} for {} points", stats.splatted);
-    let max = features.iter().filter(|x| x.abs() <= MAX_FEATURE).fold(0.0f32, |m, x| m.max(x.abs()));
+    assert!(
+        total <= stats.splatted as f32 * (1.0 + 1e-5),
+        "Σw {total} for {} points",
+        stats.splatted
+    );
+    let max = features
+        .iter()
+        .filter(|x| x.abs() <= MAX_FEATURE)
+        .fold(0.0f32, |m, x| m.max(x.abs()));
     for x in out.as_slice() {
-        assert!(x.is_finite() && x.abs() <= max * (1.0 + 1e-5) + f32::MIN_POSITIVE, "{x} beyond {max}");
+        assert!(
+            x.is_finite() && x.abs() <= max * (1.0 + 1e-5) + f32::MIN_POSITIVE,
+            "{x} beyond {max}"
+        );
     }
     Ok(())
 }

@@ -19,18 +19,38 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
         return Ok(());
     };
     let (tw, th) = (f64::from(target.width()), f64::from(target.height()));
-    assert!(p.is_finite() && depth.is_finite() && depth > 0.0, "{p:?} {depth}");
-    assert!((0.0..tw).contains(&there.uv.x) && (0.0..=th).contains(&there.uv.y), "{there:?}");
-    assert!(there.distance.is_finite() && there.distance >= Warp::MIN_DISTANCE, "{there:?}");
+    assert!(
+        p.is_finite() && depth.is_finite() && depth > 0.0,
+        "{p:?} {depth}"
+    );
+    assert!(
+        (0.0..tw).contains(&there.uv.x) && (0.0..=th).contains(&there.uv.y),
+        "{there:?}"
+    );
+    assert!(
+        there.distance.is_finite() && there.distance >= Warp::MIN_DISTANCE,
+        "{there:?}"
+    );
 
     // Well-conditioned cases come back: the target distance is not tiny against |t| and D.
     let scale = t.length().max(depth);
-    if (1e-6..1e6).contains(&depth) && t.length() < 1e6 && there.distance.min(depth) >= 1e-3 * scale {
-        let back = warp.inverse().map(there.uv, there.distance).expect("the source point is not at the source camera");
-        let (a, b) = (source.uv_to_direction(p).unwrap(), source.uv_to_direction(back.uv).unwrap());
+    if (1e-6..1e6).contains(&depth) && t.length() < 1e6 && there.distance.min(depth) >= 1e-3 * scale
+    {
+        let back = warp
+            .inverse()
+            .map(there.uv, there.distance)
+            .expect("the source point is not at the source camera");
+        let (a, b) = (
+            source.uv_to_direction(p).unwrap(),
+            source.uv_to_direction(back.uv).unwrap(),
+        );
         let angle = a.cross(b).length().atan2(a.dot(b));
         assert!(angle <= 1e-9, "{p:?} → {there:?} → {back:?}: {angle} rad");
-        assert!((back.distance - depth).abs() <= 1e-9 * scale, "{} vs {depth}", back.distance);
+        assert!(
+            (back.distance - depth).abs() <= 1e-9 * scale,
+            "{} vs {depth}",
+            back.distance
+        );
     }
     Ok(())
 }

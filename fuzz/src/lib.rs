@@ -80,7 +80,11 @@ pub fn uv(u: &mut Unstructured<'_>, grid: Equirect) -> Result<DVec2> {
 
 /// A vector with components from [`float`].
 pub fn vec3(u: &mut Unstructured<'_>, scale: f64) -> Result<DVec3> {
-    Ok(DVec3::new(float(u, scale)?, float(u, scale)?, float(u, scale)?))
+    Ok(DVec3::new(
+        float(u, scale)?,
+        float(u, scale)?,
+        float(u, scale)?,
+    ))
 }
 
 /// A valid room: a star-shaped polygon around the origin (3–16 corners at increasing angles and
@@ -100,16 +104,34 @@ pub fn room(u: &mut Unstructured<'_>) -> Result<Room> {
         Room::new(&corners, floor, ceiling).or_else(|_| square(floor, ceiling))
     } else {
         let (w, h) = (1.0 + finite(u, 5.0)?.abs(), 1.0 + finite(u, 5.0)?.abs());
-        let (a, b) = (0.2 + 0.6 * finite(u, 1.0)?.abs(), 0.2 + 0.6 * finite(u, 1.0)?.abs());
-        let cam = DVec2::new(0.1 + (w - 0.2) * finite(u, 1.0)?.abs(), 0.1 + (a * h - 0.2).max(0.0) * finite(u, 1.0)?.abs());
+        let (a, b) = (
+            0.2 + 0.6 * finite(u, 1.0)?.abs(),
+            0.2 + 0.6 * finite(u, 1.0)?.abs(),
+        );
+        let cam = DVec2::new(
+            0.1 + (w - 0.2) * finite(u, 1.0)?.abs(),
+            0.1 + (a * h - 0.2).max(0.0) * finite(u, 1.0)?.abs(),
+        );
         let p = |x: f64, y: f64| DVec2::new(x, y) - cam;
-        let l = [p(0.0, 0.0), p(w, 0.0), p(w, a * h), p(b * w, a * h), p(b * w, h), p(0.0, h)];
+        let l = [
+            p(0.0, 0.0),
+            p(w, 0.0),
+            p(w, a * h),
+            p(b * w, a * h),
+            p(b * w, h),
+            p(0.0, h),
+        ];
         Room::new(&l, floor, ceiling).or_else(|_| square(floor, ceiling))
     }
 }
 
 fn square(floor: f64, ceiling: f64) -> Result<Room> {
-    let s = [DVec2::new(-1.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(1.0, 1.0), DVec2::new(-1.0, 1.0)];
+    let s = [
+        DVec2::new(-1.0, -1.0),
+        DVec2::new(1.0, -1.0),
+        DVec2::new(1.0, 1.0),
+        DVec2::new(-1.0, 1.0),
+    ];
     Room::new(&s, floor, ceiling).map_err(|_| arbitrary::Error::IncorrectFormat)
 }
 

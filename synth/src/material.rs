@@ -1,0 +1,406 @@
+//! Procedural surface materials: albedo as a function of surface coordinates in metres.
+//!
+//! Every pattern has its colours, scale and layout randomized per scene, so no two rooms look
+//! alike: wood planks, tiles and carpet for floors; paint, wallpaper (stripes, damask-like blots,
+//! checks) and plaster for walls and ceilings; wood, fabric and lacquer for furniture.
+
+use crate::rng::{Rng, fbm, hash3, value_noise};
+
+/// Linear RGB in `[0, 1]`.
+pub type Rgb = [f64; 3];
+
+/// The kind of pattern a material draws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Pattern {
+    /// Floor planks: `width` across, `length` along, staggered, with grain and dark joints.
+    Planks {
+        /// Plank width, metres.
+        width: f64,
+        /// Plank length, metres.
+        length: f64,
+    },
+    /// Square tiles of `size` with grout lines.
+    Tiles {
+        /// Tile edge, metres.
+        size: f64,
+    },
+    /// Carpet: fine high-frequency noise.
+    Carpet,
+    /// Painted surface: almost flat, a faint roller texture.
+    Paint,
+    /// Vertical stripes of period `period`.
+    Stripes {
+        /// Stripe period, metres.
+        period: f64,
+    },
+    /// Repeating soft blots on a grid of `period` (a damask-like wallpaper).
+    Blots {
+        /// Motif spacing, metres.
+        period: f64,
+    },
+    /// Plaster: low-frequency mottling.
+    Plaster,
+    /// Wood grain along the first coordinate.
+    Wood,
+    /// Woven fabric: a fine cross-hatch.
+    Fabric,
+    /// A door leaf: wood with two recessed panels drawn as dark outlines.
+    Door,
+    /// A window: sky gradient (emissive) behind a frame with mullions.
+    Window,
+}
+
+/// A material: a pattern, two colours and a noise seed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// The pattern.
+    pub pattern: Pattern,
+    /// Main colour.
+    pub base: Rgb,
+    /// Second colour (joints, stripes, grain).
+    pub accent: Rgb,
+    /// Noise seed.
+    pub seed: u64,
+}
+
+/// Frame and mullions of a window, over `[0, 1]²`.
+fn window_frame(s: f64, t: f64) -> bool {
+    !(0.05..=0.95).contains(&s)
+        || !(0.06..=0.94).contains(&t)
+        || (s - 0.5).abs() < 0.02
+        || (t - 0.55).abs() < 0.02
+}
+
+fn mix(a: Rgb, b: Rgb, t: f64) -> Rgb {
+    [
+        a[0] + (b[0] - a[0]) * t,
+        a[1] + (b[1] - a[1]) * t,
+        a[2] + (b[2] - a[2]) * t,
+    ]
+}
+
+fn scale(a: Rgb, k: f64) -> Rgb {
+    [a[0] * k, a[1] * k, a[2] * k]
+}
+
+/// `1` inside `[0, period)` except within `line` of a multiple of `period`, where it is `0`.
+fn line_mask(x: f64, period: f64, line: f64) -> f64 {
+    let f = x.rem_euclid(period);
+    if f < line || f > period - line {
+        0.0
+    } else {
+        1.0
+    }
+}
+
+impl Material {
+    /// Albedo at surface coordinates `(s, t)` (metres; doors and windows: `[0, 1]²` over the
+    /// opening), each channel in `[0, 1]`.
+    #[must_use]
+    pub fn albedo(&self, s: f64, t: f64) -> Rgb {
+        self.pattern_albedo(s, t).map(|x| x.clamp(0.0, 1.0))
+    }
+
+    fn pattern_albedo(&self, s: f64, t: f64) -> Rgb {
+        let seed = self.seed;
+        match self.pattern {
+            Pattern::Planks { width, length } => {
+                let row = (t / width).floor();
+                let offset = hash3(row as i64, 0, seed) * length;
+                let col = ((s + offset) / length).floor();
+                let tone = 0.8 + 0.4 * hash3(row as i64, col as i64, seed ^ 1);
+                let grain = fbm(s * 3.0, t * 40.0, seed, 3);
+                let c = mix(self.base, self.accent, 0.6 * grain);
+                let joint = line_mask(t, width, 0.004) * line_mask(s + offset, length, 0.004);
+                scale(c, tone * (0.35 + 0.65 * joint))
+            }
+            Pattern::Tiles { size } => {
+                let (i, j) = ((s / size).floor() as i64, (t / size).floor() as i64);
+                let tone = 0.9 + 0.2 * hash3(i, j, seed);
+                let c = if (i + j) % 2 == 0 {
+                    self.base
+                } else {
+                    mix(self.base, self.accent, 0.25)
+                };
+                let grout = line_mask(s, size, 0.006) * line_mask(t, size, 0.006);
+                mix(scale(self.accent, 0.8), scale(c, tone), grout)
+            }
+            Pattern::Carpet => {
+                let n = fbm(s * 60.0, t * 60.0, seed, 2);
+                let m = value_noise(s * 2.0, t * 2.0, seed ^ 7);
+                scale(mix(self.base, self.accent, 0.3 * m), 0.8 + 0.35 * n)
+            }
+            Pattern::Paint => scale(self.base, 0.95 + 0.08 * fbm(s * 8.0, t * 8.0, seed, 2)),
+            Pattern::Stripes { period } => {
+                let phase = (s / period).rem_euclid(1.0);
+                let band = if phase < 0.5 { 0.0 } else { 1.0 };
+                scale(
+                    mix(self.base, self.accent, 0.5 * band),
+                    0.95 + 0.08 * value_noise(s * 10.0, t * 10.0, seed),
+                )
+            }
+            Pattern::Blots { period } => {
+                let (fs, ft) = (
+                    (s / period).rem_euclid(1.0) - 0.5,
+                    (t / period).rem_euclid(1.0) - 0.5,
+                );
+                let d = (fs * fs + ft * ft * 0.6).sqrt();
+                let blot = (1.0 - (d / 0.32).min(1.0)).powf(0.7);
+                mix(self.base, self.accent, 0.6 * blot)
+            }
+            Pattern::Plaster => scale(self.base, 0.9 + 0.15 * fbm(s * 1.5, t * 1.5, seed, 4)),
+            Pattern::Wood => {
+                let ring = (fbm(s * 2.0, t * 12.0, seed, 3) * 12.0).sin() * 0.5 + 0.5;
+                mix(self.base, self.accent, 0.5 * ring)
+            }
+            Pattern::Fabric => {
+                let weave = ((s * 600.0).sin() * (t * 600.0).sin()).abs();
+                scale(
+                    mix(self.base, self.accent, 0.2 * fbm(s * 5.0, t * 5.0, seed, 2)),
+                    0.85 + 0.15 * weave,
+                )
+            }
+            Pattern::Door => {
+                // (s, t) in [0, 1]² over the leaf: two recessed panels.
+                let inset = |x: f64, lo: f64, hi: f64| x > lo && x < hi;
+                let frame = !(0.03..=0.97).contains(&s) || t > 0.985;
+                let edge =
+                    |x: f64, lo: f64, hi: f64| (x - lo).abs() < 0.012 || (x - hi).abs() < 0.012;
+                let in_cols = inset(s, 0.15, 0.85);
+                let panel_line = in_cols
+                    && ((inset(t, 0.08, 0.45) && (edge(t, 0.08, 0.45) || edge(s, 0.15, 0.85)))
+                        || (inset(t, 0.52, 0.92) && (edge(t, 0.52, 0.92) || edge(s, 0.15, 0.85))));
+                let wood = mix(
+                    self.base,
+                    self.accent,
+                    0.3 * fbm(s * 3.0, t * 25.0, seed, 3),
+                );
+                let handle = (s - 0.88).abs() < 0.025 && (t - 0.48).abs() < 0.012;
+                if handle {
+                    [0.75, 0.7, 0.55]
+                } else if frame || panel_line {
+                    scale(wood, 0.55)
+                } else {
+                    wood
+                }
+            }
+            Pattern::Window => {
+                // (s, t) in [0, 1]²: frame and mullions around glass showing a sky gradient.
+                let frame = window_frame(s, t);
+                if frame {
+                    self.accent
+                } else {
+                    let sky = mix(self.base, [0.95, 0.97, 1.0], t);
+                    let cloud = fbm(s * 3.0, t * 2.0, seed, 3);
+                    mix(sky, [1.0, 1.0, 1.0], (cloud - 0.55).max(0.0) * 1.5)
+                }
+            }
+        }
+    }
+
+    /// Whether the surface emits (windows: the sky is seen, not lit).
+    #[must_use]
+    pub fn emissive(&self, s: f64, t: f64) -> bool {
+        matches!(self.pattern, Pattern::Window) && !window_frame(s, t)
+    }
+}
+
+fn colour(hue: f64, saturation: f64, value: f64) -> Rgb {
+    // HSV to RGB, hue in [0, 1).
+    let h = (hue.rem_euclid(1.0)) * 6.0;
+    let c = value * saturation;
+    let x = c * (1.0 - ((h % 2.0) - 1.0).abs());
+    let m = value - c;
+    let (r, g, b) = match h as u32 {
+        0 => (c, x, 0.0),
+        1 => (x, c, 0.0),
+        2 => (0.0, c, x),
+        3 => (0.0, x, c),
+        4 => (x, 0.0, c),
+        _ => (c, 0.0, x),
+    };
+    [
+        (r + m).clamp(0.0, 1.0),
+        (g + m).clamp(0.0, 1.0),
+        (b + m).clamp(0.0, 1.0),
+    ]
+}
+
+/// A floor material: planks, tiles or carpet.
+pub fn floor(rng: &mut Rng) -> Material {
+    let seed = rng.next_u64();
+    match rng.below(3) {
+        0 => {
+            let base = colour(
+                rng.range(0.05, 0.11),
+                rng.range(0.4, 0.75),
+                rng.range(0.25, 0.7),
+            );
+            Material {
+                pattern: Pattern::Planks {
+                    width: rng.range(0.09, 0.22),
+                    length: rng.range(0.8, 2.0),
+                },
+                base,
+                accent: scale(base, 0.6),
+                seed,
+            }
+        }
+        1 => {
+            let base = colour(rng.unit(), rng.range(0.0, 0.3), rng.range(0.5, 0.9));
+            Material {
+                pattern: Pattern::Tiles {
+                    size: rng.range(0.2, 0.6),
+                },
+                base,
+                accent: colour(rng.unit(), 0.1, rng.range(0.3, 0.6)),
+                seed,
+            }
+        }
+        _ => {
+            let base = colour(rng.unit(), rng.range(0.2, 0.6), rng.range(0.3, 0.7));
+            Material {
+                pattern: Pattern::Carpet,
+                base,
+                accent: colour(rng.unit(), 0.3, 0.5),
+                seed,
+            }
+        }
+    }
+}
+
+/// A wall material: paint, stripes or blots (wallpaper).
+pub fn wall(rng: &mut Rng) -> Material {
+    let seed = rng.next_u64();
+    let base = colour(rng.unit(), rng.range(0.03, 0.35), rng.range(0.6, 0.95));
+    let accent = colour(rng.unit(), rng.range(0.1, 0.5), rng.range(0.4, 0.85));
+    let pattern = match rng.below(4) {
+        0 | 1 => Pattern::Paint,
+        2 => Pattern::Stripes {
+            period: rng.range(0.08, 0.4),
+        },
+        _ => Pattern::Blots {
+            period: rng.range(0.25, 0.6),
+        },
+    };
+    Material {
+        pattern,
+        base,
+        accent,
+        seed,
+    }
+}
+
+/// A ceiling material: plaster or paint, light.
+pub fn ceiling(rng: &mut Rng) -> Material {
+    let seed = rng.next_u64();
+    let base = colour(rng.unit(), rng.range(0.0, 0.08), rng.range(0.8, 0.97));
+    let pattern = if rng.chance(0.6) {
+        Pattern::Plaster
+    } else {
+        Pattern::Paint
+    };
+    Material {
+        pattern,
+        base,
+        accent: base,
+        seed,
+    }
+}
+
+/// A furniture material: wood, fabric or painted.
+pub fn furniture(rng: &mut Rng) -> Material {
+    let seed = rng.next_u64();
+    match rng.below(3) {
+        0 => {
+            let base = colour(
+                rng.range(0.04, 0.12),
+                rng.range(0.4, 0.8),
+                rng.range(0.2, 0.65),
+            );
+            Material {
+                pattern: Pattern::Wood,
+                base,
+                accent: scale(base, 0.7),
+                seed,
+            }
+        }
+        1 => {
+            let base = colour(rng.unit(), rng.range(0.2, 0.7), rng.range(0.25, 0.8));
+            Material {
+                pattern: Pattern::Fabric,
+                base,
+                accent: scale(base, 0.8),
+                seed,
+            }
+        }
+        _ => {
+            let base = colour(rng.unit(), rng.range(0.0, 0.5), rng.range(0.3, 0.95));
+            Material {
+                pattern: Pattern::Paint,
+                base,
+                accent: base,
+                seed,
+            }
+        }
+    }
+}
+
+/// A door leaf material.
+pub fn door(rng: &mut Rng) -> Material {
+    let base = colour(
+        rng.range(0.05, 0.12),
+        rng.range(0.2, 0.7),
+        rng.range(0.3, 0.9),
+    );
+    Material {
+        pattern: Pattern::Door,
+        base,
+        accent: scale(base, 0.75),
+        seed: rng.next_u64(),
+    }
+}
+
+/// A window material (sky and frame colours).
+pub fn window(rng: &mut Rng) -> Material {
+    let sky = colour(
+        rng.range(0.55, 0.62),
+        rng.range(0.2, 0.55),
+        rng.range(0.8, 1.0),
+    );
+    let frame = colour(rng.unit(), rng.range(0.0, 0.2), rng.range(0.2, 0.95));
+    Material {
+        pattern: Pattern::Window,
+        base: sky,
+        accent: frame,
+        seed: rng.next_u64(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn albedo_stays_in_range_for_every_material() {
+        let mut rng = Rng::new(5);
+        for k in 0..200 {
+            let m = match k % 6 {
+                0 => floor(&mut rng),
+                1 => wall(&mut rng),
+                2 => ceiling(&mut rng),
+                3 => furniture(&mut rng),
+                4 => door(&mut rng),
+                _ => window(&mut rng),
+            };
+            for q in 0..50 {
+                let (s, t) = (q as f64 * 0.0731, q as f64 * 0.0193);
+                let c = m.albedo(s, t);
+                assert!(
+                    c.iter().all(|x| (0.0..=1.0).contains(x)),
+                    "{m:?} at ({s}, {t}): {c:?}"
+                );
+            }
+        }
+    }
+}
