@@ -175,13 +175,19 @@ pub fn parse_json(text: &str, grid: Equirect) -> Result<LayoutFile, LayoutFileEr
         points.push(DVec2::new(u * w, v * h));
     }
     let ceiling_ratio = match (json.z0, json.z1) {
-        (Some(z0), Some(z1)) if z0.is_finite() && z1.is_finite() && z0 > 0.0 && z1 < 0.0 => {
+        (Some(z0), Some(z1))
+            if z0.is_finite()
+                && z1.is_finite()
+                && z0 > 0.0
+                && z1 < 0.0
+                && (z0 / -z1).is_normal() =>
+        {
             Some(z0 / -z1)
         }
         (None, None) => None,
         (z0, z1) => {
             return Err(LayoutFileError::BadJson(format!(
-                "z0 = {z0:?}, z1 = {z1:?}: need z0 > 0 > z1"
+                "z0 = {z0:?}, z1 = {z1:?}: need z0 > 0 > z1 with a finite, non-zero ratio"
             )));
         }
     };
@@ -267,6 +273,9 @@ mod tests {
             assert!(parse_json(bad, g).is_err(), "{bad}");
         }
         assert!(parse_json(r#"{"uv": [[0.5, 0.5]]}"#, g).is_ok());
+        // Found by fuzzing: a ratio that overflows or underflows.
+        assert!(parse_json(r#"{"z0": 1e308, "z1": -1e-308, "uv": []}"#, g).is_err());
+        assert!(parse_json(r#"{"z0": 1e-308, "z1": -1e308, "uv": []}"#, g).is_err());
     }
 
     #[test]

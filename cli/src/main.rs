@@ -5,7 +5,9 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
-use pnvs_cli::dataset::{self, DatasetSpec, Set};
+use pnvs_cli::dataset::{self, Axes, DatasetSpec, Set};
+use pnvs_cli::eval::{self, EvalSpec, Method};
+use pnvs_cli::metrics;
 use pnvs_cli::warp::{WarpInput, WarpSettings, warp};
 use pnvs_cli::{image_io, layout_file};
 use pnvs_core::{CameraHeight, DVec3, Equirect, Sigma, SplatOptions, WeightDepth, ZBuffer};
@@ -29,6 +31,92 @@ enum Command {
     /// Render the synthetic dataset in the PNVS format (one room, one source and 3 targets per
     /// scene; deterministic from the seed).
     Dataset(DatasetArgs),
+    /// Score view synthesis methods on PNVS-format data (PSNR, SSIM), the paper's table.
+    Eval(EvalArgs),
+    /// PSNR and SSIM of one image against a reference.
+    Metrics(MetricsArgs),
+    /// Pixel missing rate after splatting versus translation distance (with ground-truth depth).
+    MissingRate(MissingRateArgs),
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    /// Splat with ground-truth depth, holes black.
+    Geometry,
+    /// Splat with ground-truth depth, holes filled by push–pull.
+    GeometryFill,
+}
+
+#[derive(clap::Args)]
+struct EvalArgs {
+    /// Dataset folder of one set (repeat for easy and hard); labelled by its folder name.
+    #[arg(long, required = true)]
+    data: Vec<PathBuf>,
+    /// Split to evaluate.
+    #[arg(long, default_value = "val")]
+    split: String,
+    /// Methods (comma-separated).
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "geometry,geometry-fill"
+    )]
+    methods: Vec<MethodArg>,
+    /// Camera axes in terms of the dataset's world axes, e.g. -y,x,z.
+    #[arg(long, default_value = "x,y,z")]
+    axes: String,
+    /// Stop at the first bad sample instead of reporting it and going on.
+    #[arg(long)]
+    strict: bool,
+    /// At most this many targets per set.
+    #[arg(long)]
+    limit: Option<usize>,
+    /// Downsample panoramas by this factor first (2: 512×1024 → 256×512, the paper's input).
+    #[arg(long, default_value_t = 1)]
+    downsample: usize,
+    /// Depth the z-buffer weighs.
+    #[arg(long, value_enum, default_value = "target")]
+    weight_depth: WeightDepthArg,
+    /// Per-image CSV output.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct MetricsArgs {
+    /// Reference image.
+    #[arg(long)]
+    reference: PathBuf,
+    /// Image to score.
+    #[arg(long)]
+    image: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct MissingRateArgs {
+    /// Dataset folder (sources with depth, layout and camera).
+    #[arg(long)]
+    data: PathBuf,
+    /// Split whose sources to use.
+    #[arg(long, default_value = "val")]
+    split: String,
+    /// Translation distances, metres (comma-separated).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "0.1,0.2,0.3,0.5,0.75,1.0,1.25,1.5,1.75,2.0"
+    )]
+    distances: Vec<f64>,
+    /// Random directions per source and distance.
+    #[arg(long, default_value_t = 3)]
+    directions: usize,
+    /// At most this many sources.
+    #[arg(long)]
+    limit: Option<usize>,
+    /// CSV output (distance, upsampling, mean missing rate, count).
+    #[arg(long)]
+    csv: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -323,9 +411,161 @@ fn run_warp(args: WarpArgs) -> Result<()> {
     Ok(())
 }
 
+fn run_eval(args: EvalArgs) -> Result<()> {
+    let methods: Vec<Method> = args
+        .methods
+        .iter()
+        .map(|m| match m {
+            MethodArg::Geometry => Method::Geometry,
+            MethodArg::GeometryFill => Method::GeometryFill,
+        })
+        .collect();
+    let weight_depth = match args.weight_depth {
+        WeightDepthArg::Target => WeightDepth::Target,
+        WeightDepthArg::Source => WeightDepth::Source,
+    };
+    anyhow::ensure!(args.downsample >= 1, "--downsample must be at least 1");
+    let spec = EvalSpec {
+        data: args.data.clone(),
+        split: args.split,
+        methods: methods.clone(),
+        axes: Axes::parse(&args.axes)?,
+        strict: args.strict,
+        limit: args.limit,
+        downsample: args.downsample,
+        settings: WarpSettings {
+            splat: SplatOptions {
+                weight_depth,
+                ..SplatOptions::default()
+            },
+            ..WarpSettings::default()
+        },
+    };
+    let started = Instant::now();
+    let (scores, bad) = eval::run(&spec)?;
+    let sets: Vec<String> = args
+        .data
+        .iter()
+        .map(|d| {
+            d.file_name().map_or_else(
+                || d.display().to_string(),
+                |n| n.to_string_lossy().into_owned(),
+            )
+        })
+        .collect();
+    print!("{}", eval::table(&scores, &sets, &methods));
+    println!(
+        "{} bad samples, {:.1} s",
+        bad.len(),
+        started.elapsed().as_secs_f64()
+    );
+    if let Some(path) = &args.csv {
+        eval::save(path, &eval::csv(&scores))?;
+        println!("per-image scores: {}", path.display());
+    }
+    Ok(())
+}
+
+fn run_metrics(args: MetricsArgs) -> Result<()> {
+    let reference = image_io::read_panorama(&args.reference)?;
+    let image = image_io::read_panorama(&args.image)?;
+    let p = metrics::psnr(reference.view(), image.view())?;
+    let s = metrics::ssim(reference.view(), image.view())?;
+    println!("{{\"psnr\": {p:.6}, \"ssim\": {s:.8}}}");
+    Ok(())
+}
+
+fn run_missing_rate(args: MissingRateArgs) -> Result<()> {
+    let mut entries = dataset::read_split(&args.data, &args.split)?;
+    entries.dedup_by(|a, b| a.0 == b.0);
+    if let Some(limit) = args.limit {
+        entries.truncate(limit);
+    }
+    let mut rows = String::from("distance_m,upsampling,missing_rate,count\n");
+    println!("| distance (m) | missing, no upsampling | missing, 2× upsampling | views |");
+    println!("|---|---|---|---|");
+    let mut sums = vec![[0.0f64; 2]; args.distances.len()];
+    let mut counts = vec![0usize; args.distances.len()];
+    for (n, (source, index)) in entries.iter().enumerate() {
+        let sample = dataset::read_sample(&args.data, source, *index)?;
+        let grid = sample.source.grid()?;
+        let room = pnvs_core::Room::from_corners(
+            grid,
+            &sample.source_layout,
+            CameraHeight::new(sample.camera_height())?,
+            pnvs_core::CornerOptions::default(),
+        )
+        .with_context(|| format!("{source}: layout"))?;
+        let mut rng = pnvs_synth::Rng::stream(n as u64, 17);
+        for (k, &d) in args.distances.iter().enumerate() {
+            let mut found = 0;
+            for _ in 0..200 {
+                if found == args.directions {
+                    break;
+                }
+                let (az, el) = (
+                    rng.range(0.0, std::f64::consts::TAU),
+                    rng.range(-15.0f64, 15.0).to_radians(),
+                );
+                let t = DVec3::new(az.cos() * el.cos(), az.sin() * el.cos(), el.sin()) * d;
+                let clear = [
+                    DVec3::ZERO,
+                    DVec3::X * 0.3,
+                    -DVec3::X * 0.3,
+                    DVec3::Y * 0.3,
+                    -DVec3::Y * 0.3,
+                ]
+                .iter()
+                .all(|&o| room.contains(t + o));
+                if !clear {
+                    continue;
+                }
+                found += 1;
+                for (u, upsample) in [false, true].into_iter().enumerate() {
+                    let settings = WarpSettings {
+                        upsample,
+                        ..WarpSettings::default()
+                    };
+                    let out = pnvs_cli::warp::splat_view(
+                        &sample.source,
+                        &sample.source_depth,
+                        t,
+                        &settings,
+                    )?;
+                    sums[k][u] +=
+                        out.holes.iter().filter(|&&h| h).count() as f64 / out.holes.len() as f64;
+                }
+                counts[k] += 1;
+            }
+        }
+        eprint!("\r{}/{} sources", n + 1, entries.len());
+    }
+    eprintln!();
+    for (k, &d) in args.distances.iter().enumerate() {
+        let c = counts[k].max(1) as f64;
+        println!(
+            "| {d:.2} | {:.2}% | {:.2}% | {} |",
+            100.0 * sums[k][0] / c,
+            100.0 * sums[k][1] / c,
+            counts[k]
+        );
+        for (u, name) in ["none", "2x"].iter().enumerate() {
+            rows.push_str(&format!("{d},{name},{:.6},{}\n", sums[k][u] / c, counts[k]));
+        }
+    }
+    if let Some(path) = &args.csv {
+        eval::save(path, &rows)?;
+        println!("written: {}", path.display());
+    }
+    Ok(())
+}
+
 fn main() -> Result<()> {
     match Cli::parse().command {
         Command::Warp(args) => run_warp(args),
         Command::Dataset(args) => run_dataset(args),
+        Command::Eval(args) => run_eval(args),
+        Command::Metrics(args) => run_metrics(args),
+        Command::MissingRate(args) => run_missing_rate(args),
     }
 }

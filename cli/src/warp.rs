@@ -97,15 +97,7 @@ pub fn warp(input: WarpInput<'_>, settings: &WarpSettings) -> Result<WarpOutput>
 
     let mut layout_depth;
     let depth = match input.depth {
-        Some(d) => {
-            ensure!(
-                d.len() == grid.pixels(),
-                "the depth map has {} pixels, the panorama {}",
-                d.len(),
-                grid.pixels()
-            );
-            d
-        }
+        Some(d) => d,
         None => {
             layout_depth = FeatureMap::zeros(1, image.height(), image.width())?;
             room.layout_depth(layout_depth.view_mut())?;
@@ -113,9 +105,53 @@ pub fn warp(input: WarpInput<'_>, settings: &WarpSettings) -> Result<WarpOutput>
         }
     };
 
-    let (h, w) = (image.height(), image.width());
+    let Splatted {
+        image: target,
+        holes,
+        stats,
+    } = splat_view(image, depth, input.translation, settings)?;
+    let overlay = overlay_layout(&moved, target.view(), settings.sigma)?;
+    Ok(WarpOutput {
+        room,
+        image: target,
+        holes,
+        overlay,
+        stats,
+    })
+}
+
+/// A panorama splatted into a moved camera.
+#[derive(Clone, Debug)]
+pub struct Splatted {
+    /// The target view, `C × H × W`, holes zero.
+    pub image: FeatureMap,
+    /// `true` where the target pixel is a hole (`H·W`).
+    pub holes: Vec<bool>,
+    /// What the splat did with the source pixels.
+    pub stats: SplatStats,
+}
+
+/// Splats `image` with per-pixel distance `depth` (metres) into the camera moved by `translation`,
+/// onto the same grid; upsampled 2× (nearest) first when the settings say so. Target pixels with
+/// `Σw ≤ hole_threshold` are holes and set to zero.
+///
+/// # Errors
+/// When the depth does not match the image or the splat refuses its input.
+pub fn splat_view(
+    image: &FeatureMap,
+    depth: &[f32],
+    translation: DVec3,
+    settings: &WarpSettings,
+) -> Result<Splatted> {
+    let (c, h, w) = (image.channels(), image.height(), image.width());
+    ensure!(
+        depth.len() == h * w,
+        "the depth map has {} pixels, the image {}",
+        depth.len(),
+        h * w
+    );
     let (mut target, mut weights, mut zbuf) = (
-        FeatureMap::zeros(3, h, w)?,
+        FeatureMap::zeros(c, h, w)?,
         vec![0.0; h * w],
         vec![0.0; h * w],
     );
@@ -125,7 +161,7 @@ pub fn warp(input: WarpInput<'_>, settings: &WarpSettings) -> Result<WarpOutput>
         depth: &mut zbuf,
     };
     let stats = if settings.upsample {
-        let mut image2 = FeatureMap::zeros(3, 2 * h, 2 * w)?;
+        let mut image2 = FeatureMap::zeros(c, 2 * h, 2 * w)?;
         upsample_nearest_2x(image.view(), image2.view_mut())?;
         let mut depth2 = FeatureMap::zeros(1, 2 * h, 2 * w)?;
         upsample_nearest_2x(
@@ -135,36 +171,26 @@ pub fn warp(input: WarpInput<'_>, settings: &WarpSettings) -> Result<WarpOutput>
         splat(
             image2.view(),
             depth2.as_slice(),
-            input.translation,
+            translation,
             output,
             settings.splat,
         )?
     } else {
-        splat(
-            image.view(),
-            depth,
-            input.translation,
-            output,
-            settings.splat,
-        )?
+        splat(image.view(), depth, translation, output, settings.splat)?
     };
-
     let holes: Vec<bool> = weights
         .iter()
         .map(|&s| s <= settings.hole_threshold)
         .collect();
     let plane = h * w;
     for (k, _) in holes.iter().enumerate().filter(|(_, hole)| **hole) {
-        for c in 0..3 {
-            target.as_mut_slice()[c * plane + k] = 0.0;
+        for ch in 0..c {
+            target.as_mut_slice()[ch * plane + k] = 0.0;
         }
     }
-    let overlay = overlay_layout(&moved, target.view(), settings.sigma)?;
-    Ok(WarpOutput {
-        room,
+    Ok(Splatted {
         image: target,
         holes,
-        overlay,
         stats,
     })
 }

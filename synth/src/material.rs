@@ -48,6 +48,8 @@ pub enum Pattern {
     Door,
     /// A window: sky gradient (emissive) behind a frame with mullions.
     Window,
+    /// A framed picture: colourful abstract noise inside a frame, over `[0, 1]²`.
+    Art,
 }
 
 /// A material: a pattern, two colours and a noise seed.
@@ -183,6 +185,15 @@ impl Material {
                 } else {
                     wood
                 }
+            }
+            Pattern::Art => {
+                if !(0.04..=0.96).contains(&s) || !(0.04..=0.96).contains(&t) {
+                    return self.accent;
+                }
+                let channel = |k: u64| fbm(s * 3.0, t * 3.0, seed.wrapping_add(k * 101), 4);
+                let blob = [channel(0), channel(1), channel(2)]
+                    .map(|x| ((x - 0.5) * 2.5 + 0.5).clamp(0.0, 1.0));
+                mix(self.base, blob, 0.8)
             }
             Pattern::Window => {
                 // (s, t) in [0, 1]²: frame and mullions around glass showing a sky gradient.
@@ -361,6 +372,43 @@ pub fn door(rng: &mut Rng) -> Material {
     }
 }
 
+/// A picture material (ground and frame colours).
+pub fn art(rng: &mut Rng) -> Material {
+    let base = colour(rng.unit(), rng.range(0.2, 0.8), rng.range(0.4, 0.9));
+    let frame = colour(
+        rng.range(0.05, 0.12),
+        rng.range(0.0, 0.6),
+        rng.range(0.1, 0.8),
+    );
+    Material {
+        pattern: Pattern::Art,
+        base,
+        accent: frame,
+        seed: rng.next_u64(),
+    }
+}
+
+/// A rug material: bold carpet, stripes or blots.
+pub fn rug(rng: &mut Rng) -> Material {
+    let base = colour(rng.unit(), rng.range(0.3, 0.8), rng.range(0.3, 0.8));
+    let accent = colour(rng.unit(), rng.range(0.3, 0.8), rng.range(0.2, 0.9));
+    let pattern = match rng.below(3) {
+        0 => Pattern::Carpet,
+        1 => Pattern::Stripes {
+            period: rng.range(0.1, 0.4),
+        },
+        _ => Pattern::Blots {
+            period: rng.range(0.2, 0.5),
+        },
+    };
+    Material {
+        pattern,
+        base,
+        accent,
+        seed: rng.next_u64(),
+    }
+}
+
 /// A window material (sky and frame colours).
 pub fn window(rng: &mut Rng) -> Material {
     let sky = colour(
@@ -385,7 +433,9 @@ mod tests {
     fn albedo_stays_in_range_for_every_material() {
         let mut rng = Rng::new(5);
         for k in 0..200 {
-            let m = match k % 6 {
+            let m = match k % 8 {
+                6 => art(&mut rng),
+                7 => rug(&mut rng),
                 0 => floor(&mut rng),
                 1 => wall(&mut rng),
                 2 => ceiling(&mut rng),

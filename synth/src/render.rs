@@ -94,13 +94,23 @@ fn trace(scene: &Scene, room: &Room, camera: DVec3, ll: LonLat, dir: DVec3) -> H
     best
 }
 
+/// The material of the rug under a floor point, if any.
+fn rug_at(scene: &Scene, p: DVec2) -> Option<usize> {
+    scene
+        .rugs
+        .iter()
+        .find(|r| p.x >= r.min.x && p.x <= r.max.x && p.y >= r.min.y && p.y <= r.max.y)
+        .map(|r| r.material)
+}
+
 /// Linear RGB radiance leaving the hit point towards the camera.
 fn shade(scene: &Scene, camera: DVec3, dir: DVec3, hit: &Hit) -> Rgb {
     let p = camera + dir * hit.t;
     let n = scene.polygon.len();
     let (albedo, normal, emissive, occlusion) = match hit.surface {
         Surface::Floor => (
-            scene.materials[scene.floor_material].albedo(p.x, p.y),
+            scene.materials[rug_at(scene, p.truncate()).unwrap_or(scene.floor_material)]
+                .albedo(p.x, p.y),
             DVec3::Z,
             false,
             1.0,
@@ -135,6 +145,7 @@ fn shade(scene: &Scene, camera: DVec3, dir: DVec3, hit: &Hit) -> Rgb {
                         1.0,
                     )
                 }
+                None if p.z < scene.baseboard => (scene.baseboard_colour, normal, false, occlusion),
                 None => (
                     scene.materials[scene.wall_materials[k]].albedo(s, p.z),
                     normal,

@@ -27,6 +27,19 @@ pub enum OpeningKind {
     Door,
     /// A window, above a sill.
     Window,
+    /// A framed picture hanging on the wall.
+    Picture,
+}
+
+/// A rug: a rectangle on the floor with its own material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rug {
+    /// Minimum corner (plan).
+    pub min: DVec2,
+    /// Maximum corner (plan).
+    pub max: DVec2,
+    /// Index into [`Scene::materials`].
+    pub material: usize,
 }
 
 /// A door or window: a rectangle on wall `wall`, `s` along the wall from its first corner,
@@ -90,6 +103,12 @@ pub struct Scene {
     pub floor_material: usize,
     /// Ceiling material.
     pub ceiling_material: usize,
+    /// Rugs on the floor.
+    pub rugs: Vec<Rug>,
+    /// Height of the skirting board along the foot of the walls, metres.
+    pub baseboard: f64,
+    /// Colour of the skirting board (linear RGB).
+    pub baseboard_colour: [f64; 3],
     /// Point lights.
     pub lights: Vec<Light>,
     /// Ambient light level.
@@ -363,11 +382,19 @@ impl Scene {
             wall_materials,
             floor_material: 0,
             ceiling_material: 1,
+            rugs: Vec::new(),
+            baseboard: rng.range(0.06, 0.14),
+            baseboard_colour: if rng.chance(0.5) {
+                [0.85, 0.84, 0.8]
+            } else {
+                [0.25, 0.16, 0.1]
+            },
             lights: Vec::new(),
             ambient: rng.range(0.22, 0.4),
         };
         scene.add_openings(&mut rng);
         scene.add_furniture(&mut rng);
+        scene.add_rugs(&mut rng);
         scene.add_lights(&mut rng);
         scene
     }
@@ -380,7 +407,12 @@ impl Scene {
         let n = self.polygon.len();
         let doors = 1 + rng.below(2);
         let windows = rng.below(4);
-        for (count, kind) in [(doors, OpeningKind::Door), (windows, OpeningKind::Window)] {
+        let pictures = rng.below(4);
+        for (count, kind) in [
+            (doors, OpeningKind::Door),
+            (windows, OpeningKind::Window),
+            (pictures, OpeningKind::Picture),
+        ] {
             for _ in 0..count {
                 for _attempt in 0..10 {
                     let k = rng.below(n);
@@ -396,6 +428,16 @@ impl Scene {
                             (
                                 rng.range(0.7, 1.8),
                                 [sill, (sill + rng.range(1.0, 1.5)).min(self.height - 0.2)],
+                            )
+                        }
+                        OpeningKind::Picture => {
+                            let bottom = rng.range(1.1, 1.5);
+                            (
+                                rng.range(0.35, 1.2),
+                                [
+                                    bottom,
+                                    (bottom + rng.range(0.3, 0.9)).min(self.height - 0.2),
+                                ],
                             )
                         }
                     };
@@ -415,6 +457,7 @@ impl Scene {
                     self.materials.push(match kind {
                         OpeningKind::Door => material::door(rng),
                         OpeningKind::Window => material::window(rng),
+                        OpeningKind::Picture => material::art(rng),
                     });
                     self.openings.push(Opening {
                         wall: k,
@@ -538,6 +581,35 @@ impl Scene {
                 let origin = DVec2::new(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y));
                 let turn = [DVec2::X, DVec2::Y, -DVec2::X, -DVec2::Y][rng.below(4)];
                 if self.place(&piece, origin, turn, DVec2::new(-turn.y, turn.x)) {
+                    break;
+                }
+            }
+        }
+    }
+
+    fn add_rugs(&mut self, rng: &mut Rng) {
+        let (lo, hi) = self.bounds();
+        for _ in 0..rng.below(3) {
+            for _attempt in 0..20 {
+                let size = DVec2::new(rng.range(1.0, 2.5), rng.range(0.7, 2.0));
+                let min = DVec2::new(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y));
+                let max = min + size;
+                let corners = [min, DVec2::new(max.x, min.y), max, DVec2::new(min.x, max.y)];
+                let overlaps = self
+                    .rugs
+                    .iter()
+                    .any(|r| rects_overlap((r.min, r.max), (min, max), 0.05));
+                if corners.iter().all(|&c| {
+                    inside(&self.polygon, c) && boundary_distance(&self.polygon, c) > 0.15
+                }) && !self
+                    .polygon
+                    .iter()
+                    .any(|p| p.x > min.x && p.x < max.x && p.y > min.y && p.y < max.y)
+                    && !overlaps
+                {
+                    let material = self.materials.len();
+                    self.materials.push(material::rug(rng));
+                    self.rugs.push(Rug { min, max, material });
                     break;
                 }
             }

@@ -1,0 +1,274 @@
+//! `pnvs eval`: methods run over a split of a PNVS-format dataset, scored with PSNR and SSIM as
+//! in the paper, printed as a table and written per image as CSV.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use pnvs_core::{DVec3, FeatureMap};
+
+use crate::dataset::{self, Axes, Sample};
+use crate::fill::push_pull;
+use crate::metrics::{psnr, ssim};
+use crate::warp::{WarpSettings, splat_view};
+
+/// A view synthesis method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Splat of the source with its ground-truth depth (2× upsampled), holes black.
+    Geometry,
+    /// The same, holes filled by push–pull across the seam.
+    GeometryFill,
+}
+
+impl Method {
+    /// The name used in tables and CSV.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Geometry => "geometry",
+            Self::GeometryFill => "geometry-fill",
+        }
+    }
+
+    /// Synthesizes the target view of `sample`.
+    ///
+    /// # Errors
+    /// When the splat refuses the sample's data.
+    pub fn run(
+        self,
+        sample: &Sample,
+        t: DVec3,
+        settings: &WarpSettings,
+    ) -> Result<(FeatureMap, f64)> {
+        let splatted = splat_view(&sample.source, &sample.source_depth, t, settings)?;
+        let missing =
+            splatted.holes.iter().filter(|&&h| h).count() as f64 / splatted.holes.len() as f64;
+        let mut image = splatted.image;
+        if self == Self::GeometryFill {
+            push_pull(&mut image, &splatted.holes);
+        }
+        Ok((image, missing))
+    }
+}
+
+/// One scored image.
+#[derive(Clone, Debug)]
+pub struct Score {
+    /// The dataset's label (its folder name).
+    pub set: String,
+    /// Sample name.
+    pub name: String,
+    /// Method name.
+    pub method: &'static str,
+    /// Translation length, metres.
+    pub distance: f64,
+    /// Fraction of target pixels nothing was splatted onto.
+    pub missing: f64,
+    /// PSNR, dB.
+    pub psnr: f64,
+    /// SSIM.
+    pub ssim: f64,
+}
+
+/// How to evaluate.
+#[derive(Clone, Debug)]
+pub struct EvalSpec {
+    /// Dataset folders (each one set: easy, hard, …), labelled by their last path component.
+    pub data: Vec<PathBuf>,
+    /// Split file name without `.txt`.
+    pub split: String,
+    /// Methods.
+    pub methods: Vec<Method>,
+    /// World-to-camera axis mapping of the dataset's camera files.
+    pub axes: Axes,
+    /// Stop at the first bad sample instead of reporting it and going on.
+    pub strict: bool,
+    /// Evaluate at most this many targets per set.
+    pub limit: Option<usize>,
+    /// Downsample every panorama by this integer factor first (2: 512×1024 → 256×512).
+    pub downsample: usize,
+    /// Splat settings.
+    pub settings: WarpSettings,
+}
+
+/// Box-filter downsampling of colour by `f` and nearest-surface (minimum of valid readings)
+/// downsampling of depth.
+fn downsample(sample: &mut Sample, f: usize) -> Result<()> {
+    if f == 1 {
+        return Ok(());
+    }
+    let (c, h, w) = (
+        sample.source.channels(),
+        sample.source.height(),
+        sample.source.width(),
+    );
+    if h % f != 0 || w % f != 0 {
+        bail!("{}: {w}×{h} is not divisible by {f}", sample.name);
+    }
+    let (nh, nw) = (h / f, w / f);
+    let shrink = |img: &FeatureMap| -> Result<FeatureMap> {
+        let mut out = FeatureMap::zeros(c, nh, nw)?;
+        let src = img.as_slice();
+        let norm = 1.0 / (f * f) as f32;
+        for ch in 0..c {
+            for j in 0..nh {
+                for i in 0..nw {
+                    let mut s = 0.0;
+                    for dj in 0..f {
+                        for di in 0..f {
+                            s += src[ch * h * w + (j * f + dj) * w + i * f + di];
+                        }
+                    }
+                    out.as_mut_slice()[ch * nh * nw + j * nw + i] = s * norm;
+                }
+            }
+        }
+        Ok(out)
+    };
+    sample.source = shrink(&sample.source)?;
+    sample.target = shrink(&sample.target)?;
+    let mut depth = vec![0.0; nh * nw];
+    for j in 0..nh {
+        for i in 0..nw {
+            let valid = (0..f * f)
+                .map(|k| sample.source_depth[(j * f + k / f) * w + i * f + k % f])
+                .filter(|&d| d > 0.0);
+            depth[j * nw + i] = valid.fold(f32::INFINITY, f32::min);
+            if depth[j * nw + i] == f32::INFINITY {
+                depth[j * nw + i] = 0.0;
+            }
+        }
+    }
+    sample.source_depth = depth;
+    for p in &mut sample.source_layout {
+        *p /= f as f64;
+    }
+    Ok(())
+}
+
+fn label(dir: &Path) -> String {
+    dir.file_name().map_or_else(
+        || dir.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Runs the evaluation; returns the scores and the samples that could not be read.
+///
+/// # Errors
+/// When a split file is unreadable, or with `strict`, at the first bad sample.
+pub fn run(spec: &EvalSpec) -> Result<(Vec<Score>, Vec<dataset::BadSample>)> {
+    let mut scores = Vec::new();
+    let mut bad = Vec::new();
+    for dir in &spec.data {
+        let set = label(dir);
+        let mut entries = dataset::read_split(dir, &spec.split)?;
+        if let Some(limit) = spec.limit {
+            entries.truncate(limit);
+        }
+        for (k, (source, index)) in entries.iter().enumerate() {
+            let result = dataset::read_sample(dir, source, *index).and_then(|mut sample| {
+                downsample(&mut sample, spec.downsample)?;
+                let t = sample.translation(&spec.axes);
+                let mut out = Vec::new();
+                for &method in &spec.methods {
+                    let (image, missing) = method.run(&sample, t, &spec.settings)?;
+                    out.push(Score {
+                        set: set.clone(),
+                        name: sample.name.clone(),
+                        method: method.name(),
+                        distance: t.length(),
+                        missing,
+                        psnr: psnr(sample.target.view(), image.view())?,
+                        ssim: ssim(sample.target.view(), image.view())?,
+                    });
+                }
+                Ok(out)
+            });
+            match result {
+                Ok(s) => scores.extend(s),
+                Err(error) => {
+                    let name = format!("{}/{source}_{index}", dir.display());
+                    if spec.strict {
+                        return Err(error.context(name));
+                    }
+                    eprintln!("\nbad sample {name}: {error:#}");
+                    bad.push(dataset::BadSample { name, error });
+                }
+            }
+            eprint!("\r{set}: {}/{} targets", k + 1, entries.len());
+        }
+        eprintln!();
+    }
+    Ok((scores, bad))
+}
+
+/// The paper-style table: one row per method, PSNR and SSIM per set (means over targets).
+#[must_use]
+pub fn table(scores: &[Score], sets: &[String], methods: &[Method]) -> String {
+    let mut out = String::new();
+    write!(out, "| method |").unwrap();
+    for set in sets {
+        write!(out, " {set} PSNR | {set} SSIM | {set} missing |").unwrap();
+    }
+    writeln!(out).unwrap();
+    writeln!(out, "|---|{}", "---|---|---|".repeat(sets.len())).unwrap();
+    for m in methods {
+        write!(out, "| {} |", m.name()).unwrap();
+        for set in sets {
+            let rows: Vec<&Score> = scores
+                .iter()
+                .filter(|s| &s.set == set && s.method == m.name())
+                .collect();
+            let n = rows.len().max(1) as f64;
+            let mean = |f: fn(&Score) -> f64| rows.iter().map(|s| f(s)).sum::<f64>() / n;
+            write!(
+                out,
+                " {:.2} | {:.4} | {:.2}% |",
+                mean(|s| s.psnr),
+                mean(|s| s.ssim),
+                100.0 * mean(|s| s.missing)
+            )
+            .unwrap();
+        }
+        writeln!(out).unwrap();
+    }
+    let counts: Vec<String> = sets
+        .iter()
+        .map(|set| {
+            format!(
+                "{set}: {}",
+                scores
+                    .iter()
+                    .filter(|s| &s.set == set && s.method == methods[0].name())
+                    .count()
+            )
+        })
+        .collect();
+    writeln!(out, "\ntargets per set: {}", counts.join(", ")).unwrap();
+    out
+}
+
+/// Per-image CSV.
+#[must_use]
+pub fn csv(scores: &[Score]) -> String {
+    let mut out = String::from("set,name,method,distance_m,missing,psnr_db,ssim\n");
+    for s in scores {
+        writeln!(
+            out,
+            "{},{},{},{:.4},{:.6},{:.4},{:.6}",
+            s.set, s.name, s.method, s.distance, s.missing, s.psnr, s.ssim
+        )
+        .unwrap();
+    }
+    out
+}
+
+/// Writes `text` to `path`.
+///
+/// # Errors
+/// When the file cannot be written.
+pub fn save(path: &Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+}
