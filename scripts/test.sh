@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Sets up what the checks need (idempotent, fast when present) and runs every check CI runs:
 # formatting, clippy -D warnings, all tests and doctests, docs, the core's no_std builds for a
-# bare-metal target and wasm32, and the fuzz targets: every committed corpus replayed, then each
-# target fuzzed for FUZZ_SECONDS (default 20).
+# bare-metal target and wasm32, PSNR/SSIM checked against scikit-image (in a Python venv it
+# creates), and the fuzz targets: every committed corpus replayed, then each target fuzzed for
+# FUZZ_SECONDS (default 20).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -22,6 +23,17 @@ done
 rustup toolchain list | grep -q '^nightly' || { echo "the fuzz step needs a nightly toolchain (rustup toolchain install nightly)" >&2; exit 1; }
 command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz
 
+step "python environment"
+# Outside the clone so repeated runs reuse it; rebuilt when the requirements change.
+venv=${PNVS_VENV:-$HOME/.cache/pnvs/venv}
+requirements=tests/python/requirements.txt
+if ! cmp -s "$requirements" "$venv/requirements.txt" 2>/dev/null; then
+  rm -rf "$venv"
+  python3 -m venv "$venv"
+  "$venv/bin/pip" install --quiet --disable-pip-version-check -r "$requirements"
+  cp "$requirements" "$venv/requirements.txt"
+fi
+
 step "format"
 cargo fmt --all -- --check
 cargo fmt --manifest-path fuzz/Cargo.toml -- --check
@@ -39,6 +51,10 @@ cargo build -p pnvs-core --no-default-features --features alloc --target wasm32-
 
 step "tests and doctests"
 cargo test --workspace --locked
+
+step "metrics against scikit-image"
+cargo build --locked -p pnvs-cli
+"$venv/bin/python" tests/python/check_metrics.py "${CARGO_TARGET_DIR:-target}/debug/pnvs"
 
 step "fuzz"
 fuzz_target_dir=${CARGO_TARGET_DIR:-$PWD/target}/fuzz

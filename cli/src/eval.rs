@@ -3,6 +3,8 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 use pnvs_core::{DVec3, FeatureMap};
@@ -154,11 +156,33 @@ fn label(dir: &Path) -> String {
     )
 }
 
-/// Runs the evaluation; returns the scores and the samples that could not be read.
+/// Scores one split entry with every method.
+fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> Result<Vec<Score>> {
+    let mut sample = dataset::read_sample(dir, source, index)?;
+    downsample(&mut sample, spec.downsample)?;
+    let t = sample.translation(&spec.axes);
+    let mut out = Vec::new();
+    for &method in &spec.methods {
+        let (image, missing) = method.run(&sample, t, &spec.settings)?;
+        out.push(Score {
+            set: set.to_owned(),
+            name: sample.name.clone(),
+            method: method.name(),
+            distance: t.length(),
+            missing,
+            psnr: psnr(sample.target.view(), image.view())?,
+            ssim: ssim(sample.target.view(), image.view())?,
+        });
+    }
+    Ok(out)
+}
+
+/// Runs the evaluation on `threads` threads; returns the scores (in split order) and the samples
+/// that could not be read.
 ///
 /// # Errors
-/// When a split file is unreadable, or with `strict`, at the first bad sample.
-pub fn run(spec: &EvalSpec) -> Result<(Vec<Score>, Vec<dataset::BadSample>)> {
+/// When a split file is unreadable, or with `strict`, at the first bad sample (in split order).
+pub fn run(spec: &EvalSpec, threads: usize) -> Result<(Vec<Score>, Vec<dataset::BadSample>)> {
     let mut scores = Vec::new();
     let mut bad = Vec::new();
     for dir in &spec.data {
@@ -167,39 +191,48 @@ pub fn run(spec: &EvalSpec) -> Result<(Vec<Score>, Vec<dataset::BadSample>)> {
         if let Some(limit) = spec.limit {
             entries.truncate(limit);
         }
-        for (k, (source, index)) in entries.iter().enumerate() {
-            let result = dataset::read_sample(dir, source, *index).and_then(|mut sample| {
-                downsample(&mut sample, spec.downsample)?;
-                let t = sample.translation(&spec.axes);
-                let mut out = Vec::new();
-                for &method in &spec.methods {
-                    let (image, missing) = method.run(&sample, t, &spec.settings)?;
-                    out.push(Score {
-                        set: set.clone(),
-                        name: sample.name.clone(),
-                        method: method.name(),
-                        distance: t.length(),
-                        missing,
-                        psnr: psnr(sample.target.view(), image.view())?,
-                        ssim: ssim(sample.target.view(), image.view())?,
-                    });
-                }
-                Ok(out)
-            });
+        let next = AtomicUsize::new(0);
+        let done = AtomicUsize::new(0);
+        let results: Mutex<Vec<Option<Result<Vec<Score>>>>> =
+            Mutex::new((0..entries.len()).map(|_| None).collect());
+        std::thread::scope(|s| {
+            for _ in 0..threads.max(1) {
+                s.spawn(|| {
+                    loop {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        let Some((source, index)) = entries.get(k) else {
+                            break;
+                        };
+                        let result = score(spec, dir, &set, source, *index);
+                        let failed = result.is_err();
+                        results.lock().expect("no panics while holding the lock")[k] = Some(result);
+                        if failed && spec.strict {
+                            next.store(usize::MAX / 2, Ordering::Relaxed);
+                        }
+                        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                        eprint!("\r{set}: {n}/{} targets", entries.len());
+                    }
+                });
+            }
+        });
+        eprintln!();
+        for ((source, index), result) in entries
+            .iter()
+            .zip(results.into_inner().expect("no poisoned lock"))
+        {
             match result {
-                Ok(s) => scores.extend(s),
-                Err(error) => {
+                Some(Ok(s)) => scores.extend(s),
+                Some(Err(error)) => {
                     let name = format!("{}/{source}_{index}", dir.display());
                     if spec.strict {
                         return Err(error.context(name));
                     }
-                    eprintln!("\nbad sample {name}: {error:#}");
+                    eprintln!("bad sample {name}: {error:#}");
                     bad.push(dataset::BadSample { name, error });
                 }
+                None => {}
             }
-            eprint!("\r{set}: {}/{} targets", k + 1, entries.len());
         }
-        eprintln!();
     }
     Ok((scores, bad))
 }

@@ -160,9 +160,9 @@ mod tests {
             }
         }
         push_pull(&mut img, &holes);
-        for k in 0..h * w {
+        for (k, &hole) in holes.iter().enumerate() {
             let (a, b) = (img.as_slice()[k], truth.as_slice()[k]);
-            if holes[k] {
+            if hole {
                 assert!((a - b).abs() < 0.15, "hole {k}: {a} vs {b}");
             } else {
                 assert!((a - b).abs() < 1e-6);

@@ -81,6 +81,9 @@ struct EvalArgs {
     /// Per-image CSV output.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -442,7 +445,10 @@ fn run_eval(args: EvalArgs) -> Result<()> {
         },
     };
     let started = Instant::now();
-    let (scores, bad) = eval::run(&spec)?;
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    let (scores, bad) = eval::run(&spec, threads)?;
     let sets: Vec<String> = args
         .data
         .iter()

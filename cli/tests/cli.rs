@@ -252,3 +252,137 @@ fn bad_layouts_and_moves_are_reported() {
         "64×32",
     );
 }
+
+fn sample_set(set: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/data/pnvs")
+        .join(set)
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_dir(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn eval_scores_the_committed_sample() {
+    let (easy, hard) = (sample_set("easy"), sample_set("hard"));
+    let csv = scratch("eval").join("scores.csv");
+    let out = pnvs(&[
+        "eval",
+        "--data",
+        easy.to_str().unwrap(),
+        "--data",
+        hard.to_str().unwrap(),
+        "--split",
+        "train",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("| geometry-fill |")
+            && stdout.contains("easy PSNR")
+            && stdout.contains("0 bad samples"),
+        "{stdout}"
+    );
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        rows.lines().count() > 1 && rows.starts_with("set,name,method"),
+        "{rows}"
+    );
+    // Filling holes never scores below leaving them black.
+    let mean = |method: &str, col: usize| {
+        let values: Vec<f64> = rows
+            .lines()
+            .skip(1)
+            .filter(|l| l.split(',').nth(2) == Some(method))
+            .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+            .collect();
+        values.iter().sum::<f64>() / values.len() as f64
+    };
+    assert!(mean("geometry-fill", 5) > mean("geometry", 5));
+}
+
+#[test]
+fn eval_reports_bad_samples_and_stops_when_strict() {
+    let dir = scratch("eval_bad").join("hard");
+    let _ = std::fs::remove_dir_all(&dir);
+    copy_dir(&sample_set("hard"), &dir);
+    let split = std::fs::read_to_string(dir.join("train.txt")).unwrap()
+        + &std::fs::read_to_string(dir.join("val.txt")).unwrap();
+    std::fs::write(dir.join("all.txt"), &split).unwrap();
+    let names: Vec<String> = split
+        .lines()
+        .map(|l| l.split_whitespace().take(2).collect::<Vec<_>>().join("_"))
+        .collect();
+    let first = &names[0];
+    let last = names.last().unwrap();
+    // A missing target image, a truncated source PNG, a bad camera line, a wrong-size target.
+    std::fs::remove_file(dir.join(format!("target_image/{first}_0.png"))).unwrap();
+    let png = dir.join(format!("source_image/{last}.png"));
+    let bytes = std::fs::read(&png).unwrap();
+    std::fs::write(&png, &bytes[..bytes.len() / 2]).unwrap();
+    std::fs::write(
+        dir.join(format!("target_camera/{first}_1.txt")),
+        "12 abc 7\n",
+    )
+    .unwrap();
+    image::RgbImage::new(64, 32)
+        .save(dir.join(format!("target_image/{first}_2.png")))
+        .unwrap();
+    std::fs::write(dir.join("val.txt"), "scene_x 1\n").unwrap();
+
+    let d = dir.to_str().unwrap();
+    let out = pnvs(&["eval", "--data", d, "--split", "all"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains("panicked"));
+    assert!(
+        stderr.contains(&format!("target_image/{first}_0.png")),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(&format!("source_image/{last}.png")),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(&format!("target_camera/{first}_1.txt")),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(&format!("target_image/{first}_2.png")) && stderr.contains("64×32"),
+        "{stderr}"
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains(&format!("{} bad samples", 3 + 3)),
+        "{stdout}"
+    );
+
+    assert_clean_failure(
+        &pnvs(&["eval", "--data", d, "--split", "all", "--strict"]),
+        "target_image",
+    );
+    assert_clean_failure(
+        &pnvs(&["eval", "--data", d, "--split", "val"]),
+        "scene room index",
+    );
+    assert_clean_failure(
+        &pnvs(&["eval", "--data", d, "--split", "missing"]),
+        "missing.txt",
+    );
+}

@@ -2,7 +2,7 @@
 //!
 //! A [`Scene`] is generated from a seed: a Manhattan room of 4–12 corners (rectangle, L, T, U and
 //! more) 2.5–8 m across with a 2.4–3.3 m ceiling, furniture built from boxes, doors and windows,
-//! procedural materials and point lights. [`render`] ray-casts it from any camera into an
+//! procedural materials and point lights. [`render()`] ray-casts it from any camera into an
 //! anti-aliased RGB panorama, its distance map and its exact layout, with pnvs-core's conventions
 //! and room type.
 
