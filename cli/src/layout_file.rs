@@ -49,7 +49,14 @@ pub enum LayoutFileError {
         reason: &'static str,
     },
     /// The JSON is malformed or lacks a field.
-    BadJson(String),
+    Json(serde_json::Error),
+    /// A `uv` pair is not finite or not within `[0, 1]`.
+    UvOutOfRange {
+        /// Index of the pair.
+        index: usize,
+    },
+    /// `z0`, `z1` are not both present with `z0 > 0 > z1` and a finite, non-zero ratio.
+    BadHeights,
     /// More points than a room may have.
     TooManyPoints {
         /// Points found.
@@ -67,7 +74,14 @@ impl fmt::Display for LayoutFileError {
             ),
             Self::NotText => write!(f, "layout file is not UTF-8 text"),
             Self::BadLine { line, reason } => write!(f, "layout.txt line {line}: {reason}"),
-            Self::BadJson(e) => write!(f, "layout JSON: {e}"),
+            Self::Json(e) => write!(f, "layout JSON: {e}"),
+            Self::UvOutOfRange { index } => {
+                write!(f, "layout JSON: uv[{index}] is not within [0, 1]")
+            }
+            Self::BadHeights => write!(
+                f,
+                "layout JSON: need z0 > 0 > z1 with a finite, non-zero ratio z0/−z1"
+            ),
             Self::TooManyPoints { points } => {
                 write!(
                     f,
@@ -83,6 +97,7 @@ impl std::error::Error for LayoutFileError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             Self::Io(e) => Some(e),
+            Self::Json(e) => Some(e),
             _ => None,
         }
     }
@@ -144,8 +159,9 @@ struct HorizonNetJson {
 /// Parses HorizonNet JSON for a `grid` (normalized `uv` are scaled to its pixels).
 ///
 /// # Errors
-/// [`LayoutFileError::BadJson`] for malformed JSON, missing `uv`, non-finite values or
-/// `uv` outside `[0, 1]`; [`LayoutFileError::TooManyPoints`].
+/// [`LayoutFileError::Json`] for malformed JSON or a missing `uv`,
+/// [`LayoutFileError::UvOutOfRange`], [`LayoutFileError::BadHeights`],
+/// [`LayoutFileError::TooManyPoints`].
 ///
 /// # Examples
 /// ```
@@ -156,8 +172,7 @@ struct HorizonNetJson {
 /// assert_eq!(layout.ceiling_ratio, Some(0.5));
 /// ```
 pub fn parse_json(text: &str, grid: Equirect) -> Result<LayoutFile, LayoutFileError> {
-    let json: HorizonNetJson =
-        serde_json::from_str(text).map_err(|e| LayoutFileError::BadJson(e.to_string()))?;
+    let json: HorizonNetJson = serde_json::from_str(text).map_err(LayoutFileError::Json)?;
     if json.uv.len() > 2 * MAX_CORNERS {
         return Err(LayoutFileError::TooManyPoints {
             points: json.uv.len(),
@@ -168,9 +183,7 @@ pub fn parse_json(text: &str, grid: Equirect) -> Result<LayoutFile, LayoutFileEr
     for (k, [u, v]) in json.uv.iter().copied().enumerate() {
         if !(u.is_finite() && v.is_finite() && (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v))
         {
-            return Err(LayoutFileError::BadJson(format!(
-                "uv[{k}] = [{u}, {v}] is not within [0, 1]"
-            )));
+            return Err(LayoutFileError::UvOutOfRange { index: k });
         }
         points.push(DVec2::new(u * w, v * h));
     }
@@ -185,11 +198,7 @@ pub fn parse_json(text: &str, grid: Equirect) -> Result<LayoutFile, LayoutFileEr
             Some(z0 / -z1)
         }
         (None, None) => None,
-        (z0, z1) => {
-            return Err(LayoutFileError::BadJson(format!(
-                "z0 = {z0:?}, z1 = {z1:?}: need z0 > 0 > z1 with a finite, non-zero ratio"
-            )));
-        }
+        _ => return Err(LayoutFileError::BadHeights),
     };
     Ok(LayoutFile {
         points,
