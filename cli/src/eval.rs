@@ -94,9 +94,12 @@ pub struct EvalSpec {
     pub settings: WarpSettings,
 }
 
-/// Box-filter downsampling of colour by `f` and nearest-surface (minimum of valid readings)
-/// downsampling of depth.
-fn downsample(sample: &mut Sample, f: usize) -> Result<()> {
+/// Downsamples a sample by the integer factor `f`: colour by a box filter, depth by the nearest
+/// surface (the minimum of the valid readings in each block), layout points by scaling.
+///
+/// # Errors
+/// When the panorama size is not divisible by `f`.
+pub fn downsample(sample: &mut Sample, f: usize) -> Result<()> {
     if f == 1 {
         return Ok(());
     }

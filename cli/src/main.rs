@@ -117,6 +117,9 @@ struct MissingRateArgs {
     /// At most this many sources.
     #[arg(long)]
     limit: Option<usize>,
+    /// Downsample panoramas by this factor first (2: 512×1024 → 256×512, the paper's input).
+    #[arg(long, default_value_t = 1)]
+    downsample: usize,
     /// CSV output (distance, upsampling, mean missing rate, count).
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -493,7 +496,8 @@ fn run_missing_rate(args: MissingRateArgs) -> Result<()> {
     let mut sums = vec![[0.0f64; 2]; args.distances.len()];
     let mut counts = vec![0usize; args.distances.len()];
     for (n, (source, index)) in entries.iter().enumerate() {
-        let sample = dataset::read_sample(&args.data, source, *index)?;
+        let mut sample = dataset::read_sample(&args.data, source, *index)?;
+        eval::downsample(&mut sample, args.downsample.max(1))?;
         let grid = sample.source.grid()?;
         let room = pnvs_core::Room::from_corners(
             grid,

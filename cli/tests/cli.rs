@@ -386,3 +386,44 @@ fn eval_reports_bad_samples_and_stops_when_strict() {
         "missing.txt",
     );
 }
+
+#[test]
+fn missing_rate_grows_with_the_translation() {
+    let csv = scratch("missing").join("rates.csv");
+    let data = sample_set("hard");
+    let out = pnvs(&[
+        "missing-rate",
+        "--data",
+        data.to_str().unwrap(),
+        "--split",
+        "val",
+        "--distances",
+        "0.1,1.5",
+        "--directions",
+        "2",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<Vec<String>> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect();
+    assert_eq!(rows.len(), 4);
+    let rate = |d: &str, up: &str| {
+        rows.iter().find(|r| r[0] == d && r[1] == up).unwrap()[2]
+            .parse::<f64>()
+            .unwrap()
+    };
+    for up in ["none", "2x"] {
+        assert!(rate("0.1", up) < rate("1.5", up), "{rows:?}");
+    }
+    // Upsampling before the splat leaves fewer holes.
+    assert!(rate("1.5", "2x") < rate("1.5", "none"), "{rows:?}");
+}
