@@ -83,6 +83,7 @@ fn layouts_transform_onto_the_rendered_targets() {
             }
         }
     }
+    eprintln!("worst visible corner error {worst:.2e} px");
     assert!(worst <= 0.01, "worst visible corner error {worst} px");
 
     // Through the committed files (layout.txt rounded to 1e-4 px, camera to 0.1 mm).
