@@ -149,12 +149,7 @@ fn check_map(
 }
 
 fn project(room: &Room, grid: Equirect) -> ([ProjectedCorner; MAX_CORNERS], usize) {
-    let mut corners = [ProjectedCorner {
-        ceiling: DVec2::ZERO,
-        floor: DVec2::ZERO,
-        distance: 0.0,
-        visible: false,
-    }; MAX_CORNERS];
+    let mut corners = [ProjectedCorner::default(); MAX_CORNERS];
     // The buffer holds MAX_CORNERS, the most a room has.
     let n = room.project_corners(grid, &mut corners).unwrap_or(0);
     (corners, n)
@@ -191,11 +186,7 @@ pub fn draw_boundaries(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) ->
         walls.segment(c.ceiling, c.floor);
     }
 
-    let mut spans = [VisibleSpan {
-        start: 0.0,
-        end: 0.0,
-        wall: 0,
-    }; MAX_CORNERS];
+    let mut spans = [VisibleSpan::default(); MAX_CORNERS];
     let count = room.visible_spans(&mut spans).unwrap_or(0);
     let point = |span: &VisibleSpan, lon: f64| {
         let (s, c) = math::sin_cos(lon);

@@ -111,18 +111,19 @@ impl Default for CornerOptions {
     }
 }
 
-/// A wall corner seen from the camera: [`Room::project_corners`].
+/// A wall corner seen from the camera: [`Room::project_corners`]. The default (all zero, hidden)
+/// fills output buffers before the call.
 ///
 /// # Examples
 /// ```
 /// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
 /// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
 /// let grid = pnvs_core::Equirect::new(1024, 512).unwrap();
-/// let mut out = [pnvs_core::ProjectedCorner { ceiling: glam::DVec2::ZERO, floor: glam::DVec2::ZERO, distance: 0.0, visible: false }; 4];
+/// let mut out = [pnvs_core::ProjectedCorner::default(); 4];
 /// room.project_corners(grid, &mut out).unwrap();
 /// assert!(out.iter().all(|c| c.visible && c.ceiling.x == c.floor.x && c.ceiling.y < c.floor.y));
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ProjectedCorner {
     /// Image coordinates of the ceiling end of the vertical corner edge.
     pub ceiling: DVec2,
@@ -171,17 +172,18 @@ pub struct ColumnLayout {
     pub floor_v: f64,
 }
 
-/// A longitude interval over which one wall is the visible one: [`Room::visible_spans`].
+/// A longitude interval over which one wall is the visible one: [`Room::visible_spans`]. The
+/// default (empty, wall 0) fills output buffers before the call.
 ///
 /// # Examples
 /// ```
 /// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
 /// let room = pnvs_core::Room::new(&square, -1.5, 1.0).unwrap();
-/// let mut spans = [pnvs_core::VisibleSpan { start: 0.0, end: 0.0, wall: 0 }; 4];
+/// let mut spans = [pnvs_core::VisibleSpan::default(); 4];
 /// let n = room.visible_spans(&mut spans).unwrap();
 /// assert!(spans[..n].windows(2).all(|w| (w[0].end - w[1].start).abs() < 1e-12));
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct VisibleSpan {
     /// Start longitude, radians, in `[−π, π)`.
     pub start: f64,
@@ -782,7 +784,7 @@ impl Room {
     /// let l = [DVec2::new(-1.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(1.0, 1.0),
     ///          DVec2::new(5.0, 1.0), DVec2::new(5.0, 3.0), DVec2::new(-1.0, 3.0)];
     /// let room = Room::new(&l, -1.5, 1.0).unwrap();
-    /// let mut out = [ProjectedCorner { ceiling: DVec2::ZERO, floor: DVec2::ZERO, distance: 0.0, visible: false }; 6];
+    /// let mut out = [ProjectedCorner::default(); 6];
     /// let n = room.project_corners(Equirect::new(512, 256).unwrap(), &mut out).unwrap();
     /// assert_eq!(n, 6);
     /// assert!(out[2].visible && !out[3].visible && !out[4].visible && out[5].visible);
@@ -882,7 +884,7 @@ impl Room {
     /// # use pnvs_core::{Room, VisibleSpan}; use glam::DVec2;
     /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
     /// let room = Room::new(&square, -1.5, 1.0).unwrap();
-    /// let mut spans = [VisibleSpan { start: 0.0, end: 0.0, wall: 0 }; 4];
+    /// let mut spans = [VisibleSpan::default(); 4];
     /// let n = room.visible_spans(&mut spans).unwrap();
     /// assert_eq!(n, 4);
     /// let total: f64 = spans.iter().map(|s| s.end - s.start).sum();

@@ -84,7 +84,7 @@ proptest! {
         let room = scene.room();
         let grid = Equirect::new(W as u32, H as u32).unwrap();
         let (_, c) = maps(&room, 1.0);
-        let mut corners = vec![ProjectedCorner { ceiling: DVec2::ZERO, floor: DVec2::ZERO, distance: 0.0, visible: false }; room.corners().len()];
+        let mut corners = vec![ProjectedCorner::default(); room.corners().len()];
         room.project_corners(grid, &mut corners).unwrap();
         let value = |p: DVec2| c.as_slice()[(p.y.floor() as usize).min(H - 1) * W + (p.x.floor() as usize) % W];
         for (k, p) in corners.iter().enumerate() {

@@ -61,12 +61,7 @@ fn corners_on_tiny_grids_light_their_own_pixel() {
         let grid = Equirect::with_height(h as u32).unwrap();
         let mut c = FeatureMap::zeros(1, h, 2 * h).unwrap();
         draw_corners(&room, c.view_mut(), Sigma::new(1.0).unwrap()).unwrap();
-        let mut corners = [ProjectedCorner {
-            ceiling: DVec2::ZERO,
-            floor: DVec2::ZERO,
-            distance: 0.0,
-            visible: false,
-        }; 4];
+        let mut corners = [ProjectedCorner::default(); 4];
         room.project_corners(grid, &mut corners).unwrap();
         for p in corners {
             let i = (p.floor.x.floor() as usize).min(2 * h - 1);
@@ -100,11 +95,7 @@ fn visible_spans_of_the_fuzzed_room_are_contiguous() {
     ]
     .map(|(x, y)| DVec2::new(x, y));
     let room = Room::new(&corners, -2.378403, 1.821597).unwrap();
-    let mut spans = [VisibleSpan {
-        start: 0.0,
-        end: 0.0,
-        wall: 0,
-    }; 16];
+    let mut spans = [VisibleSpan::default(); 16];
     let n = room.visible_spans(&mut spans).unwrap();
     assert!(
         spans[..n].windows(2).all(|p| p[0].end == p[1].start),
@@ -120,7 +111,7 @@ proptest! {
     /// between two spans. They must tile the circle exactly.
     #[test]
     fn visible_spans_tile_the_circle_exactly(room in common::star_room()) {
-        let mut spans = [VisibleSpan { start: 0.0, end: 0.0, wall: 0 }; 16];
+        let mut spans = [VisibleSpan::default(); 16];
         let n = room.visible_spans(&mut spans).unwrap();
         let spans = &spans[..n];
         prop_assert!((-std::f64::consts::PI..std::f64::consts::PI).contains(&spans[0].start), "{spans:?}");

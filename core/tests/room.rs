@@ -21,15 +21,7 @@ fn layout_of(room: &Room) -> Vec<DVec2> {
 }
 
 fn projected(room: &Room) -> Vec<ProjectedCorner> {
-    let mut out = vec![
-        ProjectedCorner {
-            ceiling: DVec2::ZERO,
-            floor: DVec2::ZERO,
-            distance: 0.0,
-            visible: false
-        };
-        room.corners().len()
-    ];
+    let mut out = vec![ProjectedCorner::default(); room.corners().len()];
     room.project_corners(GRID, &mut out).unwrap();
     out
 }

@@ -42,12 +42,7 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
                 );
             }
         }
-        let mut corners = [ProjectedCorner {
-            ceiling: DVec2::ZERO,
-            floor: DVec2::ZERO,
-            distance: 0.0,
-            visible: false,
-        }; MAX_CORNERS];
+        let mut corners = [ProjectedCorner::default(); MAX_CORNERS];
         let n = view.project_corners(g, &mut corners).unwrap();
         for p in corners[..n].iter().filter(|p| p.visible) {
             let k = (p.floor.y.floor() as usize).min(h - 1) * w

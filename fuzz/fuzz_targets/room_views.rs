@@ -24,12 +24,7 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
     let (w, h) = (f64::from(g.width()), f64::from(g.height()));
     let n = view.corners().len();
 
-    let mut corners = [ProjectedCorner {
-        ceiling: DVec2::ZERO,
-        floor: DVec2::ZERO,
-        distance: 0.0,
-        visible: false,
-    }; MAX_CORNERS];
+    let mut corners = [ProjectedCorner::default(); MAX_CORNERS];
     assert_eq!(view.project_corners(g, &mut corners).unwrap(), n);
     for c in &corners[..n] {
         assert!(
@@ -63,11 +58,7 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
     let lon = float(u, 4.0)?;
     assert_eq!(view.nearest_wall(lon).is_ok(), lon.is_finite());
 
-    let mut spans = [VisibleSpan {
-        start: 0.0,
-        end: 0.0,
-        wall: 0,
-    }; MAX_CORNERS];
+    let mut spans = [VisibleSpan::default(); MAX_CORNERS];
     let count = view.visible_spans(&mut spans).unwrap();
     assert!((1..=n).contains(&count));
     let spans = &spans[..count];

@@ -297,15 +297,7 @@ pub fn render(
     }
     let mut layout = vec![DVec2::ZERO; 2 * room.corners().len()];
     room.layout_points(grid, &mut layout)?;
-    let mut corners = vec![
-        ProjectedCorner {
-            ceiling: DVec2::ZERO,
-            floor: DVec2::ZERO,
-            distance: 0.0,
-            visible: false
-        };
-        room.corners().len()
-    ];
+    let mut corners = vec![ProjectedCorner::default(); room.corners().len()];
     room.project_corners(grid, &mut corners)?;
     Ok(View {
         image: FeatureMap::from_vec(rgb, 3, h, w)?,

@@ -54,24 +54,8 @@ fn layouts_transform_onto_the_rendered_targets() {
                 let truth = plan.scene_data.room_from(target).unwrap();
                 let n = truth.corners().len();
                 let (mut a, mut b) = (
-                    vec![
-                        ProjectedCorner {
-                            ceiling: DVec2::ZERO,
-                            floor: DVec2::ZERO,
-                            distance: 0.0,
-                            visible: false
-                        };
-                        n
-                    ],
-                    vec![
-                        ProjectedCorner {
-                            ceiling: DVec2::ZERO,
-                            floor: DVec2::ZERO,
-                            distance: 0.0,
-                            visible: false
-                        };
-                        n
-                    ],
+                    vec![ProjectedCorner::default(); n],
+                    vec![ProjectedCorner::default(); n],
                 );
                 moved.project_corners(grid, &mut a).unwrap();
                 truth.project_corners(grid, &mut b).unwrap();

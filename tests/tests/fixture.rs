@@ -41,15 +41,7 @@ fn bedroom_layout_makes_a_room_whose_corners_reproject() {
     let out = run(&image, &layout, DVec3::ZERO);
     let room = &out.room;
     assert_eq!(room.corners().len(), 8);
-    let mut corners = vec![
-        ProjectedCorner {
-            ceiling: DVec2::ZERO,
-            floor: DVec2::ZERO,
-            distance: 0.0,
-            visible: false
-        };
-        8
-    ];
+    let mut corners = vec![ProjectedCorner::default(); 8];
     room.project_corners(grid, &mut corners).unwrap();
     for (k, c) in corners.iter().enumerate() {
         // Floor corners reproject exactly; ceiling corners within the spread of the ceiling estimate.
