@@ -46,6 +46,7 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
 
 step "core without std"
 cargo build -p pnvs-core --no-default-features --target x86_64-unknown-none --locked
+cargo build -p pnvs-core --no-default-features --features alloc --target x86_64-unknown-none --locked
 cargo build -p pnvs-core --no-default-features --target wasm32-unknown-unknown --locked
 cargo build -p pnvs-core --no-default-features --features alloc --target wasm32-unknown-unknown --locked
 

@@ -57,6 +57,33 @@ pub fn read_panorama(path: &Path) -> Result<FeatureMap> {
     Ok(map)
 }
 
+/// Reads an image (8- or 16-bit) as a `channels × H × W` map in `[0, 1]`: 3 channels as RGB, 1 as
+/// luminance.
+///
+/// # Errors
+/// When the file cannot be read or decoded, exceeds the limits, or is not 2:1.
+pub fn read_map(path: &Path, channels: usize) -> Result<FeatureMap> {
+    let image = open(path)?;
+    let (w, h) = (image.width(), image.height());
+    grid_of(path, w, h)?;
+    let plane = (w * h) as usize;
+    let mut map = FeatureMap::zeros(channels, h as usize, w as usize)?;
+    let data = map.as_mut_slice();
+    if channels == 3 {
+        for (k, px) in image.into_rgb32f().pixels().enumerate() {
+            for c in 0..3 {
+                data[c * plane + k] = px[c];
+            }
+        }
+    } else {
+        ensure!(channels == 1, "maps have 1 or 3 channels");
+        for (k, px) in image.to_luma32f().pixels().enumerate() {
+            data[k] = px[0];
+        }
+    }
+    Ok(map)
+}
+
 /// Reads a 16-bit depth PNG in millimetres (0 = no reading) as metres; it must be `width × height`.
 ///
 /// # Errors

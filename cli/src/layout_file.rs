@@ -245,6 +245,31 @@ pub fn format_txt(points: &[DVec2]) -> String {
         .collect()
 }
 
+/// Formats points as HorizonNet JSON: `uv` normalized by the grid, `z0 = 50` and
+/// `z1 = −50 / ceiling_ratio` (`ceiling_ratio` = ceiling-to-camera over camera-to-floor height).
+///
+/// # Examples
+/// ```
+/// let grid = pnvs_core::Equirect::new(1024, 512).unwrap();
+/// let json = pnvs_cli::layout_file::format_json(&[pnvs_core::DVec2::new(256.0, 128.0)], grid, 0.5);
+/// let back = pnvs_cli::layout_file::parse_json(&json, grid).unwrap();
+/// assert_eq!(back.points[0], pnvs_core::DVec2::new(256.0, 128.0));
+/// assert!((back.ceiling_ratio.unwrap() - 0.5).abs() < 1e-9);
+/// ```
+#[must_use]
+pub fn format_json(points: &[DVec2], grid: Equirect, ceiling_ratio: f64) -> String {
+    let (w, h) = (f64::from(grid.width()), f64::from(grid.height()));
+    let uv: Vec<String> = points
+        .iter()
+        .map(|p| format!("[{}, {}]", p.x / w, p.y / h))
+        .collect();
+    format!(
+        "{{\"z0\": 50.0, \"z1\": {}, \"uv\": [{}]}}\n",
+        -50.0 / ceiling_ratio,
+        uv.join(", ")
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

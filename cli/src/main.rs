@@ -35,6 +35,8 @@ enum Command {
     Eval(EvalArgs),
     /// PSNR and SSIM of one image against a reference.
     Metrics(MetricsArgs),
+    /// Fit a Manhattan room to a boundary map and a corner map; write its layout.
+    Layout(LayoutArgs),
     /// Pixel missing rate after splatting versus translation distance (with ground-truth depth).
     MissingRate(MissingRateArgs),
 }
@@ -84,6 +86,25 @@ struct EvalArgs {
     /// Worker threads [default: all cores].
     #[arg(long)]
     threads: Option<usize>,
+}
+
+#[derive(clap::Args)]
+struct LayoutArgs {
+    /// Boundary map B: RGB PNG (8 or 16 bit), channels wall–wall, ceiling–wall, floor–wall.
+    #[arg(long)]
+    boundary: PathBuf,
+    /// Corner map C: grey PNG (8 or 16 bit).
+    #[arg(long)]
+    corner: PathBuf,
+    /// Camera height above the floor, metres (sets the scale).
+    #[arg(long, default_value_t = 1.6)]
+    camera_height: f64,
+    /// Output layout file.
+    #[arg(short, long)]
+    out: PathBuf,
+    /// Write HorizonNet JSON instead of layout.txt.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(clap::Args)]
@@ -475,6 +496,42 @@ fn run_eval(args: EvalArgs) -> Result<()> {
     Ok(())
 }
 
+fn run_layout(args: LayoutArgs) -> Result<()> {
+    let boundary = image_io::read_map(&args.boundary, 3)?;
+    let corner = image_io::read_map(&args.corner, 1)?;
+    let h = CameraHeight::new(args.camera_height).context("--camera-height")?;
+    let fit = pnvs_core::fit_layout(
+        boundary.view(),
+        corner.view(),
+        h,
+        pnvs_core::FitOptions::default(),
+    )
+    .context("no room could be fitted to these maps")?;
+    let grid = boundary.grid()?;
+    let mut points = vec![pnvs_core::DVec2::ZERO; 2 * fit.room.corners().len()];
+    fit.room.layout_points(grid, &mut points)?;
+    let text = if args.json {
+        layout_file::format_json(&points, grid, fit.room.ceiling_z() / h.get())
+    } else {
+        layout_file::format_txt(&points)
+    };
+    eval::save(&args.out, &text)?;
+    println!(
+        "{} corners{}, floor {:.2} m², ceiling {:.2} m above the camera, confidence {:.3}: {}",
+        fit.room.corners().len(),
+        if fit.cuboid_fallback {
+            " (cuboid fallback)"
+        } else {
+            ""
+        },
+        fit.room.area(),
+        fit.room.ceiling_z(),
+        fit.confidence,
+        args.out.display()
+    );
+    Ok(())
+}
+
 fn run_metrics(args: MetricsArgs) -> Result<()> {
     let reference = image_io::read_panorama(&args.reference)?;
     let image = image_io::read_panorama(&args.image)?;
@@ -576,6 +633,7 @@ fn main() -> Result<()> {
         Command::Dataset(args) => run_dataset(args),
         Command::Eval(args) => run_eval(args),
         Command::Metrics(args) => run_metrics(args),
+        Command::Layout(args) => run_layout(args),
         Command::MissingRate(args) => run_missing_rate(args),
     }
 }

@@ -427,3 +427,91 @@ fn missing_rate_grows_with_the_translation() {
     // Upsampling before the splat leaves fewer holes.
     assert!(rate("1.5", "2x") < rate("1.5", "none"), "{rows:?}");
 }
+
+#[test]
+fn layout_fits_maps_of_the_bedroom() {
+    use pnvs_core::{
+        CameraHeight, CornerOptions, Equirect, FeatureMap, Room, Sigma, draw_boundaries,
+        draw_corners,
+    };
+    let dir = scratch("layout");
+    let grid = Equirect::new(1024, 512).unwrap();
+    let given = pnvs_cli::layout_file::read(&fixture("bedroom_aligned.layout.json"), grid)
+        .unwrap()
+        .points;
+    let room = Room::from_corners(
+        grid,
+        &given,
+        CameraHeight::new(1.6).unwrap(),
+        CornerOptions::default(),
+    )
+    .unwrap();
+    let (mut b, mut c) = (
+        FeatureMap::zeros(3, 512, 1024).unwrap(),
+        FeatureMap::zeros(1, 512, 1024).unwrap(),
+    );
+    draw_boundaries(&room, b.view_mut(), Sigma::default()).unwrap();
+    draw_corners(&room, c.view_mut(), Sigma::default()).unwrap();
+    // 8-bit maps, as a network's output would be saved.
+    pnvs_cli::image_io::to_rgb8(b.view())
+        .unwrap()
+        .save(dir.join("b.png"))
+        .unwrap();
+    let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    image::GrayImage::from_raw(1024, 512, c.as_slice().iter().map(|&x| q(x)).collect())
+        .unwrap()
+        .save(dir.join("c.png"))
+        .unwrap();
+    let (bp, cp) = (dir.join("b.png"), dir.join("c.png"));
+    for json in [false, true] {
+        let out = dir.join(if json { "layout.json" } else { "layout.txt" });
+        let mut args = vec![
+            "layout",
+            "--boundary",
+            bp.to_str().unwrap(),
+            "--corner",
+            cp.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        if json {
+            args.push("--json");
+        }
+        let result = pnvs(&args);
+        assert!(
+            result.status.success(),
+            "{}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+        assert!(
+            String::from_utf8_lossy(&result.stdout).contains("8 corners"),
+            "{}",
+            String::from_utf8_lossy(&result.stdout)
+        );
+        let points = pnvs_cli::layout_file::read(&out, grid).unwrap().points;
+        assert_eq!(points.len(), given.len());
+        // Same corners as the given layout (polygon order may start elsewhere).
+        for p in &given {
+            let best = points
+                .iter()
+                .map(|q| (*q - *p).length())
+                .fold(f64::INFINITY, f64::min);
+            assert!(best < 1.5, "{p} not found (best {best})");
+        }
+    }
+    // Maps with no boundaries are a clear error.
+    let blank = dir.join("blank.png");
+    image::GrayImage::new(64, 32).save(&blank).unwrap();
+    assert_clean_failure(
+        &pnvs(&[
+            "layout",
+            "--boundary",
+            blank.to_str().unwrap(),
+            "--corner",
+            blank.to_str().unwrap(),
+            "-o",
+            dir.join("y.txt").to_str().unwrap(),
+        ]),
+        "floor boundary",
+    );
+}

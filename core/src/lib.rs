@@ -45,6 +45,8 @@ pub mod coords;
 pub mod draw;
 mod error;
 mod math;
+#[cfg(feature = "alloc")]
+pub mod postprocess;
 pub mod room;
 pub mod splat;
 
@@ -55,6 +57,8 @@ pub use coords::{Equirect, LonLat, Warp, Warped};
 pub use draw::{Sigma, draw_boundaries, draw_corners};
 pub use error::{Error, LayoutFault};
 pub use glam::{DVec2, DVec3};
+#[cfg(feature = "alloc")]
+pub use postprocess::{FitOptions, FittedLayout, fit_layout};
 pub use room::{
     CameraHeight, ColumnLayout, CornerOptions, MAX_CORNERS, MAX_EXTENT, ProjectedCorner, Room,
     VisibleSpan, WallHit,

@@ -546,6 +546,21 @@ impl Room {
         inside
     }
 
+    /// Whether a floor-plane point (camera frame) is strictly inside the polygon. False for
+    /// non-finite points.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::Room; use glam::DVec2;
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
+    /// assert!(room.contains_floor_point(DVec2::new(1.9, 0.0)) && !room.contains_floor_point(DVec2::new(2.1, 0.0)));
+    /// ```
+    #[must_use]
+    pub fn contains_floor_point(&self, p: DVec2) -> bool {
+        p.is_finite() && self.contains_xy(p)
+    }
+
     /// Whether a point (camera frame) is strictly inside the room: inside the polygon and strictly
     /// between floor and ceiling. False for non-finite points.
     ///

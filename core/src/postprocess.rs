@@ -1,0 +1,558 @@
+//! Layout post-processing: boundary map B and corner map C → a Manhattan room, in the spirit of
+//! HorizonNet's and LayoutNet's post-processing (one implementation for the browser, the command
+//! line and the tests).
+//!
+//! Steps and parameters ([`FitOptions`], defaults in parentheses):
+//! 1. Per column, the ceiling–wall row is the maximum of B's channel 1 over the upper half and the
+//!    floor–wall row the maximum of channel 2 over the lower half, refined to sub-pixel by a
+//!    parabola through the peak and its neighbours. Columns whose floor peak is below
+//!    `min_boundary` (default 0.1) are ignored.
+//! 2. Wall–wall columns are peaks of `max_v C + max_v B₀` (corner map plus the wall–wall channel),
+//!    found with circular non-maximum suppression over `nms_radius` (default W/64, at least 2) columns and
+//!    a threshold `min_corner` (default 0.5), refined to sub-pixel.
+//! 3. Every column's floor point is placed on the floor plane with the camera height `h`
+//!    (a required input: without it the layout is only known up to scale; the command line assumes 1.6 m): `ρ = h / tan(−θ)`.
+//! 4. The Manhattan frame's rotation is the median, over wall segments, of their principal
+//!    direction modulo 90°. Each wall segment (columns between consecutive wall–wall peaks, minus
+//!    `margin` (default 2) columns at each end) votes for an axis-aligned line: the orientation with the
+//!    smaller median absolute deviation, at the median offset.
+//! 5. Consecutive walls must alternate orientation: two parallel neighbours with offsets closer than
+//!    `merge_distance` (default 0.15 m) merge; otherwise a perpendicular wall is inserted through the
+//!    nearer wall's end on the boundary ray (the occluded connection).
+//! 6. Adjacent walls intersect into corners; the ceiling height is the median of `ρ·tan θ_ceiling`
+//!    over the columns. If the polygon is not a valid simple room around the camera, a cuboid is
+//!    fitted instead (the median offsets of the columns facing ±X and ±Y).
+
+use alloc::vec::Vec;
+
+use glam::DVec2;
+
+use crate::error::finite;
+use crate::{CameraHeight, Equirect, Error, FeatureMapRef, MAX_CORNERS, Room, math};
+
+/// Parameters of [`fit_layout`] (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitOptions {
+    /// Columns whose floor-boundary peak is below this are ignored.
+    pub min_boundary: f32,
+    /// Smallest wall–wall peak (corner map plus wall–wall channel, so in `[0, 2]`).
+    pub min_corner: f32,
+    /// Non-maximum suppression radius, columns; 0 means `max(W/64, 2)`.
+    pub nms_radius: usize,
+    /// Columns skipped at each end of a wall segment.
+    pub margin: usize,
+    /// Parallel neighbouring walls closer than this (metres at the camera height) are one wall.
+    pub merge_distance: f64,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self {
+            min_boundary: 0.1,
+            min_corner: 0.5,
+            nms_radius: 0,
+            margin: 2,
+            merge_distance: 0.15,
+        }
+    }
+}
+
+/// The room recovered from layout maps.
+#[derive(Clone, Debug)]
+pub struct FittedLayout {
+    /// The room in the camera frame.
+    pub room: Room,
+    /// Mean boundary and corner peak strength over what the fit used, in `[0, 1]`.
+    pub confidence: f64,
+    /// True when the general fit failed and the cuboid fallback was used.
+    pub cuboid_fallback: bool,
+}
+
+/// Sub-pixel offset of a peak from a parabola through three samples.
+fn parabola(a: f32, b: f32, c: f32) -> f64 {
+    let denom = f64::from(a) - 2.0 * f64::from(b) + f64::from(c);
+    if math::abs(denom) < 1e-12 {
+        0.0
+    } else {
+        (0.5 * (f64::from(a) - f64::from(c)) / denom).clamp(-0.5, 0.5)
+    }
+}
+
+/// A wall line in the Manhattan frame: `x = offset` (`along_y`) or `y = offset`.
+#[derive(Clone, Copy, Debug)]
+struct Line {
+    along_y: bool,
+    offset: f64,
+}
+
+fn median(xs: &mut [f64]) -> f64 {
+    xs.sort_unstable_by(f64::total_cmp);
+    let n = xs.len();
+    if n % 2 == 1 {
+        xs[n / 2]
+    } else {
+        0.5 * (xs[n / 2 - 1] + xs[n / 2])
+    }
+}
+
+fn intersect(a: Line, b: Line) -> DVec2 {
+    if a.along_y {
+        DVec2::new(a.offset, b.offset)
+    } else {
+        DVec2::new(b.offset, a.offset)
+    }
+}
+
+/// Fits a Manhattan room to a boundary map `boundary` (3 channels: wall–wall, ceiling–wall,
+/// floor–wall) and a corner map `corners` (1 channel), both `W × H` with `W = 2H`, values in
+/// `[0, 1]`. See the module docs for the algorithm and `options` for its parameters.
+///
+/// # Errors
+/// [`Error::ShapeMismatch`] for wrong channel counts or differing sizes, [`Error::Grid`] for a
+/// non-2:1 map, [`Error::OutOfRange`] when fewer than 16 columns show a floor boundary or the
+/// options are invalid, and the room errors when even the cuboid fallback is not a valid room.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{draw_boundaries, draw_corners, fit_layout, CameraHeight, FeatureMap, FitOptions, Room, Sigma};
+/// use glam::DVec2;
+/// let square = [DVec2::new(-2.0, -1.0), DVec2::new(3.0, -1.0), DVec2::new(3.0, 2.5), DVec2::new(-2.0, 2.5)];
+/// let room = Room::new(&square, -1.6, 1.2).unwrap();
+/// let (mut b, mut c) = (FeatureMap::zeros(3, 128, 256).unwrap(), FeatureMap::zeros(1, 128, 256).unwrap());
+/// draw_boundaries(&room, b.view_mut(), Sigma::default()).unwrap();
+/// draw_corners(&room, c.view_mut(), Sigma::default()).unwrap();
+/// let fit = fit_layout(b.view(), c.view(), CameraHeight::new(1.6).unwrap(), FitOptions::default()).unwrap();
+/// assert_eq!(fit.room.corners().len(), 4);
+/// assert!((fit.room.area() - room.area()).abs() < 0.3);
+/// ```
+pub fn fit_layout(
+    boundary: FeatureMapRef<'_>,
+    corners: FeatureMapRef<'_>,
+    camera_height: CameraHeight,
+    options: FitOptions,
+) -> Result<FittedLayout, Error> {
+    if boundary.channels() != 3 || corners.channels() != 1 {
+        return Err(Error::ShapeMismatch {
+            what: "boundary map needs 3 channels, corner map 1",
+        });
+    }
+    if boundary.height() != corners.height() || boundary.width() != corners.width() {
+        return Err(Error::ShapeMismatch {
+            what: "boundary and corner maps differ in size",
+        });
+    }
+    let grid = boundary.grid()?;
+    finite(options.merge_distance, "merge distance")?;
+    if !(options.min_boundary.is_finite() && options.min_corner.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "fit thresholds",
+        });
+    }
+    let (w, h) = (grid.width() as usize, grid.height() as usize);
+    let hc = camera_height.get();
+    let plane = |c: usize| boundary.plane(c).unwrap_or_default();
+    let (ceiling_map, floor_map, wall_map) = (plane(1), plane(2), plane(0));
+    let corner_map = corners.plane(0).unwrap_or_default();
+    let clean = |x: f32| {
+        if x.is_finite() {
+            x.clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    };
+
+    // 1. Per-column boundaries.
+    let peak = |map: &[f32], i: usize, rows: core::ops::Range<usize>| -> (f64, f32) {
+        let (mut best, mut value) = (rows.start, -1.0f32);
+        for j in rows.clone() {
+            let x = clean(map[j * w + i]);
+            if x > value {
+                (best, value) = (j, x);
+            }
+        }
+        let at = |j: usize| clean(map[j * w + i]);
+        let offset = if best > rows.start && best + 1 < rows.end {
+            parabola(at(best - 1), at(best), at(best + 1))
+        } else {
+            0.0
+        };
+        (best as f64 + 0.5 + offset, value)
+    };
+    let half = h / 2;
+    let mut floor_v = Vec::with_capacity(w);
+    let mut ceiling_v = Vec::with_capacity(w);
+    let mut strength = 0.0;
+    for i in 0..w {
+        let (vf, sf) = peak(floor_map, i, half.max(1)..h);
+        let (vc, sc) = peak(ceiling_map, i, 0..half.max(1));
+        floor_v.push((sf >= options.min_boundary && vf > 0.5 * h as f64).then_some(vf));
+        ceiling_v.push((sc >= options.min_boundary && vc < 0.5 * h as f64).then_some(vc));
+        strength += f64::from(sf.max(0.0) + sc.max(0.0)) * 0.5;
+    }
+    let usable = floor_v.iter().filter(|v| v.is_some()).count();
+    if usable < 16 {
+        return Err(Error::OutOfRange {
+            what: "floor boundary",
+            allowed: "visible in at least 16 columns",
+        });
+    }
+
+    // 3. Floor points per column.
+    let lon = |u: f64| grid.lon_of_u(u);
+    let point = |i: usize| -> Option<DVec2> {
+        let v = floor_v[i]?;
+        let theta = -grid.lat_of_v(v);
+        let rho = hc / math::tan(theta);
+        let (s, c) = math::sin_cos(lon(i as f64 + 0.5));
+        Some(DVec2::new(rho * s, rho * c))
+    };
+    let points: Vec<Option<DVec2>> = (0..w).map(point).collect();
+
+    // Ceiling height: median of ρ tan θ_c.
+    let mut heights: Vec<f64> = (0..w)
+        .filter_map(|i| {
+            let (p, vc) = (points[i]?, ceiling_v[i]?);
+            Some(p.length() * math::tan(grid.lat_of_v(vc)))
+        })
+        .filter(|z| z.is_finite() && *z > 0.0)
+        .collect();
+    let ceiling_z = if heights.is_empty() {
+        hc
+    } else {
+        median(&mut heights)
+    };
+
+    // 2. Wall–wall columns.
+    let signal: Vec<f32> = (0..w)
+        .map(|i| {
+            (0..h)
+                .map(|j| clean(corner_map[j * w + i]))
+                .fold(0.0, f32::max)
+                + (0..h)
+                    .map(|j| clean(wall_map[j * w + i]))
+                    .fold(0.0, f32::max)
+        })
+        .collect();
+    let radius = if options.nms_radius == 0 {
+        (w / 64).max(2)
+    } else {
+        options.nms_radius
+    };
+    let mut peaks: Vec<f64> = Vec::new();
+    let mut corner_strength = 0.0;
+    for i in 0..w {
+        let x = signal[i];
+        if x < options.min_corner {
+            continue;
+        }
+        let is_max = (1..=radius.min(w / 2)).all(|d| {
+            let (l, r) = (signal[(i + w - d % w) % w], signal[(i + d) % w]);
+            x > l && x >= r
+        });
+        if is_max {
+            let (l, r) = (signal[(i + w - 1) % w], signal[(i + 1) % w]);
+            peaks.push(i as f64 + 0.5 + parabola(l, x, r));
+            corner_strength += f64::from(x) * 0.5;
+        }
+    }
+    let confidence = (strength / w as f64
+        + if peaks.is_empty() {
+            0.0
+        } else {
+            corner_strength / peaks.len() as f64
+        })
+        * 0.5;
+
+    let general = fit_walls(&points, &peaks, w, options)
+        .and_then(|corners2d| Room::new(&corners2d, -hc, ceiling_z).ok());
+    let (room, cuboid_fallback) = match general {
+        Some(room) => (room, false),
+        None => (cuboid(&points, w, hc, ceiling_z, grid)?, true),
+    };
+    Ok(FittedLayout {
+        room,
+        confidence: confidence.clamp(0.0, 1.0),
+        cuboid_fallback,
+    })
+}
+
+/// Steps 4–6: Manhattan lines per wall segment, alternation, corners (camera frame).
+fn fit_walls(
+    points: &[Option<DVec2>],
+    peaks: &[f64],
+    w: usize,
+    options: FitOptions,
+) -> Option<Vec<DVec2>> {
+    if peaks.len() < 2 || peaks.len() > MAX_CORNERS {
+        return None;
+    }
+    // Columns of each segment, from peak k to peak k + 1 (circularly).
+    let segments: Vec<Vec<DVec2>> = (0..peaks.len())
+        .map(|k| {
+            let (a, mut b) = (peaks[k], peaks[(k + 1) % peaks.len()]);
+            if b <= a {
+                b += w as f64;
+            }
+            let (start, end) = (
+                math::ceil(a + options.margin as f64) as usize,
+                math::floor(b - options.margin as f64) as usize,
+            );
+            (start..end.max(start))
+                .filter_map(|i| points[i % w])
+                .collect()
+        })
+        .collect();
+    // Manhattan rotation: median over segments of the principal direction modulo 90°.
+    let mut angles: Vec<f64> = segments
+        .iter()
+        .filter(|s| s.len() >= 3)
+        .map(|s| {
+            let mean = s.iter().fold(DVec2::ZERO, |a, &p| a + p) / s.len() as f64;
+            let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+            for p in s {
+                let d = *p - mean;
+                sxx += d.x * d.x;
+                syy += d.y * d.y;
+                sxy += d.x * d.y;
+            }
+            let angle = 0.5 * math::atan2(2.0 * sxy, sxx - syy);
+            // Fold into [−45°, 45°).
+            math::rem_euclid(angle + math::FRAC_PI_2 / 2.0, math::FRAC_PI_2) - math::FRAC_PI_2 / 2.0
+        })
+        .collect();
+    if angles.is_empty() {
+        return None;
+    }
+    let rotation = median(&mut angles);
+    let to_frame = DVec2::from_angle(-rotation);
+    let from_frame = DVec2::from_angle(rotation);
+
+    // One line per segment with enough points.
+    let mut lines: Vec<(Line, usize)> = Vec::new();
+    for (k, seg) in segments.iter().enumerate() {
+        if seg.len() < 3 {
+            continue;
+        }
+        let local: Vec<DVec2> = seg.iter().map(|&p| to_frame.rotate(p)).collect();
+        let mut xs: Vec<f64> = local.iter().map(|p| p.x).collect();
+        let mut ys: Vec<f64> = local.iter().map(|p| p.y).collect();
+        let (mx, my) = (median(&mut xs), median(&mut ys));
+        let mut dx: Vec<f64> = local.iter().map(|p| math::abs(p.x - mx)).collect();
+        let mut dy: Vec<f64> = local.iter().map(|p| math::abs(p.y - my)).collect();
+        let (madx, mady) = (median(&mut dx), median(&mut dy));
+        let line = if madx <= mady {
+            Line {
+                along_y: true,
+                offset: mx,
+            }
+        } else {
+            Line {
+                along_y: false,
+                offset: my,
+            }
+        };
+        lines.push((line, k));
+    }
+    if lines.len() < 2 {
+        return None;
+    }
+    // Alternate: merge or connect parallel neighbours.
+    let mut walls: Vec<Line> = Vec::new();
+    for (idx, &(line, k)) in lines.iter().enumerate() {
+        if let Some(&prev) = walls.last() {
+            if prev.along_y == line.along_y {
+                if math::abs(prev.offset - line.offset) < options.merge_distance {
+                    let merged = walls.last_mut().expect("non-empty");
+                    merged.offset = 0.5 * (merged.offset + line.offset);
+                    continue;
+                }
+                // Hidden connection on the ray of the boundary column between the two segments.
+                let boundary = peaks[k];
+                walls.push(connector(prev, line, boundary, w, to_frame));
+            }
+        }
+        let _ = idx;
+        walls.push(line);
+    }
+    // Close the loop: the last and the first wall.
+    loop {
+        if walls.len() < 2 {
+            return None;
+        }
+        let (first, last) = (walls[0], walls[walls.len() - 1]);
+        if first.along_y != last.along_y {
+            break;
+        }
+        if math::abs(first.offset - last.offset) < options.merge_distance {
+            walls[0].offset = 0.5 * (first.offset + last.offset);
+            walls.pop();
+        } else {
+            let k = lines[0].1;
+            walls.push(connector(last, first, peaks[k], w, to_frame));
+            break;
+        }
+    }
+    if walls.len() < 4 || walls.len() > MAX_CORNERS || walls.len() % 2 != 0 {
+        return None;
+    }
+    let n = walls.len();
+    Some(
+        (0..n)
+            .map(|k| from_frame.rotate(intersect(walls[k], walls[(k + 1) % n])))
+            .collect(),
+    )
+}
+
+/// The perpendicular wall joining parallel walls `a` and `b` where the ray of column `u` meets the
+/// nearer one of them.
+fn connector(a: Line, b: Line, u: f64, w: usize, to_frame: DVec2) -> Line {
+    let lon = (u / w as f64 - 0.5) * math::TAU;
+    let (s, c) = math::sin_cos(lon);
+    let d = to_frame.rotate(DVec2::new(s, c));
+    // Distance along the ray to each line; the nearer one is the occluder.
+    let dist = |l: Line| {
+        let comp = if l.along_y { d.x } else { d.y };
+        if math::abs(comp) < 1e-12 {
+            f64::INFINITY
+        } else {
+            l.offset / comp
+        }
+    };
+    let (da, db) = (dist(a), dist(b));
+    let t = [da, db]
+        .into_iter()
+        .filter(|t| *t > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let t = if t.is_finite() { t } else { 1.0 };
+    let hit = d * t;
+    Line {
+        along_y: !a.along_y,
+        offset: if a.along_y { hit.y } else { hit.x },
+    }
+}
+
+/// The cuboid fallback: median offsets of the columns looking mostly along ±X and ±Y.
+fn cuboid(
+    points: &[Option<DVec2>],
+    w: usize,
+    h: f64,
+    ceiling_z: f64,
+    grid: Equirect,
+) -> Result<Room, Error> {
+    let mut sides: [Vec<f64>; 4] = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+    for (i, p) in points.iter().enumerate() {
+        let Some(p) = p else { continue };
+        let (s, c) = math::sin_cos(grid.lon_of_u(i as f64 + 0.5));
+        if math::abs(s) > math::abs(c) {
+            sides[if s > 0.0 { 0 } else { 1 }].push(p.x);
+        } else {
+            sides[if c > 0.0 { 2 } else { 3 }].push(p.y);
+        }
+    }
+    let _ = w;
+    if sides.iter().any(Vec::is_empty) {
+        return Err(Error::OutOfRange {
+            what: "floor boundary",
+            allowed: "seen in all four directions for the cuboid fallback",
+        });
+    }
+    let [mut right, mut left, mut front, mut back] = sides;
+    let (x1, x0, y1, y0) = (
+        median(&mut right),
+        median(&mut left),
+        median(&mut front),
+        median(&mut back),
+    );
+    let rect = [
+        DVec2::new(x0, y0),
+        DVec2::new(x1, y0),
+        DVec2::new(x1, y1),
+        DVec2::new(x0, y1),
+    ];
+    Room::new(&rect, -h, ceiling_z)
+}
+
+/// Floor-plan (2D) and room (3D) intersection over union of two rooms in the same camera frame,
+/// by sampling a `resolution × resolution` grid over their joint bounding box (error about
+/// `1/resolution` of the box per side). The 3D IoU uses the common floor-to-ceiling extents.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{postprocess::layout_iou, Room};
+/// use glam::DVec2;
+/// let a = Room::new(&[DVec2::new(-1.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(1.0, 1.0), DVec2::new(-1.0, 1.0)], -1.5, 1.0).unwrap();
+/// let b = Room::new(&[DVec2::new(-1.0, -1.0), DVec2::new(3.0, -1.0), DVec2::new(3.0, 1.0), DVec2::new(-1.0, 1.0)], -1.5, 1.0).unwrap();
+/// let (iou2, iou3) = layout_iou(&a, &b, 400);
+/// assert!((iou2 - 0.5).abs() < 0.01 && (iou3 - 0.5).abs() < 0.01);
+/// ```
+#[must_use]
+pub fn layout_iou(a: &Room, b: &Room, resolution: usize) -> (f64, f64) {
+    let n = resolution.clamp(8, 4096);
+    let bounds = |r: &Room| {
+        r.corners().iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &p| (lo.min(p), hi.max(p)),
+        )
+    };
+    let ((alo, ahi), (blo, bhi)) = (bounds(a), bounds(b));
+    let (lo, hi) = (alo.min(blo), ahi.max(bhi));
+    let step = (hi - lo) / n as f64;
+    let (mut both, mut either, mut in_a, mut in_b) = (0usize, 0usize, 0usize, 0usize);
+    for j in 0..n {
+        for i in 0..n {
+            let p = lo + DVec2::new((i as f64 + 0.5) * step.x, (j as f64 + 0.5) * step.y);
+            let (ia, ib) = (a.contains_floor_point(p), b.contains_floor_point(p));
+            both += usize::from(ia && ib);
+            either += usize::from(ia || ib);
+            in_a += usize::from(ia);
+            in_b += usize::from(ib);
+        }
+    }
+    if either == 0 {
+        return (0.0, 0.0);
+    }
+    let iou2 = both as f64 / either as f64;
+    let (ha, hb) = (a.ceiling_z() - a.floor_z(), b.ceiling_z() - b.floor_z());
+    let overlap = (a.ceiling_z().min(b.ceiling_z()) - a.floor_z().max(b.floor_z())).max(0.0);
+    let inter = both as f64 * overlap;
+    let union = in_a as f64 * ha + in_b as f64 * hb - inter;
+    (iou2, if union > 0.0 { inter / union } else { 0.0 })
+}
+
+/// For each of `truth`'s visible corner points (ceiling and floor, in `grid` pixels), the distance
+/// to the nearest corner point of `estimate` (columns compared around the seam), pixels.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{postprocess::corner_errors, Equirect, Room};
+/// use glam::DVec2;
+/// let a = Room::new(&[DVec2::new(-1.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(1.0, 1.0), DVec2::new(-1.0, 1.0)], -1.5, 1.0).unwrap();
+/// let errors = corner_errors(&a, &a, Equirect::new(512, 256).unwrap());
+/// assert_eq!(errors.len(), 8);
+/// assert!(errors.iter().all(|&e| e < 1e-9));
+/// ```
+#[must_use]
+pub fn corner_errors(truth: &Room, estimate: &Room, grid: Equirect) -> Vec<f64> {
+    let project = |r: &Room| {
+        let mut out = alloc::vec![crate::ProjectedCorner::default(); r.corners().len()];
+        let _ = r.project_corners(grid, &mut out);
+        out
+    };
+    let (t, e) = (project(truth), project(estimate));
+    let w = f64::from(grid.width());
+    let dist = |p: DVec2, q: DVec2| {
+        let du = math::rem_euclid(p.x - q.x, w);
+        DVec2::new(du.min(w - du), p.y - q.y).length()
+    };
+    let mut out = Vec::new();
+    for c in t.iter().filter(|c| c.visible) {
+        for (p, pick) in [(c.ceiling, 0), (c.floor, 1)] {
+            let best = e
+                .iter()
+                .map(|q| dist(p, if pick == 0 { q.ceiling } else { q.floor }))
+                .fold(f64::INFINITY, f64::min);
+            out.push(best);
+        }
+    }
+    out
+}

@@ -1,0 +1,201 @@
+//! Layout post-processing on maps drawn from known rooms: clean and degraded.
+
+mod common;
+
+use pnvs_core::postprocess::{corner_errors, layout_iou};
+use pnvs_core::{
+    CameraHeight, DVec2, Equirect, FeatureMap, FitOptions, Room, Sigma, draw_boundaries,
+    draw_corners, fit_layout,
+};
+use proptest::strategy::{Strategy, ValueTree};
+use proptest::test_runner::TestRunner;
+
+const H: usize = 256;
+const W: usize = 512;
+
+fn maps(room: &Room) -> (FeatureMap, FeatureMap) {
+    let mut b = FeatureMap::zeros(3, H, W).unwrap();
+    let mut c = FeatureMap::zeros(1, H, W).unwrap();
+    draw_boundaries(room, b.view_mut(), Sigma::default()).unwrap();
+    draw_corners(room, c.view_mut(), Sigma::default()).unwrap();
+    (b, c)
+}
+
+/// A small deterministic generator for the degradations.
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((self.0 >> 40) as f32) / (1u64 << 24) as f32
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Degradation {
+    Clean,
+    Noise,
+    Blur,
+    Occluders,
+}
+
+fn degrade(map: &mut FeatureMap, kind: Degradation, rng: &mut Lcg) {
+    let (c, h, w) = (map.channels(), map.height(), map.width());
+    match kind {
+        Degradation::Clean => {}
+        Degradation::Noise => {
+            for x in map.as_mut_slice() {
+                *x = (*x + 0.15 * (rng.next() - 0.5) * 2.0).clamp(0.0, 1.0);
+            }
+        }
+        Degradation::Blur => {
+            // A 5-tap box blur in both directions, wrapping horizontally.
+            for ch in 0..c {
+                let plane: Vec<f32> = map.as_slice()[ch * h * w..(ch + 1) * h * w].to_vec();
+                for j in 0..h {
+                    for i in 0..w {
+                        let mut s = 0.0;
+                        for d in -2i64..=2 {
+                            s += plane[j * w + (i as i64 + d).rem_euclid(w as i64) as usize];
+                            s += plane[(j as i64 + d).clamp(0, h as i64 - 1) as usize * w + i];
+                        }
+                        map.as_mut_slice()[ch * h * w + j * w + i] = (s / 10.0) * 1.6;
+                    }
+                }
+            }
+        }
+        Degradation::Occluders => {
+            // Erase a few random blobs (furniture in front of the boundaries).
+            for _ in 0..4 {
+                let (ci, cj, r) = (
+                    rng.next() * w as f32,
+                    (0.5 + 0.4 * (rng.next() - 0.5)) * h as f32,
+                    4.0 + 12.0 * rng.next(),
+                );
+                for j in 0..h {
+                    for i in 0..w {
+                        let di = ((i as f32 - ci).abs()).min(w as f32 - (i as f32 - ci).abs());
+                        if di * di + (j as f32 - cj).powi(2) < r * r {
+                            for ch in 0..c {
+                                map.as_mut_slice()[ch * h * w + j * w + i] = 0.0;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    if xs.is_empty() {
+        f64::NAN
+    } else {
+        xs[xs.len() / 2]
+    }
+}
+
+/// Runs the fit on `cases` generated scenes; returns (median corner error px, median 3D IoU,
+/// fraction of fits that succeeded).
+fn run(kind: Degradation, cases: usize, shift_seam: bool) -> (f64, f64, f64, f64) {
+    let (mut fallbacks, mut mean_iou) = (0usize, 0.0f64);
+    let grid = Equirect::new(W as u32, H as u32).unwrap();
+    let mut runner = TestRunner::deterministic();
+    let mut rng = Lcg(42);
+    let (mut errors, mut ious, mut ious2) = (Vec::new(), Vec::new(), Vec::new());
+    let mut ok = 0;
+    for _ in 0..cases {
+        let scene = common::scene().new_tree(&mut runner).unwrap().current();
+        let mut room = scene.room();
+        if shift_seam {
+            // Put a corner exactly on the seam (straight behind the camera).
+            let c = room.corners()[0];
+            let turn = DVec2::from_angle(-(std::f64::consts::PI - c.x.atan2(c.y)));
+            let rotated: Vec<DVec2> = room.corners().iter().map(|&p| turn.rotate(p)).collect();
+            room = Room::new(&rotated, room.floor_z(), room.ceiling_z()).unwrap();
+        }
+        let (mut b, mut c) = maps(&room);
+        degrade(&mut b, kind, &mut rng);
+        degrade(&mut c, kind, &mut rng);
+        let Ok(fit) = fit_layout(
+            b.view(),
+            c.view(),
+            CameraHeight::new(scene.camera.z).unwrap(),
+            FitOptions::default(),
+        ) else {
+            continue;
+        };
+        ok += 1;
+        fallbacks += usize::from(fit.cuboid_fallback);
+        errors.extend(corner_errors(&room, &fit.room, grid));
+        let (iou2, iou3) = layout_iou(&room, &fit.room, 300);
+        ious.push(iou3);
+        ious2.push(iou2);
+        mean_iou += iou3;
+        if iou3 < 0.9 && std::env::var_os("PNVS_DEBUG_FIT").is_some() {
+            let visible = corner_errors(&room, &room, grid).len() / 2;
+            eprintln!(
+                "    {:?}: IoU {iou3:.3}, {} corners ({visible} visible), fit {} corners",
+                scene.shape,
+                room.corners().len(),
+                fit.room.corners().len()
+            );
+        }
+    }
+    eprintln!(
+        "  {kind:?}{}: mean 3D IoU {:.4}, cuboid fallback {fallbacks}/{ok}",
+        if shift_seam { " (seam)" } else { "" },
+        mean_iou / ok.max(1) as f64
+    );
+    (
+        median(errors),
+        median(ious),
+        median(ious2),
+        ok as f64 / cases as f64,
+    )
+}
+
+#[test]
+fn clean_maps_give_back_the_room() {
+    let (error, iou3, iou2, ok) = run(Degradation::Clean, 120, false);
+    eprintln!(
+        "clean: median corner error {error:.3} px, median 3D IoU {iou3:.4}, 2D IoU {iou2:.4}, {:.0}% fitted",
+        100.0 * ok
+    );
+    assert!(ok >= 0.98, "{ok}");
+    assert!(error <= 1.0, "median corner error {error} px");
+    assert!(iou3 >= 0.95, "median 3D IoU {iou3}");
+}
+
+#[test]
+fn a_corner_on_the_seam_changes_nothing() {
+    let (error, iou3, _, ok) = run(Degradation::Clean, 60, true);
+    eprintln!(
+        "seam: median corner error {error:.3} px, median 3D IoU {iou3:.4}, {:.0}% fitted",
+        100.0 * ok
+    );
+    assert!(
+        ok >= 0.95 && error <= 1.0 && iou3 >= 0.95,
+        "{error} {iou3} {ok}"
+    );
+}
+
+#[test]
+fn degraded_maps_still_fit() {
+    for kind in [
+        Degradation::Noise,
+        Degradation::Blur,
+        Degradation::Occluders,
+    ] {
+        let (error, iou3, iou2, ok) = run(kind, 60, false);
+        eprintln!(
+            "{kind:?}: median corner error {error:.3} px, median 3D IoU {iou3:.4}, 2D IoU {iou2:.4}, {:.0}% fitted",
+            100.0 * ok
+        );
+        assert!(ok >= 0.9 && iou3 >= 0.8, "{kind:?}: {error} {iou3} {ok}");
+    }
+}
