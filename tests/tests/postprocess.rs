@@ -16,8 +16,8 @@ fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// Draws B and C of `room`, writes them as 16-bit PNGs, reads them back and fits a room.
-fn refit(room: &Room, grid: Equirect, h: f64, tag: &str) -> Room {
+/// The boundary and corner maps of `room` on `grid`.
+fn draw_maps(room: &Room, grid: Equirect) -> (FeatureMap, FeatureMap) {
     let (hh, ww) = (grid.height() as usize, grid.width() as usize);
     let (mut b, mut c) = (
         FeatureMap::zeros(3, hh, ww).unwrap(),
@@ -25,6 +25,13 @@ fn refit(room: &Room, grid: Equirect, h: f64, tag: &str) -> Room {
     );
     draw_boundaries(room, b.view_mut(), Sigma::default()).unwrap();
     draw_corners(room, c.view_mut(), Sigma::default()).unwrap();
+    (b, c)
+}
+
+/// Draws B and C of `room`, writes them as 16-bit PNGs, reads them back and fits a room.
+fn refit(room: &Room, grid: Equirect, h: f64, tag: &str) -> Room {
+    let (hh, ww) = (grid.height() as usize, grid.width() as usize);
+    let (b, c) = draw_maps(room, grid);
     let dir = std::env::temp_dir().join(format!("pnvs-fit-{}-{tag}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let q = |x: f32| (x.clamp(0.0, 1.0) * 65535.0).round() as u16;
@@ -169,13 +176,7 @@ fn dataset_layouts_survive_drawing_and_fitting() {
             CornerOptions::default(),
         )
         .unwrap();
-        let (hh, ww) = (256, 512);
-        let (mut b, mut c) = (
-            FeatureMap::zeros(3, hh, ww).unwrap(),
-            FeatureMap::zeros(1, hh, ww).unwrap(),
-        );
-        draw_boundaries(&room, b.view_mut(), Sigma::default()).unwrap();
-        draw_corners(&room, c.view_mut(), Sigma::default()).unwrap();
+        let (b, c) = draw_maps(&room, grid);
         let fit = fit_layout(
             b.view(),
             c.view(),
