@@ -89,6 +89,10 @@ pub struct Scene {
     pub polygon: Vec<DVec2>,
     /// Shape family of the polygon.
     pub shape: ShapeKind,
+    /// The floor plan as a core room around `anchor`, for inside and distance tests.
+    plan: Room,
+    /// A point inside the polygon (the centre of its bounding rectangle).
+    anchor: DVec2,
     /// Ceiling height above the floor, metres.
     pub height: f64,
     /// Furniture boxes.
@@ -113,32 +117,6 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// Ambient light level.
     pub ambient: f64,
-}
-
-/// Is `p` strictly inside the polygon (crossing number)?
-fn inside(polygon: &[DVec2], p: DVec2) -> bool {
-    let n = polygon.len();
-    let mut c = false;
-    for k in 0..n {
-        let (a, b) = (polygon[k], polygon[(k + 1) % n]);
-        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
-            c = !c;
-        }
-    }
-    c
-}
-
-/// Distance from `p` to the polygon's boundary.
-fn boundary_distance(polygon: &[DVec2], p: DVec2) -> f64 {
-    let n = polygon.len();
-    (0..n)
-        .map(|k| {
-            let (a, b) = (polygon[k], polygon[(k + 1) % n]);
-            let ab = b - a;
-            let t = ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-            (a + ab * t - p).length()
-        })
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// A rectangle `[0, w] × [0, d]` with up to four corner notches and one edge notch, walked
@@ -372,7 +350,14 @@ impl Scene {
                 }
             })
             .collect();
+        // The bounding rectangle's centre is inside: notches take at most 30% of a side.
+        let anchor = DVec2::new(0.5 * w, 0.5 * d);
+        let local: Vec<DVec2> = polygon.iter().map(|&p| p - anchor).collect();
+        let plan = Room::new(&local, -1.0, 1.0)
+            .expect("generated floor plans are simple and contain their centre");
         let mut scene = Self {
+            plan,
+            anchor,
             polygon,
             shape,
             height,
@@ -478,7 +463,7 @@ impl Scene {
         let corners = [lo, DVec2::new(hi.x, lo.y), hi, DVec2::new(lo.x, hi.y)];
         if !corners
             .iter()
-            .all(|&c| inside(&self.polygon, c) || boundary_distance(&self.polygon, c) < 1e-9)
+            .all(|&c| self.inside(c) || self.wall_distance(c) < 1e-9)
         {
             return false;
         }
@@ -599,12 +584,13 @@ impl Scene {
                     .rugs
                     .iter()
                     .any(|r| rects_overlap((r.min, r.max), (min, max), 0.05));
-                if corners.iter().all(|&c| {
-                    inside(&self.polygon, c) && boundary_distance(&self.polygon, c) > 0.15
-                }) && !self
-                    .polygon
+                if corners
                     .iter()
-                    .any(|p| p.x > min.x && p.x < max.x && p.y > min.y && p.y < max.y)
+                    .all(|&c| self.inside(c) && self.wall_distance(c) > 0.15)
+                    && !self
+                        .polygon
+                        .iter()
+                        .any(|p| p.x > min.x && p.x < max.x && p.y > min.y && p.y < max.y)
                     && !overlaps
                 {
                     let material = self.materials.len();
@@ -623,7 +609,7 @@ impl Scene {
         let power = rng.range(1.5, 3.5) / count as f64;
         while self.lights.len() < count {
             let p = DVec2::new(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y));
-            if inside(&self.polygon, p) && boundary_distance(&self.polygon, p) > 0.4 {
+            if self.inside(p) && self.wall_distance(p) > 0.4 {
                 let intensity = [power * (1.0 + warmth), power, power * (1.0 - warmth)];
                 self.lights.push(Light {
                     position: p.extend(self.height - 0.25),
@@ -631,6 +617,16 @@ impl Scene {
                 });
             }
         }
+    }
+
+    /// Whether a plan point (world frame) is strictly inside the room.
+    fn inside(&self, p: DVec2) -> bool {
+        self.plan.contains_floor_point(p - self.anchor)
+    }
+
+    /// Distance from a plan point (world frame) to the nearest wall.
+    fn wall_distance(&self, p: DVec2) -> f64 {
+        self.plan.wall_distance(p - self.anchor)
     }
 
     /// The polygon's bounding box.
@@ -654,8 +650,8 @@ impl Scene {
         let xy = p.truncate();
         p.z > 0.3
             && p.z < self.height - 0.3
-            && inside(&self.polygon, xy)
-            && boundary_distance(&self.polygon, xy) >= clearance
+            && self.inside(xy)
+            && self.wall_distance(xy) >= clearance
             && self.boxes.iter().all(|b| {
                 let (lo, hi) = footprint(b);
                 let d = (lo - xy).max(xy - hi).max(DVec2::ZERO);
@@ -711,7 +707,7 @@ mod tests {
                         lo.y + size.y * ((k * 61 % 100) as f64 + 0.5) / 100.0,
                     )
                 })
-                .find(|&p| inside(&s.polygon, p))
+                .find(|&p| s.inside(p))
                 .unwrap();
             s.room_from(inside_point.extend(1.5)).unwrap();
         }

@@ -549,6 +549,25 @@ impl Room {
         inside
     }
 
+    /// Distance from a floor-plane point (camera frame) to the nearest wall, metres.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::Room; use glam::DVec2;
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
+    /// assert_eq!(room.wall_distance(DVec2::new(1.5, 0.0)), 0.5);
+    /// ```
+    #[must_use]
+    pub fn wall_distance(&self, p: DVec2) -> f64 {
+        (0..self.len)
+            .map(|k| {
+                let (a, b) = self.wall(k);
+                point_segment_distance(p, a, b)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Whether a floor-plane point (camera frame) is strictly inside the polygon. False for
     /// non-finite points.
     ///
