@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Builds `pnvs` and warps the real bedroom panorama (shared/fixtures/real) to three new camera
-# positions, writing each view, its hole mask and the moved layout drawn over it to out/demo/.
+# Builds `pnvs`, then moves the camera in the real bedroom panorama (shared/fixtures/real) three
+# ways: with the learned networks in models/ (the paper's method: estimated depth and layout,
+# and there and back again with the cycle PSNR), and with the layout's geometry alone (`warp`:
+# view, hole mask, moved layout drawn over). Everything goes to out/demo/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -14,4 +16,9 @@ for move in 0,1,0 -1,0,0 0.6,-0.8,0.3; do
   "$pnvs" warp --image "$fixtures/bedroom_aligned.png" --layout "$fixtures/bedroom_aligned.layout.json" \
     --move "$move" -o "out/demo/bedroom_move_${move//,/_}.png"
 done
+for move in 0,1,0 -1,0,0 0.6,-0.8,0.3; do
+  "$pnvs" synthesize --image "$fixtures/bedroom_aligned.png" --translation "$move" --cycle \
+    -o "out/demo/bedroom_pnvs_${move//,/_}.png"
+done
 echo "open out/demo/*.png to see the views"
+

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Sets up what the checks need (idempotent, fast when present) and runs every check CI runs:
 # formatting, clippy -D warnings, all tests and doctests, docs, the core's no_std builds for a
-# bare-metal target and wasm32, PSNR/SSIM checked against scikit-image (in a Python venv it
-# creates), and the fuzz targets: every committed corpus replayed, then each target fuzzed for
-# FUZZ_SECONDS (default 20).
+# bare-metal target and wasm32, PSNR/SSIM checked against scikit-image and the training package's
+# tests (a few training steps, ONNX export run by tract, the splat against the core's golden
+# files) in a Python venv it creates, and the fuzz targets: every committed corpus replayed, then
+# each target fuzzed for FUZZ_SECONDS (default 20).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -26,12 +27,13 @@ command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz
 step "python environment"
 # Outside the clone so repeated runs reuse it; rebuilt when the requirements change.
 venv=${PNVS_VENV:-$HOME/.cache/pnvs/venv}
-requirements=tests/python/requirements.txt
-if ! cmp -s "$requirements" "$venv/requirements.txt" 2>/dev/null; then
+requirements=$(cat tests/python/requirements.txt train/requirements.txt)
+if [ "$requirements" != "$(cat "$venv/requirements.txt" 2>/dev/null)" ]; then
   rm -rf "$venv"
   python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet --disable-pip-version-check -r "$requirements"
-  cp "$requirements" "$venv/requirements.txt"
+  "$venv/bin/pip" install --quiet --disable-pip-version-check \
+    -r tests/python/requirements.txt -r train/requirements.txt
+  printf '%s\n' "$requirements" >"$venv/requirements.txt"
 fi
 
 step "format"
@@ -56,6 +58,11 @@ cargo test --workspace --locked
 step "metrics against scikit-image"
 cargo build --locked -p pnvs-cli
 "$venv/bin/python" tests/python/check_metrics.py "${CARGO_TARGET_DIR:-target}/debug/pnvs"
+
+step "training package"
+cargo build --release --locked -p pnvs-cli
+PNVS_BIN="${CARGO_TARGET_DIR:-$PWD/target}/release/pnvs" \
+  "$venv/bin/python" -m pytest -q -p no:warnings -p no:cacheprovider train
 
 step "fuzz"
 fuzz_target_dir=${CARGO_TARGET_DIR:-$PWD/target}/fuzz

@@ -419,7 +419,11 @@ pub fn read_split(dir: &Path, split: &str) -> Result<Vec<(String, usize)>> {
     Ok(out)
 }
 
-fn read_camera(path: &Path) -> Result<DVec3> {
+/// Reads a PNVS camera file ("x y z" in millimetres) as metres.
+///
+/// # Errors
+/// When the file cannot be read or does not start with three finite numbers.
+pub fn read_camera(path: &Path) -> Result<DVec3> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let values: Vec<f64> = text

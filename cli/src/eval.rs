@@ -7,7 +7,8 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
-use pnvs_core::{DVec3, FeatureMap};
+use pnvs_core::{CameraHeight, CornerOptions, DVec3, FeatureMap, Room};
+use pnvs_wasm::{DepthInput, Encoded, LayoutInput, Models};
 
 use crate::dataset::{self, Axes, Sample};
 use crate::fill::push_pull;
@@ -21,6 +22,12 @@ pub enum Method {
     Geometry,
     /// The same, holes filled by push–pull across the seam.
     GeometryFill,
+    /// The learned pipeline with its own depth and layout (the paper's "ours").
+    Pnvs,
+    /// The learned pipeline with the ground-truth depth as input.
+    PnvsGtDepth,
+    /// The learned pipeline with the ground-truth depth and layout as input.
+    PnvsGtDepthLayout,
 }
 
 impl Method {
@@ -30,7 +37,59 @@ impl Method {
         match self {
             Self::Geometry => "geometry",
             Self::GeometryFill => "geometry-fill",
+            Self::Pnvs => "pnvs",
+            Self::PnvsGtDepth => "pnvs-gt-depth",
+            Self::PnvsGtDepthLayout => "pnvs-gt-depth-layout",
         }
+    }
+
+    /// Whether the method runs the networks.
+    #[must_use]
+    pub const fn is_learned(self) -> bool {
+        matches!(
+            self,
+            Self::Pnvs | Self::PnvsGtDepth | Self::PnvsGtDepthLayout
+        )
+    }
+
+    /// Synthesizes the target view of `sample` with the networks (`encoded`: the encoder's
+    /// outputs for the sample's source); returns the image and the hole fraction of the splat.
+    ///
+    /// # Errors
+    /// When the move leaves the room or a network fails.
+    pub fn run_learned(
+        self,
+        models: &Models,
+        encoded: &Encoded,
+        sample: &Sample,
+        t: DVec3,
+        hole_threshold: f32,
+    ) -> Result<(FeatureMap, f64)> {
+        let height = CameraHeight::new(sample.camera_height()).context("camera height")?;
+        let depth = match self {
+            Self::Pnvs => DepthInput::Network,
+            _ => DepthInput::Given(&sample.source_depth),
+        };
+        let room;
+        let layout = if self == Self::PnvsGtDepthLayout {
+            room = Room::from_corners(
+                sample.source.grid()?,
+                &sample.source_layout,
+                height,
+                CornerOptions::default(),
+            )
+            .context("the ground-truth layout is not a room")?;
+            LayoutInput::Room(&room)
+        } else {
+            LayoutInput::Network(height)
+        };
+        let out = models.synthesize_encoded(encoded, t, depth, layout)?;
+        let holes = out
+            .coverage
+            .iter()
+            .filter(|&&w| w <= hole_threshold)
+            .count();
+        Ok((out.image, holes as f64 / out.coverage.len() as f64))
     }
 
     /// Synthesizes the target view of `sample`.
@@ -61,8 +120,8 @@ pub struct Score {
     pub set: String,
     /// Sample name.
     pub name: String,
-    /// Method name.
-    pub method: &'static str,
+    /// Method label (the method's name, plus the models' tag).
+    pub method: String,
     /// Translation length, metres.
     pub distance: f64,
     /// Fraction of target pixels nothing was splatted onto.
@@ -92,6 +151,22 @@ pub struct EvalSpec {
     pub downsample: usize,
     /// Splat settings.
     pub settings: WarpSettings,
+    /// The networks of the learned methods.
+    pub models: Option<std::sync::Arc<Models>>,
+    /// Appended to the learned methods' names in tables and CSV (e.g. `-no-prior`).
+    pub tag: String,
+}
+
+impl EvalSpec {
+    /// The label of `method` in tables and CSV.
+    #[must_use]
+    pub fn label(&self, method: Method) -> String {
+        if method.is_learned() {
+            format!("{}{}", method.name(), self.tag)
+        } else {
+            method.name().to_owned()
+        }
+    }
 }
 
 /// Downsamples a sample by the integer factor `f`: colour by a box filter, depth by the nearest
@@ -165,12 +240,34 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
     downsample(&mut sample, spec.downsample)?;
     let t = sample.translation(&spec.axes);
     let mut out = Vec::new();
+    let mut encoded = None;
     for &method in &spec.methods {
-        let (image, missing) = method.run(&sample, t, &spec.settings)?;
+        let (image, missing) = if method.is_learned() {
+            let models = spec
+                .models
+                .as_deref()
+                .context("the learned methods need --models")?;
+            if encoded.is_none() {
+                let image = models.fit_image(&sample.source)?;
+                encoded = Some(models.encode(&image)?);
+            }
+            let encoded = encoded.as_ref().expect("just set");
+            let target = models.fit_image(&sample.target)?;
+            anyhow::ensure!(
+                target.height() == sample.target.height(),
+                "{}: the networks take {}×{}; evaluate at that size (--downsample)",
+                sample.name,
+                2 * models.info().height,
+                models.info().height
+            );
+            method.run_learned(models, encoded, &sample, t, spec.settings.hole_threshold)?
+        } else {
+            method.run(&sample, t, &spec.settings)?
+        };
         out.push(Score {
             set: set.to_owned(),
             name: sample.name.clone(),
-            method: method.name(),
+            method: spec.label(method),
             distance: t.length(),
             missing,
             psnr: psnr(sample.target.view(), image.view())?,
@@ -242,7 +339,7 @@ pub fn run(spec: &EvalSpec, threads: usize) -> Result<(Vec<Score>, Vec<dataset::
 
 /// The paper-style table: one row per method, PSNR and SSIM per set (means over targets).
 #[must_use]
-pub fn table(scores: &[Score], sets: &[String], methods: &[Method]) -> String {
+pub fn table(scores: &[Score], sets: &[String], methods: &[String]) -> String {
     let mut out = String::new();
     write!(out, "| method |").unwrap();
     for set in sets {
@@ -251,11 +348,11 @@ pub fn table(scores: &[Score], sets: &[String], methods: &[Method]) -> String {
     writeln!(out).unwrap();
     writeln!(out, "|---|{}", "---|---|---|".repeat(sets.len())).unwrap();
     for m in methods {
-        write!(out, "| {} |", m.name()).unwrap();
+        write!(out, "| {m} |").unwrap();
         for set in sets {
             let rows: Vec<&Score> = scores
                 .iter()
-                .filter(|s| &s.set == set && s.method == m.name())
+                .filter(|s| &s.set == set && &s.method == m)
                 .collect();
             let n = rows.len().max(1) as f64;
             let mean = |f: fn(&Score) -> f64| rows.iter().map(|s| f(s)).sum::<f64>() / n;
@@ -277,7 +374,7 @@ pub fn table(scores: &[Score], sets: &[String], methods: &[Method]) -> String {
                 "{set}: {}",
                 scores
                     .iter()
-                    .filter(|s| &s.set == set && s.method == methods[0].name())
+                    .filter(|s| &s.set == set && s.method == methods[0])
                     .count()
             )
         })

@@ -5,5 +5,7 @@ pub mod eval;
 pub mod fill;
 pub mod image_io;
 pub mod layout_file;
+pub mod learned;
+pub mod maps;
 pub mod metrics;
 pub mod warp;

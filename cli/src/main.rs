@@ -10,7 +10,9 @@ use pnvs_cli::eval::{self, EvalSpec, Method};
 use pnvs_cli::metrics;
 use pnvs_cli::warp::{WarpInput, WarpSettings, warp};
 use pnvs_cli::{image_io, layout_file};
-use pnvs_core::{CameraHeight, DVec3, Equirect, Sigma, SplatOptions, WeightDepth, ZBuffer};
+use pnvs_core::{
+    CameraHeight, DVec3, Equirect, FeatureMap, Sigma, SplatOptions, WeightDepth, ZBuffer,
+};
 
 #[derive(Parser)]
 #[command(
@@ -39,6 +41,74 @@ enum Command {
     Layout(LayoutArgs),
     /// Pixel missing rate after splatting versus translation distance (with ground-truth depth).
     MissingRate(MissingRateArgs),
+    /// Draw the boundary and corner maps of every source and target view of a PNVS-format
+    /// dataset (from its layouts and cameras) into its source_/target_boundary and _corner folders.
+    LayoutMaps(LayoutMapsArgs),
+    /// Synthesize the view from a moved camera with the learned networks (writes OUT, and with
+    /// --cycle the view synthesized back at the source and the PSNR where both ways see).
+    Synthesize(SynthesizeArgs),
+    /// Depth (AbsRel, RMSE) and layout (corner error, 3D IoU) quality of the networks' estimates.
+    EvalStructure(EvalStructureArgs),
+}
+
+#[derive(clap::Args)]
+struct SynthesizeArgs {
+    /// Source panorama (PNG/JPEG, 2:1, a whole multiple of the networks' size).
+    #[arg(long)]
+    image: PathBuf,
+    /// Camera translation X,Y,Z in metres (X right, Y forward, Z up).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    translation: DVec3,
+    /// Layout file (layout.txt or HorizonNet JSON); default: estimated by the networks.
+    #[arg(long)]
+    layout: Option<PathBuf>,
+    /// Camera height above the floor, metres.
+    #[arg(long, default_value_t = 1.6)]
+    camera_height: f64,
+    /// Networks folder.
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
+    /// Output image.
+    #[arg(short, long)]
+    out: PathBuf,
+    /// Also synthesize back at the source (OUT's stem + `_back.png`) and report the PSNR over
+    /// the pixels visible both ways.
+    #[arg(long)]
+    cycle: bool,
+}
+
+#[derive(clap::Args)]
+struct EvalStructureArgs {
+    /// Dataset folder of one set (repeat for several).
+    #[arg(long, required = true)]
+    data: Vec<PathBuf>,
+    /// Split.
+    #[arg(long, default_value = "val")]
+    split: String,
+    /// Networks folder.
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
+    /// Downsample panoramas by this factor to the networks' size.
+    #[arg(long, default_value_t = 1)]
+    downsample: usize,
+    /// At most this many sources per set.
+    #[arg(long)]
+    limit: Option<usize>,
+}
+
+#[derive(clap::Args)]
+struct LayoutMapsArgs {
+    /// Dataset folder of one set.
+    data: PathBuf,
+    /// Size of the maps, HxW (W = 2H).
+    #[arg(long, default_value = "256x512", value_parser = parse_resolution)]
+    resolution: Equirect,
+    /// σ of the curves, pixels.
+    #[arg(long, default_value_t = 1.5)]
+    sigma: f64,
+    /// World-to-camera axis mapping of the camera files, e.g. -y,x,z.
+    #[arg(long, default_value = "x,y,z")]
+    axes: String,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -47,6 +117,12 @@ enum MethodArg {
     Geometry,
     /// Splat with ground-truth depth, holes filled by push–pull.
     GeometryFill,
+    /// The learned pipeline (--models) with its own depth and layout.
+    Pnvs,
+    /// The learned pipeline with the ground-truth depth.
+    PnvsGtDepth,
+    /// The learned pipeline with the ground-truth depth and layout.
+    PnvsGtDepthLayout,
 }
 
 #[derive(clap::Args)]
@@ -86,6 +162,13 @@ struct EvalArgs {
     /// Worker threads [default: all cores].
     #[arg(long)]
     threads: Option<usize>,
+    /// Folder of the learned methods' networks (encoder.onnx, upsample.onnx, synth.onnx,
+    /// model.json).
+    #[arg(long, default_value = "models")]
+    models: PathBuf,
+    /// Suffix of the learned methods' names in the table (e.g. -no-prior for an ablation).
+    #[arg(long, default_value = "")]
+    tag: String,
 }
 
 #[derive(clap::Args)]
@@ -445,8 +528,18 @@ fn run_eval(args: EvalArgs) -> Result<()> {
         .map(|m| match m {
             MethodArg::Geometry => Method::Geometry,
             MethodArg::GeometryFill => Method::GeometryFill,
+            MethodArg::Pnvs => Method::Pnvs,
+            MethodArg::PnvsGtDepth => Method::PnvsGtDepth,
+            MethodArg::PnvsGtDepthLayout => Method::PnvsGtDepthLayout,
         })
         .collect();
+    let models = if methods.iter().any(|m| m.is_learned()) {
+        let models = pnvs_wasm::Models::load_dir(&args.models)
+            .with_context(|| format!("cannot load the networks in {}", args.models.display()))?;
+        Some(std::sync::Arc::new(models))
+    } else {
+        None
+    };
     let weight_depth = match args.weight_depth {
         WeightDepthArg::Target => WeightDepth::Target,
         WeightDepthArg::Source => WeightDepth::Source,
@@ -467,6 +560,8 @@ fn run_eval(args: EvalArgs) -> Result<()> {
             },
             ..WarpSettings::default()
         },
+        models,
+        tag: args.tag.clone(),
     };
     let started = Instant::now();
     let threads = args
@@ -483,7 +578,8 @@ fn run_eval(args: EvalArgs) -> Result<()> {
             )
         })
         .collect();
-    print!("{}", eval::table(&scores, &sets, &methods));
+    let labels: Vec<String> = methods.iter().map(|&m| spec.label(m)).collect();
+    print!("{}", eval::table(&scores, &sets, &labels));
     println!(
         "{} bad samples, {:.1} s",
         bad.len(),
@@ -493,6 +589,135 @@ fn run_eval(args: EvalArgs) -> Result<()> {
         eval::save(path, &eval::csv(&scores))?;
         println!("per-image scores: {}", path.display());
     }
+    Ok(())
+}
+
+fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
+    use pnvs_wasm::{DepthInput, LayoutInput};
+    let models = pnvs_wasm::Models::load_dir(&args.models)
+        .with_context(|| format!("cannot load the networks in {}", args.models.display()))?;
+    let full = image_io::read_panorama(&args.image)?;
+    let image = models.fit_image(&full)?;
+    let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
+    let room;
+    let layout = match &args.layout {
+        Some(path) => {
+            let file = layout_file::read(path, full.grid()?)
+                .with_context(|| format!("{}", path.display()))?;
+            room = pnvs_core::Room::from_corners(
+                full.grid()?,
+                &file.points,
+                height,
+                pnvs_core::CornerOptions::default(),
+            )
+            .context("the layout does not describe a room around the camera")?;
+            LayoutInput::Room(&room)
+        }
+        None => LayoutInput::Network(height),
+    };
+    let started = Instant::now();
+    let save = |map: &FeatureMap, path: &Path| -> Result<()> {
+        image_io::save(
+            &image::DynamicImage::ImageRgb8(image_io::to_rgb8(map.view())?),
+            path,
+        )
+    };
+    if args.cycle {
+        let c = pnvs_cli::learned::cycle(
+            &models,
+            &image,
+            args.translation,
+            DepthInput::Network,
+            layout,
+        )?;
+        save(&c.there.image, &args.out)?;
+        let back = sibling(&args.out, "back");
+        save(&c.back.image, &back)?;
+        let visible = c.visible.iter().filter(|&&v| v).count() as f64 / c.visible.len() as f64;
+        println!(
+            "cycle {:?} m and back: {:.2} dB over {:.1} % of the pixels ({:.2} s); wrote {} and {}",
+            args.translation,
+            c.psnr,
+            100.0 * visible,
+            started.elapsed().as_secs_f64(),
+            args.out.display(),
+            back.display()
+        );
+    } else {
+        let out = models.synthesize(&image, args.translation, DepthInput::Network, layout)?;
+        save(&out.image, &args.out)?;
+        if let Some(e) = &out.layout_error {
+            eprintln!("no room fits the estimated layout ({e}); synthesized without it");
+        }
+        println!(
+            "synthesized {}×{} in {:.2} s: {}",
+            image.width(),
+            image.height(),
+            started.elapsed().as_secs_f64(),
+            args.out.display()
+        );
+    }
+    Ok(())
+}
+
+fn run_eval_structure(args: EvalStructureArgs) -> Result<()> {
+    let models = pnvs_wasm::Models::load_dir(&args.models)
+        .with_context(|| format!("cannot load the networks in {}", args.models.display()))?;
+    println!(
+        "| set | sources | depth AbsRel | depth RMSE (m) | corner error median (px) | 3D IoU mean | 3D IoU median | no fit | cuboid |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for dir in &args.data {
+        let scores = pnvs_cli::learned::structure_scores(
+            &models,
+            dir,
+            &args.split,
+            args.downsample,
+            args.limit,
+        )?;
+        let n = scores.len().max(1) as f64;
+        let mean = |f: fn(&pnvs_cli::learned::StructureScore) -> f64| {
+            scores.iter().map(f).sum::<f64>() / n
+        };
+        let median = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+        };
+        let corners = median(scores.iter().filter_map(|s| s.corner_error).collect());
+        let iou = median(scores.iter().map(|s| s.iou_3d).collect());
+        println!(
+            "| {} | {} | {:.4} | {:.4} | {:.2} | {:.4} | {:.4} | {} | {} |",
+            dir.file_name().map_or_else(
+                || dir.display().to_string(),
+                |s| s.to_string_lossy().into_owned()
+            ),
+            scores.len(),
+            mean(|s| s.abs_rel),
+            mean(|s| s.rmse),
+            corners,
+            mean(|s| s.iou_3d),
+            iou,
+            scores.iter().filter(|s| s.corner_error.is_none()).count(),
+            scores.iter().filter(|s| s.cuboid_fallback).count(),
+        );
+    }
+    Ok(())
+}
+
+fn run_layout_maps(args: LayoutMapsArgs) -> Result<()> {
+    let grid = args.resolution;
+    let (w, h) = (grid.width(), grid.height());
+    let started = Instant::now();
+    let written = pnvs_cli::maps::write(&pnvs_cli::maps::MapsSpec {
+        dir: &args.data,
+        grid,
+        sigma: Sigma::new(args.sigma).context("--sigma")?,
+        axes: Axes::parse(&args.axes)?,
+    })?;
+    println!(
+        "drew the layout maps of {written} views ({w}×{h}) in {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
     Ok(())
 }
 
@@ -635,5 +860,8 @@ fn main() -> Result<()> {
         Command::Metrics(args) => run_metrics(args),
         Command::Layout(args) => run_layout(args),
         Command::MissingRate(args) => run_missing_rate(args),
+        Command::LayoutMaps(args) => run_layout_maps(args),
+        Command::Synthesize(args) => run_synthesize(args),
+        Command::EvalStructure(args) => run_eval_structure(args),
     }
 }

@@ -1,0 +1,179 @@
+//! Layout maps of a PNVS-format dataset: the boundary map B and the corner map C of every source
+//! view and of every target view, drawn by pnvs-core from the source layout and the camera
+//! height (the target's by moving the source room), so training and evaluation never need a
+//! second copy of the geometry.
+//!
+//! Written next to the dataset's own folders as 8-bit PNGs at a chosen resolution:
+//! `source_boundary/{scene}_{room}.png` (RGB: wall–wall, ceiling–wall, floor–wall),
+//! `source_corner/{scene}_{room}.png` (grey), `target_boundary/{scene}_{room}_{i}.png`,
+//! `target_corner/{scene}_{room}_{i}.png`.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::{Context, Result, ensure};
+use pnvs_core::{
+    CameraHeight, CornerOptions, DVec3, Equirect, FeatureMap, Room, Sigma, draw_boundaries,
+    draw_corners,
+};
+
+use crate::dataset::{self, Axes};
+use crate::{image_io, layout_file};
+
+/// What [`write`] draws.
+#[derive(Clone, Debug)]
+pub struct MapsSpec<'a> {
+    /// The dataset folder (one set).
+    pub dir: &'a Path,
+    /// Grid of the written maps (any `W = 2H`, independent of the images' size).
+    pub grid: Equirect,
+    /// σ of the curves, pixels of `grid`.
+    pub sigma: Sigma,
+    /// World-to-camera axis mapping of the camera files.
+    pub axes: Axes,
+}
+
+/// The maps of one room seen from one camera.
+#[derive(Clone, Debug)]
+pub struct LayoutMaps {
+    /// Boundary map B, `3 × H × W`.
+    pub boundary: FeatureMap,
+    /// Corner map C, `1 × H × W`.
+    pub corner: FeatureMap,
+}
+
+/// Draws B and C of `room` (already in the camera's frame) on `grid`.
+///
+/// # Errors
+/// Only for a grid the maps cannot be allocated for.
+pub fn draw(room: &Room, grid: Equirect, sigma: Sigma) -> Result<LayoutMaps> {
+    let (h, w) = (grid.height() as usize, grid.width() as usize);
+    let mut boundary = FeatureMap::zeros(3, h, w)?;
+    let mut corner = FeatureMap::zeros(1, h, w)?;
+    draw_boundaries(room, boundary.view_mut(), sigma)?;
+    draw_corners(room, corner.view_mut(), sigma)?;
+    Ok(LayoutMaps { boundary, corner })
+}
+
+fn save_maps(maps: &LayoutMaps, boundary: &Path, corner: &Path) -> Result<()> {
+    image_io::save(
+        &image::DynamicImage::ImageRgb8(image_io::to_rgb8(maps.boundary.view())?),
+        boundary,
+    )?;
+    let (w, h) = (maps.corner.width() as u32, maps.corner.height() as u32);
+    let data = maps.corner.as_slice();
+    let grey = image::GrayImage::from_fn(w, h, |i, j| {
+        let x = data[(j * w + i) as usize];
+        image::Luma([(x.clamp(0.0, 1.0) * 255.0).round() as u8])
+    });
+    image_io::save(&image::DynamicImage::ImageLuma8(grey), corner)
+}
+
+/// The room of source view `source` (`{scene}_{room}`) in its camera frame, and its camera
+/// position (metres, world frame).
+///
+/// # Errors
+/// When a file is missing or malformed or the layout is not a room around the camera.
+pub fn source_room(dir: &Path, source: &str) -> Result<(Room, DVec3)> {
+    let image_path = dir.join(format!("source_image/{source}.png"));
+    let (w, h) = image::image_dimensions(&image_path)
+        .with_context(|| format!("cannot read {}", image_path.display()))?;
+    let grid = Equirect::new(w, h).with_context(|| format!("{}", image_path.display()))?;
+    let layout_path = dir.join(format!("source_layout/{source}.txt"));
+    let layout = layout_file::read(&layout_path, grid)
+        .with_context(|| format!("{}", layout_path.display()))?;
+    let camera = dataset::read_camera(&dir.join(format!("source_camera/{source}.txt")))?;
+    let height = CameraHeight::new(camera.z)
+        .with_context(|| format!("{source}: camera height {} m", camera.z))?;
+    let room = Room::from_corners(grid, &layout.points, height, CornerOptions::default())
+        .with_context(|| format!("{}: not a room around the camera", layout_path.display()))?;
+    Ok((room, camera))
+}
+
+/// Draws and writes the maps of every source and target view listed in `train.txt` and `val.txt`;
+/// returns how many views were written.
+///
+/// # Errors
+/// On the first sample that cannot be read or drawn (its name is in the message), or a file that
+/// cannot be written.
+pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
+    let mut targets: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+    for split in ["train", "val"] {
+        if spec.dir.join(format!("{split}.txt")).exists() {
+            for (source, index) in dataset::read_split(spec.dir, split)? {
+                targets.entry(source).or_default().push(index);
+            }
+        }
+    }
+    ensure!(
+        !targets.is_empty(),
+        "{}: no train.txt or val.txt with samples",
+        spec.dir.display()
+    );
+    for kind in ["source", "target"] {
+        for what in ["boundary", "corner"] {
+            let folder = spec.dir.join(format!("{kind}_{what}"));
+            std::fs::create_dir_all(&folder)
+                .with_context(|| format!("cannot create {}", folder.display()))?;
+        }
+    }
+    let mut written = 0;
+    for (source, indices) in &targets {
+        let (room, camera) = source_room(spec.dir, source)?;
+        let path =
+            |kind: &str, what: &str, name: &str| spec.dir.join(format!("{kind}_{what}/{name}.png"));
+        let maps = draw(&room, spec.grid, spec.sigma)?;
+        save_maps(
+            &maps,
+            &path("source", "boundary", source),
+            &path("source", "corner", source),
+        )?;
+        written += 1;
+        for index in indices {
+            let name = format!("{source}_{index}");
+            let target = dataset::read_camera(&spec.dir.join(format!("target_camera/{name}.txt")))?;
+            let t = spec.axes.apply(target - camera);
+            let moved = room
+                .moved(t)
+                .with_context(|| format!("{name}: the target camera is outside the room"))?;
+            let maps = draw(&moved, spec.grid, spec.sigma)?;
+            save_maps(
+                &maps,
+                &path("target", "boundary", &name),
+                &path("target", "corner", &name),
+            )?;
+            written += 1;
+        }
+    }
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn maps_of_the_committed_sample_match_its_target_layouts() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/pnvs/hard");
+        let (room, camera) = source_room(&dir, "scene_00000_809176").unwrap();
+        let target =
+            dataset::read_camera(&dir.join("target_camera/scene_00000_809176_0.txt")).unwrap();
+        let moved = room.moved(target - camera).unwrap();
+        let grid = Equirect::new(256, 128).unwrap();
+        let maps = draw(&moved, grid, Sigma::default()).unwrap();
+        // Every visible target corner of the stored layout lies on a bright pixel of C.
+        let file =
+            layout_file::read(&dir.join("target_layout/scene_00000_809176_0.txt"), grid).unwrap();
+        let c = maps.corner.as_slice();
+        let mut bright = 0;
+        for p in &file.points {
+            let (i, j) = (p.x.floor() as usize % 256, (p.y.floor() as usize).min(127));
+            bright += usize::from(c[j * 256 + i] > 0.5);
+        }
+        assert!(
+            bright >= file.points.len() / 2,
+            "{bright} of {}",
+            file.points.len()
+        );
+    }
+}

@@ -1,0 +1,191 @@
+"""PNVS-format datasets (ours from `pnvs dataset`, and the real one) and panorama augmentations.
+
+A set folder holds `train.txt` / `val.txt` ("scene room index" lines), `source_image/`,
+`source_depth/` (16-bit PNG, millimetres, 0 = no reading), `source_camera/` and
+`target_camera/` ("x y z", millimetres), `target_image/`, and the layout maps that
+`pnvs layout-maps` draws with pnvs-core: `source_boundary/`, `source_corner/`,
+`target_boundary/`, `target_corner/` (8-bit PNGs). The maps are never recomputed here: the
+geometry lives in the Rust core only.
+
+Augmentations keep the geometry consistent: a horizontal roll by k columns turns the camera about
+the vertical axis, so the translation turns with it; a left-right flip mirrors x.
+"""
+
+import math
+import os
+
+import numpy as np
+import torch
+from PIL import Image
+
+AXES_IDENTITY = ((0, 1.0), (1, 1.0), (2, 1.0))
+
+
+def parse_axes(text):
+    """'x,y,z'-style world-to-camera axis mapping, e.g. '-y,x,z' (camera x = -world y)."""
+    parts = [p.strip() for p in text.split(",")]
+    if len(parts) != 3:
+        raise ValueError(f"axes {text!r}: expected three comma-separated axes like -y,x,z")
+    out = []
+    for p in parts:
+        sign = -1.0 if p.startswith("-") else 1.0
+        name = p.lstrip("+-")
+        if name not in ("x", "y", "z"):
+            raise ValueError(f"axes {text!r}: {p!r} is not +-x, +-y or +-z")
+        out.append(("xyz".index(name), sign))
+    if sorted(a for a, _ in out) != [0, 1, 2]:
+        raise ValueError(f"axes {text!r}: each of x, y, z must appear once")
+    return tuple(out)
+
+
+def read_split(folder, split):
+    """(source name, target index) pairs of `split.txt`."""
+    path = os.path.join(folder, f"{split}.txt")
+    pairs = []
+    with open(path) as f:
+        for n, line in enumerate(f, 1):
+            fields = line.split()
+            if not fields:
+                continue
+            if len(fields) != 3:
+                raise ValueError(f"{path}:{n}: expected 'scene room index', got {line!r}")
+            pairs.append((f"{fields[0]}_{fields[1]}", int(fields[2])))
+    return pairs
+
+
+def read_camera(path):
+    """Camera position, metres."""
+    with open(path) as f:
+        values = [float(x) for x in f.read().split()[:3]]
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"{path}: expected 'x y z' in millimetres")
+    return np.array(values) / 1000.0
+
+
+def _block_mean(a, factor):
+    if factor == 1:
+        return a
+    h, w = a.shape[:2]
+    if h % factor or w % factor:
+        raise ValueError(f"{w}x{h} is not divisible by {factor}")
+    return a.reshape(h // factor, factor, w // factor, factor, *a.shape[2:]).mean(axis=(1, 3))
+
+
+def read_image(path, size):
+    """RGB image as float32 (3, H, W) in [0, 1], block-averaged down to `size` (H, W)."""
+    a = np.asarray(Image.open(path).convert("RGB"), dtype=np.float32) / 255.0
+    a = _block_mean(a, _factor(path, a.shape, size))
+    return a.transpose(2, 0, 1)
+
+
+def read_map(path, channels, size):
+    """A layout map PNG (RGB boundary or grey corner map) as float32 (C, H, W) in [0, 1]."""
+    img = Image.open(path)
+    a = np.asarray(img.convert("RGB" if channels == 3 else "L"), dtype=np.float32) / 255.0
+    a = _block_mean(a, _factor(path, a.shape, size))
+    return a.transpose(2, 0, 1) if channels == 3 else a[None]
+
+
+def read_depth(path, size):
+    """16-bit millimetre depth PNG as metres (1, H, W); block means over valid readings, 0 = none."""
+    a = np.asarray(Image.open(path), dtype=np.float64) / 1000.0
+    factor = _factor(path, a.shape, size)
+    if factor > 1:
+        valid = (a > 0).astype(np.float64)
+        total = _block_mean(a, factor)
+        count = _block_mean(valid, factor)
+        a = np.where(count > 0, total / np.maximum(count, 1e-12), 0.0)
+    return a.astype(np.float32)[None]
+
+
+def _factor(path, shape, size):
+    h = shape[0]
+    if h % size[0] or shape[1] * size[0] != size[1] * h:
+        raise ValueError(f"{path}: {shape[1]}x{h} cannot be reduced to {size[1]}x{size[0]}")
+    return h // size[0]
+
+
+class PanoramaPairs(torch.utils.data.Dataset):
+    """Source/target pairs of one or more PNVS set folders, loaded once into memory.
+
+    Each item is a dict of float32 tensors: `source` (3, H, W), `source_depth` (1, H, W),
+    `source_boundary` (3, H, W), `source_corner` (1, H, W), `target` (3, H, W),
+    `target_depth` (1, H, W) when the set has it, `target_boundary`, `target_corner`, and
+    `translation` (3,), metres, in the source camera frame.
+    """
+
+    def __init__(self, folders, split, size, axes=AXES_IDENTITY, augment=False, limit=None, seed=0):
+        self.size = tuple(size)
+        self.augment = augment
+        self.rng = np.random.default_rng(seed)
+        self.items = []
+        for folder in folders:
+            pairs = read_split(folder, split)
+            for source, index in pairs[:limit]:
+                self.items.append(self._load(folder, source, index, axes))
+        if not self.items:
+            raise ValueError(f"no {split} samples in {folders}")
+
+    def _load(self, folder, source, index, axes):
+        p = lambda kind, name: os.path.join(folder, kind, name + ".png")  # noqa: E731
+        name = f"{source}_{index}"
+        src_cam = read_camera(os.path.join(folder, "source_camera", source + ".txt"))
+        dst_cam = read_camera(os.path.join(folder, "target_camera", name + ".txt"))
+        world = dst_cam - src_cam
+        t = np.array([world[a] * s for a, s in axes], dtype=np.float32)
+        item = {
+            "name": name,
+            "source": read_image(p("source_image", source), self.size),
+            "source_depth": read_depth(p("source_depth", source), self.size),
+            "source_boundary": read_map(p("source_boundary", source), 3, self.size),
+            "source_corner": read_map(p("source_corner", source), 1, self.size),
+            "target": read_image(p("target_image", name), self.size),
+            "target_boundary": read_map(p("target_boundary", name), 3, self.size),
+            "target_corner": read_map(p("target_corner", name), 1, self.size),
+            "translation": t,
+            "camera_height": np.float32(src_cam[2]),
+        }
+        if os.path.exists(p("target_depth", name)):
+            item["target_depth"] = read_depth(p("target_depth", name), self.size)
+        # Half precision keeps large sets in memory; maps and images are 8-bit anyway.
+        return {k: (torch.from_numpy(v).half() if isinstance(v, np.ndarray) and v.ndim == 3 else v)
+                for k, v in item.items()}
+
+    def __len__(self):
+        return len(self.items)
+
+    def __getitem__(self, i):
+        item = {k: (v.float() if torch.is_tensor(v) else v) for k, v in self.items[i].items()}
+        item["translation"] = torch.as_tensor(item["translation"], dtype=torch.float32)
+        if self.augment:
+            k = int(self.rng.integers(self.size[1]))
+            flip = bool(self.rng.integers(2))
+            item = augment(item, k, flip)
+        return item
+
+
+IMAGE_KEYS = ("source", "source_depth", "source_boundary", "source_corner", "target",
+              "target_depth", "target_boundary", "target_corner")
+
+
+def augment(item, roll, flip):
+    """Rolls every map of `item` by `roll` columns and optionally mirrors it left-right, turning
+    the translation to match (a roll by k turns the camera by 2 pi k / W about the vertical)."""
+    out = dict(item)
+    t = item["translation"].clone()
+    if flip:
+        for key in IMAGE_KEYS:
+            if key in out:
+                out[key] = torch.flip(out[key], dims=(-1,))
+        t[0] = -t[0]
+    if roll:
+        width = item["source"].shape[-1]
+        for key in IMAGE_KEYS:
+            if key in out:
+                out[key] = torch.roll(out[key], roll, dims=-1)
+        delta = 2 * math.pi * roll / width
+        x, y = float(t[0]), float(t[1])
+        t[0] = x * math.cos(delta) + y * math.sin(delta)
+        t[1] = y * math.cos(delta) - x * math.sin(delta)
+    out["translation"] = t
+    return out

@@ -1,0 +1,92 @@
+"""ONNX export of trained models for tract (and any ONNX runtime).
+
+    python -m pnvs_train.export --structure runs/structure/last.pt --synthesis runs/full/last.pt \
+        --out ../models [--size 128x256]
+
+writes `encoder.onnx` (image (1, 3, H, W) -> features (1, C, H, W), depth (1, 1, H, W),
+boundary (1, 3, H, W), corner (1, 1, H, W)), `upsample.onnx` (features -> (1, C, 2H, 2W); omitted
+for a model trained without upsampling) and `synth.onnx` (features (1, C, H, W), boundary,
+corner -> image (1, 3, H, W)) with concrete sizes (tract runs symbolic shapes several times
+slower), opset 17, weights inside the files.
+"""
+
+import argparse
+import json
+import os
+
+import torch
+
+from . import nets
+from .train import parse_size
+
+OPSET = 17
+
+
+def load(structure, synthesis=None):
+    """The models of a structure checkpoint and (optionally) a synthesis checkpoint, in eval mode."""
+    s = torch.load(structure, map_location="cpu", weights_only=False)
+    depth, layout = nets.DepthNet(), nets.LayoutNet()
+    depth.load_state_dict(s["models"]["depth"])
+    layout.load_state_dict(s["models"]["layout"])
+    out = {"depth": depth.eval(), "layout": layout.eval(), "config": {"structure": s["config"]}}
+    if synthesis:
+        g = torch.load(synthesis, map_location="cpu", weights_only=False)
+        cfg = g["config"]
+        features, upsample = nets.FeatureNet(), nets.Upsample()
+        synth = nets.SynthesisNet(layout=not cfg["no_prior"])
+        features.load_state_dict(g["models"]["features"])
+        upsample.load_state_dict(g["models"]["upsample"])
+        synth.load_state_dict(g["models"]["synthesis"])
+        out.update(features=features.eval(), upsample=upsample.eval(), synthesis=synth.eval())
+        out["config"]["synthesis"] = cfg
+        out["config"]["steps"] = {"structure": s["step"], "synthesis": g["step"]}
+        out["config"]["seconds"] = {"structure": s["elapsed"], "synthesis": g["elapsed"]}
+    return out
+
+
+def _export(module, inputs, names, outputs, path):
+    torch.onnx.export(module, inputs, path, input_names=names, output_names=outputs,
+                      opset_version=OPSET, dynamo=False, do_constant_folding=True)
+
+
+def export(models, out, size):
+    """Writes the ONNX files of `models` (from `load`) into `out`; returns their paths."""
+    os.makedirs(out, exist_ok=True)
+    h, w = size
+    c = models["features"].channels
+    image = torch.rand(1, 3, h, w)
+    paths = {}
+    with torch.no_grad():
+        enc = nets.Encoders(models["depth"], models["layout"], models["features"]).eval()
+        paths["encoder"] = os.path.join(out, "encoder.onnx")
+        _export(enc, (image,), ["image"], ["features", "depth", "boundary", "corner"], paths["encoder"])
+        if not models["config"]["synthesis"]["no_upsample"]:
+            paths["upsample"] = os.path.join(out, "upsample.onnx")
+            _export(models["upsample"], (torch.rand(1, c, h, w),), ["features"], ["upsampled"],
+                    paths["upsample"])
+        paths["synth"] = os.path.join(out, "synth.onnx")
+        _export(models["synthesis"], (torch.rand(1, c, h, w), torch.rand(1, 3, h, w), torch.rand(1, 1, h, w)),
+                ["features", "boundary", "corner"], ["image"], paths["synth"])
+    meta = {"height": h, "width": w, "channels": c, "upsample": "upsample" in paths,
+            "layout_prior": not models["config"]["synthesis"]["no_prior"], "opset": OPSET,
+            "training": models["config"]}
+    with open(os.path.join(out, "model.json"), "w") as f:
+        json.dump(meta, f, indent=2, sort_keys=True)
+        f.write("\n")
+    return paths
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="pnvs_train.export", description=__doc__.split("\n\n")[0])
+    p.add_argument("--structure", required=True)
+    p.add_argument("--synthesis", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--size", type=parse_size, default=(128, 256))
+    a = p.parse_args(argv)
+    paths = export(load(a.structure, a.synthesis), a.out, a.size)
+    for k, v in paths.items():
+        print(f"{k}: {v} ({os.path.getsize(v) / 1e6:.2f} MB)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,234 @@
+"""The networks, at a size a browser runs at 256x512 in about a second.
+
+All convolutions pad circularly in width (the panorama wraps at the seam; written as a `cat` of
+edge columns, which tract runs) and with zeros in height. Downsampling is a 4x4 stride-2
+convolution, upsampling nearest 2x followed by a 3x3 convolution.
+
+- `DepthNet` (G_D): U-Net, distance in metres (`exp` of the output).
+- `LayoutNet` (G_L): LayoutNet-style encoder with a boundary decoder (B: wall-wall,
+  ceiling-wall, floor-wall) and a corner decoder (C) that reads the boundary decoder's features.
+- `FeatureNet` (G_F): ResNet blocks; its output F_s starts with the image itself and a constant
+  channel (after splatting they are the warped colours and the coverage), then learned channels.
+- `Upsample`: the paper's Conv(Upsample(F_s)); the image and coverage channels pass through.
+- `SynthesisNet` (G_S): EdgeConnect-like encoder, dilated residual blocks, decoder with skips;
+  predicts a correction of the warped colours, so visible pixels start right.
+- `PatchDiscriminator`: a 70x70-style patch discriminator with spectral norm.
+"""
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+PASSTHROUGH = 4  # image (3) and coverage (1) channels at the front of F_s
+
+
+def wrap(x, p):
+    """Circular padding in width."""
+    if p == 0:
+        return x
+    return torch.cat((x[..., -p:], x, x[..., :p]), dim=-1)
+
+
+class Conv(nn.Module):
+    """Convolution with panorama padding (circular in width, zeros in height, which the
+    convolution pads itself), optionally followed by LeakyReLU."""
+
+    def __init__(self, cin, cout, k=3, stride=1, dilation=1, act=True):
+        super().__init__()
+        self.p = dilation * (k - 1) // 2 if stride == 1 else (k - stride) // 2
+        self.conv = nn.Conv2d(cin, cout, k, stride=stride, dilation=dilation, padding=(self.p, 0))
+        self.act = act
+
+    def forward(self, x):
+        x = self.conv(wrap(x, self.p))
+        return F.leaky_relu(x, 0.2) if self.act else x
+
+
+def up(x):
+    return F.interpolate(x, scale_factor=2.0, mode="nearest")
+
+
+class Encoder(nn.Module):
+    """Stem at full resolution, then one 4x4 stride-2 conv and one 3x3 conv per level."""
+
+    def __init__(self, cin, widths):
+        super().__init__()
+        self.stem = Conv(cin, widths[0])
+        self.levels = nn.ModuleList(
+            nn.Sequential(Conv(a, b, k=4, stride=2), Conv(b, b)) for a, b in zip(widths, widths[1:])
+        )
+
+    def forward(self, x):
+        skips = [self.stem(x)]
+        for level in self.levels:
+            skips.append(level(skips[-1]))
+        return skips
+
+
+class Decoder(nn.Module):
+    """Nearest 2x + 3x3 conv over the concatenated skip, level by level back to full resolution."""
+
+    def __init__(self, widths, extra=None):
+        super().__init__()
+        extra = extra or [0] * len(widths)
+        self.levels = nn.ModuleList(
+            Conv(widths[i + 1] + widths[i] + extra[i], widths[i]) for i in range(len(widths) - 1)
+        )
+
+    def forward(self, skips, extras=None):
+        x = skips[-1]
+        outs = []
+        for i in reversed(range(len(self.levels))):
+            parts = [up(x), skips[i]]
+            if extras is not None:
+                parts.append(extras[i])
+            x = self.levels[i](torch.cat(parts, dim=1))
+            outs.append(x)
+        return x, outs[::-1]
+
+
+class DepthNet(nn.Module):
+    """G_D: image (N, 3, H, W) in [0, 1] -> distance (N, 1, H, W), metres."""
+
+    def __init__(self, widths=(8, 16, 32, 64, 96)):
+        super().__init__()
+        self.encoder = Encoder(3, widths)
+        self.decoder = Decoder(widths)
+        self.head = Conv(widths[0], 1, act=False)
+        nn.init.zeros_(self.head.conv.weight)
+        nn.init.constant_(self.head.conv.bias, 1.0)  # e^1 = 2.7 m, a typical room distance
+
+    def forward(self, image):
+        x, _ = self.decoder(self.encoder(image))
+        return torch.exp(self.head(x).clamp(-4.0, 4.0))
+
+
+class LayoutNet(nn.Module):
+    """G_L: image -> boundary map B (N, 3, H, W) and corner map C (N, 1, H, W), both in (0, 1)."""
+
+    def __init__(self, widths=(8, 16, 32, 64, 96)):
+        super().__init__()
+        self.encoder = Encoder(3, widths)
+        self.boundary = Decoder(widths)
+        self.corner = Decoder(widths, extra=list(widths[:-1]) + [0])
+        self.boundary_head = Conv(widths[0], 3, act=False)
+        self.corner_head = Conv(widths[0], 1, act=False)
+        for head in (self.boundary_head, self.corner_head):
+            nn.init.constant_(head.conv.bias, -3.0)
+
+    def logits(self, image):
+        skips = self.encoder(image)
+        xb, outs = self.boundary(skips)
+        xc, _ = self.corner(skips, outs)
+        return self.boundary_head(xb), self.corner_head(xc)
+
+    def forward(self, image, logits=False):
+        b, c = self.logits(image)
+        return (b, c) if logits else (torch.sigmoid(b), torch.sigmoid(c))
+
+
+class ResBlock(nn.Module):
+    def __init__(self, c, dilation=1):
+        super().__init__()
+        self.a = Conv(c, c, dilation=dilation)
+        self.b = Conv(c, c, dilation=dilation, act=False)
+
+    def forward(self, x):
+        return x + self.b(self.a(x))
+
+
+class FeatureNet(nn.Module):
+    """G_F: image -> F_s (N, C, H, W) = [image, 1, learned C - 4 channels]."""
+
+    def __init__(self, channels=16, width=12, blocks=2):
+        super().__init__()
+        self.stem = Conv(3, width)
+        self.blocks = nn.Sequential(*[ResBlock(width) for _ in range(blocks)])
+        self.out = Conv(width, channels - PASSTHROUGH, act=False)
+        self.channels = channels
+
+    def forward(self, image):
+        ones = torch.ones_like(image[:, :1])
+        return torch.cat((image, ones, self.out(self.blocks(self.stem(image)))), dim=1)
+
+
+class Upsample(nn.Module):
+    """F_s' = Conv(Upsample(F_s)) at 2x; the image and coverage channels are upsampled only."""
+
+    def __init__(self, channels=16):
+        super().__init__()
+        self.conv = Conv(channels, channels - PASSTHROUGH, act=False)
+
+    def forward(self, features):
+        x = up(features)
+        return torch.cat((x[:, :PASSTHROUGH], self.conv(x)), dim=1)
+
+
+class SynthesisNet(nn.Module):
+    """G_S: F_t (N, C, H, W), B_t (N, 3, H, W), C_t (N, 1, H, W) -> I_t (N, 3, H, W) in [0, 1].
+
+    With `layout=False` the layout inputs are ignored (the ablation without the layout prior; the
+    exported graph still takes them so every model has the same interface).
+    """
+
+    def __init__(self, channels=16, widths=(16, 32, 64, 96), blocks=4, layout=True):
+        super().__init__()
+        self.layout = layout
+        self.encoder = Encoder(channels + (4 if layout else 0), widths)
+        self.blocks = nn.Sequential(*[ResBlock(widths[-1], dilation=2) for _ in range(blocks)])
+        self.decoder = Decoder(widths)
+        self.head = Conv(widths[0], 3, act=False)
+        nn.init.zeros_(self.head.conv.weight)
+        nn.init.zeros_(self.head.conv.bias)
+
+    def forward(self, features, boundary, corner):
+        x = torch.cat((features, boundary, corner), dim=1) if self.layout else features
+        skips = self.encoder(x)
+        skips[-1] = self.blocks(skips[-1])
+        y, _ = self.decoder(skips)
+        warped = features[:, :3]
+        return torch.clamp(warped + self.head(y), 0.0, 1.0)
+
+
+class PatchDiscriminator(nn.Module):
+    """Patch discriminator on (image, B_t, C_t): real/fake logits per patch."""
+
+    def __init__(self, cin=7, widths=(32, 64, 128)):
+        super().__init__()
+        layers = []
+        for a, b in zip((cin,) + tuple(widths[:-1]), widths):
+            layers.append(nn.utils.parametrizations.spectral_norm(nn.Conv2d(a, b, 4, stride=2, padding=1)))
+            layers.append(nn.LeakyReLU(0.2))
+        layers.append(nn.Conv2d(widths[-1], 1, 3, padding=1))
+        self.net = nn.Sequential(*layers)
+
+    def forward(self, x):
+        return self.net(x)
+
+
+class Encoders(nn.Module):
+    """`encoder.onnx`: image (1, 3, H, W) -> features, depth, boundary, corner."""
+
+    def __init__(self, depth, layout, features):
+        super().__init__()
+        self.depth, self.layout, self.features = depth, layout, features
+
+    def forward(self, image):
+        b, c = self.layout(image)
+        return self.features(image), self.depth(image), b, c
+
+
+def flops(module, *inputs):
+    """Multiply-accumulates x 2 of the convolutions in one forward pass."""
+    total = [0]
+
+    def hook(m, inp, out):
+        k = m.weight[0].numel()
+        total[0] += 2 * k * out.numel()
+
+    handles = [m.register_forward_hook(hook) for m in module.modules() if isinstance(m, nn.Conv2d)]
+    with torch.no_grad():
+        module(*inputs)
+    for h in handles:
+        h.remove()
+    return total[0]

@@ -1,0 +1,328 @@
+"""Training, the paper's two-stage schedule.
+
+Stage `structure`: G_D and G_L, supervised by the rendered depth and the layout maps.
+Stage `synthesis`: G_D and G_L frozen; G_F, the upsampling conv, G_S and the discriminator,
+trained with L1 + SSIM + adversarial + layout consistency (BCE of G_L on the synthesized view
+against the target layout maps drawn by pnvs-core).
+
+Adam (0.9, 0.999), learning rate `--lr` dropped 10x after `--drop` of the budget; the budget is
+`--steps` or `--minutes`, whichever ends first. Checkpoints (`last.pt`, every `--save-every`
+steps and at the end) resume exactly with `--resume`; `log.csv` and `loss.png` record the run.
+Several processes: `torchrun --nproc_per_node=K -m pnvs_train.train ...` (DDP; gloo on CPU,
+NCCL on GPUs).
+
+    python -m pnvs_train.train structure --data D1 D2 --out runs/structure --minutes 20
+    python -m pnvs_train.train synthesis --data D1 D2 --structure runs/structure/last.pt \
+        --out runs/full --minutes 30 [--no-upsample] [--no-prior] [--no-consistency]
+"""
+
+import argparse
+import contextlib
+import csv
+import math
+import os
+import time
+
+import torch
+import torch.distributed as dist
+import torch.nn.functional as F
+from tqdm import tqdm
+
+from . import data, losses, nets
+from .splat import splat
+
+
+def parse_size(text):
+    h, w = (int(x) for x in text.lower().split("x"))
+    if w != 2 * h or h <= 0:
+        raise argparse.ArgumentTypeError(f"{text}: expected HxW with W = 2H")
+    return h, w
+
+
+def arguments(argv=None):
+    p = argparse.ArgumentParser(prog="pnvs_train.train", description=__doc__.split("\n\n")[0])
+    p.add_argument("stage", choices=("structure", "synthesis"))
+    p.add_argument("--data", nargs="+", required=True, help="PNVS set folders (with layout maps)")
+    p.add_argument("--out", required=True, help="run folder: checkpoints, log, loss curve")
+    p.add_argument("--size", type=parse_size, default=(128, 256), help="network input HxW")
+    p.add_argument("--axes", default="x,y,z", help="world-to-camera axis mapping of the cameras")
+    p.add_argument("--batch", type=int, default=4)
+    p.add_argument("--lr", type=float, default=1e-4)
+    p.add_argument("--drop", type=float, default=0.6, help="fraction of the budget before the 10x drop")
+    p.add_argument("--steps", type=int, default=10**9)
+    p.add_argument("--minutes", type=float, default=math.inf)
+    p.add_argument("--save-every", type=int, default=100)
+    p.add_argument("--resume", action="store_true")
+    p.add_argument("--limit", type=int, default=None, help="at most this many samples per set")
+    p.add_argument("--threads", type=int, default=0, help="torch threads (0: PyTorch's default)")
+    p.add_argument("--bf16", action="store_true", help="bfloat16 autocast (CPU and GPU)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--structure", help="stage 1 checkpoint (synthesis stage)")
+    p.add_argument("--no-upsample", action="store_true", help="ablation: splat F_s without 2x upsampling")
+    p.add_argument("--no-prior", action="store_true", help="ablation: G_S without the layout maps")
+    p.add_argument("--no-consistency", action="store_true", help="ablation: no layout-consistency loss")
+    p.add_argument("--gt-depth", action="store_true", help="splat with the rendered depth instead of G_D's")
+    p.add_argument("--w-ssim", type=float, default=1.0)
+    p.add_argument("--w-adv", type=float, default=0.01)
+    p.add_argument("--w-layout", type=float, default=0.1)
+    return p.parse_args(argv)
+
+
+def build(args):
+    """The models of a run, by name."""
+    models = {"depth": nets.DepthNet(), "layout": nets.LayoutNet()}
+    if args.stage == "synthesis":
+        models["features"] = nets.FeatureNet()
+        models["upsample"] = nets.Upsample()
+        models["synthesis"] = nets.SynthesisNet(layout=not args.no_prior)
+        models["discriminator"] = nets.PatchDiscriminator()
+    return models
+
+
+def trainable(args):
+    if args.stage == "structure":
+        return [("g", ("depth", "layout"))]
+    g = ("features", "synthesis") + (() if args.no_upsample else ("upsample",))
+    return [("g", g), ("d", ("discriminator",))]
+
+
+def config(args):
+    keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
+            "gt_depth", "w_ssim", "w_adv", "w_layout", "bf16")
+    return {k: getattr(args, k) for k in keys}
+
+
+class Run:
+    def __init__(self, args):
+        self.args = args
+        self.distributed = int(os.environ.get("WORLD_SIZE", "1")) > 1
+        if self.distributed:
+            dist.init_process_group("nccl" if torch.cuda.is_available() else "gloo")
+            self.rank = dist.get_rank()
+            if torch.cuda.is_available():
+                torch.cuda.set_device(int(os.environ.get("LOCAL_RANK", "0")))
+        else:
+            self.rank = 0
+        self.device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
+        if args.threads:
+            torch.set_num_threads(args.threads)
+        torch.manual_seed(args.seed + self.rank)
+        self.models = {k: m.to(self.device) for k, m in build(args).items()}
+        self.optims = {}
+        for name, keys in trainable(args):
+            params = [p for k in keys for p in self.models[k].parameters()]
+            self.optims[name] = torch.optim.Adam(params, lr=args.lr, betas=(0.9, 0.999))
+        self.step = 0
+        self.elapsed = 0.0
+        self.history = []
+        if args.stage == "synthesis":
+            if not args.structure:
+                raise SystemExit("the synthesis stage needs --structure (a stage 1 checkpoint)")
+            state = torch.load(args.structure, map_location=self.device, weights_only=True)
+            for k in ("depth", "layout"):
+                self.models[k].load_state_dict(state["models"][k])
+                self.models[k].requires_grad_(False).eval()
+        os.makedirs(args.out, exist_ok=True)
+        self.path = os.path.join(args.out, "last.pt")
+        if args.resume and os.path.exists(self.path):
+            self.load(self.path)
+        self.wrapped = dict(self.models)
+        if self.distributed:
+            for _, keys in trainable(args):
+                for k in keys:
+                    self.wrapped[k] = torch.nn.parallel.DistributedDataParallel(self.models[k])
+
+    def load(self, path):
+        state = torch.load(path, map_location=self.device, weights_only=False)
+        for k, m in self.models.items():
+            m.load_state_dict(state["models"][k])
+        for k, o in self.optims.items():
+            o.load_state_dict(state["optims"][k])
+        self.step, self.elapsed, self.history = state["step"], state["elapsed"], state["history"]
+        torch.set_rng_state(state["rng"])
+
+    def save(self):
+        if self.rank != 0:
+            return
+        state = {
+            "models": {k: m.state_dict() for k, m in self.models.items()},
+            "optims": {k: o.state_dict() for k, o in self.optims.items()},
+            "step": self.step,
+            "elapsed": self.elapsed,
+            "history": self.history,
+            "config": config(self.args),
+            "rng": torch.get_rng_state(),
+        }
+        tmp = self.path + ".tmp"
+        torch.save(state, tmp)
+        os.replace(tmp, self.path)
+        write_log(self.args.out, self.history)
+
+    def autocast(self):
+        if not self.args.bf16:
+            return contextlib.nullcontext()
+        return torch.autocast(self.device.type, dtype=torch.bfloat16)
+
+    def set_lr(self, fraction):
+        lr = self.args.lr * (0.1 if fraction >= self.args.drop else 1.0)
+        for o in self.optims.values():
+            for g in o.param_groups:
+                g["lr"] = lr
+        return lr
+
+    def structure_step(self, batch):
+        m = self.wrapped
+        # Target views are panoramas with depth and layout too: every other step trains on them.
+        view = "target" if self.step % 2 and "target_depth" in batch else "source"
+        with self.autocast():
+            depth = m["depth"](batch[view])
+            b, c = m["layout"](batch[view], logits=True)
+        ld = losses.depth_loss(depth.float(), batch[f"{view}_depth"])
+        ll = losses.layout_loss(b.float(), c.float(), batch[f"{view}_boundary"], batch[f"{view}_corner"])
+        loss = ld + ll
+        self.optims["g"].zero_grad(set_to_none=True)
+        loss.backward()
+        self.optims["g"].step()
+        return {"loss": loss.item(), "depth": ld.item(), "layout": ll.item()}
+
+    def synthesize(self, batch, depth=None):
+        """I_t from a batch (the synthesis stage's generator, also used for validation)."""
+        m, a = self.wrapped, self.args
+        h, w = a.size
+        source = batch["source"]
+        if depth is None:
+            if a.gt_depth:
+                depth = batch["source_depth"]
+            else:
+                with torch.no_grad():
+                    depth = self.models["depth"](source).float()
+        with self.autocast():
+            fs = m["features"](source)
+            if not a.no_upsample:
+                fs = m["upsample"](fs)
+        fs = fs.float()
+        if not a.no_upsample:
+            depth = F.interpolate(depth, scale_factor=2.0, mode="nearest")
+        ft, _ = splat(fs, depth, batch["translation"], (h, w))
+        with self.autocast():
+            image = m["synthesis"](ft, batch["target_boundary"], batch["target_corner"])
+        return image.float()
+
+    def synthesis_step(self, batch):
+        a, m = self.args, self.wrapped
+        target, bt, ct = batch["target"], batch["target_boundary"], batch["target_corner"]
+        image = self.synthesize(batch)
+        # Discriminator.
+        with self.autocast():
+            real = m["discriminator"](torch.cat((target, bt, ct), 1))
+            fake = m["discriminator"](torch.cat((image.detach(), bt, ct), 1))
+        ld = losses.hinge_d(real.float(), fake.float())
+        self.optims["d"].zero_grad(set_to_none=True)
+        ld.backward()
+        self.optims["d"].step()
+        # Generator.
+        l1 = (image - target).abs().mean()
+        lssim = 1.0 - losses.ssim(image, target)
+        with self.autocast():
+            adv = losses.hinge_g(m["discriminator"](torch.cat((image, bt, ct), 1)).float())
+        loss = l1 + a.w_ssim * lssim + a.w_adv * adv
+        out = {"l1": l1.item(), "ssim": 1.0 - lssim.item(), "adv": adv.item(), "d": ld.item()}
+        if not a.no_consistency:
+            with self.autocast():
+                b, c = self.models["layout"](image, logits=True)
+            lc = losses.layout_loss(b.float(), c.float(), bt, ct)
+            loss = loss + a.w_layout * lc
+            out["consistency"] = lc.item()
+        self.optims["g"].zero_grad(set_to_none=True)
+        loss.backward()
+        self.optims["g"].step()
+        out["loss"] = loss.item()
+        with torch.no_grad():
+            mse = ((image - target) ** 2).mean().clamp_min(1e-10)
+            out["psnr"] = (10 * torch.log10(1.0 / mse)).item()
+        return out
+
+    def train(self):
+        a = self.args
+        train = data.PanoramaPairs(a.data, "train", a.size, data.parse_axes(a.axes), augment=True,
+                                   limit=a.limit, seed=a.seed + self.rank)
+        sampler = (torch.utils.data.distributed.DistributedSampler(train) if self.distributed else None)
+        loader = torch.utils.data.DataLoader(train, batch_size=a.batch, shuffle=sampler is None,
+                                             sampler=sampler, drop_last=True, num_workers=0)
+        step_fn = self.structure_step if a.stage == "structure" else self.synthesis_step
+        budget_s = a.minutes * 60
+        bar = tqdm(total=None if math.isinf(budget_s) and a.steps >= 10**9 else
+                   (a.steps if a.steps < 10**9 else int(budget_s)),
+                   initial=self.step if a.steps < 10**9 else int(self.elapsed),
+                   disable=self.rank != 0, unit="step" if a.steps < 10**9 else "s")
+        for k in self.models:
+            if k not in ("depth", "layout") or a.stage == "structure":
+                self.models[k].train()
+        epoch = 0
+        done = False
+        while not done:
+            if sampler is not None:
+                sampler.set_epoch(epoch)
+            for batch in loader:
+                batch = {k: (v.to(self.device) if torch.is_tensor(v) else v) for k, v in batch.items()}
+                fraction = max(self.step / a.steps, self.elapsed / budget_s)
+                lr = self.set_lr(fraction)
+                started = time.perf_counter()
+                out = step_fn(batch)
+                dt = time.perf_counter() - started
+                self.elapsed += dt
+                self.step += 1
+                out.update(step=self.step, time=round(self.elapsed, 2), lr=lr)
+                self.history.append(out)
+                bar.set_postfix({k: f"{v:.4f}" for k, v in out.items() if k in ("loss", "psnr", "depth", "layout")})
+                bar.update(1 if a.steps < 10**9 else int(self.elapsed) - bar.n)
+                if self.step % a.save_every == 0:
+                    self.save()
+                if self.step >= a.steps or self.elapsed >= budget_s:
+                    done = True
+                    break
+            epoch += 1
+        bar.close()
+        self.save()
+        if self.distributed:
+            dist.destroy_process_group()
+
+
+def write_log(folder, history):
+    """log.csv and loss.png (smoothed curves) of a run."""
+    if not history:
+        return
+    keys = sorted({k for h in history for k in h})
+    with open(os.path.join(folder, "log.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(history)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    shown = [k for k in keys if k not in ("step", "time", "lr", "psnr", "ssim")]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    steps = [h["step"] for h in history]
+    window = max(1, len(history) // 50)
+    for k in shown:
+        ys = [h.get(k, float("nan")) for h in history]
+        smooth = [sum(ys[max(0, i - window + 1): i + 1]) / len(ys[max(0, i - window + 1): i + 1])
+                  for i in range(len(ys))]
+        ax.plot(steps, smooth, label=k)
+    ax.set_xlabel("step")
+    ax.set_yscale("log")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "loss.png"), dpi=100)
+    plt.close(fig)
+
+
+def main(argv=None):
+    Run(arguments(argv)).train()
+
+
+if __name__ == "__main__":
+    main()

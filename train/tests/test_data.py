@@ -1,0 +1,52 @@
+"""The dataset reader and the panorama augmentations keep the geometry consistent."""
+
+
+import pytest
+import torch
+
+from pnvs_train import data
+from pnvs_train.splat import splat
+
+
+def warped_error(item):
+    """Mean absolute error of the ground-truth-depth splat against the target, where covered."""
+    out, w = splat(item["source"][None], item["source_depth"][None], item["translation"][None],
+                   item["target"].shape[-2:])
+    mask = (w[0, 0] > 0.05)
+    return (out[0] - item["target"]).abs().mean(0)[mask].mean().item(), mask.float().mean().item()
+
+
+def test_reader_loads_the_sample(sample_sets):
+    ds = data.PanoramaPairs(sample_sets, "train", (128, 256))
+    item = ds[0]
+    assert item["source"].shape == (3, 128, 256) and item["target_boundary"].shape == (3, 128, 256)
+    assert 0.0 <= float(item["source"].min()) and float(item["source"].max()) <= 1.0
+    assert float(item["source_depth"].max()) > 1.0
+    assert float(item["target_corner"].max()) > 0.9
+    # The downsampled reader works on the same files.
+    small = data.PanoramaPairs(sample_sets[:1], "train", (64, 128), limit=1)
+    assert small[0]["source"].shape == (3, 64, 128)
+    with pytest.raises(ValueError):
+        data.PanoramaPairs(sample_sets[:1], "train", (100, 200))
+
+
+@pytest.mark.parametrize("roll,flip", [(37, False), (0, True), (200, True)])
+def test_augmentations_keep_source_and_target_consistent(sample_sets, roll, flip):
+    ds = data.PanoramaPairs(sample_sets[1:], "train", (128, 256), limit=1)
+    item = ds[0]
+    before, coverage = warped_error(item)
+    after, coverage_after = warped_error(data.augment(item, roll, flip))
+    assert before < 0.08
+    assert abs(after - before) < 0.01 and abs(coverage - coverage_after) < 0.01
+    # A wrong turn of the translation breaks the agreement (the test can fail).
+    wrong = data.augment(item, roll, flip)
+    wrong["translation"] = item["translation"].clone()
+    wrong["translation"][0] += 0.8
+    assert warped_error(wrong)[0] > before + 0.01
+
+
+def test_axes():
+    assert data.parse_axes("-y,x,z") == ((1, -1.0), (0, 1.0), (2, 1.0))
+    for bad in ("x,y", "x,x,z", "x,y,w"):
+        with pytest.raises(ValueError):
+            data.parse_axes(bad)

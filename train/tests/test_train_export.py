@@ -1,0 +1,87 @@
+"""A few training steps of both stages on the committed sample, resume, ONNX export, and the
+exported graphs run by tract equal to PyTorch (1e-3)."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+import torch
+
+from pnvs_train import export, nets, train
+
+
+@pytest.fixture(scope="module")
+def runs(sample_sets, tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs")
+    common = ["--data", *sample_sets, "--size", "128x256", "--batch", "2", "--threads", "2"]
+    structure = os.path.join(out, "structure")
+    train.main(["structure", *common, "--out", structure, "--steps", "3", "--save-every", "2"])
+    synthesis = os.path.join(out, "synthesis")
+    args = ["synthesis", *common, "--out", synthesis, "--structure", os.path.join(structure, "last.pt")]
+    train.main([*args, "--steps", "2"])
+    train.main([*args, "--steps", "3", "--resume"])
+    return structure, synthesis
+
+
+def test_training_writes_resumable_checkpoints_and_curves(runs):
+    structure, synthesis = runs
+    s = torch.load(os.path.join(structure, "last.pt"), weights_only=False)
+    g = torch.load(os.path.join(synthesis, "last.pt"), weights_only=False)
+    assert s["step"] == 3 and g["step"] == 3, "the resumed run continues at step 2"
+    assert len(g["history"]) == 3 and all(np.isfinite(h["loss"]) for h in g["history"])
+    assert "consistency" in g["history"][-1] and "adv" in g["history"][-1]
+    for run in runs:
+        assert os.path.getsize(os.path.join(run, "loss.png")) > 1000
+        assert os.path.exists(os.path.join(run, "log.csv"))
+    # Frozen in the synthesis stage: G_D is the structure checkpoint's.
+    for k, v in s["models"]["depth"].items():
+        assert torch.equal(v, g["models"]["depth"][k])
+
+
+def test_export_runs_in_tract_like_pytorch(runs, tmp_path):
+    tract = pytest.importorskip("tract")
+    structure, synthesis = runs
+    models = export.load(os.path.join(structure, "last.pt"), os.path.join(synthesis, "last.pt"))
+    paths = export.export(models, str(tmp_path), (128, 256))
+    meta = json.load(open(os.path.join(tmp_path, "model.json")))
+    assert meta["height"] == 128 and meta["upsample"] and meta["channels"] == 16
+    torch.manual_seed(0)
+    c = meta["channels"]
+    image = torch.rand(1, 3, 128, 256)
+    feats = torch.rand(1, c, 128, 256)
+    b, cm = torch.rand(1, 3, 128, 256), torch.rand(1, 1, 128, 256)
+    with torch.no_grad():
+        expected = {
+            "encoder": nets.Encoders(models["depth"], models["layout"], models["features"])(image),
+            "upsample": (models["upsample"](feats),),
+            "synth": (models["synthesis"](feats, b, cm),),
+        }
+    inputs = {"encoder": [image], "upsample": [feats], "synth": [feats, b, cm]}
+    for name, path in paths.items():
+        model = tract.onnx().load(path)
+        for i, x in enumerate(inputs[name]):
+            model.set_input_fact(i, f"{','.join(map(str, x.shape))},f32")
+        plan = model.into_model().into_runnable()
+        outs = plan.run([x.numpy() for x in inputs[name]])
+        assert len(outs) == len(expected[name])
+        for got, want in zip(outs, expected[name]):
+            got = got.to_numpy()
+            assert got.shape == tuple(want.shape)
+            worst = float(np.abs(got - want.numpy()).max())
+            assert worst <= 1e-3, f"{name}: differs from PyTorch by {worst}"
+
+
+def test_torchrun_trains_with_two_processes(sample_sets, tmp_path):
+    """DDP (gloo on CPU): two processes, one checkpoint, the same weights on both."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "ddp"
+    cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node=2",
+           "-m", "pnvs_train.train", "structure", "--data", *sample_sets, "--out", str(out),
+           "--batch", "2", "--steps", "2", "--threads", "1"]
+    subprocess.run(cmd, check=True, cwd=os.path.dirname(os.path.dirname(__file__)),
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300)
+    state = torch.load(out / "last.pt", weights_only=False)
+    assert state["step"] == 2
