@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduces the shipped models (models/) and their evaluation, stage by stage:
 #   bash train/reproduce.sh data | structure | synthesis | export | eval
-# Budgets are step time (minutes), so a faster machine takes more steps in the same budget; the
+# Stage 1 is budgeted in step time (minutes: a faster machine takes more steps), stage 2 in steps; the
 # figures in models/MODEL_CARD.md come from the 2-core CPU machine named there.
 # WORK (default ~/pnvs-work) holds the data and runs; PNVS_VENV the Python environment that
 # scripts/test.sh creates.
@@ -32,31 +32,40 @@ structure)
     --minutes 45 --lr 6e-4 --drop 0.85 --bf16 --threads "$threads" --save-every 200 --resume
   ;;
 synthesis)
-  # Stage 2 (G_D, G_L frozen): the full model and the three ablations, the same budget each.
-  minutes=${MINUTES:-18}
+  # Stage 2 (G_D, G_L frozen): the full model and the three ablations, the same budget each
+  # (steps, so runs that share the machine get equal budgets).
+  steps=${STEPS:-560}
   for variant in full no-upsample no-prior no-consistency; do
     flags=()
     [ "$variant" = full ] || flags=("--$variant")
     train synthesis --data "$work/train/easy" "$work/train/hard" --out "$work/runs/$variant" \
-      --structure "$work/runs/structure/last.pt" --minutes "$minutes" --lr 4e-4 --drop 0.8 \
+      --structure "$work/runs/structure/last.pt" --steps "$steps" --lr 4e-4 --drop 0.8 \
       --bf16 --threads "$threads" --save-every 100 "${flags[@]}"
   done
+  # The shipped model: the full run continued to 1200 steps.
+  cp -r "$work/runs/full" "$work/runs/full-long"
+  train synthesis --data "$work/train/easy" "$work/train/hard" --out "$work/runs/full-long" \
+    --structure "$work/runs/structure/last.pt" --steps 1200 --lr 4e-4 --drop 0.8 \
+    --bf16 --threads "$threads" --save-every 100 --resume
   ;;
 export)
-  for variant in full no-upsample no-prior no-consistency; do
+  for variant in full-long full no-upsample no-prior no-consistency; do
     out=$work/models/$variant
-    [ "$variant" = full ] && out=models
+    [ "$variant" = full-long ] && out=$PWD/models
     (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
-      --synthesis "$work/runs/$variant/last.pt" --out "$(realpath -m "../$out")")
+      --synthesis "$work/runs/$variant/last.pt" --out "$out")
   done
   ;;
 eval)
   cargo build --release --locked -p pnvs-cli
-  data=(--data "$work/test/easy" --data "$work/test/hard" --downsample 4 --limit "${LIMIT:-300}")
+  data=(--data "$work/test/easy" --data "$work/test/hard" --downsample 4)
+  # Table 1: the shipped model on all 600 targets per set.
   "$pnvs" eval "${data[@]}" --methods geometry,geometry-fill,pnvs,pnvs-gt-depth,pnvs-gt-depth-layout \
-    --models models --csv "$work/eval_full.csv"
-  for variant in no-upsample no-prior no-consistency; do
-    "$pnvs" eval "${data[@]}" --methods pnvs --models "$work/models/$variant" --tag "-$variant"
+    --models models --csv "$work/eval_shipped.csv"
+  # Table 3: the equal-budget runs on the first 300 targets per set.
+  for variant in full no-upsample no-prior no-consistency; do
+    "$pnvs" eval "${data[@]}" --limit 300 --methods pnvs,pnvs-gt-depth --models "$work/models/$variant" \
+      --tag="-$variant" --csv "$work/eval_$variant.csv"
   done
   "$pnvs" eval-structure --data "$work/test/easy" --data "$work/test/hard" --downsample 4 \
     --models models --limit "${LIMIT_SOURCES:-100}"

@@ -134,11 +134,13 @@ pub fn cycle(
     layout: LayoutInput<'_>,
 ) -> Result<Cycle> {
     let there = models.synthesize(image, t, depth, layout)?;
-    let room = there
-        .room
-        .as_ref()
-        .context("no room fits the estimated layout")?
-        .moved(t)?;
+    let Some(room) = &there.room else {
+        let why = there
+            .layout_error
+            .map_or_else(String::new, |e| e.to_string());
+        anyhow::bail!("the estimated layout cannot be moved back with: {why}");
+    };
+    let room = room.moved(t)?;
     let back = models.synthesize(
         &there.image,
         -t,

@@ -166,8 +166,8 @@ struct EvalArgs {
     /// model.json).
     #[arg(long, default_value = "models")]
     models: PathBuf,
-    /// Suffix of the learned methods' names in the table (e.g. -no-prior for an ablation).
-    #[arg(long, default_value = "")]
+    /// Suffix of the learned methods' names in the table (e.g. --tag=-no-prior for an ablation).
+    #[arg(long, default_value = "", allow_hyphen_values = true)]
     tag: String,
 }
 

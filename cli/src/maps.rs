@@ -20,7 +20,7 @@ use pnvs_core::{
 use crate::dataset::{self, Axes};
 use crate::{image_io, layout_file};
 
-/// What [`write`] draws.
+/// What [`write()`] draws.
 #[derive(Clone, Debug)]
 pub struct MapsSpec<'a> {
     /// The dataset folder (one set).

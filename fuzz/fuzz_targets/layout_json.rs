@@ -2,8 +2,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use pnvs_cli::layout_file::parse_json;
 use pnvs_core::{Equirect, MAX_CORNERS};
+use pnvs_fuzz::layout_file::parse_json;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {

@@ -3,8 +3,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use pnvs_cli::layout_file::{format_txt, parse_txt};
 use pnvs_core::MAX_CORNERS;
+use pnvs_fuzz::layout_file::{format_txt, parse_txt};
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {

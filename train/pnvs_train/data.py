@@ -119,6 +119,7 @@ class PanoramaPairs(torch.utils.data.Dataset):
         self.augment = augment
         self.rng = np.random.default_rng(seed)
         self.items = []
+        self._sources = {}
         for folder in folders:
             pairs = read_split(folder, split)
             for source, index in pairs[:limit]:
@@ -133,12 +134,19 @@ class PanoramaPairs(torch.utils.data.Dataset):
         dst_cam = read_camera(os.path.join(folder, "target_camera", name + ".txt"))
         world = dst_cam - src_cam
         t = np.array([world[a] * s for a, s in axes], dtype=np.float32)
+        key = (folder, source)
+        if key not in self._sources:
+            # A source has several targets: its maps are loaded (and kept) once.
+            self._sources[key] = {
+                "source": read_image(p("source_image", source), self.size),
+                "source_depth": read_depth(p("source_depth", source), self.size),
+                "source_boundary": read_map(p("source_boundary", source), 3, self.size),
+                "source_corner": read_map(p("source_corner", source), 1, self.size),
+            }
+            self._sources[key] = {k: torch.from_numpy(v).half() for k, v in self._sources[key].items()}
         item = {
             "name": name,
-            "source": read_image(p("source_image", source), self.size),
-            "source_depth": read_depth(p("source_depth", source), self.size),
-            "source_boundary": read_map(p("source_boundary", source), 3, self.size),
-            "source_corner": read_map(p("source_corner", source), 1, self.size),
+            **self._sources[key],
             "target": read_image(p("target_image", name), self.size),
             "target_boundary": read_map(p("target_boundary", name), 3, self.size),
             "target_corner": read_map(p("target_corner", name), 1, self.size),

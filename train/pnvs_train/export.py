@@ -44,6 +44,21 @@ def load(structure, synthesis=None):
     return out
 
 
+class KeepInputs(torch.nn.Module):
+    """G_S with every input used, so the graph keeps the layout inputs even for the ablation that
+    ignores them (the exporter drops unused inputs; every synth.onnx has the same interface)."""
+
+    def __init__(self, synthesis):
+        super().__init__()
+        self.synthesis = synthesis
+
+    def forward(self, features, boundary, corner):
+        if self.synthesis.layout:
+            return self.synthesis(features, boundary, corner)
+        unused = (boundary.mean() + corner.mean()) * 0.0
+        return self.synthesis(features, boundary, corner) + unused
+
+
 def _export(module, inputs, names, outputs, path):
     torch.onnx.export(module, inputs, path, input_names=names, output_names=outputs,
                       opset_version=OPSET, dynamo=False, do_constant_folding=True)
@@ -65,7 +80,7 @@ def export(models, out, size):
             _export(models["upsample"], (torch.rand(1, c, h, w),), ["features"], ["upsampled"],
                     paths["upsample"])
         paths["synth"] = os.path.join(out, "synth.onnx")
-        _export(models["synthesis"], (torch.rand(1, c, h, w), torch.rand(1, 3, h, w), torch.rand(1, 1, h, w)),
+        _export(KeepInputs(models["synthesis"]), (torch.rand(1, c, h, w), torch.rand(1, 3, h, w), torch.rand(1, 1, h, w)),
                 ["features", "boundary", "corner"], ["image"], paths["synth"])
     meta = {"height": h, "width": w, "channels": c, "upsample": "upsample" in paths,
             "layout_prior": not models["config"]["synthesis"]["no_prior"], "opset": OPSET,

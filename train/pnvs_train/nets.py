@@ -11,7 +11,9 @@ convolution, upsampling nearest 2x followed by a 3x3 convolution.
   channel (after splatting they are the warped colours and the coverage), then learned channels.
 - `Upsample`: the paper's Conv(Upsample(F_s)); the image and coverage channels pass through.
 - `SynthesisNet` (G_S): EdgeConnect-like encoder, dilated residual blocks, decoder with skips;
-  predicts a correction of the warped colours, so visible pixels start right.
+  predicts a correction of a base image: the warped colours with their holes filled by a fixed,
+  differentiable push-pull pyramid (`fill_holes`), so at the start it is already the classical
+  geometric method and training only has to improve on it.
 - `PatchDiscriminator`: a 70x70-style patch discriminator with spectral norm.
 """
 
@@ -164,6 +166,25 @@ class Upsample(nn.Module):
         return torch.cat((x[:, :PASSTHROUGH], self.conv(x)), dim=1)
 
 
+def fill_holes(colour, coverage, levels=6, eps=1e-6):
+    """Push-pull hole filling of premultiplied colours (`colour` = coverage x colour, as the splat
+    leaves the image channels): average-pool both down `levels` times, then from the coarsest
+    level up replace each pixel by its own estimate where it is covered and by the coarser
+    estimate where it is not (blend `clamp(2 coverage, 0, 1)`). Fixed (no weights)."""
+    pyramid = [(colour, coverage)]
+    for _ in range(levels):
+        c, w = pyramid[-1]
+        if c.shape[-2] < 2:
+            break
+        pyramid.append((F.avg_pool2d(c, 2), F.avg_pool2d(w, 2)))
+    c, w = pyramid[-1]
+    estimate = c / (w + eps)
+    for c, w in reversed(pyramid[:-1]):
+        a = torch.clamp(2.0 * w, 0.0, 1.0)
+        estimate = a * (c / (w + eps)) + (1.0 - a) * up(estimate)
+    return estimate
+
+
 class SynthesisNet(nn.Module):
     """G_S: F_t (N, C, H, W), B_t (N, 3, H, W), C_t (N, 1, H, W) -> I_t (N, 3, H, W) in [0, 1].
 
@@ -186,8 +207,8 @@ class SynthesisNet(nn.Module):
         skips = self.encoder(x)
         skips[-1] = self.blocks(skips[-1])
         y, _ = self.decoder(skips)
-        warped = features[:, :3]
-        return torch.clamp(warped + self.head(y), 0.0, 1.0)
+        base = fill_holes(features[:, :3], features[:, 3:PASSTHROUGH])
+        return torch.clamp(base + self.head(y), 0.0, 1.0)
 
 
 class PatchDiscriminator(nn.Module):

@@ -312,7 +312,7 @@ def write_log(folder, history):
                   for i in range(len(ys))]
         ax.plot(steps, smooth, label=k)
     ax.set_xlabel("step")
-    ax.set_yscale("log")
+    ax.set_yscale("symlog", linthresh=1e-2)  # the adversarial terms go negative
     ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()

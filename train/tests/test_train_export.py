@@ -21,17 +21,20 @@ def runs(sample_sets, tmp_path_factory):
     args = ["synthesis", *common, "--out", synthesis, "--structure", os.path.join(structure, "last.pt")]
     train.main([*args, "--steps", "2"])
     train.main([*args, "--steps", "3", "--resume"])
-    return structure, synthesis
+    no_prior = os.path.join(out, "no_prior")
+    train.main(["synthesis", *common, "--out", no_prior, "--structure", os.path.join(structure, "last.pt"),
+                "--steps", "1", "--no-prior", "--no-upsample"])
+    return structure, synthesis, no_prior
 
 
 def test_training_writes_resumable_checkpoints_and_curves(runs):
-    structure, synthesis = runs
+    structure, synthesis, _ = runs
     s = torch.load(os.path.join(structure, "last.pt"), weights_only=False)
     g = torch.load(os.path.join(synthesis, "last.pt"), weights_only=False)
     assert s["step"] == 3 and g["step"] == 3, "the resumed run continues at step 2"
     assert len(g["history"]) == 3 and all(np.isfinite(h["loss"]) for h in g["history"])
     assert "consistency" in g["history"][-1] and "adv" in g["history"][-1]
-    for run in runs:
+    for run in runs[:2]:
         assert os.path.getsize(os.path.join(run, "loss.png")) > 1000
         assert os.path.exists(os.path.join(run, "log.csv"))
     # Frozen in the synthesis stage: G_D is the structure checkpoint's.
@@ -41,7 +44,7 @@ def test_training_writes_resumable_checkpoints_and_curves(runs):
 
 def test_export_runs_in_tract_like_pytorch(runs, tmp_path):
     tract = pytest.importorskip("tract")
-    structure, synthesis = runs
+    structure, synthesis, _ = runs
     models = export.load(os.path.join(structure, "last.pt"), os.path.join(synthesis, "last.pt"))
     paths = export.export(models, str(tmp_path), (128, 256))
     meta = json.load(open(os.path.join(tmp_path, "model.json")))
@@ -85,3 +88,17 @@ def test_torchrun_trains_with_two_processes(sample_sets, tmp_path):
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300)
     state = torch.load(out / "last.pt", weights_only=False)
     assert state["step"] == 2
+
+
+def test_ablation_exports_keep_the_interface(runs, tmp_path):
+    """Without the layout prior G_S ignores B_t and C_t, and without upsampling there is no
+    upsample.onnx; synth.onnx still takes all three inputs."""
+    tract = pytest.importorskip("tract")
+    structure, _, no_prior = runs
+    paths = export.export(export.load(os.path.join(structure, "last.pt"), os.path.join(no_prior, "last.pt")),
+                          str(tmp_path), (128, 256))
+    assert "upsample" not in paths
+    meta = json.load(open(os.path.join(tmp_path, "model.json")))
+    assert not meta["upsample"] and not meta["layout_prior"]
+    model = tract.onnx().load(paths["synth"])
+    assert model.input_count() == 3

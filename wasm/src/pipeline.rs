@@ -159,7 +159,8 @@ pub struct Synthesis {
     /// (`0` in holes).
     pub depth: Vec<f32>,
     /// The source room used (fitted or given), source camera frame; `None` when no room fits
-    /// the estimated maps (the view is then synthesized without a layout: zero maps).
+    /// the estimated maps or the move leaves the estimated room (the view is then synthesized
+    /// without a layout: zero maps).
     pub room: Option<Room>,
     /// The post-processing result when the layout came from the network and a room fits.
     pub fitted: Option<FittedLayout>,
@@ -195,6 +196,13 @@ fn load(name: &'static str, bytes: &[u8], inputs: &[Vec<usize>]) -> Result<Plan,
     let mut model = tract_onnx::onnx()
         .model_for_read(&mut &bytes[..])
         .map_err(err)?;
+    let count = model.input_outlets().map_err(err)?.len();
+    if count != inputs.len() {
+        return Err(PipelineError::Model {
+            name,
+            message: format!("{count} inputs, expected {}", inputs.len()),
+        });
+    }
     for (i, shape) in inputs.iter().enumerate() {
         model = model
             .with_input_fact(i, f32::fact(shape).into())
@@ -388,8 +396,9 @@ impl Models {
     /// X right, Y forward, Z up) from a panorama on the network grid.
     ///
     /// # Errors
-    /// Bad inputs, a translation that leaves the room, or a network failure. A layout that no
-    /// room fits is not an error: the view is synthesized without it ([`Synthesis::layout_error`]).
+    /// Bad inputs, a translation that leaves a given room, or a network failure. An estimated
+    /// layout that no room fits or that the move leaves is not an error: the view is synthesized
+    /// without it ([`Synthesis::layout_error`]).
     pub fn synthesize(
         &self,
         image: &FeatureMap,
@@ -414,24 +423,33 @@ impl Models {
     ) -> Result<Synthesis, PipelineError> {
         let (h, c) = (self.info.height, self.info.channels);
         let w = 2 * h;
-        let (room, fitted, layout_error) = match layout {
+        // An estimated room that no fit gives, or that the move leaves (the estimate may be
+        // smaller than the real room), is dropped: the view is synthesized without a layout. A
+        // given room the move leaves is the caller's error.
+        let (room, moved, fitted, layout_error) = match layout {
             LayoutInput::Network(height) => match fit_layout(
                 encoded.boundary.view(),
                 encoded.corner.view(),
                 height,
                 FitOptions::default(),
-            ) {
-                Ok(fit) => (Some(fit.room.clone()), Some(fit), None),
-                Err(e) => (None, None, Some(e)),
+            )
+            .and_then(|fit| Ok((fit.room.moved(translation)?, fit)))
+            {
+                Ok((moved, fit)) => (Some(fit.room.clone()), Some(moved), Some(fit), None),
+                Err(e) => (None, None, None, Some(e)),
             },
-            LayoutInput::Room(room) => (Some(room.clone()), None, None),
+            LayoutInput::Room(room) => (
+                Some(room.clone()),
+                Some(room.moved(translation)?),
+                None,
+                None,
+            ),
         };
         let mut boundary = FeatureMap::zeros(3, h, w)?;
         let mut corner = FeatureMap::zeros(1, h, w)?;
-        if let Some(room) = &room {
-            let moved = room.moved(translation)?;
-            draw_boundaries(&moved, boundary.view_mut(), Sigma::default())?;
-            draw_corners(&moved, corner.view_mut(), Sigma::default())?;
+        if let Some(moved) = &moved {
+            draw_boundaries(moved, boundary.view_mut(), Sigma::default())?;
+            draw_corners(moved, corner.view_mut(), Sigma::default())?;
         }
 
         let depth = match depth {

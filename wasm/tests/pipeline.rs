@@ -82,7 +82,10 @@ fn synthesized_views_beat_the_bare_splat_on_the_sample() {
         assert!(est.image.as_slice().iter().all(|x| x.is_finite()));
     }
     let mean = gains.iter().sum::<f64>() / gains.len() as f64;
-    assert!(mean > 3.0, "mean gain over the bare splat {mean:.2} dB ({gains:?})");
+    assert!(
+        mean > 3.0,
+        "mean gain over the bare splat {mean:.2} dB ({gains:?})"
+    );
 }
 
 #[test]
@@ -102,7 +105,12 @@ fn bad_inputs_are_errors() {
     ));
     // Out of the room.
     assert!(matches!(
-        models.synthesize(&s.source, DVec3::new(40.0, 0.0, 0.0), DepthInput::Network, depth),
+        models.synthesize(
+            &s.source,
+            DVec3::new(40.0, 0.0, 0.0),
+            DepthInput::Network,
+            depth
+        ),
         Err(PipelineError::Geometry(_))
     ));
     // Not a network, and a description that disagrees with the files.
@@ -117,6 +125,12 @@ fn bad_inputs_are_errors() {
         Models::from_bytes(info, &encoder, None, &synth),
         Err(PipelineError::Info(_))
     ));
+    // A graph with the wrong number of inputs (the upsampling net where G_S belongs).
+    let upsample = std::fs::read(models_dir().join("upsample.onnx")).unwrap();
+    assert!(matches!(
+        Models::from_bytes(info, &encoder, Some(&upsample), &upsample),
+        Err(PipelineError::Model { name: "synth", .. })
+    ));
     let wrong = ModelInfo {
         height: 64,
         upsample: false,
@@ -127,9 +141,14 @@ fn bad_inputs_are_errors() {
         Err(PipelineError::Model { .. })
     ));
     // A panorama that is not a multiple of the networks' size.
-    assert!(models.fit_image(&FeatureMap::zeros(3, 100, 200).unwrap()).is_err());
+    assert!(
+        models
+            .fit_image(&FeatureMap::zeros(3, 100, 200).unwrap())
+            .is_err()
+    );
     let big = image_io::read_panorama(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/fixtures/real/bedroom_aligned.png"),
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../shared/fixtures/real/bedroom_aligned.png"),
     )
     .unwrap();
     assert_eq!(models.fit_image(&big).unwrap().height(), 128);

@@ -1,0 +1,41 @@
+//! Latency of the learned pipeline on the shipped networks (`models/`), natively, one thread:
+//! the encoder, and a whole synthesis (encoder, post-processing, upsampling, splat, layout maps,
+//! synthesis network) with estimated depth and layout, on the real bedroom panorama.
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use pnvs_core::{CameraHeight, DVec3};
+use pnvs_wasm::{DepthInput, LayoutInput, Models};
+
+fn bench(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let models = Models::load_dir(&root.join("../models")).expect("models/ loads");
+    let pano = pnvs_cli::image_io::read_panorama(
+        &root.join("../../shared/fixtures/real/bedroom_aligned.png"),
+    )
+    .expect("the real fixture");
+    let image = models.fit_image(&pano).unwrap();
+    let h = models.info().height;
+    let height = CameraHeight::new(1.6).unwrap();
+    let mut group = c.benchmark_group(format!("pipeline_{}x{h}", 2 * h));
+    group.sample_size(10);
+    group.bench_function("encoder", |b| b.iter(|| models.encode(&image).unwrap()));
+    group.bench_function("synthesize", |b| {
+        b.iter(|| {
+            models
+                .synthesize(
+                    &image,
+                    DVec3::new(0.3, 0.2, 0.0),
+                    DepthInput::Network,
+                    LayoutInput::Network(height),
+                )
+                .unwrap()
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
