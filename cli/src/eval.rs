@@ -227,7 +227,9 @@ pub fn downsample(sample: &mut Sample, f: usize) -> Result<()> {
     Ok(())
 }
 
-fn label(dir: &Path) -> String {
+/// The label of a set folder in tables and CSV: its last path component.
+#[must_use]
+pub fn label(dir: &Path) -> String {
     dir.file_name().map_or_else(
         || dir.display().to_string(),
         |n| n.to_string_lossy().into_owned(),

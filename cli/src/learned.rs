@@ -1,7 +1,7 @@
 //! Jobs of the learned pipeline (`pnvs-wasm`): quality of its depth and layout estimates on a
 //! dataset, and cycle consistency (there and back again) on a panorama without ground truth.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{Context, Result};
 use pnvs_core::{
@@ -195,10 +195,4 @@ pub fn cycle(
             f64::INFINITY
         },
     })
-}
-
-/// Default folder of the shipped networks: `models/` at the repository root.
-#[must_use]
-pub fn default_models() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models")
 }

@@ -568,16 +568,7 @@ fn run_eval(args: EvalArgs) -> Result<()> {
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
     let (scores, bad) = eval::run(&spec, threads)?;
-    let sets: Vec<String> = args
-        .data
-        .iter()
-        .map(|d| {
-            d.file_name().map_or_else(
-                || d.display().to_string(),
-                |n| n.to_string_lossy().into_owned(),
-            )
-        })
-        .collect();
+    let sets: Vec<String> = args.data.iter().map(|d| eval::label(d)).collect();
     let labels: Vec<String> = methods.iter().map(|&m| spec.label(m)).collect();
     print!("{}", eval::table(&scores, &sets, &labels));
     println!(
@@ -687,10 +678,7 @@ fn run_eval_structure(args: EvalStructureArgs) -> Result<()> {
         let iou = median(scores.iter().map(|s| s.iou_3d).collect());
         println!(
             "| {} | {} | {:.4} | {:.4} | {:.2} | {:.4} | {:.4} | {} | {} |",
-            dir.file_name().map_or_else(
-                || dir.display().to_string(),
-                |s| s.to_string_lossy().into_owned()
-            ),
+            eval::label(dir),
             scores.len(),
             mean(|s| s.abs_rel),
             mean(|s| s.rmse),
