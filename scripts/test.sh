@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets up what the checks need (idempotent, fast when present) and runs every check CI runs:
 # formatting, clippy -D warnings, all tests and doctests, docs, the core's no_std builds for a
-# bare-metal target and wasm32, PSNR/SSIM checked against scikit-image and the training package's
+# bare-metal target and wasm32, the file formats crate for wasm32, PSNR/SSIM checked against scikit-image and the training package's
 # tests (a few training steps, ONNX export run by tract, the splat against the core's golden
 # files) in a Python venv it creates, and the fuzz targets: every committed corpus replayed, then
 # each target fuzzed for FUZZ_SECONDS (default 20).
@@ -51,6 +51,9 @@ cargo build -p pnvs-core --no-default-features --target x86_64-unknown-none --lo
 cargo build -p pnvs-core --no-default-features --features alloc --target x86_64-unknown-none --locked
 cargo build -p pnvs-core --no-default-features --target wasm32-unknown-unknown --locked
 cargo build -p pnvs-core --no-default-features --features alloc --target wasm32-unknown-unknown --locked
+
+step "file formats for the browser"
+cargo build -p pnvs-formats --target wasm32-unknown-unknown --locked
 
 step "tests and doctests"
 cargo test --workspace --locked

@@ -6,13 +6,15 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use pnvs_core::{CameraHeight, CornerOptions, DVec3, FeatureMap, Room};
+use pnvs_formats::dataset::Axes;
 use pnvs_wasm::{DepthInput, Encoded, LayoutInput, Models};
 
-use crate::dataset::{self, Axes, Sample};
+use crate::files;
 use crate::fill::push_pull;
 use crate::metrics::{psnr, ssim};
+use crate::samples::{self, BadSample, Sample};
 use crate::warp::{WarpSettings, splat_view};
 
 /// A view synthesis method.
@@ -169,77 +171,10 @@ impl EvalSpec {
     }
 }
 
-/// Downsamples a sample by the integer factor `f`: colour by a box filter, depth by the nearest
-/// surface (the minimum of the valid readings in each block), layout points by scaling.
-///
-/// # Errors
-/// When the panorama size is not divisible by `f`.
-pub fn downsample(sample: &mut Sample, f: usize) -> Result<()> {
-    if f == 1 {
-        return Ok(());
-    }
-    let (c, h, w) = (
-        sample.source.channels(),
-        sample.source.height(),
-        sample.source.width(),
-    );
-    if h % f != 0 || w % f != 0 {
-        bail!("{}: {w}×{h} is not divisible by {f}", sample.name);
-    }
-    let (nh, nw) = (h / f, w / f);
-    let shrink = |img: &FeatureMap| -> Result<FeatureMap> {
-        let mut out = FeatureMap::zeros(c, nh, nw)?;
-        let src = img.as_slice();
-        let norm = 1.0 / (f * f) as f32;
-        for ch in 0..c {
-            for j in 0..nh {
-                for i in 0..nw {
-                    let mut s = 0.0;
-                    for dj in 0..f {
-                        for di in 0..f {
-                            s += src[ch * h * w + (j * f + dj) * w + i * f + di];
-                        }
-                    }
-                    out.as_mut_slice()[ch * nh * nw + j * nw + i] = s * norm;
-                }
-            }
-        }
-        Ok(out)
-    };
-    sample.source = shrink(&sample.source)?;
-    sample.target = shrink(&sample.target)?;
-    let mut depth = vec![0.0; nh * nw];
-    for j in 0..nh {
-        for i in 0..nw {
-            let valid = (0..f * f)
-                .map(|k| sample.source_depth[(j * f + k / f) * w + i * f + k % f])
-                .filter(|&d| d > 0.0);
-            depth[j * nw + i] = valid.fold(f32::INFINITY, f32::min);
-            if depth[j * nw + i] == f32::INFINITY {
-                depth[j * nw + i] = 0.0;
-            }
-        }
-    }
-    sample.source_depth = depth;
-    for p in &mut sample.source_layout {
-        *p /= f as f64;
-    }
-    Ok(())
-}
-
-/// The label of a set folder in tables and CSV: its last path component.
-#[must_use]
-pub fn label(dir: &Path) -> String {
-    dir.file_name().map_or_else(
-        || dir.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    )
-}
-
 /// Scores one split entry with every method.
 fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> Result<Vec<Score>> {
-    let mut sample = dataset::read_sample(dir, source, index)?;
-    downsample(&mut sample, spec.downsample)?;
+    let mut sample = samples::read_sample(dir, source, index)?;
+    sample.downsample(spec.downsample)?;
     let t = sample.translation(&spec.axes);
     let mut out = Vec::new();
     let mut encoded = None;
@@ -284,12 +219,12 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
 ///
 /// # Errors
 /// When a split file is unreadable, or with `strict`, at the first bad sample (in split order).
-pub fn run(spec: &EvalSpec, threads: usize) -> Result<(Vec<Score>, Vec<dataset::BadSample>)> {
+pub fn run(spec: &EvalSpec, threads: usize) -> Result<(Vec<Score>, Vec<BadSample>)> {
     let mut scores = Vec::new();
     let mut bad = Vec::new();
     for dir in &spec.data {
-        let set = label(dir);
-        let mut entries = dataset::read_split(dir, &spec.split)?;
+        let set = samples::set_label(dir);
+        let mut entries = files::read_split(dir, &spec.split)?;
         if let Some(limit) = spec.limit {
             entries.truncate(limit);
         }
@@ -302,10 +237,10 @@ pub fn run(spec: &EvalSpec, threads: usize) -> Result<(Vec<Score>, Vec<dataset::
                 s.spawn(|| {
                     loop {
                         let k = next.fetch_add(1, Ordering::Relaxed);
-                        let Some((source, index)) = entries.get(k) else {
+                        let Some(entry) = entries.get(k) else {
                             break;
                         };
-                        let result = score(spec, dir, &set, source, *index);
+                        let result = score(spec, dir, &set, &entry.source, entry.index);
                         let failed = result.is_err();
                         results.lock().expect("no panics while holding the lock")[k] = Some(result);
                         if failed && spec.strict {
@@ -318,19 +253,19 @@ pub fn run(spec: &EvalSpec, threads: usize) -> Result<(Vec<Score>, Vec<dataset::
             }
         });
         eprintln!();
-        for ((source, index), result) in entries
+        for (entry, result) in entries
             .iter()
             .zip(results.into_inner().expect("no poisoned lock"))
         {
             match result {
                 Some(Ok(s)) => scores.extend(s),
                 Some(Err(error)) => {
-                    let name = format!("{}/{source}_{index}", dir.display());
+                    let name = format!("{}/{}", dir.display(), entry.target());
                     if spec.strict {
                         return Err(error.context(name));
                     }
                     eprintln!("bad sample {name}: {error:#}");
-                    bad.push(dataset::BadSample { name, error });
+                    bad.push(BadSample { name, error });
                 }
                 None => {}
             }
@@ -398,12 +333,4 @@ pub fn csv(scores: &[Score]) -> String {
         .unwrap();
     }
     out
-}
-
-/// Writes `text` to `path`.
-///
-/// # Errors
-/// When the file cannot be written.
-pub fn save(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
 }

@@ -3,30 +3,37 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, bail, ensure};
-use image::{ImageReader, Limits};
-use pnvs_core::{Equirect, FeatureMap, FeatureMapRef};
+use image::{ImageDecoder, ImageReader};
+use pnvs_core::{Equirect, FeatureMap, FeatureMapRef, Limits};
 
-/// Largest decoded image accepted: 16384 × 8192 pixels, 1 GiB of decoder memory.
-fn limits() -> Limits {
-    let mut limits = Limits::default();
-    limits.max_image_width = Some(16_384);
-    limits.max_image_height = Some(8_192);
-    limits.max_alloc = Some(1 << 30);
-    limits
-}
-
+/// Opens and decodes an image with [`Limits::DEFAULT`]: the file size and the pixel count from
+/// the header are checked before anything is decoded, and the decoder may allocate at most
+/// 16 bytes per allowed pixel.
 fn open(path: &Path) -> Result<image::DynamicImage> {
-    let mut reader = ImageReader::open(path)
+    let limits = Limits::DEFAULT;
+    let bytes = std::fs::metadata(path)
+        .with_context(|| format!("cannot open {}", path.display()))?
+        .len();
+    limits
+        .check_image_file(bytes)
+        .with_context(|| format!("{}", path.display()))?;
+    let mut decoder = ImageReader::open(path)
         .with_context(|| format!("cannot open {}", path.display()))?
         .with_guessed_format()
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    reader.limits(limits());
-    reader.decode().with_context(|| {
-        format!(
-            "cannot decode {} (corrupt, unsupported or over the size limit)",
-            path.display()
-        )
-    })
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .into_decoder()
+        .with_context(|| format!("cannot decode {} (corrupt or unsupported)", path.display()))?;
+    let (w, h) = decoder.dimensions();
+    limits
+        .check_image(w, h)
+        .with_context(|| format!("{} is {w}×{h}", path.display()))?;
+    let mut decoder_limits = image::Limits::default();
+    decoder_limits.max_alloc = Some(16 * limits.image_pixels);
+    decoder
+        .set_limits(decoder_limits)
+        .with_context(|| format!("{}", path.display()))?;
+    image::DynamicImage::from_decoder(decoder)
+        .with_context(|| format!("cannot decode {} (corrupt or truncated)", path.display()))
 }
 
 fn grid_of(path: &Path, width: u32, height: u32) -> Result<Equirect> {
@@ -103,7 +110,22 @@ pub fn read_depth_mm(path: &Path, width: usize, height: usize) -> Result<Vec<f32
         depth.width(),
         depth.height()
     );
-    Ok(depth.pixels().map(|p| f32::from(p[0]) / 1000.0).collect())
+    let mut metres = vec![0.0; width * height];
+    pnvs_formats::depth::decode_mm(depth.as_raw(), &mut metres)?;
+    Ok(metres)
+}
+
+/// Writes a distance map in metres as a 16-bit millimetre PNG ([`pnvs_formats::depth`]).
+///
+/// # Errors
+/// When `depth` is not `grid`-sized or the file cannot be written.
+pub fn save_depth_mm(depth: &[f32], grid: Equirect, path: &Path) -> Result<()> {
+    let mut mm = vec![0u16; depth.len()];
+    pnvs_formats::depth::encode_mm(depth, &mut mm)?;
+    let image =
+        image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_raw(grid.width(), grid.height(), mm)
+            .with_context(|| format!("{}: the depth map is not {grid:?}", path.display()))?;
+    save(&image.into(), path)
 }
 
 /// Converts a 3-channel map in `[0, 1]` to an 8-bit RGB image (values clamped, rounded).

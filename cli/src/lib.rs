@@ -1,11 +1,15 @@
-//! The library behind the `pnvs` command: file formats and the jobs the subcommands run.
+//! The library behind the `pnvs` command, one module per job or concept; the file formats are
+//! [`pnvs_formats`], the geometry [`pnvs_core`], the networks [`pnvs_wasm`].
 
+pub mod cycle;
 pub mod dataset;
 pub mod eval;
+pub mod files;
 pub mod fill;
 pub mod image_io;
-pub mod layout_file;
-pub mod learned;
 pub mod maps;
 pub mod metrics;
+pub mod missing_rate;
+pub mod samples;
+pub mod structure;
 pub mod warp;

@@ -1,18 +1,26 @@
 //! `pnvs`: panoramic novel view synthesis from the command line.
 
+use std::num::NonZeroU32;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use pnvs_cli::dataset::{self, Axes, DatasetSpec, Set};
+use pnvs_cli::dataset::{self, DatasetSpec, Set};
 use pnvs_cli::eval::{self, EvalSpec, Method};
-use pnvs_cli::metrics;
+use pnvs_cli::missing_rate::{self, MissingRateSpec};
+use pnvs_cli::structure::{self, StructureSummary};
 use pnvs_cli::warp::{WarpInput, WarpSettings, warp};
-use pnvs_cli::{image_io, layout_file};
+use pnvs_cli::{files, image_io, metrics, samples};
 use pnvs_core::{
     CameraHeight, DVec3, Equirect, FeatureMap, Sigma, SplatOptions, WeightDepth, ZBuffer,
 };
+use pnvs_formats::dataset::Axes;
+use pnvs_formats::layout;
+use pnvs_wasm::Models;
+
+/// Camera height above the floor assumed when none is given, metres (a tripod at eye level).
+const DEFAULT_CAMERA_HEIGHT: f64 = 1.6;
 
 #[derive(Parser)]
 #[command(
@@ -63,7 +71,7 @@ struct SynthesizeArgs {
     #[arg(long)]
     layout: Option<PathBuf>,
     /// Camera height above the floor, metres.
-    #[arg(long, default_value_t = 1.6)]
+    #[arg(long, default_value_t = DEFAULT_CAMERA_HEIGHT)]
     camera_height: f64,
     /// Networks folder.
     #[arg(long, default_value = "models")]
@@ -108,7 +116,7 @@ struct LayoutMapsArgs {
     sigma: f64,
     /// World-to-camera axis mapping of the camera files, e.g. -y,x,z.
     #[arg(long, default_value = "x,y,z")]
-    axes: String,
+    axes: Axes,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -143,7 +151,7 @@ struct EvalArgs {
     methods: Vec<MethodArg>,
     /// Camera axes in terms of the dataset's world axes, e.g. -y,x,z.
     #[arg(long, default_value = "x,y,z")]
-    axes: String,
+    axes: Axes,
     /// Stop at the first bad sample instead of reporting it and going on.
     #[arg(long)]
     strict: bool,
@@ -180,7 +188,7 @@ struct LayoutArgs {
     #[arg(long)]
     corner: PathBuf,
     /// Camera height above the floor, metres (sets the scale).
-    #[arg(long, default_value_t = 1.6)]
+    #[arg(long, default_value_t = DEFAULT_CAMERA_HEIGHT)]
     camera_height: f64,
     /// Output layout file.
     #[arg(short, long)]
@@ -264,8 +272,8 @@ struct DatasetArgs {
     #[arg(long, default_value_t = 0)]
     first_scene: usize,
     /// Rays per pixel along each axis (anti-aliasing).
-    #[arg(long, default_value_t = 2)]
-    samples: u32,
+    #[arg(long, default_value = "2")]
+    samples: NonZeroU32,
     /// Render threads [default: all cores].
     #[arg(long)]
     threads: Option<usize>,
@@ -299,19 +307,14 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 fn run_dataset(args: DatasetArgs) -> Result<()> {
     let spec = DatasetSpec {
         out: args.out,
-        set: match args.set {
-            SetArg::Easy => Set::Easy,
-            SetArg::Hard => Set::Hard,
-        },
+        set: args.set.into(),
         scenes: args.scenes,
         seed: args.seed,
         grid: args.resolution,
         shard: args.shard,
         val_fraction: args.val_fraction,
         samples: args.samples,
-        threads: args
-            .threads
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from)),
+        threads: threads(args.threads),
         first_scene: args.first_scene,
     };
     let (panoramas, seconds) = dataset::write(&spec)?;
@@ -323,6 +326,46 @@ fn run_dataset(args: DatasetArgs) -> Result<()> {
         panoramas as f64 / seconds.max(1e-9)
     );
     Ok(())
+}
+
+impl From<SetArg> for Set {
+    fn from(set: SetArg) -> Self {
+        match set {
+            SetArg::Easy => Self::Easy,
+            SetArg::Hard => Self::Hard,
+        }
+    }
+}
+
+impl From<MethodArg> for Method {
+    fn from(method: MethodArg) -> Self {
+        match method {
+            MethodArg::Geometry => Self::Geometry,
+            MethodArg::GeometryFill => Self::GeometryFill,
+            MethodArg::Pnvs => Self::Pnvs,
+            MethodArg::PnvsGtDepth => Self::PnvsGtDepth,
+            MethodArg::PnvsGtDepthLayout => Self::PnvsGtDepthLayout,
+        }
+    }
+}
+
+impl From<WeightDepthArg> for WeightDepth {
+    fn from(depth: WeightDepthArg) -> Self {
+        match depth {
+            WeightDepthArg::Target => Self::Target,
+            WeightDepthArg::Source => Self::Source,
+        }
+    }
+}
+
+/// Worker threads: the given count, else every core.
+fn threads(given: Option<usize>) -> usize {
+    given.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
+}
+
+/// Loads the networks of `dir`, naming it on failure.
+fn load_models(dir: &Path) -> Result<Models> {
+    Models::load_dir(dir).with_context(|| format!("cannot load the networks in {}", dir.display()))
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -351,7 +394,7 @@ struct WarpArgs {
     /// Layout: Structured3D/HorizonNet layout.txt or HorizonNet JSON.
     #[arg(long)]
     layout: PathBuf,
-    /// Camera height above the floor, metres [default: from --camera, else 1.6].
+    /// Camera height above the floor, metres [default: from --camera, else 1.6 m].
     #[arg(long, conflicts_with = "camera", allow_hyphen_values = true)]
     camera_height: Option<f64>,
     /// PNVS camera file ("x y z" in millimetres, z the height above the floor).
@@ -401,20 +444,6 @@ fn parse_vec3(s: &str) -> Result<DVec3, String> {
     Ok(DVec3::new(number(x)?, number(y)?, number(z)?))
 }
 
-fn read_camera_height(path: &Path) -> Result<f64> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let values: Vec<f64> = text
-        .split_whitespace()
-        .map(str::parse)
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("{}: expected \"x y z\" in millimetres", path.display()))?;
-    let [_, _, z] = values.as_slice() else {
-        bail!("{}: expected three numbers \"x y z\"", path.display())
-    };
-    Ok(z / 1000.0)
-}
-
 fn sibling(out: &Path, suffix: &str) -> PathBuf {
     let stem = out
         .file_stem()
@@ -426,12 +455,11 @@ fn run_warp(args: WarpArgs) -> Result<()> {
     let started = Instant::now();
     let image = image_io::read_panorama(&args.image)?;
     let grid = image.grid()?;
-    let layout = layout_file::read(&args.layout, grid)
-        .with_context(|| format!("layout {}", args.layout.display()))?;
+    let layout = files::read_layout(&args.layout, grid)?;
     let height = match (args.camera_height, &args.camera) {
         (Some(h), _) => h,
-        (None, Some(path)) => read_camera_height(path)?,
-        (None, None) => 1.6,
+        (None, Some(path)) => files::read_camera(path)?.z,
+        (None, None) => DEFAULT_CAMERA_HEIGHT,
     };
     let camera_height = CameraHeight::new(height).context("--camera-height")?;
     let depth = args
@@ -446,15 +474,11 @@ fn run_warp(args: WarpArgs) -> Result<()> {
         },
         ZBufferArg::Hard => ZBuffer::Hard,
     };
-    let weight_depth = match args.weight_depth {
-        WeightDepthArg::Target => WeightDepth::Target,
-        WeightDepthArg::Source => WeightDepth::Source,
-    };
     let settings = WarpSettings {
         upsample: !args.no_upsample,
         splat: SplatOptions {
             zbuffer,
-            weight_depth,
+            weight_depth: args.weight_depth.into(),
             ..SplatOptions::default()
         },
         sigma: Sigma::new(args.sigma).context("--sigma")?,
@@ -522,40 +546,24 @@ fn run_warp(args: WarpArgs) -> Result<()> {
 }
 
 fn run_eval(args: EvalArgs) -> Result<()> {
-    let methods: Vec<Method> = args
-        .methods
-        .iter()
-        .map(|m| match m {
-            MethodArg::Geometry => Method::Geometry,
-            MethodArg::GeometryFill => Method::GeometryFill,
-            MethodArg::Pnvs => Method::Pnvs,
-            MethodArg::PnvsGtDepth => Method::PnvsGtDepth,
-            MethodArg::PnvsGtDepthLayout => Method::PnvsGtDepthLayout,
-        })
-        .collect();
+    let methods: Vec<Method> = args.methods.iter().map(|&m| m.into()).collect();
     let models = if methods.iter().any(|m| m.is_learned()) {
-        let models = pnvs_wasm::Models::load_dir(&args.models)
-            .with_context(|| format!("cannot load the networks in {}", args.models.display()))?;
-        Some(std::sync::Arc::new(models))
+        Some(std::sync::Arc::new(load_models(&args.models)?))
     } else {
         None
-    };
-    let weight_depth = match args.weight_depth {
-        WeightDepthArg::Target => WeightDepth::Target,
-        WeightDepthArg::Source => WeightDepth::Source,
     };
     anyhow::ensure!(args.downsample >= 1, "--downsample must be at least 1");
     let spec = EvalSpec {
         data: args.data.clone(),
         split: args.split,
         methods: methods.clone(),
-        axes: Axes::parse(&args.axes)?,
+        axes: args.axes,
         strict: args.strict,
         limit: args.limit,
         downsample: args.downsample,
         settings: WarpSettings {
             splat: SplatOptions {
-                weight_depth,
+                weight_depth: args.weight_depth.into(),
                 ..SplatOptions::default()
             },
             ..WarpSettings::default()
@@ -564,11 +572,8 @@ fn run_eval(args: EvalArgs) -> Result<()> {
         tag: args.tag.clone(),
     };
     let started = Instant::now();
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
-    let (scores, bad) = eval::run(&spec, threads)?;
-    let sets: Vec<String> = args.data.iter().map(|d| eval::label(d)).collect();
+    let (scores, bad) = eval::run(&spec, threads(args.threads))?;
+    let sets: Vec<String> = args.data.iter().map(|d| samples::set_label(d)).collect();
     let labels: Vec<String> = methods.iter().map(|&m| spec.label(m)).collect();
     print!("{}", eval::table(&scores, &sets, &labels));
     println!(
@@ -577,7 +582,7 @@ fn run_eval(args: EvalArgs) -> Result<()> {
         started.elapsed().as_secs_f64()
     );
     if let Some(path) = &args.csv {
-        eval::save(path, &eval::csv(&scores))?;
+        files::save_text(path, &eval::csv(&scores))?;
         println!("per-image scores: {}", path.display());
     }
     Ok(())
@@ -585,16 +590,14 @@ fn run_eval(args: EvalArgs) -> Result<()> {
 
 fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
     use pnvs_wasm::{DepthInput, LayoutInput};
-    let models = pnvs_wasm::Models::load_dir(&args.models)
-        .with_context(|| format!("cannot load the networks in {}", args.models.display()))?;
+    let models = load_models(&args.models)?;
     let full = image_io::read_panorama(&args.image)?;
     let image = models.fit_image(&full)?;
     let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
     let room;
     let layout = match &args.layout {
         Some(path) => {
-            let file = layout_file::read(path, full.grid()?)
-                .with_context(|| format!("{}", path.display()))?;
+            let file = files::read_layout(path, full.grid()?)?;
             room = pnvs_core::Room::from_corners(
                 full.grid()?,
                 &file.points,
@@ -614,7 +617,7 @@ fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
         )
     };
     if args.cycle {
-        let c = pnvs_cli::learned::cycle(
+        let c = pnvs_cli::cycle::cycle(
             &models,
             &image,
             args.translation,
@@ -652,43 +655,14 @@ fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
 }
 
 fn run_eval_structure(args: EvalStructureArgs) -> Result<()> {
-    let models = pnvs_wasm::Models::load_dir(&args.models)
-        .with_context(|| format!("cannot load the networks in {}", args.models.display()))?;
-    println!(
-        "| set | sources | depth AbsRel | depth RMSE (m) | corner error median (px) | 3D IoU mean | 3D IoU median | no fit | cuboid |"
-    );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    let models = load_models(&args.models)?;
+    let mut rows = Vec::new();
     for dir in &args.data {
-        let scores = pnvs_cli::learned::structure_scores(
-            &models,
-            dir,
-            &args.split,
-            args.downsample,
-            args.limit,
-        )?;
-        let n = scores.len().max(1) as f64;
-        let mean = |f: fn(&pnvs_cli::learned::StructureScore) -> f64| {
-            scores.iter().map(f).sum::<f64>() / n
-        };
-        let median = |mut v: Vec<f64>| {
-            v.sort_by(f64::total_cmp);
-            v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
-        };
-        let corners = median(scores.iter().filter_map(|s| s.corner_error).collect());
-        let iou = median(scores.iter().map(|s| s.iou_3d).collect());
-        println!(
-            "| {} | {} | {:.4} | {:.4} | {:.2} | {:.4} | {:.4} | {} | {} |",
-            eval::label(dir),
-            scores.len(),
-            mean(|s| s.abs_rel),
-            mean(|s| s.rmse),
-            corners,
-            mean(|s| s.iou_3d),
-            iou,
-            scores.iter().filter(|s| s.corner_error.is_none()).count(),
-            scores.iter().filter(|s| s.cuboid_fallback).count(),
-        );
+        let scores =
+            structure::structure_scores(&models, dir, &args.split, args.downsample, args.limit)?;
+        rows.push((samples::set_label(dir), StructureSummary::of(&scores)));
     }
+    print!("{}", structure::table(&rows));
     Ok(())
 }
 
@@ -700,7 +674,7 @@ fn run_layout_maps(args: LayoutMapsArgs) -> Result<()> {
         dir: &args.data,
         grid,
         sigma: Sigma::new(args.sigma).context("--sigma")?,
-        axes: Axes::parse(&args.axes)?,
+        axes: args.axes,
     })?;
     println!(
         "drew the layout maps of {written} views ({w}×{h}) in {:.1} s",
@@ -724,11 +698,11 @@ fn run_layout(args: LayoutArgs) -> Result<()> {
     let mut points = vec![pnvs_core::DVec2::ZERO; 2 * fit.room.corners().len()];
     fit.room.layout_points(grid, &mut points)?;
     let text = if args.json {
-        layout_file::format_json(&points, grid, fit.room.ceiling_z() / h.get())
+        layout::format_json(&points, grid, fit.room.ceiling_z() / h.get())
     } else {
-        layout_file::format_txt(&points)
+        layout::format_txt(&points)
     };
-    eval::save(&args.out, &text)?;
+    files::save_text(&args.out, &text)?;
     println!(
         "{} corners{}, floor {:.2} m², ceiling {:.2} m above the camera, confidence {:.3}: {}",
         fit.room.corners().len(),
@@ -755,86 +729,18 @@ fn run_metrics(args: MetricsArgs) -> Result<()> {
 }
 
 fn run_missing_rate(args: MissingRateArgs) -> Result<()> {
-    let mut entries = dataset::read_split(&args.data, &args.split)?;
-    entries.dedup_by(|a, b| a.0 == b.0);
-    if let Some(limit) = args.limit {
-        entries.truncate(limit);
-    }
-    let mut rows = String::from("distance_m,upsampling,missing_rate,count\n");
-    println!("| distance (m) | missing, no upsampling | missing, 2× upsampling | views |");
-    println!("|---|---|---|---|");
-    let mut sums = vec![[0.0f64; 2]; args.distances.len()];
-    let mut counts = vec![0usize; args.distances.len()];
-    for (n, (source, index)) in entries.iter().enumerate() {
-        let mut sample = dataset::read_sample(&args.data, source, *index)?;
-        eval::downsample(&mut sample, args.downsample.max(1))?;
-        let grid = sample.source.grid()?;
-        let room = pnvs_core::Room::from_corners(
-            grid,
-            &sample.source_layout,
-            CameraHeight::new(sample.camera_height())?,
-            pnvs_core::CornerOptions::default(),
-        )
-        .with_context(|| format!("{source}: layout"))?;
-        let mut rng = pnvs_synth::Rng::stream(n as u64, 17);
-        for (k, &d) in args.distances.iter().enumerate() {
-            let mut found = 0;
-            for _ in 0..200 {
-                if found == args.directions {
-                    break;
-                }
-                let (az, el) = (
-                    rng.range(0.0, std::f64::consts::TAU),
-                    rng.range(-15.0f64, 15.0).to_radians(),
-                );
-                let t = DVec3::new(az.cos() * el.cos(), az.sin() * el.cos(), el.sin()) * d;
-                let clear = [
-                    DVec3::ZERO,
-                    DVec3::X * 0.3,
-                    -DVec3::X * 0.3,
-                    DVec3::Y * 0.3,
-                    -DVec3::Y * 0.3,
-                ]
-                .iter()
-                .all(|&o| room.contains(t + o));
-                if !clear {
-                    continue;
-                }
-                found += 1;
-                for (u, upsample) in [false, true].into_iter().enumerate() {
-                    let settings = WarpSettings {
-                        upsample,
-                        ..WarpSettings::default()
-                    };
-                    let out = pnvs_cli::warp::splat_view(
-                        &sample.source,
-                        &sample.source_depth,
-                        t,
-                        &settings,
-                    )?;
-                    sums[k][u] +=
-                        out.holes.iter().filter(|&&h| h).count() as f64 / out.holes.len() as f64;
-                }
-                counts[k] += 1;
-            }
-        }
-        eprint!("\r{}/{} sources", n + 1, entries.len());
-    }
-    eprintln!();
-    for (k, &d) in args.distances.iter().enumerate() {
-        let c = counts[k].max(1) as f64;
-        println!(
-            "| {d:.2} | {:.2}% | {:.2}% | {} |",
-            100.0 * sums[k][0] / c,
-            100.0 * sums[k][1] / c,
-            counts[k]
-        );
-        for (u, name) in ["none", "2x"].iter().enumerate() {
-            rows.push_str(&format!("{d},{name},{:.6},{}\n", sums[k][u] / c, counts[k]));
-        }
-    }
+    anyhow::ensure!(args.downsample >= 1, "--downsample must be at least 1");
+    let rates = missing_rate::measure(&MissingRateSpec {
+        dir: &args.data,
+        split: &args.split,
+        distances: &args.distances,
+        directions: args.directions,
+        limit: args.limit,
+        downsample: args.downsample,
+    })?;
+    print!("{}", missing_rate::table(&rates));
     if let Some(path) = &args.csv {
-        eval::save(path, &rows)?;
+        files::save_text(path, &missing_rate::csv(&rates))?;
         println!("written: {}", path.display());
     }
     Ok(())

@@ -17,8 +17,9 @@ use pnvs_core::{
     draw_corners,
 };
 
-use crate::dataset::{self, Axes};
-use crate::{image_io, layout_file};
+use pnvs_formats::dataset::Axes;
+
+use crate::{files, image_io};
 
 /// What [`write()`] draws.
 #[derive(Clone, Debug)]
@@ -80,9 +81,8 @@ pub fn source_room(dir: &Path, source: &str) -> Result<(Room, DVec3)> {
         .with_context(|| format!("cannot read {}", image_path.display()))?;
     let grid = Equirect::new(w, h).with_context(|| format!("{}", image_path.display()))?;
     let layout_path = dir.join(format!("source_layout/{source}.txt"));
-    let layout = layout_file::read(&layout_path, grid)
-        .with_context(|| format!("{}", layout_path.display()))?;
-    let camera = dataset::read_camera(&dir.join(format!("source_camera/{source}.txt")))?;
+    let layout = files::read_layout(&layout_path, grid)?;
+    let camera = files::read_camera(&dir.join(format!("source_camera/{source}.txt")))?;
     let height = CameraHeight::new(camera.z)
         .with_context(|| format!("{source}: camera height {} m", camera.z))?;
     let room = Room::from_corners(grid, &layout.points, height, CornerOptions::default())
@@ -100,8 +100,8 @@ pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
     let mut targets: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     for split in ["train", "val"] {
         if spec.dir.join(format!("{split}.txt")).exists() {
-            for (source, index) in dataset::read_split(spec.dir, split)? {
-                targets.entry(source).or_default().push(index);
+            for entry in files::read_split(spec.dir, split)? {
+                targets.entry(entry.source).or_default().push(entry.index);
             }
         }
     }
@@ -131,7 +131,7 @@ pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
         written += 1;
         for index in indices {
             let name = format!("{source}_{index}");
-            let target = dataset::read_camera(&spec.dir.join(format!("target_camera/{name}.txt")))?;
+            let target = files::read_camera(&spec.dir.join(format!("target_camera/{name}.txt")))?;
             let t = spec.axes.apply(target - camera);
             let moved = room
                 .moved(t)
@@ -157,13 +157,13 @@ mod tests {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/pnvs/hard");
         let (room, camera) = source_room(&dir, "scene_00000_809176").unwrap();
         let target =
-            dataset::read_camera(&dir.join("target_camera/scene_00000_809176_0.txt")).unwrap();
+            files::read_camera(&dir.join("target_camera/scene_00000_809176_0.txt")).unwrap();
         let moved = room.moved(target - camera).unwrap();
         let grid = Equirect::new(256, 128).unwrap();
         let maps = draw(&moved, grid, Sigma::default()).unwrap();
         // Every visible target corner of the stored layout lies on a bright pixel of C.
         let file =
-            layout_file::read(&dir.join("target_layout/scene_00000_809176_0.txt"), grid).unwrap();
+            files::read_layout(&dir.join("target_layout/scene_00000_809176_0.txt"), grid).unwrap();
         let c = maps.corner.as_slice();
         let mut bright = 0;
         for p in &file.points {

@@ -436,7 +436,7 @@ fn layout_fits_maps_of_the_bedroom() {
     };
     let dir = scratch("layout");
     let grid = Equirect::new(1024, 512).unwrap();
-    let given = pnvs_cli::layout_file::read(&fixture("bedroom_aligned.layout.json"), grid)
+    let given = pnvs_cli::files::read_layout(&fixture("bedroom_aligned.layout.json"), grid)
         .unwrap()
         .points;
     let room = Room::from_corners(
@@ -488,7 +488,7 @@ fn layout_fits_maps_of_the_bedroom() {
             "{}",
             String::from_utf8_lossy(&result.stdout)
         );
-        let points = pnvs_cli::layout_file::read(&out, grid).unwrap().points;
+        let points = pnvs_cli::files::read_layout(&out, grid).unwrap().points;
         assert_eq!(points.len(), given.len());
         // Same corners as the given layout (polygon order may start elsewhere).
         for p in &given {

@@ -4,8 +4,8 @@
 //! ([`FeatureMap`], with the `alloc` feature) and two borrowed views, so an embedder can hand the
 //! core its own memory.
 
-use crate::Error;
 use crate::coords::Equirect;
+use crate::error::{self, Buffer, Error, LimitExceeded};
 
 /// The number of elements of a `channels × height × width` map, with checked arithmetic.
 fn element_count(channels: usize, height: usize, width: usize) -> Result<usize, Error> {
@@ -15,22 +15,19 @@ fn element_count(channels: usize, height: usize, width: usize) -> Result<usize, 
         .ok_or(Error::ShapeOverflow)
 }
 
+/// The index range of plane `c` of planes of `n` elements, `None` when it overflows `usize`
+/// (then it is past the end of any buffer).
+fn plane_range(c: usize, n: usize) -> Option<core::ops::Range<usize>> {
+    let start = c.checked_mul(n)?;
+    Some(start..start.checked_add(n)?)
+}
+
 fn check_shape(len: usize, channels: usize, height: usize, width: usize) -> Result<(), Error> {
     if channels == 0 || height == 0 || width == 0 {
-        return Err(Error::OutOfRange {
-            what: "feature map shape",
-            allowed: "non-zero in every dimension",
-        });
+        return Err(Error::EmptyShape);
     }
     let expected = element_count(channels, height, width)?;
-    if len != expected {
-        return Err(Error::BufferLength {
-            what: "feature map",
-            expected,
-            actual: len,
-        });
-    }
-    Ok(())
+    error::length(Buffer::FeatureMap, len, expected)
 }
 
 macro_rules! shape_accessors {
@@ -46,8 +43,7 @@ macro_rules! shape_accessors {
         /// ```
         #[must_use]
         pub fn channel(&self, c: usize) -> Option<&[f32]> {
-            let n = self.plane_len();
-            self.data.get(c * n..(c + 1) * n)
+            self.data.get(plane_range(c, self.plane_len())?)
         }
 
         /// Number of channels `C`.
@@ -117,9 +113,10 @@ macro_rules! shape_accessors {
         /// ```
         pub fn grid(&self) -> Result<Equirect, Error> {
             let (Ok(w), Ok(h)) = (u32::try_from(self.width), u32::try_from(self.height)) else {
+                // usize is at most 64 bits on every target Rust supports.
                 return Err(Error::Grid {
-                    width: u32::MAX,
-                    height: u32::MAX,
+                    width: self.width as u64,
+                    height: self.height as u64,
                 });
             };
             Equirect::new(w, h)
@@ -149,7 +146,7 @@ impl<'a> FeatureMapRef<'a> {
     /// Wraps `data` as a `channels × height × width` map.
     ///
     /// # Errors
-    /// [`Error::OutOfRange`] for a zero dimension, [`Error::ShapeOverflow`] when the element count
+    /// [`Error::EmptyShape`] for a zero dimension, [`Error::ShapeOverflow`] when the element count
     /// overflows, [`Error::BufferLength`] when `data.len()` differs from it.
     ///
     /// # Examples
@@ -196,8 +193,7 @@ impl<'a> FeatureMapRef<'a> {
     /// ```
     #[must_use]
     pub fn plane(&self, c: usize) -> Option<&'a [f32]> {
-        let n = self.plane_len();
-        self.data.get(c * n..(c + 1) * n)
+        self.data.get(plane_range(c, self.plane_len())?)
     }
 
     shape_accessors!();
@@ -287,8 +283,7 @@ impl<'a> FeatureMapMut<'a> {
     /// ```
     #[must_use]
     pub fn channel_mut(&mut self, c: usize) -> Option<&mut [f32]> {
-        let n = self.plane_len();
-        self.data.get_mut(c * n..(c + 1) * n)
+        self.data.get_mut(plane_range(c, self.plane_len())?)
     }
 
     /// A read-only view of the same memory.
@@ -362,8 +357,9 @@ impl FeatureMap {
     /// A map of zeros.
     ///
     /// # Errors
-    /// [`Error::OutOfRange`] for a zero dimension or more than [`Self::MAX_ELEMENTS`] elements
-    /// (checked before allocating), [`Error::ShapeOverflow`] on overflow.
+    /// [`Error::EmptyShape`] for a zero dimension, [`Error::Limit`] for more than
+    /// [`Self::MAX_ELEMENTS`] elements (checked before allocating), [`Error::ShapeOverflow`] on
+    /// overflow.
     ///
     /// # Examples
     /// ```
@@ -373,17 +369,15 @@ impl FeatureMap {
     /// ```
     pub fn zeros(channels: usize, height: usize, width: usize) -> Result<Self, Error> {
         if channels == 0 || height == 0 || width == 0 {
-            return Err(Error::OutOfRange {
-                what: "feature map shape",
-                allowed: "non-zero in every dimension",
-            });
+            return Err(Error::EmptyShape);
         }
         let n = element_count(channels, height, width)?;
         if n > Self::MAX_ELEMENTS {
-            return Err(Error::OutOfRange {
-                what: "feature map size",
-                allowed: "at most 2^30 elements",
-            });
+            return Err(LimitExceeded::MapElements {
+                elements: n,
+                max: Self::MAX_ELEMENTS,
+            }
+            .into());
         }
         Ok(Self {
             data: alloc::vec![0.0; n],
@@ -500,8 +494,8 @@ impl FeatureMap {
 /// becomes four splatted points and the target has fewer holes.
 ///
 /// # Errors
-/// [`Error::ShapeMismatch`] unless `dst` has the channels of `src` and exactly twice its height
-/// and width.
+/// [`Error::Channels`] unless `dst` has the channels of `src`, [`Error::Size`] unless it has
+/// exactly twice its height and width.
 ///
 /// # Examples
 /// ```
@@ -516,9 +510,13 @@ impl FeatureMap {
 /// assert_eq!(dst, [1.0, 1.0, 2.0, 2.0, 1.0, 1.0, 2.0, 2.0]);
 /// ```
 pub fn upsample_nearest_2x(src: FeatureMapRef<'_>, dst: FeatureMapMut<'_>) -> Result<(), Error> {
-    if dst.channels != src.channels || dst.height != 2 * src.height || dst.width != 2 * src.width {
-        return Err(Error::ShapeMismatch {
-            what: "upsampled map must have the same channels and twice the height and width",
+    error::channels(Buffer::Upsampled, dst.channels, src.channels)?;
+    let expected = [2 * src.height, 2 * src.width];
+    if [dst.height, dst.width] != expected {
+        return Err(Error::Size {
+            buffer: Buffer::Upsampled,
+            expected,
+            actual: [dst.height, dst.width],
         });
     }
     let (w, dw) = (src.width, dst.width);
@@ -547,12 +545,26 @@ mod tests {
     use super::*;
 
     #[test]
+    fn channel_index_overflow_is_none() {
+        // c·n overflows usize: wrapping would land on channel 0 of this two-pixel map.
+        let data = [1.0f32, 2.0];
+        let map = FeatureMapRef::from_slice(&data, 1, 1, 2).unwrap();
+        assert_eq!(map.channel(1 << 63), None);
+        assert_eq!(map.plane(1 << 63), None);
+        assert_eq!(map.channel(usize::MAX), None);
+        let mut data = [1.0f32, 2.0];
+        let mut map = FeatureMapMut::from_slice(&mut data, 1, 1, 2).unwrap();
+        assert_eq!(map.channel_mut(1 << 63), None);
+        assert_eq!(map.channel(0), Some(&[1.0, 2.0][..]));
+    }
+
+    #[test]
     fn shapes_are_checked() {
         let data = [0.0f32; 12];
         assert!(FeatureMapRef::from_slice(&data, 1, 3, 4).is_ok());
         assert!(matches!(
             FeatureMapRef::from_slice(&data, 1, 0, 4),
-            Err(Error::OutOfRange { .. })
+            Err(Error::EmptyShape)
         ));
         assert!(matches!(
             FeatureMapRef::from_slice(&data, 2, 3, 4),
@@ -573,8 +585,21 @@ mod tests {
         let src = [0.0f32; 8];
         let mut dst = [0.0f32; 32];
         let s = FeatureMapRef::from_slice(&src, 1, 2, 4).unwrap();
-        assert!(
-            upsample_nearest_2x(s, FeatureMapMut::from_slice(&mut dst, 2, 2, 8).unwrap()).is_err()
+        assert_eq!(
+            upsample_nearest_2x(s, FeatureMapMut::from_slice(&mut dst, 2, 2, 8).unwrap()),
+            Err(Error::Channels {
+                buffer: Buffer::Upsampled,
+                expected: 1,
+                actual: 2
+            })
+        );
+        assert_eq!(
+            upsample_nearest_2x(s, FeatureMapMut::from_slice(&mut dst, 1, 2, 16).unwrap()),
+            Err(Error::Size {
+                buffer: Buffer::Upsampled,
+                expected: [4, 8],
+                actual: [2, 16]
+            })
         );
         assert!(
             upsample_nearest_2x(s, FeatureMapMut::from_slice(&mut dst, 1, 4, 8).unwrap()).is_ok()

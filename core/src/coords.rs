@@ -14,7 +14,7 @@
 use glam::{DVec2, DVec3};
 
 use crate::error::finite;
-use crate::{Error, math};
+use crate::{Error, Param, math};
 
 /// A validated equirectangular grid: `W = 2H`, `0 < H ≤ MAX_HEIGHT`.
 ///
@@ -60,13 +60,10 @@ impl LonLat {
     /// assert!(pnvs_core::LonLat::new(f64::NAN, 0.0).is_err());
     /// ```
     pub fn new(lon: f64, lat: f64) -> Result<Self, Error> {
-        let lon = finite(lon, "longitude")?;
-        let lat = finite(lat, "latitude")?;
+        let lon = finite(lon, Param::Longitude)?;
+        let lat = finite(lat, Param::Latitude)?;
         if math::abs(lat) > math::FRAC_PI_2 {
-            return Err(Error::OutOfRange {
-                what: "latitude",
-                allowed: "within [−π/2, π/2]",
-            });
+            return Err(Error::OutOfRange(Param::Latitude));
         }
         Ok(Self {
             lon: math::wrap_angle(lon),
@@ -124,15 +121,10 @@ impl LonLat {
     /// ```
     pub fn from_vector(v: DVec3) -> Result<Self, Error> {
         if !v.is_finite() {
-            return Err(Error::NonFinite {
-                what: "direction vector",
-            });
+            return Err(Error::NonFinite(Param::Direction));
         }
         if v == DVec3::ZERO {
-            return Err(Error::OutOfRange {
-                what: "direction vector",
-                allowed: "non-zero",
-            });
+            return Err(Error::OutOfRange(Param::Direction));
         }
         Ok(lonlat_of(v))
     }
@@ -187,7 +179,10 @@ impl Equirect {
     /// ```
     pub const fn new(width: u32, height: u32) -> Result<Self, Error> {
         if height == 0 || height > Self::MAX_HEIGHT || width != 2 * height {
-            return Err(Error::Grid { width, height });
+            return Err(Error::Grid {
+                width: width as u64,
+                height: height as u64,
+            });
         }
         Ok(Self { width, height })
     }
@@ -204,8 +199,8 @@ impl Equirect {
     pub const fn with_height(height: u32) -> Result<Self, Error> {
         if height > Self::MAX_HEIGHT {
             return Err(Error::Grid {
-                width: u32::MAX,
-                height,
+                width: 2 * height as u64,
+                height: height as u64,
             });
         }
         Self::new(2 * height, height)
@@ -297,15 +292,10 @@ impl Equirect {
     /// ```
     pub fn uv_to_lonlat(self, uv: DVec2) -> Result<LonLat, Error> {
         if !uv.is_finite() {
-            return Err(Error::NonFinite {
-                what: "image coordinates",
-            });
+            return Err(Error::NonFinite(Param::ImagePoint));
         }
         if !(0.0..=f64::from(self.height)).contains(&uv.y) {
-            return Err(Error::OutOfRange {
-                what: "image row v",
-                allowed: "within [0, H]",
-            });
+            return Err(Error::OutOfRange(Param::ImageRow));
         }
         let u = math::rem_euclid(uv.x, f64::from(self.width));
         Ok(LonLat {
@@ -374,12 +364,9 @@ impl Equirect {
     /// assert_eq!(p, glam::DVec3::new(0.0, 3.0, 0.0));
     /// ```
     pub fn uv_to_point(self, uv: DVec2, distance: f64) -> Result<DVec3, Error> {
-        let r = finite(distance, "distance")?;
+        let r = finite(distance, Param::Distance)?;
         if r < 0.0 {
-            return Err(Error::OutOfRange {
-                what: "distance",
-                allowed: "non-negative",
-            });
+            return Err(Error::OutOfRange(Param::Distance));
         }
         Ok(self.uv_to_direction(uv)? * r)
     }
@@ -454,9 +441,7 @@ impl Warp {
     /// ```
     pub fn new(source: Equirect, target: Equirect, translation: DVec3) -> Result<Self, Error> {
         if !translation.is_finite() {
-            return Err(Error::NonFinite {
-                what: "translation",
-            });
+            return Err(Error::NonFinite(Param::Translation));
         }
         Ok(Self {
             source,
@@ -603,11 +588,25 @@ mod tests {
     #[test]
     fn bad_input_is_rejected() {
         let g = Equirect::new(8, 4).unwrap();
-        assert!(g.uv_to_lonlat(DVec2::new(f64::NAN, 1.0)).is_err());
-        assert!(g.uv_to_lonlat(DVec2::new(1.0, 4.5)).is_err());
-        assert!(g.direction_to_uv(DVec3::ZERO).is_err());
-        assert!(g.uv_to_point(DVec2::new(1.0, 1.0), -1.0).is_err());
-        assert!(Warp::new(g, g, DVec3::new(f64::INFINITY, 0.0, 0.0)).is_err());
+        let e = |param| Some(Error::NonFinite(param));
+        let r = |param| Some(Error::OutOfRange(param));
+        assert_eq!(
+            g.uv_to_lonlat(DVec2::new(f64::NAN, 1.0)).err(),
+            e(Param::ImagePoint)
+        );
+        assert_eq!(
+            g.uv_to_lonlat(DVec2::new(1.0, 4.5)).err(),
+            r(Param::ImageRow)
+        );
+        assert_eq!(g.direction_to_uv(DVec3::ZERO).err(), r(Param::Direction));
+        assert_eq!(
+            g.uv_to_point(DVec2::new(1.0, 1.0), -1.0).err(),
+            r(Param::Distance)
+        );
+        assert_eq!(
+            Warp::new(g, g, DVec3::new(f64::INFINITY, 0.0, 0.0)).err(),
+            e(Param::Translation)
+        );
         let w = Warp::new(g, g, DVec3::Y).unwrap();
         assert!(
             w.map(DVec2::new(4.0, 2.0), 1.0).is_none(),
@@ -615,6 +614,12 @@ mod tests {
         );
         assert!(w.map(DVec2::new(4.0, 2.0), 0.0).is_none());
         assert!(w.map(DVec2::new(4.0, 2.0), f64::NAN).is_none());
-        assert!(Equirect::with_height(u32::MAX).is_err());
+        assert_eq!(
+            Equirect::with_height(u32::MAX),
+            Err(Error::Grid {
+                width: 2 * u64::from(u32::MAX),
+                height: u64::from(u32::MAX)
+            })
+        );
     }
 }

@@ -14,7 +14,7 @@
 
 use glam::DVec2;
 
-use crate::error::finite;
+use crate::error::{self, Buffer, Param, finite};
 use crate::room::{ProjectedCorner, VisibleSpan};
 use crate::{Equirect, Error, FeatureMapMut, MAX_CORNERS, Room, math};
 
@@ -50,12 +50,9 @@ impl Sigma {
     /// assert!(pnvs_core::Sigma::new(-1.0).is_err());
     /// ```
     pub fn new(sigma: f64) -> Result<Self, Error> {
-        let sigma = finite(sigma, "sigma")?;
+        let sigma = finite(sigma, Param::Sigma)?;
         if !(sigma > 0.0 && sigma <= Self::MAX) {
-            return Err(Error::OutOfRange {
-                what: "sigma",
-                allowed: "within (0, 64] pixels",
-            });
+            return Err(Error::OutOfRange(Param::Sigma));
         }
         Ok(Self(sigma))
     }
@@ -125,11 +122,11 @@ impl Canvas<'_> {
     }
 }
 
-fn canvas<'a>(map: &'a mut FeatureMapMut<'_>, c: usize, sigma: Sigma) -> Canvas<'a> {
-    let (width, height) = (map.width(), map.height());
+/// A canvas over one `width × height` plane of a map.
+fn canvas(plane: &mut [f32], width: usize, height: usize, sigma: Sigma) -> Canvas<'_> {
     let s = sigma.get();
     Canvas {
-        plane: map.channel_mut(c).unwrap_or_default(),
+        plane,
         width,
         height,
         inv_two_sigma2: 1.0 / (2.0 * s * s),
@@ -137,22 +134,11 @@ fn canvas<'a>(map: &'a mut FeatureMapMut<'_>, c: usize, sigma: Sigma) -> Canvas<
     }
 }
 
-fn check_map(
-    map: &FeatureMapMut<'_>,
-    channels: usize,
-    what: &'static str,
-) -> Result<Equirect, Error> {
-    if map.channels() != channels {
-        return Err(Error::ShapeMismatch { what });
-    }
-    map.grid()
-}
-
-fn project(room: &Room, grid: Equirect) -> ([ProjectedCorner; MAX_CORNERS], usize) {
+fn project(room: &Room, grid: Equirect) -> Result<([ProjectedCorner; MAX_CORNERS], usize), Error> {
     let mut corners = [ProjectedCorner::default(); MAX_CORNERS];
     // The buffer holds MAX_CORNERS, the most a room has.
-    let n = room.project_corners(grid, &mut corners).unwrap_or(0);
-    (corners, n)
+    let n = room.project_corners(grid, &mut corners)?;
+    Ok((corners, n))
 }
 
 /// Draws the boundary map B of `room` seen from its camera into a 3-channel map (module docs).
@@ -160,7 +146,8 @@ fn project(room: &Room, grid: Equirect) -> ([ProjectedCorner; MAX_CORNERS], usiz
 /// The map is overwritten; its size is any `W = 2H` grid.
 ///
 /// # Errors
-/// [`Error::ShapeMismatch`] unless `out` has 3 channels, [`Error::Grid`] unless it is `W = 2H`.
+/// [`Error::Channels`] unless `out` has 3 channels, [`Error::Grid`] unless it is `W = 2H`,
+/// [`Error::NoWallHit`] as [`Room::nearest_wall`].
 ///
 /// # Examples
 /// ```
@@ -176,18 +163,22 @@ fn project(room: &Room, grid: Equirect) -> ([ProjectedCorner; MAX_CORNERS], usiz
 /// assert!(b.as_slice().iter().all(|&x| (0.0..=1.0).contains(&x)));
 /// ```
 pub fn draw_boundaries(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) -> Result<(), Error> {
-    let grid = check_map(&out, 3, "boundary map must have 3 channels")?;
-    out.as_mut_slice().fill(0.0);
+    error::channels(Buffer::BoundaryMap, out.channels(), 3)?;
+    let grid = out.grid()?;
+    let (width, height, plane_len) = (out.width(), out.height(), out.plane_len());
+    let data = out.as_mut_slice();
+    data.fill(0.0);
     let w = f64::from(grid.width());
 
-    let (corners, n) = project(room, grid);
-    let mut walls = canvas(&mut out, 0, sigma);
+    let (corners, n) = project(room, grid)?;
+    let (walls, curves) = data.split_at_mut(plane_len);
+    let mut walls = canvas(walls, width, height, sigma);
     for c in corners[..n].iter().filter(|c| c.visible) {
         walls.segment(c.ceiling, c.floor);
     }
 
     let mut spans = [VisibleSpan::default(); MAX_CORNERS];
-    let count = room.visible_spans(&mut spans).unwrap_or(0);
+    let count = room.visible_spans(&mut spans)?;
     let point = |span: &VisibleSpan, lon: f64| {
         let (s, c) = math::sin_cos(lon);
         let rho = room.distance_to_wall_line(span.wall, DVec2::new(s, c));
@@ -195,8 +186,8 @@ pub fn draw_boundaries(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) ->
         let u = (lon / math::TAU + 0.5) * w;
         (DVec2::new(u, vc), DVec2::new(u, vf))
     };
-    for channel in [1, 2] {
-        let mut curve = canvas(&mut out, channel, sigma);
+    for (channel, plane) in [1, 2].into_iter().zip(curves.chunks_exact_mut(plane_len)) {
+        let mut curve = canvas(plane, width, height, sigma);
         let pick = |pair: (DVec2, DVec2)| if channel == 1 { pair.0 } else { pair.1 };
         for span in &spans[..count] {
             let steps = math::ceil((span.end - span.start) / math::TAU * w).max(1.0) as usize;
@@ -230,7 +221,7 @@ pub fn draw_boundaries(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) ->
 /// ceiling and floor ends of every visible corner (module docs). The map is overwritten.
 ///
 /// # Errors
-/// [`Error::ShapeMismatch`] unless `out` has 1 channel, [`Error::Grid`] unless it is `W = 2H`.
+/// [`Error::Channels`] unless `out` has 1 channel, [`Error::Grid`] unless it is `W = 2H`.
 ///
 /// # Examples
 /// ```
@@ -244,10 +235,13 @@ pub fn draw_boundaries(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) ->
 /// assert!(peak > 0.6 && peak <= 1.0);
 /// ```
 pub fn draw_corners(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) -> Result<(), Error> {
-    let grid = check_map(&out, 1, "corner map must have 1 channel")?;
-    out.as_mut_slice().fill(0.0);
-    let (corners, n) = project(room, grid);
-    let mut canvas = canvas(&mut out, 0, sigma);
+    error::channels(Buffer::CornerMap, out.channels(), 1)?;
+    let grid = out.grid()?;
+    let (width, height) = (out.width(), out.height());
+    let (corners, n) = project(room, grid)?;
+    let data = out.as_mut_slice();
+    data.fill(0.0);
+    let mut canvas = canvas(data, width, height, sigma);
     for c in corners[..n].iter().filter(|c| c.visible) {
         canvas.segment(c.ceiling, c.ceiling);
         canvas.segment(c.floor, c.floor);

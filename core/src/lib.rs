@@ -10,7 +10,11 @@
 //!   visibility, exact per-column layout and layout depth;
 //! - [`draw`]: the boundary map B and corner map C of a room from any viewpoint;
 //! - [`splat`](mod@splat): forward splatting with the paper's soft z-buffer (Eq. 4) and its variants;
-//! - [`buffers`]: `C × H × W` feature maps over caller memory, nearest 2× upsampling.
+//! - [`buffers`]: `C × H × W` feature maps over caller memory, nearest 2× upsampling;
+//! - [`resample`]: the one area downsampling of colour and the one depth reduction every part of
+//!   the project uses (the training code is held to them by golden files);
+//! - [`limits`](mod@limits): [`Limits`] on sizes taken from untrusted input;
+//! - with `alloc`: [`postprocess`] (layout maps → room) and [`layout_metrics`] (IoU, corner errors).
 //!
 //! Conventions (pixel centres, angles, axes, units, layout order) are those of the project's
 //! DESIGN.md and are restated where they matter. Every public function is total: bad input gives an
@@ -44,9 +48,13 @@ pub mod buffers;
 pub mod coords;
 pub mod draw;
 mod error;
+#[cfg(feature = "alloc")]
+pub mod layout_metrics;
+pub mod limits;
 mod math;
 #[cfg(feature = "alloc")]
 pub mod postprocess;
+pub mod resample;
 pub mod room;
 pub mod splat;
 
@@ -55,12 +63,14 @@ pub use buffers::FeatureMap;
 pub use buffers::{FeatureMapMut, FeatureMapRef, upsample_nearest_2x};
 pub use coords::{Equirect, LonLat, Warp, Warped};
 pub use draw::{Sigma, draw_boundaries, draw_corners};
-pub use error::{Error, LayoutFault};
+pub use error::{Buffer, Error, FitFault, LayoutFault, LimitExceeded, Param};
 pub use glam::{DVec2, DVec3};
+pub use limits::Limits;
 #[cfg(feature = "alloc")]
 pub use postprocess::{FitOptions, FittedLayout, fit_layout};
+pub use resample::{downsample_area, downsample_depth};
 pub use room::{
-    CameraHeight, ColumnLayout, CornerOptions, MAX_CORNERS, MAX_EXTENT, ProjectedCorner, Room,
-    VisibleSpan, WallHit,
+    CameraHeight, ColumnLayout, CornerOptions, FloorPlan, MAX_CORNERS, MAX_EXTENT, ProjectedCorner,
+    Room, VisibleSpan, WallHit,
 };
 pub use splat::{MAX_FEATURE, SplatOptions, SplatOutput, SplatStats, WeightDepth, ZBuffer, splat};

@@ -20,15 +20,22 @@
 //!    `merge_distance` (default 0.15 m) merge; otherwise a perpendicular wall is inserted through the
 //!    nearer wall's end on the boundary ray (the occluded connection).
 //! 6. Adjacent walls intersect into corners; the ceiling height is the median of `ρ·tan θ_ceiling`
-//!    over the columns. If the polygon is not a valid simple room around the camera, a cuboid is
-//!    fitted instead (the median offsets of the columns facing ±X and ±Y).
+//!    over the columns (when no column shows the ceiling boundary, the ceiling is as far above the
+//!    camera as the floor is below it). If the polygon is not a valid simple room around the
+//!    camera, a cuboid is fitted instead (the median offsets of the columns facing ±X and ±Y),
+//!    and [`FittedLayout::cuboid_fallback`] says so.
+//!
+//! Layout quality measures (IoU, corner errors) are in [`crate::layout_metrics`].
 
 use alloc::vec::Vec;
 
 use glam::DVec2;
 
-use crate::error::finite;
+use crate::error::{self, Buffer, FitFault, Param, finite};
 use crate::{CameraHeight, Equirect, Error, FeatureMapRef, MAX_CORNERS, Room, math};
+
+/// Fewest columns that must show the floor boundary for a fit.
+const MIN_FLOOR_COLUMNS: usize = 16;
 
 /// Parameters of [`fit_layout`] (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,8 +44,8 @@ pub struct FitOptions {
     pub min_boundary: f32,
     /// Smallest wall–wall peak (corner map plus wall–wall channel, so in `[0, 2]`).
     pub min_corner: f32,
-    /// Non-maximum suppression radius, columns; 0 means `max(W/64, 2)`.
-    pub nms_radius: usize,
+    /// Non-maximum suppression radius, columns; `None` (the default) means `max(W/64, 2)`.
+    pub nms_radius: Option<core::num::NonZeroUsize>,
     /// Columns skipped at each end of a wall segment.
     pub margin: usize,
     /// Parallel neighbouring walls closer than this (metres at the camera height) are one wall.
@@ -50,7 +57,7 @@ impl Default for FitOptions {
         Self {
             min_boundary: 0.1,
             min_corner: 0.5,
-            nms_radius: 0,
+            nms_radius: None,
             margin: 2,
             merge_distance: 0.15,
         }
@@ -108,9 +115,12 @@ fn intersect(a: Line, b: Line) -> DVec2 {
 /// `[0, 1]`. See the module docs for the algorithm and `options` for its parameters.
 ///
 /// # Errors
-/// [`Error::ShapeMismatch`] for wrong channel counts or differing sizes, [`Error::Grid`] for a
-/// non-2:1 map, [`Error::OutOfRange`] when fewer than 16 columns show a floor boundary or the
-/// options are invalid, and the room errors when even the cuboid fallback is not a valid room.
+/// [`Error::Channels`] for wrong channel counts, [`Error::Size`] when the corner map's size
+/// differs from the boundary map's, [`Error::Grid`] for a non-2:1 map, [`Error::NonFinite`] /
+/// [`Error::OutOfRange`] for invalid options, [`Error::Fit`] when fewer than 16 columns show a
+/// floor boundary ([`FitFault::FloorBoundary`]) or the general fit fails and no cuboid can be
+/// placed ([`FitFault::NoCuboid`]), and the room errors when even the cuboid is not a valid room
+/// around the camera.
 ///
 /// # Examples
 /// ```
@@ -131,28 +141,28 @@ pub fn fit_layout(
     camera_height: CameraHeight,
     options: FitOptions,
 ) -> Result<FittedLayout, Error> {
-    if boundary.channels() != 3 || corners.channels() != 1 {
-        return Err(Error::ShapeMismatch {
-            what: "boundary map needs 3 channels, corner map 1",
-        });
-    }
-    if boundary.height() != corners.height() || boundary.width() != corners.width() {
-        return Err(Error::ShapeMismatch {
-            what: "boundary and corner maps differ in size",
-        });
-    }
+    error::channels(Buffer::BoundaryMap, boundary.channels(), 3)?;
+    error::channels(Buffer::CornerMap, corners.channels(), 1)?;
     let grid = boundary.grid()?;
-    finite(options.merge_distance, "merge distance")?;
-    if !(options.min_boundary.is_finite() && options.min_corner.is_finite()) {
-        return Err(Error::NonFinite {
-            what: "fit thresholds",
+    if [corners.height(), corners.width()] != [boundary.height(), boundary.width()] {
+        return Err(Error::Size {
+            buffer: Buffer::CornerMap,
+            expected: [boundary.height(), boundary.width()],
+            actual: [corners.height(), corners.width()],
         });
+    }
+    if finite(options.merge_distance, Param::MergeDistance)? < 0.0 {
+        return Err(Error::OutOfRange(Param::MergeDistance));
+    }
+    if !(options.min_boundary.is_finite() && options.min_corner.is_finite()) {
+        return Err(Error::NonFinite(Param::FitThreshold));
     }
     let (w, h) = (grid.width() as usize, grid.height() as usize);
     let hc = camera_height.get();
-    let plane = |c: usize| boundary.plane(c).unwrap_or_default();
-    let (ceiling_map, floor_map, wall_map) = (plane(1), plane(2), plane(0));
-    let corner_map = corners.plane(0).unwrap_or_default();
+    // Channels checked above: the planes split exactly.
+    let (wall_map, rest) = boundary.as_slice().split_at(w * h);
+    let (ceiling_map, floor_map) = rest.split_at(w * h);
+    let corner_map = corners.as_slice();
     let clean = |x: f32| {
         if x.is_finite() {
             x.clamp(0.0, 1.0)
@@ -190,11 +200,12 @@ pub fn fit_layout(
         strength += f64::from(sf.max(0.0) + sc.max(0.0)) * 0.5;
     }
     let usable = floor_v.iter().filter(|v| v.is_some()).count();
-    if usable < 16 {
-        return Err(Error::OutOfRange {
-            what: "floor boundary",
-            allowed: "visible in at least 16 columns",
-        });
+    if usable < MIN_FLOOR_COLUMNS {
+        return Err(FitFault::FloorBoundary {
+            columns: usable,
+            needed: MIN_FLOOR_COLUMNS,
+        }
+        .into());
     }
 
     // 3. Floor points per column.
@@ -233,11 +244,9 @@ pub fn fit_layout(
                     .fold(0.0, f32::max)
         })
         .collect();
-    let radius = if options.nms_radius == 0 {
-        (w / 64).max(2)
-    } else {
-        options.nms_radius
-    };
+    let radius = options
+        .nms_radius
+        .map_or((w / 64).max(2), core::num::NonZeroUsize::get);
     let mut peaks: Vec<f64> = Vec::new();
     let mut corner_strength = 0.0;
     for i in 0..w {
@@ -267,7 +276,7 @@ pub fn fit_layout(
         .and_then(|corners2d| Room::new(&corners2d, -hc, ceiling_z).ok());
     let (room, cuboid_fallback) = match general {
         Some(room) => (room, false),
-        None => (cuboid(&points, w, hc, ceiling_z, grid)?, true),
+        None => (cuboid(&points, hc, ceiling_z, grid)?, true),
     };
     Ok(FittedLayout {
         room,
@@ -358,20 +367,18 @@ fn fit_walls(
     }
     // Alternate: merge or connect parallel neighbours.
     let mut walls: Vec<Line> = Vec::new();
-    for (idx, &(line, k)) in lines.iter().enumerate() {
-        if let Some(&prev) = walls.last() {
+    for &(line, k) in &lines {
+        if let Some(prev) = walls.last_mut() {
             if prev.along_y == line.along_y {
                 if math::abs(prev.offset - line.offset) < options.merge_distance {
-                    let merged = walls.last_mut().expect("non-empty");
-                    merged.offset = 0.5 * (merged.offset + line.offset);
+                    prev.offset = 0.5 * (prev.offset + line.offset);
                     continue;
                 }
                 // Hidden connection on the ray of the boundary column between the two segments.
-                let boundary = peaks[k];
-                walls.push(connector(prev, line, boundary, w, to_frame));
+                let connection = connector(*prev, line, peaks[k], w, to_frame);
+                walls.push(connection);
             }
         }
-        let _ = idx;
         walls.push(line);
     }
     // Close the loop: the last and the first wall.
@@ -432,13 +439,7 @@ fn connector(a: Line, b: Line, u: f64, w: usize, to_frame: DVec2) -> Line {
 }
 
 /// The cuboid fallback: median offsets of the columns looking mostly along ±X and ±Y.
-fn cuboid(
-    points: &[Option<DVec2>],
-    w: usize,
-    h: f64,
-    ceiling_z: f64,
-    grid: Equirect,
-) -> Result<Room, Error> {
+fn cuboid(points: &[Option<DVec2>], h: f64, ceiling_z: f64, grid: Equirect) -> Result<Room, Error> {
     let mut sides: [Vec<f64>; 4] = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
     for (i, p) in points.iter().enumerate() {
         let Some(p) = p else { continue };
@@ -449,12 +450,8 @@ fn cuboid(
             sides[if c > 0.0 { 2 } else { 3 }].push(p.y);
         }
     }
-    let _ = w;
     if sides.iter().any(Vec::is_empty) {
-        return Err(Error::OutOfRange {
-            what: "floor boundary",
-            allowed: "seen in all four directions for the cuboid fallback",
-        });
+        return Err(FitFault::NoCuboid.into());
     }
     let [mut right, mut left, mut front, mut back] = sides;
     let (x1, x0, y1, y0) = (
@@ -470,89 +467,4 @@ fn cuboid(
         DVec2::new(x0, y1),
     ];
     Room::new(&rect, -h, ceiling_z)
-}
-
-/// Floor-plan (2D) and room (3D) intersection over union of two rooms in the same camera frame,
-/// by sampling a `resolution × resolution` grid over their joint bounding box (error about
-/// `1/resolution` of the box per side). The 3D IoU uses the common floor-to-ceiling extents.
-///
-/// # Examples
-/// ```
-/// use pnvs_core::{postprocess::layout_iou, Room};
-/// use glam::DVec2;
-/// let a = Room::new(&[DVec2::new(-1.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(1.0, 1.0), DVec2::new(-1.0, 1.0)], -1.5, 1.0).unwrap();
-/// let b = Room::new(&[DVec2::new(-1.0, -1.0), DVec2::new(3.0, -1.0), DVec2::new(3.0, 1.0), DVec2::new(-1.0, 1.0)], -1.5, 1.0).unwrap();
-/// let (iou2, iou3) = layout_iou(&a, &b, 400);
-/// assert!((iou2 - 0.5).abs() < 0.01 && (iou3 - 0.5).abs() < 0.01);
-/// ```
-#[must_use]
-pub fn layout_iou(a: &Room, b: &Room, resolution: usize) -> (f64, f64) {
-    let n = resolution.clamp(8, 4096);
-    let bounds = |r: &Room| {
-        r.corners().iter().fold(
-            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
-            |(lo, hi), &p| (lo.min(p), hi.max(p)),
-        )
-    };
-    let ((alo, ahi), (blo, bhi)) = (bounds(a), bounds(b));
-    let (lo, hi) = (alo.min(blo), ahi.max(bhi));
-    let step = (hi - lo) / n as f64;
-    let (mut both, mut either, mut in_a, mut in_b) = (0usize, 0usize, 0usize, 0usize);
-    for j in 0..n {
-        for i in 0..n {
-            let p = lo + DVec2::new((i as f64 + 0.5) * step.x, (j as f64 + 0.5) * step.y);
-            let (ia, ib) = (a.contains_floor_point(p), b.contains_floor_point(p));
-            both += usize::from(ia && ib);
-            either += usize::from(ia || ib);
-            in_a += usize::from(ia);
-            in_b += usize::from(ib);
-        }
-    }
-    if either == 0 {
-        return (0.0, 0.0);
-    }
-    let iou2 = both as f64 / either as f64;
-    let (ha, hb) = (a.ceiling_z() - a.floor_z(), b.ceiling_z() - b.floor_z());
-    let overlap = (a.ceiling_z().min(b.ceiling_z()) - a.floor_z().max(b.floor_z())).max(0.0);
-    let inter = both as f64 * overlap;
-    let union = in_a as f64 * ha + in_b as f64 * hb - inter;
-    (iou2, if union > 0.0 { inter / union } else { 0.0 })
-}
-
-/// For each of `truth`'s visible corner points (ceiling and floor, in `grid` pixels), the distance
-/// to the nearest corner point of `estimate` (columns compared around the seam), pixels.
-///
-/// # Examples
-/// ```
-/// use pnvs_core::{postprocess::corner_errors, Equirect, Room};
-/// use glam::DVec2;
-/// let a = Room::new(&[DVec2::new(-1.0, -1.0), DVec2::new(1.0, -1.0), DVec2::new(1.0, 1.0), DVec2::new(-1.0, 1.0)], -1.5, 1.0).unwrap();
-/// let errors = corner_errors(&a, &a, Equirect::new(512, 256).unwrap());
-/// assert_eq!(errors.len(), 8);
-/// assert!(errors.iter().all(|&e| e < 1e-9));
-/// ```
-#[must_use]
-pub fn corner_errors(truth: &Room, estimate: &Room, grid: Equirect) -> Vec<f64> {
-    let project = |r: &Room| {
-        let mut out = alloc::vec![crate::ProjectedCorner::default(); r.corners().len()];
-        let _ = r.project_corners(grid, &mut out);
-        out
-    };
-    let (t, e) = (project(truth), project(estimate));
-    let w = f64::from(grid.width());
-    let dist = |p: DVec2, q: DVec2| {
-        let du = math::rem_euclid(p.x - q.x, w);
-        DVec2::new(du.min(w - du), p.y - q.y).length()
-    };
-    let mut out = Vec::new();
-    for c in t.iter().filter(|c| c.visible) {
-        for (p, pick) in [(c.ceiling, 0), (c.floor, 1)] {
-            let best = e
-                .iter()
-                .map(|q| dist(p, if pick == 0 { q.ceiling } else { q.floor }))
-                .fold(f64::INFINITY, f64::min);
-            out.push(best);
-        }
-    }
-    out
 }

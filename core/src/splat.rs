@@ -33,7 +33,8 @@
 
 use glam::DVec3;
 
-use crate::{Error, FeatureMapMut, FeatureMapRef, Warp, math};
+use crate::error::{self, Buffer, Error, Param};
+use crate::{FeatureMapMut, FeatureMapRef, Warp, math};
 
 /// The z-buffer that resolves many source points landing on one target pixel.
 ///
@@ -225,31 +226,25 @@ fn nearest(u: f64, v: f64, w: usize, h: usize) -> u32 {
 }
 
 fn check_options(options: &SplatOptions) -> Result<(), Error> {
-    let positive = |x: f32, what| {
+    let positive = |x: f32, param| {
         if !x.is_finite() {
-            Err(Error::NonFinite { what })
+            Err(Error::NonFinite(param))
         } else if x <= 0.0 {
-            Err(Error::OutOfRange {
-                what,
-                allowed: "positive",
-            })
+            Err(Error::OutOfRange(param))
         } else {
             Ok(())
         }
     };
     match options.zbuffer {
-        ZBuffer::Soft { d_max } => positive(d_max, "d_max")?,
-        ZBuffer::Softmax { temperature } => positive(temperature, "softmax temperature")?,
+        ZBuffer::Soft { d_max } => positive(d_max, Param::DMax)?,
+        ZBuffer::Softmax { temperature } => positive(temperature, Param::Temperature)?,
         ZBuffer::Hard => {}
     }
     if !options.epsilon.is_finite() {
-        return Err(Error::NonFinite { what: "epsilon" });
+        return Err(Error::NonFinite(Param::Epsilon));
     }
     if options.epsilon < 0.0 {
-        return Err(Error::OutOfRange {
-            what: "epsilon",
-            allowed: "non-negative",
-        });
+        return Err(Error::OutOfRange(Param::Epsilon));
     }
     Ok(())
 }
@@ -261,7 +256,7 @@ fn check_options(options: &SplatOptions) -> Result<(), Error> {
 /// All of `out` is overwritten. Returns what happened to the source pixels.
 ///
 /// # Errors
-/// [`Error::Grid`] unless both maps are `W = 2H`; [`Error::ShapeMismatch`] for differing channel
+/// [`Error::Grid`] unless both maps are `W = 2H`; [`Error::Channels`] for differing channel
 /// counts; [`Error::BufferLength`] for a `depth`, `weights` or `depth` output of the wrong length;
 /// [`Error::NonFinite`] for a non-finite translation; [`Error::NonFinite`] /
 /// [`Error::OutOfRange`] for invalid options. Bad per-pixel values are skipped, not errors.
@@ -301,25 +296,10 @@ pub fn splat(
     } = out;
     let src_grid = source.grid()?;
     let dst_grid = target.grid()?;
-    if target.channels() != source.channels() {
-        return Err(Error::ShapeMismatch {
-            what: "splat target must have the source's channel count",
-        });
-    }
-    let check_len = |what, len: usize, expected: usize| {
-        if len == expected {
-            Ok(())
-        } else {
-            Err(Error::BufferLength {
-                what,
-                expected,
-                actual: len,
-            })
-        }
-    };
-    check_len("source depth", depth.len(), source.plane_len())?;
-    check_len("splat weights", weights.len(), target.plane_len())?;
-    check_len("splat depth", zbuf.len(), target.plane_len())?;
+    error::channels(Buffer::SplatTarget, target.channels(), source.channels())?;
+    error::length(Buffer::SourceDepth, depth.len(), source.plane_len())?;
+    error::length(Buffer::SplatWeights, weights.len(), target.plane_len())?;
+    error::length(Buffer::SplatDepth, zbuf.len(), target.plane_len())?;
     check_options(&options)?;
     let warp = Warp::new(src_grid, dst_grid, translation)?;
 
@@ -552,23 +532,32 @@ mod tests {
     #[test]
     fn options_are_validated() {
         let bad = [
-            SplatOptions {
-                zbuffer: ZBuffer::Soft { d_max: 0.0 },
-                ..Default::default()
-            },
-            SplatOptions {
-                zbuffer: ZBuffer::Softmax {
-                    temperature: f32::NAN,
+            (
+                SplatOptions {
+                    zbuffer: ZBuffer::Soft { d_max: 0.0 },
+                    ..Default::default()
                 },
-                ..Default::default()
-            },
-            SplatOptions {
-                epsilon: -1.0,
-                ..Default::default()
-            },
+                Error::OutOfRange(Param::DMax),
+            ),
+            (
+                SplatOptions {
+                    zbuffer: ZBuffer::Softmax {
+                        temperature: f32::NAN,
+                    },
+                    ..Default::default()
+                },
+                Error::NonFinite(Param::Temperature),
+            ),
+            (
+                SplatOptions {
+                    epsilon: -1.0,
+                    ..Default::default()
+                },
+                Error::OutOfRange(Param::Epsilon),
+            ),
         ];
-        for options in bad {
-            assert!(check_options(&options).is_err(), "{options:?}");
+        for (options, error) in bad {
+            assert_eq!(check_options(&options), Err(error), "{options:?}");
         }
     }
 }

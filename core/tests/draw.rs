@@ -4,7 +4,8 @@ mod common;
 
 use common::scene;
 use pnvs_core::{
-    DVec2, DVec3, Equirect, FeatureMap, ProjectedCorner, Room, Sigma, draw_boundaries, draw_corners,
+    Buffer, DVec2, DVec3, Equirect, Error, FeatureMap, ProjectedCorner, Room, Sigma,
+    draw_boundaries, draw_corners,
 };
 use proptest::prelude::*;
 
@@ -136,8 +137,25 @@ fn wrong_buffers_are_refused() {
     ];
     let room = Room::new(&square, -1.6, 1.2).unwrap();
     let mut two = FeatureMap::zeros(2, 8, 16).unwrap();
-    assert!(draw_boundaries(&room, two.view_mut(), Sigma::default()).is_err());
-    assert!(draw_corners(&room, two.view_mut(), Sigma::default()).is_err());
+    let channels = |buffer, expected| Error::Channels {
+        buffer,
+        expected,
+        actual: 2,
+    };
+    assert_eq!(
+        draw_boundaries(&room, two.view_mut(), Sigma::default()),
+        Err(channels(Buffer::BoundaryMap, 3))
+    );
+    assert_eq!(
+        draw_corners(&room, two.view_mut(), Sigma::default()),
+        Err(channels(Buffer::CornerMap, 1))
+    );
     let mut odd = FeatureMap::zeros(3, 8, 17).unwrap();
-    assert!(draw_boundaries(&room, odd.view_mut(), Sigma::default()).is_err());
+    assert_eq!(
+        draw_boundaries(&room, odd.view_mut(), Sigma::default()),
+        Err(Error::Grid {
+            width: 17,
+            height: 8
+        })
+    );
 }

@@ -2,7 +2,7 @@
 
 mod common;
 
-use pnvs_core::postprocess::{corner_errors, layout_iou};
+use pnvs_core::layout_metrics::{corner_errors, layout_iou};
 use pnvs_core::{
     CameraHeight, DVec2, Equirect, FeatureMap, FitOptions, Room, Sigma, draw_boundaries,
     draw_corners, fit_layout,
@@ -131,13 +131,13 @@ fn run(kind: Degradation, cases: usize, shift_seam: bool) -> (f64, f64, f64, f64
         };
         ok += 1;
         fallbacks += usize::from(fit.cuboid_fallback);
-        errors.extend(corner_errors(&room, &fit.room, grid));
-        let (iou2, iou3) = layout_iou(&room, &fit.room, 300);
+        errors.extend(corner_errors(&room, &fit.room, grid).unwrap());
+        let (iou2, iou3) = layout_iou(&room, &fit.room, 300).unwrap();
         ious.push(iou3);
         ious2.push(iou2);
         mean_iou += iou3;
         if iou3 < 0.9 && std::env::var_os("PNVS_DEBUG_FIT").is_some() {
-            let visible = corner_errors(&room, &room, grid).len() / 2;
+            let visible = corner_errors(&room, &room, grid).unwrap().len() / 2;
             eprintln!(
                 "    {:?}: IoU {iou3:.3}, {} corners ({visible} visible), fit {} corners",
                 scene.shape,

@@ -4,8 +4,8 @@ mod common;
 
 use common::{column, column_distance, row};
 use pnvs_core::{
-    DVec2, DVec3, Equirect, FeatureMap, FeatureMapRef, SplatOptions, SplatOutput, Warp,
-    WeightDepth, ZBuffer, splat,
+    Buffer, DVec2, DVec3, Equirect, Error, FeatureMap, FeatureMapRef, Param, SplatOptions,
+    SplatOutput, Warp, WeightDepth, ZBuffer, splat,
 };
 use proptest::prelude::*;
 
@@ -219,37 +219,48 @@ fn splat_rejects_wrong_buffers() {
         weights: &mut weights,
         depth: &mut zbuf,
     };
-    assert!(splat(src, &depth, DVec3::ZERO, output, SplatOptions::default()).is_err());
+    assert_eq!(
+        splat(src, &depth, DVec3::ZERO, output, SplatOptions::default()),
+        Err(Error::BufferLength {
+            buffer: Buffer::SplatDepth,
+            expected: 32,
+            actual: 31
+        })
+    );
     let mut zbuf = vec![0.0; 32];
     let output = SplatOutput {
         features: out.view_mut(),
         weights: &mut weights,
         depth: &mut zbuf,
     };
-    assert!(
+    assert_eq!(
         splat(
             src,
             &depth[1..],
             DVec3::ZERO,
             output,
             SplatOptions::default()
-        )
-        .is_err()
+        ),
+        Err(Error::BufferLength {
+            buffer: Buffer::SourceDepth,
+            expected: 128,
+            actual: 127
+        })
     );
     let output = SplatOutput {
         features: out.view_mut(),
         weights: &mut weights,
         depth: &mut zbuf,
     };
-    assert!(
+    assert_eq!(
         splat(
             src,
             &depth,
             DVec3::new(f64::NAN, 0.0, 0.0),
             output,
             SplatOptions::default()
-        )
-        .is_err()
+        ),
+        Err(Error::NonFinite(Param::Translation))
     );
     let mut one = FeatureMap::zeros(1, 4, 8).unwrap();
     let output = SplatOutput {
@@ -257,7 +268,14 @@ fn splat_rejects_wrong_buffers() {
         weights: &mut weights,
         depth: &mut zbuf,
     };
-    assert!(splat(src, &depth, DVec3::ZERO, output, SplatOptions::default()).is_err());
+    assert_eq!(
+        splat(src, &depth, DVec3::ZERO, output, SplatOptions::default()),
+        Err(Error::Channels {
+            buffer: Buffer::SplatTarget,
+            expected: 2,
+            actual: 1
+        })
+    );
     let mut odd = FeatureMap::zeros(2, 4, 9).unwrap();
     let (mut w9, mut z9) = (vec![0.0; 36], vec![0.0; 36]);
     let output = SplatOutput {
@@ -265,7 +283,13 @@ fn splat_rejects_wrong_buffers() {
         weights: &mut w9,
         depth: &mut z9,
     };
-    assert!(splat(src, &depth, DVec3::ZERO, output, SplatOptions::default()).is_err());
+    assert_eq!(
+        splat(src, &depth, DVec3::ZERO, output, SplatOptions::default()),
+        Err(Error::Grid {
+            width: 9,
+            height: 4
+        })
+    );
 }
 
 /// A source wider than one tile (1024 columns) splats like any other: t = 0 reproduces it.

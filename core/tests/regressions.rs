@@ -3,8 +3,8 @@
 mod common;
 
 use pnvs_core::{
-    DVec2, DVec3, Equirect, Error, FeatureMap, ProjectedCorner, Room, Sigma, VisibleSpan,
-    draw_corners,
+    DVec2, DVec3, Equirect, Error, FeatureMap, LayoutFault, ProjectedCorner, Room, Sigma,
+    VisibleSpan, draw_corners,
 };
 use proptest::prelude::*;
 
@@ -37,10 +37,7 @@ fn rooms_beyond_the_extent_limit_are_refused() {
     ];
     assert!(matches!(
         Room::new(&huge, -1e300, 1e300),
-        Err(Error::OutOfRange {
-            what: "room extent",
-            ..
-        })
+        Err(Error::Layout(LayoutFault::TooLarge))
     ));
     let small = huge.map(|q| q * 1e-300);
     assert!(Room::new(&small, -1.0, 1.0).is_ok());

@@ -4,8 +4,8 @@ mod common;
 
 use common::{Scene, Shape, column_distance, scene};
 use pnvs_core::{
-    CameraHeight, CornerOptions, DVec2, DVec3, Equirect, Error, FeatureMap, LayoutFault, LonLat,
-    ProjectedCorner, Room,
+    Buffer, CameraHeight, CornerOptions, DVec2, DVec3, Equirect, Error, FeatureMap, LayoutFault,
+    LonLat, Param, ProjectedCorner, Room,
 };
 use proptest::prelude::*;
 
@@ -275,14 +275,27 @@ fn buffers_of_the_wrong_length_are_refused() {
         Err(Error::BufferLength { expected: 8, .. })
     ));
     let mut depth = FeatureMap::zeros(2, 8, 16).unwrap();
-    assert!(room.layout_depth(depth.view_mut()).is_err());
+    assert_eq!(
+        room.layout_depth(depth.view_mut()),
+        Err(Error::Channels {
+            buffer: Buffer::LayoutDepth,
+            expected: 1,
+            actual: 2
+        })
+    );
     let mut odd = FeatureMap::zeros(1, 8, 15).unwrap();
     assert!(matches!(
         room.layout_depth(odd.view_mut()),
         Err(Error::Grid { .. })
     ));
-    assert!(room.column(GRID, 1024).is_err());
-    assert!(room.nearest_wall(f64::INFINITY).is_err());
+    assert_eq!(
+        room.column(GRID, 1024),
+        Err(Error::OutOfRange(Param::Column))
+    );
+    assert_eq!(
+        room.nearest_wall(f64::INFINITY),
+        Err(Error::NonFinite(Param::Longitude))
+    );
 }
 
 fn any_f64() -> impl Strategy<Value = f64> {

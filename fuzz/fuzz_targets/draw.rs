@@ -3,9 +3,7 @@
 
 use arbitrary::Unstructured;
 use libfuzzer_sys::fuzz_target;
-use pnvs_core::{
-    DVec2, FeatureMap, MAX_CORNERS, ProjectedCorner, Sigma, draw_boundaries, draw_corners,
-};
+use pnvs_core::{FeatureMap, MAX_CORNERS, ProjectedCorner, Sigma, draw_boundaries, draw_corners};
 use pnvs_fuzz::{float, grid, room, vec3};
 
 fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {

@@ -2,15 +2,15 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use pnvs_core::{Equirect, MAX_CORNERS};
-use pnvs_fuzz::layout_file::parse_json;
+use pnvs_core::{Equirect, Limits, MAX_CORNERS};
+use pnvs_formats::layout::parse_json;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
     let grid = Equirect::new(1024, 512).unwrap();
-    match parse_json(text, grid) {
+    match parse_json(text, grid, &Limits::DEFAULT) {
         Ok(layout) => {
             assert!(layout.points.len() <= 2 * MAX_CORNERS);
             for p in &layout.points {

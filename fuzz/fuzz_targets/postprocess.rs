@@ -38,7 +38,7 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
     let options = FitOptions {
         min_boundary: float(u, 0.5)? as f32,
         min_corner: float(u, 1.0)? as f32,
-        nms_radius: u.int_in_range(0usize..=8)?,
+        nms_radius: std::num::NonZeroUsize::new(u.int_in_range(0usize..=8)?),
         margin: u.int_in_range(0usize..=4)?,
         merge_distance: float(u, 0.3)?,
     };

@@ -3,7 +3,7 @@
 
 use arbitrary::Unstructured;
 use libfuzzer_sys::fuzz_target;
-use pnvs_core::{DVec2, FeatureMap, MAX_CORNERS, ProjectedCorner, VisibleSpan};
+use pnvs_core::{FeatureMap, MAX_CORNERS, ProjectedCorner, VisibleSpan};
 use pnvs_fuzz::{float, grid, room, vec3};
 use std::f64::consts::{PI, TAU};
 

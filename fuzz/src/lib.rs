@@ -3,10 +3,6 @@
 
 use arbitrary::{Arbitrary, Result, Unstructured};
 
-/// `pnvs-cli`'s layout file parsers (`layout.txt`, HorizonNet JSON), compiled in from their
-/// source: depending on the CLI crate would build the inference runtime with the sanitizers too.
-#[path = "../../cli/src/layout_file.rs"]
-pub mod layout_file;
 use pnvs_core::{DVec2, DVec3, Equirect, Room};
 
 /// Values where geometry code breaks: ±π, the poles, zero signs, subnormals, non-finite, huge.

@@ -7,6 +7,8 @@
 //! `1 / (1 + d²)` falloff and Lambert's cosine, a soft darkening where walls meet floor and ceiling,
 //! windows emissive; linear RGB is tone-mapped and encoded as sRGB.
 
+use std::num::NonZeroU32;
+
 use pnvs_core::{DVec2, DVec3, Equirect, Error, FeatureMap, LonLat, ProjectedCorner, Room};
 
 use crate::material::Rgb;
@@ -43,7 +45,11 @@ struct Hit {
 
 /// Ray from the camera (origin of `room`'s frame) against the room's surfaces and the boxes.
 fn trace(scene: &Scene, room: &Room, camera: DVec3, ll: LonLat, dir: DVec3) -> Hit {
-    let wall = room.nearest_wall(ll.lon()).expect("finite longitude");
+    // Generated cameras keep 0.3 m from every wall, far from where rounding could let a ray
+    // slip past all of them.
+    let wall = room
+        .nearest_wall(ll.lon())
+        .expect("a camera well inside the room sees a wall in every direction");
     let cos_lat = ll.lat().cos();
     let mut best = Hit {
         t: if cos_lat > 0.0 {
@@ -213,21 +219,15 @@ fn encode(x: f64) -> f32 {
 /// pixel, on `threads` threads.
 ///
 /// # Errors
-/// [`Error::CameraOutsideRoom`] when the camera is not inside the room;
-/// [`Error::OutOfRange`] for `samples = 0`.
+/// [`Error::CameraOutsideRoom`] when the camera is not inside the room.
 pub fn render(
     scene: &Scene,
     camera: DVec3,
     grid: Equirect,
-    samples: u32,
+    samples: NonZeroU32,
     threads: usize,
 ) -> Result<View, Error> {
-    if samples == 0 {
-        return Err(Error::OutOfRange {
-            what: "samples",
-            allowed: "at least 1",
-        });
-    }
+    let samples = samples.get();
     let room = scene.room_from(camera)?;
     let (w, h) = (grid.width() as usize, grid.height() as usize);
     let plane = w * h;
@@ -328,7 +328,7 @@ mod tests {
             .find(|&p| scene.camera_free(p, 0.3))
             .unwrap();
         let grid = Equirect::new(64, 32).unwrap();
-        let view = render(&scene, camera, grid, 1, 2).unwrap();
+        let view = render(&scene, camera, grid, NonZeroU32::MIN, 2).unwrap();
         let mut layout_depth = FeatureMap::zeros(1, 32, 64).unwrap();
         view.room.layout_depth(layout_depth.view_mut()).unwrap();
         for (a, b) in view.depth.iter().zip(layout_depth.as_slice()) {

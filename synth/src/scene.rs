@@ -4,7 +4,7 @@
 //!
 //! World frame = camera frame axes (X right, Y forward, Z up, metres), floor at `z = 0`.
 
-use pnvs_core::{DVec2, DVec3, Error, Room};
+use pnvs_core::{DVec2, DVec3, Error, FloorPlan, Room};
 
 use crate::material::{self, Material};
 use crate::rng::Rng;
@@ -90,7 +90,7 @@ pub struct Scene {
     /// Shape family of the polygon.
     pub shape: ShapeKind,
     /// The floor plan as a core room around `anchor`, for inside and distance tests.
-    plan: Room,
+    plan: FloorPlan,
     /// A point inside the polygon (the centre of its bounding rectangle).
     anchor: DVec2,
     /// Ceiling height above the floor, metres.
@@ -353,8 +353,7 @@ impl Scene {
         // The bounding rectangle's centre is inside: notches take at most 30% of a side.
         let anchor = DVec2::new(0.5 * w, 0.5 * d);
         let local: Vec<DVec2> = polygon.iter().map(|&p| p - anchor).collect();
-        let plan = Room::new(&local, -1.0, 1.0)
-            .expect("generated floor plans are simple and contain their centre");
+        let plan = FloorPlan::new(&local).expect("generated floor plans are simple");
         let mut scene = Self {
             plan,
             anchor,
@@ -621,7 +620,7 @@ impl Scene {
 
     /// Whether a plan point (world frame) is strictly inside the room.
     fn inside(&self, p: DVec2) -> bool {
-        self.plan.contains_floor_point(p - self.anchor)
+        self.plan.contains(p - self.anchor)
     }
 
     /// Distance from a plan point (world frame) to the nearest wall.

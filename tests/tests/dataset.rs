@@ -3,10 +3,14 @@
 
 use std::path::PathBuf;
 
-use pnvs_cli::dataset::{self, Axes, DatasetSpec, Set};
+use pnvs_cli::dataset::{self, DatasetSpec, Set};
 use pnvs_cli::warp::{WarpSettings, splat_view};
+use pnvs_cli::{files, samples};
 use pnvs_core::{CameraHeight, CornerOptions, DVec2, Equirect, FeatureMap, ProjectedCorner, Room};
+use pnvs_formats::dataset::Axes;
 use pnvs_synth::render;
+
+const TWO: std::num::NonZeroU32 = std::num::NonZeroU32::new(2).unwrap();
 
 fn sample_dir(set: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -23,7 +27,7 @@ fn spec(out: PathBuf, set: Set, grid: Equirect, scenes: usize) -> DatasetSpec {
         grid,
         shard: (1, 1),
         val_fraction: 0.5,
-        samples: 2,
+        samples: TWO,
         threads: 2,
         first_scene: 0,
     }
@@ -73,12 +77,12 @@ fn layouts_transform_onto_the_rendered_targets() {
     // Through the committed files (layout.txt rounded to 1e-4 px, camera to 0.1 mm).
     for set in ["easy", "hard"] {
         let dir = sample_dir(set);
-        for (source, index) in dataset::read_split(&dir, "train")
+        for pnvs_formats::dataset::SplitEntry { source, index } in files::read_split(&dir, "train")
             .unwrap()
             .into_iter()
-            .chain(dataset::read_split(&dir, "val").unwrap())
+            .chain(files::read_split(&dir, "val").unwrap())
         {
-            let sample = dataset::read_sample(&dir, &source, index).unwrap();
+            let sample = samples::read_sample(&dir, &source, index).unwrap();
             let grid = sample.source.grid().unwrap();
             let room = Room::from_corners(
                 grid,
@@ -90,7 +94,7 @@ fn layouts_transform_onto_the_rendered_targets() {
             let moved = room.moved(sample.translation(&Axes::IDENTITY)).unwrap();
             let mut points = vec![DVec2::ZERO; 2 * moved.corners().len()];
             moved.layout_points(grid, &mut points).unwrap();
-            let target = pnvs_cli::layout_file::read(
+            let target = pnvs_cli::files::read_layout(
                 &dir.join(format!("target_layout/{}.txt", sample.name)),
                 grid,
             )
@@ -117,9 +121,9 @@ fn ground_truth_splat_reproduces_the_target() {
     for (set, index) in [(Set::Easy, 0), (Set::Hard, 1)] {
         let s = spec(PathBuf::new(), set, grid, 2);
         let plan = dataset::plan(&s, index).unwrap();
-        let source = render(&plan.scene_data, plan.source, grid, 2, 2).unwrap();
+        let source = render(&plan.scene_data, plan.source, grid, TWO, 2).unwrap();
         let target_camera = plan.targets[0];
-        let target = render(&plan.scene_data, target_camera, grid, 2, 2).unwrap();
+        let target = render(&plan.scene_data, target_camera, grid, TWO, 2).unwrap();
         let t = target_camera - plan.source;
         let settings = WarpSettings::default();
         let splatted = splat_view(&source.image, &source.depth, t, &settings).unwrap();
@@ -168,17 +172,17 @@ fn written_files_read_back() {
     let grid = Equirect::new(128, 64).unwrap();
     let s = spec(dir.clone(), Set::Hard, grid, 2);
     dataset::write(&s).unwrap();
-    let entries: Vec<_> = dataset::read_split(&dir, "train")
+    let entries: Vec<_> = files::read_split(&dir, "train")
         .unwrap()
         .into_iter()
-        .chain(dataset::read_split(&dir, "val").unwrap())
+        .chain(files::read_split(&dir, "val").unwrap())
         .collect();
     assert_eq!(entries.len(), 2 * dataset::TARGETS);
-    for (source, index) in entries {
-        let sample = dataset::read_sample(&dir, &source, index).unwrap();
+    for pnvs_formats::dataset::SplitEntry { source, index } in entries {
+        let sample = samples::read_sample(&dir, &source, index).unwrap();
         let scene_index: usize = source[6..11].parse().unwrap();
         let plan = dataset::plan(&s, scene_index).unwrap();
-        let view = render(&plan.scene_data, plan.source, grid, 2, 2).unwrap();
+        let view = render(&plan.scene_data, plan.source, grid, TWO, 2).unwrap();
         let worst = |a: &[f32], b: &[f32]| {
             a.iter()
                 .zip(b)

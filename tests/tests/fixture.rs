@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use pnvs_cli::warp::{WarpInput, WarpSettings, warp};
-use pnvs_cli::{image_io, layout_file};
+use pnvs_cli::{files, image_io};
 use pnvs_core::{CameraHeight, DVec2, DVec3, FeatureMap, ProjectedCorner};
 
 fn fixture(name: &str) -> PathBuf {
@@ -15,7 +15,7 @@ fn fixture(name: &str) -> PathBuf {
 
 fn load() -> (FeatureMap, Vec<DVec2>) {
     let image = image_io::read_panorama(&fixture("bedroom_aligned.png")).unwrap();
-    let layout = layout_file::read(
+    let layout = files::read_layout(
         &fixture("bedroom_aligned.layout.json"),
         image.grid().unwrap(),
     )

@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
-use pnvs_cli::{dataset, image_io, layout_file};
-use pnvs_core::postprocess::{corner_errors, layout_iou};
+use pnvs_cli::{files, image_io, samples};
+use pnvs_core::layout_metrics::{corner_errors, layout_iou};
 use pnvs_core::{
     CameraHeight, CornerOptions, DVec2, Equirect, FeatureMap, FitOptions, Room, Sigma,
     draw_boundaries, draw_corners, fit_layout,
@@ -75,7 +75,7 @@ fn median(mut xs: Vec<f64>) -> f64 {
 #[test]
 fn bedroom_layout_survives_drawing_and_fitting() {
     let grid = Equirect::new(1024, 512).unwrap();
-    let layout = layout_file::read(&fixture("bedroom_aligned.layout.json"), grid).unwrap();
+    let layout = files::read_layout(&fixture("bedroom_aligned.layout.json"), grid).unwrap();
     let room = Room::from_corners(
         grid,
         &layout.points,
@@ -84,8 +84,8 @@ fn bedroom_layout_survives_drawing_and_fitting() {
     )
     .unwrap();
     let fit = refit(&room, grid, 1.6, "bedroom");
-    let errors = corner_errors(&room, &fit, grid);
-    let (iou2, iou3) = layout_iou(&room, &fit, 400);
+    let errors = corner_errors(&room, &fit, grid).unwrap();
+    let (iou2, iou3) = layout_iou(&room, &fit, 400).unwrap();
     eprintln!(
         "bedroom: {} → {} corners, median corner error {:.3} px (max {:.3}), 2D IoU {iou2:.4}, 3D IoU {iou3:.4}",
         room.corners().len(),
@@ -104,13 +104,13 @@ fn synthetic_layouts_survive_drawing_and_fitting() {
         let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join("data/pnvs")
             .join(set);
-        for (source, index) in dataset::read_split(&dir, "train")
+        for pnvs_formats::dataset::SplitEntry { source, index } in files::read_split(&dir, "train")
             .unwrap()
             .into_iter()
-            .chain(dataset::read_split(&dir, "val").unwrap())
-            .filter(|e| e.1 == 0)
+            .chain(files::read_split(&dir, "val").unwrap())
+            .filter(|e| e.index == 0)
         {
-            let sample = dataset::read_sample(&dir, &source, index).unwrap();
+            let sample = samples::read_sample(&dir, &source, index).unwrap();
             // The sample is 128×256; draw and fit at 256×512 like the network's maps.
             let grid = Equirect::new(512, 256).unwrap();
             let points: Vec<DVec2> = sample.source_layout.iter().map(|p| *p * 2.0).collect();
@@ -123,8 +123,8 @@ fn synthetic_layouts_survive_drawing_and_fitting() {
             )
             .unwrap();
             let fit = refit(&room, grid, h, &source);
-            errors.extend(corner_errors(&room, &fit, grid));
-            ious.push(layout_iou(&room, &fit, 300).1);
+            errors.extend(corner_errors(&room, &fit, grid).unwrap());
+            ious.push(layout_iou(&room, &fit, 300).unwrap().1);
         }
     }
     let (e, iou) = (median(errors), median(ious.clone()));
@@ -134,66 +134,4 @@ fn synthetic_layouts_survive_drawing_and_fitting() {
         ious.iter().fold(1.0f64, |a, &b| a.min(b))
     );
     assert!(e <= 1.0 && iou >= 0.95);
-}
-
-/// The same on a generated dataset: `PNVS_FIT_DATA=DIR cargo test --release -p pnvs-tests --test
-/// postprocess -- --ignored` (every source of DIR's val split, maps at 256×512).
-#[test]
-#[ignore = "needs a generated dataset in PNVS_FIT_DATA"]
-fn dataset_layouts_survive_drawing_and_fitting() {
-    let dir = PathBuf::from(std::env::var_os("PNVS_FIT_DATA").expect("PNVS_FIT_DATA"));
-    let grid = Equirect::new(512, 256).unwrap();
-    let (mut ious, mut errors, mut fallbacks) = (Vec::new(), Vec::new(), 0);
-    for (source, _) in dataset::read_split(&dir, "val")
-        .unwrap()
-        .into_iter()
-        .filter(|e| e.1 == 0)
-    {
-        let text =
-            std::fs::read_to_string(dir.join(format!("source_layout/{source}.txt"))).unwrap();
-        let full = layout_file::parse_txt(&text).unwrap().points;
-        let camera =
-            std::fs::read_to_string(dir.join(format!("source_camera/{source}.txt"))).unwrap();
-        let h: f64 = camera
-            .split_whitespace()
-            .nth(2)
-            .unwrap()
-            .parse::<f64>()
-            .unwrap()
-            / 1000.0;
-        // Layout files are in the dataset's pixels; scale to 256×512 by the image width.
-        let width = image::image_dimensions(dir.join(format!("source_image/{source}.png")))
-            .unwrap()
-            .0;
-        let points: Vec<DVec2> = full
-            .iter()
-            .map(|p| *p * (512.0 / f64::from(width)))
-            .collect();
-        let room = Room::from_corners(
-            grid,
-            &points,
-            CameraHeight::new(h).unwrap(),
-            CornerOptions::default(),
-        )
-        .unwrap();
-        let (b, c) = draw_maps(&room, grid);
-        let fit = fit_layout(
-            b.view(),
-            c.view(),
-            CameraHeight::new(h).unwrap(),
-            FitOptions::default(),
-        )
-        .unwrap();
-        fallbacks += usize::from(fit.cuboid_fallback);
-        errors.extend(corner_errors(&room, &fit.room, grid));
-        ious.push(layout_iou(&room, &fit.room, 300).1);
-    }
-    let n = ious.len();
-    let mean = ious.iter().sum::<f64>() / n as f64;
-    let above = ious.iter().filter(|&&x| x >= 0.95).count();
-    eprintln!(
-        "{n} rooms: median corner error {:.3} px, 3D IoU median {:.4}, mean {mean:.4}, ≥0.95 in {above}, cuboid fallback {fallbacks}",
-        median(errors),
-        median(ious)
-    );
 }

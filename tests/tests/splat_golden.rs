@@ -1,4 +1,5 @@
-//! Golden splats for the training code's differentiable splat (`train/pnvs_train/splat.py`).
+//! Golden files for the training code (`train/pnvs_train`): its differentiable splat
+//! (`splat.py`) and its downsampling of colour and depth (`data.py`), both held to the core.
 //!
 //! The core splats a few deterministic scenes — a room's layout depth with a box-shaped occluder
 //! in front of the walls, random features, several translations, equal and different source and
@@ -6,12 +7,17 @@
 //! files in `train/tests/golden/`. The Python tests read them and require their splat to agree
 //! within 1e-5; this test keeps the files true to the core (within 1e-6).
 //!
+//! Downsampling: a colour map and a depth map with occluder edges that cut through blocks and
+//! missing readings, reduced by 2 and 4 with [`downsample_area`] and [`downsample_depth`]
+//! (`downsample_*.npy`); Python's `block_mean` must agree within 1e-6 and `depth_median` exactly.
+//!
 //! Regenerate them only on purpose: `PNVS_BLESS=1 cargo test -p pnvs-tests --test splat_golden`.
 
 use std::path::{Path, PathBuf};
 
 use pnvs_core::{
-    DVec2, DVec3, FeatureMap, FeatureMapRef, Room, SplatOptions, SplatOutput, WeightDepth, splat,
+    DVec2, DVec3, FeatureMap, FeatureMapRef, Room, SplatOptions, SplatOutput, WeightDepth,
+    downsample_area, downsample_depth, splat,
 };
 
 const CHANNELS: usize = 4;
@@ -138,6 +144,72 @@ fn read_npy(path: &Path) -> Vec<f32> {
         .collect()
 }
 
+/// Writes (when blessing) or checks one golden array.
+fn golden(bless: bool, path: &Path, shape: &[usize], data: &[f32], tolerance: f32) {
+    if bless {
+        write_npy(path, shape, data);
+        return;
+    }
+    let stored = read_npy(path);
+    assert_eq!(stored.len(), data.len(), "{}", path.display());
+    let worst = stored
+        .iter()
+        .zip(data)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst <= tolerance, "{}: differs by {worst}", path.display());
+}
+
+#[test]
+fn golden_downsampling_matches_the_core() {
+    let bless = std::env::var_os("PNVS_BLESS").is_some();
+    let dir = golden_dir();
+    let (h, w) = (64, 128);
+    let mut rng = Rng(77);
+    let colour: Vec<f32> = (0..3 * h * w).map(|_| rng.next()).collect();
+    // Depth: the room, a nearer box whose edges cut blocks of 2 and 4 unevenly, a far strip, and
+    // missing readings (0), some whole blocks of them.
+    let mut depth = self::depth(h, w);
+    for j in 0..h {
+        for i in 0..w {
+            let d = &mut depth[j * w + i];
+            if (37..50).contains(&j) && (41..63).contains(&i) {
+                *d = 0.9 + 0.01 * (i % 5) as f32;
+            }
+            if (j * w + i) % 7 == 3 || (j < 4 && i < 4) {
+                *d = 0.0;
+            }
+        }
+    }
+    let arrays = [("colour", 3, &colour), ("depth", 1, &depth)];
+    for (what, channels, data) in arrays {
+        let path = dir.join(format!("downsample_{what}_input.npy"));
+        golden(bless, &path, &[channels, h, w], data, 0.0);
+    }
+    for f in [2, 4] {
+        let (nh, nw) = (h / f, w / f);
+        let (mut small, mut reduced) = (
+            FeatureMap::zeros(3, nh, nw).unwrap(),
+            FeatureMap::zeros(1, nh, nw).unwrap(),
+        );
+        let colour_map = FeatureMapRef::from_slice(&colour, 3, h, w).unwrap();
+        downsample_area(colour_map, small.view_mut()).unwrap();
+        let path = dir.join(format!("downsample_colour_x{f}.npy"));
+        golden(bless, &path, &[3, nh, nw], small.as_slice(), 1e-6);
+        let depth_map = FeatureMapRef::from_slice(&depth, 1, h, w).unwrap();
+        downsample_depth(depth_map, reduced.view_mut()).unwrap();
+        let path = dir.join(format!("downsample_depth_x{f}.npy"));
+        golden(bless, &path, &[1, nh, nw], reduced.as_slice(), 0.0);
+        // The median is a reading: every output is 0 or a value of its block.
+        assert!(
+            reduced
+                .as_slice()
+                .iter()
+                .all(|d| *d == 0.0 || depth.contains(d))
+        );
+    }
+}
+
 #[test]
 fn golden_splats_match_the_core() {
     let bless = std::env::var_os("PNVS_BLESS").is_some();
@@ -183,18 +255,7 @@ fn golden_splats_match_the_core() {
         ];
         for (what, shape, data) in &arrays {
             let path = dir.join(format!("{}_{what}.npy", case.name));
-            if bless {
-                write_npy(&path, shape, data);
-            } else {
-                let stored = read_npy(&path);
-                assert_eq!(stored.len(), data.len(), "{}", path.display());
-                let worst = stored
-                    .iter()
-                    .zip(data)
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0f32, f32::max);
-                assert!(worst <= 1e-6, "{}: differs by {worst}", path.display());
-            }
+            golden(bless, &path, shape, data, 1e-6);
         }
         let source_depth = case.weight_depth == WeightDepth::Source;
         manifest.push(format!(

@@ -62,7 +62,8 @@ def read_camera(path):
     return np.array(values) / 1000.0
 
 
-def _block_mean(a, factor):
+def block_mean(a, factor):
+    """Area-average an (H, W, ...) array by a whole factor: pnvs-core's `downsample_area`."""
     if factor == 1:
         return a
     h, w = a.shape[:2]
@@ -71,10 +72,33 @@ def _block_mean(a, factor):
     return a.reshape(h // factor, factor, w // factor, factor, *a.shape[2:]).mean(axis=(1, 3))
 
 
+def depth_median(a, factor):
+    """Reduce an (H, W) float32 depth map by a whole factor: pnvs-core's `downsample_depth`.
+
+    Each block becomes the lower median of its valid readings (finite and positive), 0 when it
+    has none: a reading of the surface covering most of the block, never a point floating between
+    a foreground edge and the wall behind it (the mean) nor a foreground-biased one (the minimum).
+    """
+    a = np.asarray(a, dtype=np.float32)
+    if factor == 1:
+        return a
+    h, w = a.shape
+    if h % factor or w % factor:
+        raise ValueError(f"{w}x{h} is not divisible by {factor}")
+    blocks = a.reshape(h // factor, factor, w // factor, factor).transpose(0, 2, 1, 3)
+    blocks = blocks.reshape(h // factor, w // factor, factor * factor)
+    valid = np.isfinite(blocks) & (blocks > 0)
+    count = valid.sum(axis=2)
+    ordered = np.sort(np.where(valid, blocks, np.inf), axis=2)
+    pick = np.maximum(count - 1, 0) // 2
+    median = np.take_along_axis(ordered, pick[..., None], axis=2)[..., 0]
+    return np.where(count > 0, median, 0.0).astype(np.float32)
+
+
 def read_image(path, size):
     """RGB image as float32 (3, H, W) in [0, 1], block-averaged down to `size` (H, W)."""
     a = np.asarray(Image.open(path).convert("RGB"), dtype=np.float32) / 255.0
-    a = _block_mean(a, _factor(path, a.shape, size))
+    a = block_mean(a, _factor(path, a.shape, size))
     return a.transpose(2, 0, 1)
 
 
@@ -82,20 +106,14 @@ def read_map(path, channels, size):
     """A layout map PNG (RGB boundary or grey corner map) as float32 (C, H, W) in [0, 1]."""
     img = Image.open(path)
     a = np.asarray(img.convert("RGB" if channels == 3 else "L"), dtype=np.float32) / 255.0
-    a = _block_mean(a, _factor(path, a.shape, size))
+    a = block_mean(a, _factor(path, a.shape, size))
     return a.transpose(2, 0, 1) if channels == 3 else a[None]
 
 
 def read_depth(path, size):
-    """16-bit millimetre depth PNG as metres (1, H, W); block means over valid readings, 0 = none."""
-    a = np.asarray(Image.open(path), dtype=np.float64) / 1000.0
-    factor = _factor(path, a.shape, size)
-    if factor > 1:
-        valid = (a > 0).astype(np.float64)
-        total = _block_mean(a, factor)
-        count = _block_mean(valid, factor)
-        a = np.where(count > 0, total / np.maximum(count, 1e-12), 0.0)
-    return a.astype(np.float32)[None]
+    """16-bit millimetre depth PNG as metres (1, H, W), reduced by `depth_median`; 0 = none."""
+    a = np.asarray(Image.open(path), dtype=np.float32) / np.float32(1000.0)
+    return depth_median(a, _factor(path, a.shape, size))[None]
 
 
 def _factor(path, shape, size):

@@ -1,10 +1,14 @@
 """The dataset reader and the panorama augmentations keep the geometry consistent."""
 
+import os
 
+
+import numpy as np
 import pytest
 import torch
 
 from pnvs_train import data
+from pnvs_train.data import block_mean, depth_median
 from pnvs_train.splat import splat
 
 
@@ -50,3 +54,27 @@ def test_axes():
     for bad in ("x,y", "x,x,z", "x,y,w"):
         with pytest.raises(ValueError):
             data.parse_axes(bad)
+
+
+def _golden(name):
+    path = os.path.join(os.path.dirname(__file__), "golden", f"downsample_{name}.npy")
+    return np.load(path)
+
+
+@pytest.mark.parametrize("factor", [2, 4])
+def test_downsampling_matches_the_core(factor):
+    """Colour and depth are reduced exactly as pnvs-core does (golden files the Rust tests write)."""
+    colour = _golden("colour_input")  # (3, H, W)
+    ours = block_mean(colour.transpose(1, 2, 0), factor).transpose(2, 0, 1)
+    assert np.abs(ours - _golden(f"colour_x{factor}")).max() <= 1e-6
+    depth = _golden("depth_input")[0]
+    expected = _golden(f"depth_x{factor}")[0]
+    assert np.array_equal(depth_median(depth, factor), expected)
+    # The files are not trivial: some blocks have no reading, and the median is not the mean.
+    assert (expected == 0).any() and (expected > 0).mean() > 0.9
+    valid = np.where(depth > 0, depth, np.nan).reshape(
+        depth.shape[0] // factor, factor, depth.shape[1] // factor, factor
+    )
+    with np.errstate(all="ignore"):
+        mean = np.nanmean(valid, axis=(1, 3))
+    assert np.nanmax(np.abs(np.nan_to_num(mean) - expected)) > 0.1

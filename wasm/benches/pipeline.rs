@@ -12,10 +12,16 @@ use pnvs_wasm::{DepthInput, LayoutInput, Models};
 fn bench(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let models = Models::load_dir(&root.join("../models")).expect("models/ loads");
-    let pano = pnvs_cli::image_io::read_panorama(
-        &root.join("../../shared/fixtures/real/bedroom_aligned.png"),
-    )
-    .expect("the real fixture");
+    let rgb = image::open(root.join("../../shared/fixtures/real/bedroom_aligned.png"))
+        .expect("the real fixture")
+        .into_rgb8();
+    let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+    let mut pano = pnvs_core::FeatureMap::zeros(3, h, w).unwrap();
+    for (k, px) in rgb.pixels().enumerate() {
+        for c in 0..3 {
+            pano.as_mut_slice()[c * w * h + k] = f32::from(px[c]) / 255.0;
+        }
+    }
     let image = models.fit_image(&pano).unwrap();
     let h = models.info().height;
     let height = CameraHeight::new(1.6).unwrap();

@@ -1,15 +1,16 @@
 //! The learned view synthesis pipeline (crate docs).
 //!
 //! The networks run at the fixed size they were exported for ([`ModelInfo`]); callers bring the
-//! panorama to that size ([`Models::fit_image`] block-averages an integer multiple down).
+//! panorama to that size ([`Models::fit_image`] area-averages an integer multiple down with the
+//! core's [`downsample_area`]).
 
 use std::fmt;
 use std::sync::Arc;
 
 use pnvs_core::{
-    CameraHeight, DVec3, Equirect, FeatureMap, FeatureMapRef, FitOptions, FittedLayout, Room,
-    Sigma, SplatOptions, SplatOutput, draw_boundaries, draw_corners, fit_layout, splat,
-    upsample_nearest_2x,
+    CameraHeight, DVec3, Equirect, FeatureMap, FeatureMapRef, FitOptions, FittedLayout, Limits,
+    Room, Sigma, SplatOptions, SplatOutput, downsample_area, draw_boundaries, draw_corners,
+    fit_layout, splat, upsample_nearest_2x,
 };
 use tract_onnx::prelude::*;
 
@@ -64,13 +65,12 @@ pub struct ModelInfo {
 }
 
 impl ModelInfo {
-    /// Largest supported network height: keeps every buffer well inside wasm32's memory.
-    pub const MAX_HEIGHT: usize = 2048;
-
     /// Reads the fields the pipeline needs from `model.json`.
     ///
     /// # Errors
-    /// [`PipelineError::Info`] for malformed JSON, missing fields or sizes out of range.
+    /// [`PipelineError::Info`] for malformed JSON, missing fields or sizes out of range (the
+    /// height at most [`Limits::network_height`], which keeps every buffer well inside wasm32's
+    /// memory).
     ///
     /// # Examples
     /// ```
@@ -88,10 +88,10 @@ impl ModelInfo {
                 .ok_or_else(|| PipelineError::Info(format!("{key:?} must be a whole number")))
         };
         let (height, width, channels) = (size("height")?, size("width")?, size("channels")?);
-        if height == 0 || height > Self::MAX_HEIGHT || width != 2 * height {
+        let max = Limits::DEFAULT.network_height;
+        if height == 0 || height as u64 > max || width != 2 * height {
             return Err(PipelineError::Info(format!(
-                "size {width}×{height}: need W = 2H, 1 ≤ H ≤ {}",
-                Self::MAX_HEIGHT
+                "size {width}×{height}: need W = 2H, 1 ≤ H ≤ {max}"
             )));
         }
         if !(5..=256).contains(&channels) {
@@ -310,8 +310,13 @@ impl Models {
     /// A file that is missing or unreadable, or any error of [`Models::from_bytes`].
     pub fn load_dir(dir: &std::path::Path) -> Result<Self, PipelineError> {
         let read = |name: &str| {
-            std::fs::read(dir.join(name))
-                .map_err(|e| PipelineError::Input(format!("{}: {e}", dir.join(name).display())))
+            let path = dir.join(name);
+            let failed = |e: &dyn std::fmt::Display| {
+                PipelineError::Input(format!("{}: {e}", path.display()))
+            };
+            let bytes = std::fs::metadata(&path).map_err(|e| failed(&e))?.len();
+            Limits::DEFAULT.check_model(bytes).map_err(|e| failed(&e))?;
+            std::fs::read(&path).map_err(|e| failed(&e))
         };
         let info_text = String::from_utf8(read("model.json")?)
             .map_err(|_| PipelineError::Info("not UTF-8".into()))?;
@@ -351,7 +356,9 @@ impl Models {
                 2 * h
             )));
         }
-        Ok(block_mean(image, ih / h)?)
+        let mut out = FeatureMap::zeros(3, h, 2 * h)?;
+        downsample_area(image.view(), out.view_mut())?;
+        Ok(out)
     }
 
     /// Runs `encoder.onnx` on a panorama on the network grid.
@@ -516,31 +523,4 @@ impl Models {
             corner,
         })
     }
-}
-
-/// Block means of `factor × factor` pixels.
-fn block_mean(image: &FeatureMap, factor: usize) -> Result<FeatureMap, pnvs_core::Error> {
-    let (c, h, w) = (
-        image.channels(),
-        image.height() / factor,
-        image.width() / factor,
-    );
-    let mut out = FeatureMap::zeros(c, h, w)?;
-    let src = image.as_slice();
-    let (sw, plane) = (image.width(), image.width() * image.height());
-    let scale = 1.0 / (factor * factor) as f32;
-    for (ch, dst) in out.as_mut_slice().chunks_exact_mut(h * w).enumerate() {
-        let src = &src[ch * plane..][..plane];
-        for j in 0..h {
-            for i in 0..w {
-                let mut sum = 0.0;
-                for y in 0..factor {
-                    let row = &src[(j * factor + y) * sw + i * factor..][..factor];
-                    sum += row.iter().sum::<f32>();
-                }
-                dst[j * w + i] = sum * scale;
-            }
-        }
-    }
-    Ok(out)
 }

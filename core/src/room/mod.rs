@@ -14,13 +14,16 @@
 //! depth map, since corners may be occluded. What the camera sees of a room (walls per column,
 //! corners with visibility, layout depth) lives in the `view` submodule's half of `impl Room`.
 
+mod plan;
 mod view;
+
+pub use plan::FloorPlan;
 
 use glam::{DVec2, DVec3};
 
 use crate::coords::LonLat;
 use crate::error::finite;
-use crate::{Equirect, Error, LayoutFault, math};
+use crate::{Equirect, Error, LayoutFault, Param, math};
 
 /// Most wall corners a room may have.
 ///
@@ -41,11 +44,6 @@ pub const MAX_CORNERS: usize = 64;
 /// assert!(pnvs_core::Room::new(&far, -1.0, 1.0).is_err());
 /// ```
 pub const MAX_EXTENT: f64 = 1e6;
-
-/// Smallest accepted floor area, m².
-const MIN_AREA: f64 = 1e-6;
-/// Smallest accepted wall length and camera clearance, metres.
-const MIN_LENGTH: f64 = 1e-9;
 
 /// The height of the camera above the floor, metres: finite and positive.
 ///
@@ -71,12 +69,9 @@ impl CameraHeight {
     /// assert!(pnvs_core::CameraHeight::new(-1.5).is_err());
     /// ```
     pub fn new(h: f64) -> Result<Self, Error> {
-        let h = finite(h, "camera height")?;
+        let h = finite(h, Param::CameraHeight)?;
         if h <= 0.0 {
-            return Err(Error::OutOfRange {
-                what: "camera height",
-                allowed: "positive",
-            });
+            return Err(Error::OutOfRange(Param::CameraHeight));
         }
         Ok(Self(h))
     }
@@ -196,7 +191,8 @@ pub struct VisibleSpan {
     pub wall: usize,
 }
 
-/// A room: simple floor polygon, floor and ceiling planes, camera at the origin (module docs).
+/// A room: a [`FloorPlan`] around the camera between a floor and a ceiling plane, camera at the
+/// origin (module docs).
 ///
 /// # Examples
 /// ```
@@ -209,51 +205,11 @@ pub struct VisibleSpan {
 /// // A camera outside the polygon is refused.
 /// assert!(Room::new(&square.map(|p| p + DVec2::new(5.0, 0.0)), -1.5, 1.0).is_err());
 /// ```
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Room {
-    corners: [DVec2; MAX_CORNERS],
-    len: usize,
+    plan: FloorPlan,
     floor_z: f64,
     ceiling_z: f64,
-}
-
-impl PartialEq for Room {
-    fn eq(&self, other: &Self) -> bool {
-        self.corners() == other.corners()
-            && self.floor_z == other.floor_z
-            && self.ceiling_z == other.ceiling_z
-    }
-}
-
-#[inline]
-fn cross(a: DVec2, b: DVec2) -> f64 {
-    a.x * b.y - a.y * b.x
-}
-
-/// Whether closed segments `ab` and `cd` share a point.
-fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
-    let orient = |p: DVec2, q: DVec2, r: DVec2| cross(q - p, r - p);
-    let on_segment = |p: DVec2, q: DVec2, r: DVec2| {
-        r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
-    };
-    let (d1, d2) = (orient(c, d, a), orient(c, d, b));
-    let (d3, d4) = (orient(a, b, c), orient(a, b, d));
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
-        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
-    {
-        return true;
-    }
-    (d1 == 0.0 && on_segment(c, d, a))
-        || (d2 == 0.0 && on_segment(c, d, b))
-        || (d3 == 0.0 && on_segment(a, b, c))
-        || (d4 == 0.0 && on_segment(a, b, d))
-}
-
-/// Distance from `p` to the segment `ab`.
-fn point_segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-    let ab = b - a;
-    let t = ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-    (a + ab * t - p).length()
 }
 
 /// Sorts a short slice ascending (insertion sort; the core has no allocator and `n ≤ 64`).
@@ -275,8 +231,8 @@ impl Room {
     /// [`Error::NonFinite`] for NaN/∞; [`Error::Layout`] for fewer than 3 or more than
     /// [`MAX_CORNERS`] corners, a zero-length wall, crossing walls, zero area, or
     /// `floor_z ≥ 0 ≥ ceiling_z` ordering violated ([`LayoutFault::CeilingBelowFloor`]);
-    /// [`Error::OutOfRange`] for a coordinate beyond [`MAX_EXTENT`] (a floor corner at the horizon
-    /// with a large camera height, say);
+    /// [`LayoutFault::TooLarge`] for a coordinate beyond [`MAX_EXTENT`] (a floor corner at the
+    /// horizon with a large camera height, say);
     /// [`Error::CameraOutsideRoom`] unless the origin is strictly inside the polygon.
     ///
     /// # Examples
@@ -288,77 +244,38 @@ impl Room {
     /// assert!(pnvs_core::Room::new(&square, 0.5, 1.0).is_err()); // floor above the camera
     /// ```
     pub fn new(polygon: &[DVec2], floor_z: f64, ceiling_z: f64) -> Result<Self, Error> {
-        let n = polygon.len();
-        if !(3..=MAX_CORNERS).contains(&n) {
-            return Err(LayoutFault::WallCount { walls: n }.into());
-        }
-        if let Some(index) = polygon.iter().position(|p| !p.is_finite()) {
-            return Err(LayoutFault::NonFiniteCorner { index }.into());
-        }
-        finite(floor_z, "floor height")?;
-        finite(ceiling_z, "ceiling height")?;
+        Self::from_plan(FloorPlan::new(polygon)?, floor_z, ceiling_z)
+    }
+
+    /// A room from a validated floor plan (camera frame) and the floor and ceiling planes.
+    ///
+    /// # Errors
+    /// As [`Room::new`], less the polygon's own faults.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::{FloorPlan, Room};
+    /// let square = [glam::DVec2::new(-2.0, -1.0), glam::DVec2::new(2.0, -1.0), glam::DVec2::new(2.0, 3.0), glam::DVec2::new(-2.0, 3.0)];
+    /// let plan = FloorPlan::new(&square).unwrap();
+    /// assert_eq!(Room::from_plan(plan.clone(), -1.5, 1.0).unwrap().plan(), &plan);
+    /// ```
+    pub fn from_plan(plan: FloorPlan, floor_z: f64, ceiling_z: f64) -> Result<Self, Error> {
+        finite(floor_z, Param::FloorHeight)?;
+        finite(ceiling_z, Param::CeilingHeight)?;
         if !(floor_z < 0.0 && ceiling_z > 0.0) {
             return Err(LayoutFault::CeilingBelowFloor.into());
         }
-        let extent = polygon
-            .iter()
-            .fold(math::abs(floor_z).max(ceiling_z), |m, p| {
-                m.max(p.abs().max_element())
-            });
-        if extent > MAX_EXTENT {
-            return Err(Error::OutOfRange {
-                what: "room extent",
-                allowed: "within ±10⁶ m of the camera",
-            });
+        if math::abs(floor_z).max(ceiling_z) > MAX_EXTENT {
+            return Err(LayoutFault::TooLarge.into());
         }
-        let mut corners = [DVec2::ZERO; MAX_CORNERS];
-        corners[..n].copy_from_slice(polygon);
-        let room = Self {
-            corners,
-            len: n,
-            floor_z,
-            ceiling_z,
-        };
-        room.check_polygon()?;
-        if !room.contains_xy(DVec2::ZERO) {
+        if !plan.contains(DVec2::ZERO) {
             return Err(Error::CameraOutsideRoom);
         }
-        Ok(room)
-    }
-
-    fn check_polygon(&self) -> Result<(), Error> {
-        let n = self.len;
-        for k in 0..n {
-            let (a, b) = self.wall(k);
-            if (b - a).length() < MIN_LENGTH {
-                return Err(LayoutFault::DegenerateWall { wall: k }.into());
-            }
-            // The next wall must not fold back onto this one.
-            let (_, c) = self.wall((k + 1) % n);
-            if cross(b - a, c - b) == 0.0 && (b - a).dot(c - b) < 0.0 {
-                return Err(LayoutFault::SelfIntersecting {
-                    first: k,
-                    second: (k + 1) % n,
-                }
-                .into());
-            }
-        }
-        for first in 0..n {
-            for second in first + 2..n {
-                if first == 0 && second == n - 1 {
-                    continue; // adjacent through the wrap
-                }
-                let (a, b) = self.wall(first);
-                let (c, d) = self.wall(second);
-                if segments_touch(a, b, c, d) {
-                    return Err(LayoutFault::SelfIntersecting { first, second }.into());
-                }
-            }
-        }
-        if math::abs(self.signed_area()) < MIN_AREA {
-            return Err(LayoutFault::ZeroArea.into());
-        }
-        Ok(())
+        Ok(Self {
+            plan,
+            floor_z,
+            ceiling_z,
+        })
     }
 
     /// A room from a layout: corner points in image coordinates on `grid`, in polygon order, even
@@ -397,12 +314,9 @@ impl Room {
         camera_height: CameraHeight,
         options: CornerOptions,
     ) -> Result<Self, Error> {
-        let tolerance = finite(options.column_tolerance, "column tolerance")?;
+        let tolerance = finite(options.column_tolerance, Param::ColumnTolerance)?;
         if tolerance < 0.0 {
-            return Err(Error::OutOfRange {
-                what: "column tolerance",
-                allowed: "non-negative",
-            });
+            return Err(Error::OutOfRange(Param::ColumnTolerance));
         }
         if points.len() % 2 != 0 {
             return Err(LayoutFault::OddCornerCount {
@@ -464,7 +378,7 @@ impl Room {
     /// ```
     #[must_use]
     pub fn corners(&self) -> &[DVec2] {
-        &self.corners[..self.len]
+        self.plan.corners()
     }
 
     /// The floor plane's height `z` (negative: the camera height is `−floor_z`).
@@ -506,19 +420,28 @@ impl Room {
         CameraHeight(-self.floor_z)
     }
 
-    /// Wall `k` as its two floor corners.
-    fn wall(&self, k: usize) -> (DVec2, DVec2) {
-        (self.corners[k], self.corners[(k + 1) % self.len])
+    /// The floor plan, camera frame.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::Room; use glam::DVec2;
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
+    /// assert_eq!(room.plan().wall_distance(DVec2::new(1.5, 0.0)), 0.5);
+    /// ```
+    #[must_use]
+    pub const fn plan(&self) -> &FloorPlan {
+        &self.plan
     }
 
-    /// Signed shoelace area (positive when the corners run counter-clockwise seen from above).
-    fn signed_area(&self) -> f64 {
-        let mut twice = 0.0;
-        for k in 0..self.len {
-            let (a, b) = self.wall(k);
-            twice += cross(a, b);
-        }
-        0.5 * twice
+    /// Wall `k` as its two floor corners.
+    pub(crate) fn wall(&self, k: usize) -> (DVec2, DVec2) {
+        self.plan.wall(k)
+    }
+
+    /// Number of corners (and walls).
+    pub(crate) const fn len(&self) -> usize {
+        self.plan.len()
     }
 
     /// Floor area, m².
@@ -531,56 +454,7 @@ impl Room {
     /// ```
     #[must_use]
     pub fn area(&self) -> f64 {
-        math::abs(self.signed_area())
-    }
-
-    /// Whether a floor-plane point is strictly inside the polygon (and not within 1 nm of a wall).
-    fn contains_xy(&self, p: DVec2) -> bool {
-        let mut inside = false;
-        for k in 0..self.len {
-            let (a, b) = self.wall(k);
-            if point_segment_distance(p, a, b) < MIN_LENGTH {
-                return false;
-            }
-            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
-                inside = !inside;
-            }
-        }
-        inside
-    }
-
-    /// Distance from a floor-plane point (camera frame) to the nearest wall, metres.
-    ///
-    /// # Examples
-    /// ```
-    /// # use pnvs_core::Room; use glam::DVec2;
-    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
-    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
-    /// assert_eq!(room.wall_distance(DVec2::new(1.5, 0.0)), 0.5);
-    /// ```
-    #[must_use]
-    pub fn wall_distance(&self, p: DVec2) -> f64 {
-        (0..self.len)
-            .map(|k| {
-                let (a, b) = self.wall(k);
-                point_segment_distance(p, a, b)
-            })
-            .fold(f64::INFINITY, f64::min)
-    }
-
-    /// Whether a floor-plane point (camera frame) is strictly inside the polygon. False for
-    /// non-finite points.
-    ///
-    /// # Examples
-    /// ```
-    /// # use pnvs_core::Room; use glam::DVec2;
-    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
-    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
-    /// assert!(room.contains_floor_point(DVec2::new(1.9, 0.0)) && !room.contains_floor_point(DVec2::new(2.1, 0.0)));
-    /// ```
-    #[must_use]
-    pub fn contains_floor_point(&self, p: DVec2) -> bool {
-        p.is_finite() && self.contains_xy(p)
+        self.plan.area()
     }
 
     /// Whether a point (camera frame) is strictly inside the room: inside the polygon and strictly
@@ -599,7 +473,7 @@ impl Room {
         p.is_finite()
             && p.z > self.floor_z
             && p.z < self.ceiling_z
-            && self.contains_xy(p.truncate())
+            && self.plan.contains(p.truncate())
     }
 
     /// The same room seen from a camera moved by `t` (the target camera `p_t = p_s + t`): every
@@ -621,20 +495,15 @@ impl Room {
     /// ```
     pub fn moved(&self, t: DVec3) -> Result<Self, Error> {
         if !t.is_finite() {
-            return Err(Error::NonFinite {
-                what: "camera translation",
-            });
+            return Err(Error::NonFinite(Param::Translation));
         }
         if !self.contains(t) {
             return Err(Error::CameraOutsideRoom);
         }
-        let mut room = self.clone();
-        let shift = t.truncate();
-        for c in &mut room.corners[..room.len] {
-            *c -= shift;
-        }
-        room.floor_z -= t.z;
-        room.ceiling_z -= t.z;
-        Ok(room)
+        Ok(Self {
+            plan: self.plan.translated(-t.truncate()),
+            floor_z: self.floor_z - t.z,
+            ceiling_z: self.ceiling_z - t.z,
+        })
     }
 }

@@ -3,10 +3,11 @@
 
 use glam::DVec2;
 
-use super::{ColumnLayout, ProjectedCorner, Room, VisibleSpan, WallHit, cross, sort_small};
+use super::plan::cross;
+use super::{ColumnLayout, ProjectedCorner, Room, VisibleSpan, WallHit, sort_small};
 use crate::coords::LonLat;
-use crate::error::finite;
-use crate::{Equirect, Error, FeatureMapMut, MAX_CORNERS, math};
+use crate::error::{self, finite};
+use crate::{Buffer, Equirect, Error, FeatureMapMut, MAX_CORNERS, Param, math};
 
 impl Room {
     /// The wall that the horizontal ray at longitude `lon` from the camera hits first.
@@ -14,7 +15,8 @@ impl Room {
     /// The camera is strictly inside a simple polygon, so every ray hits a wall.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] for a non-finite longitude.
+    /// [`Error::NonFinite`] for a non-finite longitude, [`Error::NoWallHit`] when rounding lets
+    /// the ray slip past every wall (module docs of [`Error::NoWallHit`]).
     ///
     /// # Examples
     /// ```
@@ -25,18 +27,15 @@ impl Room {
     /// assert_eq!((ahead.wall, ahead.distance), (2, 2.0));
     /// ```
     pub fn nearest_wall(&self, lon: f64) -> Result<WallHit, Error> {
-        let lon = finite(lon, "longitude")?;
+        let lon = finite(lon, Param::Longitude)?;
         let (s, c) = math::sin_cos(lon);
-        Ok(self.cast(DVec2::new(s, c)))
+        self.cast(DVec2::new(s, c))
     }
 
     /// Nearest wall along the horizontal direction `d` (unit), from the origin.
-    pub(crate) fn cast(&self, d: DVec2) -> WallHit {
-        let mut best = WallHit {
-            wall: 0,
-            distance: f64::INFINITY,
-        };
-        for k in 0..self.len {
+    pub(crate) fn cast(&self, d: DVec2) -> Result<WallHit, Error> {
+        let mut best: Option<WallHit> = None;
+        for k in 0..self.len() {
             let (a, b) = self.wall(k);
             let e = b - a;
             let denom = cross(d, e);
@@ -47,14 +46,15 @@ impl Room {
             let tau = cross(a, d) / denom;
             // A little slack at the wall's ends: a ray through a corner must not slip between
             // the two walls that meet there by rounding.
-            if s > 0.0 && (-1e-9..=1.0 + 1e-9).contains(&tau) && s < best.distance {
-                best = WallHit {
+            if s > 0.0 && (-1e-9..=1.0 + 1e-9).contains(&tau) && best.is_none_or(|b| s < b.distance)
+            {
+                best = Some(WallHit {
                     wall: k,
                     distance: s,
-                };
+                });
             }
         }
-        best
+        best.ok_or(Error::NoWallHit)
     }
 
     /// Horizontal distance along direction `d` (unit) to the infinite line of wall `k`.
@@ -89,14 +89,11 @@ impl Room {
     /// ```
     pub fn column(&self, grid: Equirect, i: u32) -> Result<ColumnLayout, Error> {
         if i >= grid.width() {
-            return Err(Error::OutOfRange {
-                what: "column",
-                allowed: "below the grid width",
-            });
+            return Err(Error::OutOfRange(Param::Column));
         }
         let lon = grid.lon_of_u(f64::from(i) + 0.5);
         let (s, c) = math::sin_cos(lon);
-        let hit = self.cast(DVec2::new(s, c));
+        let hit = self.cast(DVec2::new(s, c))?;
         let (ceiling_v, floor_v) = self.boundary_rows(grid, hit.distance);
         Ok(ColumnLayout {
             hit,
@@ -113,14 +110,16 @@ impl Room {
     /// # use pnvs_core::{LonLat, Room}; use glam::DVec2;
     /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
     /// let room = Room::new(&square, -1.5, 1.0).unwrap();
-    /// assert_eq!(room.surface_distance(LonLat::new(0.0, -core::f64::consts::FRAC_PI_2).unwrap()), 1.5);
+    /// assert_eq!(room.surface_distance(LonLat::new(0.0, -core::f64::consts::FRAC_PI_2).unwrap()).unwrap(), 1.5);
     /// ```
-    #[must_use]
-    pub fn surface_distance(&self, ll: LonLat) -> f64 {
+    ///
+    /// # Errors
+    /// [`Error::NoWallHit`] as [`Room::nearest_wall`].
+    pub fn surface_distance(&self, ll: LonLat) -> Result<f64, Error> {
         let (s, c) = math::sin_cos(ll.lon());
-        let rho = self.cast(DVec2::new(s, c)).distance;
+        let rho = self.cast(DVec2::new(s, c))?.distance;
         let (st, ct) = math::sin_cos(ll.lat());
-        self.distance_in_column(rho, st, ct)
+        Ok(self.distance_in_column(rho, st, ct))
     }
 
     /// Distance along a ray of latitude `(sin θ, cos θ)` in a column whose wall is at `rho`.
@@ -145,7 +144,8 @@ impl Room {
     /// surface along the pixel-centre ray, metres, into a 1-channel map on an equirectangular grid.
     ///
     /// # Errors
-    /// [`Error::OutOfRange`] unless `out` has 1 channel, [`Error::Grid`] unless it is `W = 2H`.
+    /// [`Error::Channels`] unless `out` has 1 channel, [`Error::Grid`] unless it is `W = 2H`,
+    /// [`Error::NoWallHit`] as [`Room::nearest_wall`].
     ///
     /// # Examples
     /// ```
@@ -157,18 +157,13 @@ impl Room {
     /// assert!(depth.iter().all(|&d| d > 0.9 && d < 3.5));
     /// ```
     pub fn layout_depth(&self, mut out: FeatureMapMut<'_>) -> Result<(), Error> {
-        if out.channels() != 1 {
-            return Err(Error::OutOfRange {
-                what: "layout depth channels",
-                allowed: "exactly 1",
-            });
-        }
+        error::channels(Buffer::LayoutDepth, out.channels(), 1)?;
         let grid = out.grid()?;
         let w = grid.width() as usize;
         let data = out.as_mut_slice();
         for i in 0..w {
             let (s, c) = math::sin_cos(grid.lon_of_u(i as f64 + 0.5));
-            let rho = self.cast(DVec2::new(s, c)).distance;
+            let rho = self.cast(DVec2::new(s, c))?.distance;
             for (j, row) in data.chunks_exact_mut(w).enumerate() {
                 let (st, ct) = math::sin_cos(grid.lat_of_v(j as f64 + 0.5));
                 row[i] = self.distance_in_column(rho, st, ct) as f32;
@@ -202,16 +197,16 @@ impl Room {
         grid: Equirect,
         out: &mut [ProjectedCorner],
     ) -> Result<usize, Error> {
-        let n = self.len;
+        let n = self.len();
         if out.len() < n {
             return Err(Error::BufferLength {
-                what: "projected corners",
+                buffer: Buffer::ProjectedCorners,
                 expected: n,
                 actual: out.len(),
             });
         }
         for (k, slot) in out[..n].iter_mut().enumerate() {
-            let p = self.corners[k];
+            let p = self.corners()[k];
             let distance = p.length();
             let (ceiling_v, floor_v) = self.boundary_rows(grid, distance);
             let u = grid.u_of_lon(math::atan2(p.x, p.y));
@@ -226,8 +221,8 @@ impl Room {
     }
 
     fn corner_visible(&self, k: usize) -> bool {
-        let n = self.len;
-        let p = self.corners[k];
+        let n = self.len();
+        let p = self.corners()[k];
         (0..n).filter(|&m| m != k && (m + 1) % n != k).all(|m| {
             let (a, b) = self.wall(m);
             let e = b - a;
@@ -260,16 +255,16 @@ impl Room {
     /// assert!((again.corners()[3] - DVec2::new(-3.0, 2.0)).length() < 1e-9);
     /// ```
     pub fn layout_points(&self, grid: Equirect, out: &mut [DVec2]) -> Result<usize, Error> {
-        let n = 2 * self.len;
+        let n = 2 * self.len();
         if out.len() < n {
             return Err(Error::BufferLength {
-                what: "layout points",
+                buffer: Buffer::LayoutPoints,
                 expected: n,
                 actual: out.len(),
             });
         }
         for (k, pair) in out[..n].chunks_exact_mut(2).enumerate() {
-            let p = self.corners[k];
+            let p = self.corners()[k];
             let (ceiling_v, floor_v) = self.boundary_rows(grid, p.length());
             let u = grid.u_of_lon(math::atan2(p.x, p.y));
             pair[0] = DVec2::new(u, ceiling_v);
@@ -299,10 +294,10 @@ impl Room {
     /// assert!((total - 2.0 * core::f64::consts::PI).abs() < 1e-12);
     /// ```
     pub fn visible_spans(&self, out: &mut [VisibleSpan]) -> Result<usize, Error> {
-        let n = self.len;
+        let n = self.len();
         if out.len() < n {
             return Err(Error::BufferLength {
-                what: "visible spans",
+                buffer: Buffer::VisibleSpans,
                 expected: n,
                 actual: out.len(),
             });
@@ -325,7 +320,7 @@ impl Room {
                 continue; // two corners in one direction
             }
             let (s, c) = math::sin_cos(0.5 * (start + end));
-            let wall = self.cast(DVec2::new(s, c)).wall;
+            let wall = self.cast(DVec2::new(s, c))?.wall;
             if count > 0 && out[count - 1].wall == wall {
                 out[count - 1].end = end;
             } else {

@@ -3,8 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use pnvs_cli::{dataset, image_io, metrics};
+use pnvs_cli::{files, image_io, metrics, samples};
 use pnvs_core::{CameraHeight, CornerOptions, DVec3, FeatureMap, Room};
+use pnvs_formats::dataset::Axes;
 use pnvs_wasm::{DepthInput, LayoutInput, ModelInfo, Models, PipelineError};
 
 fn models_dir() -> PathBuf {
@@ -19,17 +20,17 @@ fn models() -> Models {
 }
 
 /// The committed hard-set sample's targets (train and val lists).
-fn samples() -> Vec<dataset::Sample> {
+fn samples() -> Vec<samples::Sample> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/pnvs/hard");
-    let mut entries = dataset::read_split(&dir, "train").unwrap();
-    entries.extend(dataset::read_split(&dir, "val").unwrap());
+    let mut entries = files::read_split(&dir, "train").unwrap();
+    entries.extend(files::read_split(&dir, "val").unwrap());
     entries
         .iter()
-        .map(|(source, i)| dataset::read_sample(&dir, source, *i).unwrap())
+        .map(|e| samples::read_sample(&dir, &e.source, e.index).unwrap())
         .collect()
 }
 
-fn room_of(sample: &dataset::Sample) -> Room {
+fn room_of(sample: &samples::Sample) -> Room {
     Room::from_corners(
         sample.source.grid().unwrap(),
         &sample.source_layout,
@@ -45,7 +46,7 @@ fn synthesized_views_beat_the_bare_splat_on_the_sample() {
     assert_eq!(models.info().height, 128, "the sample is 128×256");
     let mut gains = Vec::new();
     for s in samples() {
-        let t = s.translation(&dataset::Axes::IDENTITY);
+        let t = s.translation(&Axes::IDENTITY);
         let room = room_of(&s);
         let out = models
             .synthesize(
@@ -79,7 +80,14 @@ fn synthesized_views_beat_the_bare_splat_on_the_sample() {
                 LayoutInput::Network(CameraHeight::new(s.camera_height()).unwrap()),
             )
             .unwrap();
-        assert!(est.image.as_slice().iter().all(|x| x.is_finite()));
+        // With its own depth and layout the view is still far closer to the target than the bare
+        // splat with the true depth, whose holes are black.
+        let estimated = metrics::psnr(s.target.view(), est.image.view()).unwrap();
+        assert!(
+            estimated > geometry + 3.0,
+            "{}: estimated {estimated:.2} dB, bare splat {geometry:.2} dB",
+            s.name
+        );
     }
     let mean = gains.iter().sum::<f64>() / gains.len() as f64;
     assert!(
@@ -141,11 +149,10 @@ fn bad_inputs_are_errors() {
         Err(PipelineError::Model { .. })
     ));
     // A panorama that is not a multiple of the networks' size.
-    assert!(
-        models
-            .fit_image(&FeatureMap::zeros(3, 100, 200).unwrap())
-            .is_err()
-    );
+    assert!(matches!(
+        models.fit_image(&FeatureMap::zeros(3, 100, 200).unwrap()),
+        Err(PipelineError::Input(_))
+    ));
     let big = image_io::read_panorama(
         &Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../shared/fixtures/real/bedroom_aligned.png"),

@@ -1,0 +1,209 @@
+//! pnvs-formats: every file format pnvs reads or writes that is not an image codec.
+//!
+//! - [`layout`]: Structured3D/HorizonNet `layout.txt` and HorizonNet's JSON, read and written;
+//! - [`dataset`]: the PNVS dataset's split files (`train.txt`, `val.txt`), camera files, corner
+//!   visibility files, and the world-to-camera [`Axes`](dataset::Axes) mapping;
+//! - [`depth`]: the 16-bit millimetre depth encoding (over `u16` samples; PNG decoding stays with
+//!   the image codec of the caller).
+//!
+//! Parsers take bytes or text, never paths, so the same code reads a file on disk (the command
+//! line) and a file a person dropped on the web page. Untrusted sizes meet
+//! [`Limits`](pnvs_core::Limits) before anything is allocated from them. Every fault is a
+//! [`FormatError`] naming the file kind and, for line-based files, the line.
+
+pub mod dataset;
+pub mod depth;
+pub mod layout;
+
+use core::fmt;
+
+use pnvs_core::LimitExceeded;
+
+/// The kind of file a [`FormatError`] is about.
+///
+/// # Examples
+/// ```
+/// use pnvs_formats::{FileKind, FormatError, dataset};
+/// let e = dataset::parse_camera("1 2").unwrap_err();
+/// assert!(matches!(e, FormatError::Line { file: FileKind::Camera, line: 1, .. }));
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum FileKind {
+    /// A `layout.txt`.
+    LayoutTxt,
+    /// A HorizonNet layout JSON.
+    LayoutJson,
+    /// A PNVS camera file.
+    Camera,
+    /// A PNVS split file.
+    Split,
+    /// A corner visibility file.
+    Visibility,
+    /// An axis mapping such as `-y,x,z`.
+    Axes,
+}
+
+/// What is wrong with one line (or one field list) of a line-based file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum LineFault {
+    /// The line has the wrong number of fields.
+    FieldCount {
+        /// Fields the format wants (at least this many for camera lines).
+        expected: usize,
+        /// Fields found.
+        found: usize,
+    },
+    /// A field is not a finite number.
+    NotFinite,
+    /// A field is not a whole number (an index, a 0/1 flag).
+    NotAnInteger,
+    /// An axis name is not `±x`, `±y` or `±z`, or one repeats.
+    BadAxis,
+}
+
+/// Why a file could not be read.
+#[derive(Debug)]
+#[non_exhaustive]
+pub enum FormatError {
+    /// The file is over a [`Limits`](pnvs_core::Limits) (size, corners) (limit).
+    Limit(LimitExceeded),
+    /// The file is not UTF-8 text (bad input).
+    NotText(FileKind),
+    /// A line is malformed (bad input).
+    Line {
+        /// Which kind of file.
+        file: FileKind,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        fault: LineFault,
+    },
+    /// The file has no content where some is required (bad input).
+    Empty(FileKind),
+    /// The JSON is malformed or lacks a field (bad input).
+    Json(serde_json::Error),
+    /// A layout JSON `uv` pair is not finite or not within `[0, 1]` (bad input).
+    UvOutOfRange {
+        /// Index of the pair.
+        index: usize,
+    },
+    /// A layout JSON's `z0`, `z1` are not both present with `z0 > 0 > z1` and a finite, non-zero
+    /// ratio (bad input).
+    BadHeights,
+    /// A buffer's length does not match (the caller's fault).
+    Length {
+        /// Length required.
+        expected: usize,
+        /// Length given.
+        actual: usize,
+    },
+}
+
+impl FileKind {
+    /// What a line of this kind of file holds, in words.
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_formats::FileKind::Split.line_form(), "scene room index");
+    /// ```
+    #[must_use]
+    pub const fn line_form(self) -> &'static str {
+        match self {
+            Self::LayoutTxt => "x y",
+            Self::LayoutJson => "JSON",
+            Self::Camera => "x y z, millimetres",
+            Self::Split => "scene room index",
+            Self::Visibility => "0 or 1",
+            Self::Axes => "±x,±y,±z such as -y,x,z",
+        }
+    }
+}
+
+impl fmt::Display for FileKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::LayoutTxt => "layout.txt",
+            Self::LayoutJson => "layout JSON",
+            Self::Camera => "camera file",
+            Self::Split => "split file",
+            Self::Visibility => "visibility file",
+            Self::Axes => "axes",
+        })
+    }
+}
+
+impl fmt::Display for LineFault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::FieldCount { expected, found } => {
+                write!(f, "{found} fields, expected {expected}")
+            }
+            Self::NotFinite => write!(f, "not a finite number"),
+            Self::NotAnInteger => write!(f, "not a whole number"),
+            Self::BadAxis => write!(f, "each of x, y, z must appear once, optionally negated"),
+        }
+    }
+}
+
+impl fmt::Display for FormatError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Limit(limit) => write!(f, "{limit}"),
+            Self::NotText(file) => write!(f, "{file}: not UTF-8 text"),
+            Self::Line { file, line, fault } => write!(
+                f,
+                "{file} line {line}: {fault} (lines are \"{}\")",
+                file.line_form()
+            ),
+            Self::Empty(file) => write!(f, "{file}: empty"),
+            Self::Json(e) => write!(f, "layout JSON: {e}"),
+            Self::UvOutOfRange { index } => {
+                write!(f, "layout JSON: uv[{index}] is not within [0, 1]")
+            }
+            Self::BadHeights => write!(
+                f,
+                "layout JSON: need z0 > 0 > z1 with a finite, non-zero ratio z0/−z1"
+            ),
+            Self::Length { expected, actual } => {
+                write!(f, "buffer of {actual} values, expected {expected}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for FormatError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Json(e) => Some(e),
+            Self::Limit(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<LimitExceeded> for FormatError {
+    fn from(limit: LimitExceeded) -> Self {
+        Self::Limit(limit)
+    }
+}
+
+/// Checks a text file's size against the limits and decodes it as UTF-8.
+pub(crate) fn text<'a>(
+    bytes: &'a [u8],
+    file: FileKind,
+    limits: &pnvs_core::Limits,
+) -> Result<&'a str, FormatError> {
+    limits.check_text(bytes.len() as u64)?;
+    core::str::from_utf8(bytes).map_err(|_| FormatError::NotText(file))
+}
+
+/// A finite number, or the line fault.
+pub(crate) fn number(field: &str) -> Result<f64, LineFault> {
+    field
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or(LineFault::NotFinite)
+}
