@@ -234,9 +234,9 @@ pub fn write(spec: &DatasetSpec) -> Result<(usize, f64)> {
                 write_plan(spec, &p)?;
                 written += 1 + TARGETS;
                 let list = if p.val { &mut val } else { &mut train };
-                let source = format!("{}_{}", p.scene, p.room);
                 list.extend((0..TARGETS).map(|index| SplitEntry {
-                    source: source.clone(),
+                    scene: p.scene.clone(),
+                    room: p.room.clone(),
                     index,
                 }));
             }

@@ -240,7 +240,7 @@ pub fn run(spec: &EvalSpec, threads: usize) -> Result<(Vec<Score>, Vec<BadSample
                         let Some(entry) = entries.get(k) else {
                             break;
                         };
-                        let result = score(spec, dir, &set, &entry.source, entry.index);
+                        let result = score(spec, dir, &set, &entry.source(), entry.index);
                         let failed = result.is_err();
                         results.lock().expect("no panics while holding the lock")[k] = Some(result);
                         if failed && spec.strict {

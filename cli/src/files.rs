@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use pnvs_core::{DVec3, Equirect, Limits};
+use pnvs_core::{DVec3, Equirect, LimitExceeded, Limits};
 use pnvs_formats::dataset::{self, SplitEntry};
 use pnvs_formats::layout::{self, LayoutFile};
 
@@ -14,13 +14,19 @@ use pnvs_formats::layout::{self, LayoutFile};
 /// # Errors
 /// When the file cannot be read or is over the limit.
 pub fn read_text(path: &Path, limits: &Limits) -> Result<Vec<u8>> {
-    let bytes = std::fs::metadata(path)
-        .with_context(|| format!("cannot read {}", path.display()))?
-        .len();
-    limits
-        .check_text(bytes)
-        .with_context(|| format!("{}", path.display()))?;
+    check_size(path, |bytes| limits.check_text(bytes))?;
     std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+/// Checks a file's size (from its metadata, before reading) with one of the [`Limits`] checks.
+///
+/// # Errors
+/// When the file cannot be opened or is over the limit; the message names the file.
+pub fn check_size(path: &Path, check: impl Fn(u64) -> Result<(), LimitExceeded>) -> Result<()> {
+    let bytes = std::fs::metadata(path)
+        .with_context(|| format!("cannot open {}", path.display()))?
+        .len();
+    check(bytes).with_context(|| format!("{}", path.display()))
 }
 
 /// Reads a layout file (`layout.txt` or HorizonNet JSON) for a panorama on `grid`.

@@ -11,12 +11,7 @@ use pnvs_core::{Equirect, FeatureMap, FeatureMapRef, Limits};
 /// 16 bytes per allowed pixel.
 fn open(path: &Path) -> Result<image::DynamicImage> {
     let limits = Limits::DEFAULT;
-    let bytes = std::fs::metadata(path)
-        .with_context(|| format!("cannot open {}", path.display()))?
-        .len();
-    limits
-        .check_image_file(bytes)
-        .with_context(|| format!("{}", path.display()))?;
+    crate::files::check_size(path, |bytes| limits.check_image_file(bytes))?;
     let mut decoder = ImageReader::open(path)
         .with_context(|| format!("cannot open {}", path.display()))?
         .with_guessed_format()

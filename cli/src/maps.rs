@@ -101,7 +101,7 @@ pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
     for split in ["train", "val"] {
         if spec.dir.join(format!("{split}.txt")).exists() {
             for entry in files::read_split(spec.dir, split)? {
-                targets.entry(entry.source).or_default().push(entry.index);
+                targets.entry(entry.source()).or_default().push(entry.index);
             }
         }
     }

@@ -52,7 +52,7 @@ const CLEARANCE: f64 = 0.3;
 /// When the split or a sample cannot be read, or its layout is not a room.
 pub fn measure(spec: &MissingRateSpec<'_>) -> Result<Vec<MissingRate>> {
     let mut entries = files::read_split(spec.dir, spec.split)?;
-    entries.dedup_by(|a, b| a.source == b.source);
+    entries.dedup_by(|a, b| (&a.scene, &a.room) == (&b.scene, &b.room));
     if let Some(limit) = spec.limit {
         entries.truncate(limit);
     }
@@ -67,7 +67,8 @@ pub fn measure(spec: &MissingRateSpec<'_>) -> Result<Vec<MissingRate>> {
         })
         .collect();
     for (n, entry) in entries.iter().enumerate() {
-        let mut sample = samples::read_sample(spec.dir, &entry.source, entry.index)?;
+        let source = entry.source();
+        let mut sample = samples::read_sample(spec.dir, &source, entry.index)?;
         sample.downsample(spec.downsample)?;
         let room = Room::from_corners(
             sample.source.grid()?,
@@ -75,7 +76,7 @@ pub fn measure(spec: &MissingRateSpec<'_>) -> Result<Vec<MissingRate>> {
             CameraHeight::new(sample.camera_height())?,
             CornerOptions::default(),
         )
-        .with_context(|| format!("{}: layout", entry.source))?;
+        .with_context(|| format!("{source}: layout"))?;
         let mut rng = Rng::stream(n as u64, 17);
         for rate in &mut rates {
             let mut found = 0;

@@ -40,13 +40,13 @@ pub fn structure_scores(
     limit: Option<usize>,
 ) -> Result<Vec<StructureScore>> {
     let mut sources = files::read_split(dir, split)?;
-    sources.dedup_by(|a, b| a.source == b.source);
+    sources.dedup_by(|a, b| (&a.scene, &a.room) == (&b.scene, &b.room));
     if let Some(limit) = limit {
         sources.truncate(limit);
     }
     let mut out = Vec::new();
     for (n, entry) in sources.iter().enumerate() {
-        let source = &entry.source;
+        let source = &entry.source();
         let mut sample = samples::read_sample(dir, source, entry.index)?;
         sample.downsample(factor)?;
         let image = models.fit_image(&sample.source)?;

@@ -11,28 +11,42 @@
 
 use pnvs_core::{DVec3, Limits};
 
-use crate::{FileKind, FormatError, LineFault, number, text};
+use crate::{FileKind, FormatError, LineFault, line_error, number, text};
 
-/// One line of a split file: a source view (`{scene}_{room}`) and one of its targets.
+/// One line of a split file: a source view and one of its targets.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SplitEntry {
-    /// `{scene}_{room}`: the source view's file stem.
-    pub source: String,
-    /// Target index: the target's file stem is `{source}_{index}`.
+    /// Scene name.
+    pub scene: String,
+    /// Room name within the scene.
+    pub room: String,
+    /// Target index: the target's file stem is `{scene}_{room}_{index}`.
     pub index: usize,
 }
 
 impl SplitEntry {
-    /// The target view's file stem, `{source}_{index}`.
+    /// The source view's file stem, `{scene}_{room}`.
     ///
     /// # Examples
     /// ```
-    /// let e = pnvs_formats::dataset::SplitEntry { source: "3_0".into(), index: 2 };
+    /// let e = pnvs_formats::dataset::SplitEntry { scene: "3".into(), room: "0".into(), index: 2 };
+    /// assert_eq!(e.source(), "3_0");
+    /// ```
+    #[must_use]
+    pub fn source(&self) -> String {
+        format!("{}_{}", self.scene, self.room)
+    }
+
+    /// The target view's file stem, `{scene}_{room}_{index}`.
+    ///
+    /// # Examples
+    /// ```
+    /// let e = pnvs_formats::dataset::SplitEntry { scene: "3".into(), room: "0".into(), index: 2 };
     /// assert_eq!(e.target(), "3_0_2");
     /// ```
     #[must_use]
     pub fn target(&self) -> String {
-        format!("{}_{}", self.source, self.index)
+        format!("{}_{}", self.source(), self.index)
     }
 }
 
@@ -54,11 +68,7 @@ pub fn parse_split(bytes: &[u8], limits: &Limits) -> Result<Vec<SplitEntry>, For
     let text = text(bytes, FileKind::Split, limits)?;
     let mut out = Vec::new();
     for (n, line) in text.lines().enumerate() {
-        let bad = |fault| FormatError::Line {
-            file: FileKind::Split,
-            line: n + 1,
-            fault,
-        };
+        let bad = line_error(FileKind::Split, n + 1);
         let fields: Vec<&str> = line.split_whitespace().collect();
         if fields.is_empty() {
             continue;
@@ -71,19 +81,20 @@ pub fn parse_split(bytes: &[u8], limits: &Limits) -> Result<Vec<SplitEntry>, For
         };
         let index = index.parse().map_err(|_| bad(LineFault::NotAnInteger))?;
         out.push(SplitEntry {
-            source: format!("{scene}_{room}"),
+            scene: (*scene).to_owned(),
+            room: (*room).to_owned(),
             index,
         });
     }
     Ok(out)
 }
 
-/// Formats split entries (`{scene}_{room}` stems split at their last `_`).
+/// Formats split entries, one `scene room index` line each.
 ///
 /// # Examples
 /// ```
 /// use pnvs_formats::dataset::{SplitEntry, format_split, parse_split};
-/// let entries = vec![SplitEntry { source: "7_0".into(), index: 1 }];
+/// let entries = vec![SplitEntry { scene: "7".into(), room: "0".into(), index: 1 }];
 /// let text = format_split(&entries);
 /// assert_eq!(text, "7 0 1\n");
 /// assert_eq!(parse_split(text.as_bytes(), &pnvs_core::Limits::DEFAULT).unwrap(), entries);
@@ -92,10 +103,7 @@ pub fn parse_split(bytes: &[u8], limits: &Limits) -> Result<Vec<SplitEntry>, For
 pub fn format_split(entries: &[SplitEntry]) -> String {
     entries
         .iter()
-        .map(|e| {
-            let (scene, room) = e.source.rsplit_once('_').unwrap_or((&e.source, "0"));
-            format!("{scene} {room} {}\n", e.index)
-        })
+        .map(|e| format!("{} {} {}\n", e.scene, e.room, e.index))
         .collect()
 }
 
@@ -113,11 +121,7 @@ pub fn format_split(entries: &[SplitEntry]) -> String {
 /// assert!(parse_camera("1000 nan 1600").is_err());
 /// ```
 pub fn parse_camera(text: &str) -> Result<DVec3, FormatError> {
-    let bad = |fault| FormatError::Line {
-        file: FileKind::Camera,
-        line: 1,
-        fault,
-    };
+    let bad = line_error(FileKind::Camera, 1);
     let fields: Vec<&str> = text.split_whitespace().take(4).collect();
     let [x, y, z] = fields.as_slice() else {
         return Err(bad(LineFault::FieldCount {
@@ -180,11 +184,9 @@ pub fn parse_visibility(bytes: &[u8], limits: &Limits) -> Result<Vec<bool>, Form
             "0" => false,
             "1" => true,
             _ => {
-                return Err(FormatError::Line {
-                    file: FileKind::Visibility,
-                    line: n + 1,
-                    fault: LineFault::NotAnInteger,
-                });
+                return Err(line_error(FileKind::Visibility, n + 1)(
+                    LineFault::NotAnInteger,
+                ));
             }
         };
         limits.check_corners(out.len() + 1)?;
@@ -245,11 +247,7 @@ impl core::str::FromStr for Axes {
 
     /// Parses `"x,y,z"`-style mappings such as `"-y,x,z"` (camera X = −world y, …).
     fn from_str(text: &str) -> Result<Self, FormatError> {
-        let bad = |fault| FormatError::Line {
-            file: FileKind::Axes,
-            line: 1,
-            fault,
-        };
+        let bad = line_error(FileKind::Axes, 1);
         let parts: Vec<&str> = text.split(',').map(str::trim).collect();
         if parts.len() != 3 {
             return Err(bad(LineFault::FieldCount {

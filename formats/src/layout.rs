@@ -13,7 +13,7 @@
 
 use pnvs_core::{DVec2, Equirect, Limits};
 
-use crate::{FileKind, FormatError, LineFault, number, text};
+use crate::{FileKind, FormatError, LineFault, line_error, number, text};
 
 /// A layout as read from a file.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,11 +46,7 @@ fn check_points(points: usize, limits: &Limits) -> Result<(), FormatError> {
 pub fn parse_txt(text: &str, limits: &Limits) -> Result<LayoutFile, FormatError> {
     let mut points = Vec::new();
     for (index, line) in text.lines().enumerate() {
-        let bad = |fault| FormatError::Line {
-            file: FileKind::LayoutTxt,
-            line: index + 1,
-            fault,
-        };
+        let bad = line_error(FileKind::LayoutTxt, index + 1);
         let fields: Vec<&str> = line.split_whitespace().take(3).collect();
         let [x, y] = fields.as_slice() else {
             if fields.is_empty() {

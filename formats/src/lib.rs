@@ -32,8 +32,6 @@ use pnvs_core::LimitExceeded;
 pub enum FileKind {
     /// A `layout.txt`.
     LayoutTxt,
-    /// A HorizonNet layout JSON.
-    LayoutJson,
     /// A PNVS camera file.
     Camera,
     /// A PNVS split file.
@@ -80,8 +78,6 @@ pub enum FormatError {
         /// What is wrong.
         fault: LineFault,
     },
-    /// The file has no content where some is required (bad input).
-    Empty(FileKind),
     /// The JSON is malformed or lacks a field (bad input).
     Json(serde_json::Error),
     /// A layout JSON `uv` pair is not finite or not within `[0, 1]` (bad input).
@@ -112,7 +108,6 @@ impl FileKind {
     pub const fn line_form(self) -> &'static str {
         match self {
             Self::LayoutTxt => "x y",
-            Self::LayoutJson => "JSON",
             Self::Camera => "x y z, millimetres",
             Self::Split => "scene room index",
             Self::Visibility => "0 or 1",
@@ -125,7 +120,6 @@ impl fmt::Display for FileKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
             Self::LayoutTxt => "layout.txt",
-            Self::LayoutJson => "layout JSON",
             Self::Camera => "camera file",
             Self::Split => "split file",
             Self::Visibility => "visibility file",
@@ -157,7 +151,6 @@ impl fmt::Display for FormatError {
                 "{file} line {line}: {fault} (lines are \"{}\")",
                 file.line_form()
             ),
-            Self::Empty(file) => write!(f, "{file}: empty"),
             Self::Json(e) => write!(f, "layout JSON: {e}"),
             Self::UvOutOfRange { index } => {
                 write!(f, "layout JSON: uv[{index}] is not within [0, 1]")
@@ -197,6 +190,11 @@ pub(crate) fn text<'a>(
 ) -> Result<&'a str, FormatError> {
     limits.check_text(bytes.len() as u64)?;
     core::str::from_utf8(bytes).map_err(|_| FormatError::NotText(file))
+}
+
+/// The error for a fault on line `line` (1-based) of a `file`.
+pub(crate) fn line_error(file: FileKind, line: usize) -> impl Fn(LineFault) -> FormatError + Copy {
+    move |fault| FormatError::Line { file, line, fault }
 }
 
 /// A finite number, or the line fault.

@@ -77,12 +77,12 @@ fn layouts_transform_onto_the_rendered_targets() {
     // Through the committed files (layout.txt rounded to 1e-4 px, camera to 0.1 mm).
     for set in ["easy", "hard"] {
         let dir = sample_dir(set);
-        for pnvs_formats::dataset::SplitEntry { source, index } in files::read_split(&dir, "train")
+        for entry in files::read_split(&dir, "train")
             .unwrap()
             .into_iter()
             .chain(files::read_split(&dir, "val").unwrap())
         {
-            let sample = samples::read_sample(&dir, &source, index).unwrap();
+            let sample = samples::read_sample(&dir, &entry.source(), entry.index).unwrap();
             let grid = sample.source.grid().unwrap();
             let room = Room::from_corners(
                 grid,
@@ -178,9 +178,9 @@ fn written_files_read_back() {
         .chain(files::read_split(&dir, "val").unwrap())
         .collect();
     assert_eq!(entries.len(), 2 * dataset::TARGETS);
-    for pnvs_formats::dataset::SplitEntry { source, index } in entries {
-        let sample = samples::read_sample(&dir, &source, index).unwrap();
-        let scene_index: usize = source[6..11].parse().unwrap();
+    for entry in entries {
+        let sample = samples::read_sample(&dir, &entry.source(), entry.index).unwrap();
+        let scene_index: usize = entry.scene[6..11].parse().unwrap();
         let plan = dataset::plan(&s, scene_index).unwrap();
         let view = render(&plan.scene_data, plan.source, grid, TWO, 2).unwrap();
         let worst = |a: &[f32], b: &[f32]| {
@@ -192,7 +192,7 @@ fn written_files_read_back() {
         assert!(worst(sample.source.as_slice(), view.image.as_slice()) <= 0.5 / 255.0 + 1e-6);
         assert!(worst(&sample.source_depth, &view.depth) <= 0.0005 + 1e-6);
         assert!((sample.source_camera - plan.source).length() < 1e-4);
-        assert!((sample.target_camera - plan.targets[index]).length() < 1e-4);
+        assert!((sample.target_camera - plan.targets[entry.index]).length() < 1e-4);
         for (a, b) in sample.source_layout.iter().zip(&view.layout) {
             assert!((*a - *b).length() <= 1e-4, "{a} vs {b}");
         }

@@ -26,7 +26,7 @@ fn samples() -> Vec<samples::Sample> {
     entries.extend(files::read_split(&dir, "val").unwrap());
     entries
         .iter()
-        .map(|e| samples::read_sample(&dir, &e.source, e.index).unwrap())
+        .map(|e| samples::read_sample(&dir, &e.source(), e.index).unwrap())
         .collect()
 }
 

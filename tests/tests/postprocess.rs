@@ -104,13 +104,13 @@ fn synthetic_layouts_survive_drawing_and_fitting() {
         let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join("data/pnvs")
             .join(set);
-        for pnvs_formats::dataset::SplitEntry { source, index } in files::read_split(&dir, "train")
+        for entry in files::read_split(&dir, "train")
             .unwrap()
             .into_iter()
             .chain(files::read_split(&dir, "val").unwrap())
             .filter(|e| e.index == 0)
         {
-            let sample = samples::read_sample(&dir, &source, index).unwrap();
+            let sample = samples::read_sample(&dir, &entry.source(), entry.index).unwrap();
             // The sample is 128×256; draw and fit at 256×512 like the network's maps.
             let grid = Equirect::new(512, 256).unwrap();
             let points: Vec<DVec2> = sample.source_layout.iter().map(|p| *p * 2.0).collect();
@@ -122,7 +122,7 @@ fn synthetic_layouts_survive_drawing_and_fitting() {
                 CornerOptions::default(),
             )
             .unwrap();
-            let fit = refit(&room, grid, h, &source);
+            let fit = refit(&room, grid, h, &entry.source());
             errors.extend(corner_errors(&room, &fit, grid).unwrap());
             ious.push(layout_iou(&room, &fit, 300).unwrap().1);
         }

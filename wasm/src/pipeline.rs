@@ -88,10 +88,12 @@ impl ModelInfo {
                 .ok_or_else(|| PipelineError::Info(format!("{key:?} must be a whole number")))
         };
         let (height, width, channels) = (size("height")?, size("width")?, size("channels")?);
-        let max = Limits::DEFAULT.network_height;
-        if height == 0 || height as u64 > max || width != 2 * height {
+        Limits::DEFAULT
+            .check_network_height(height as u64)
+            .map_err(|e| PipelineError::Info(e.to_string()))?;
+        if height == 0 || width != 2 * height {
             return Err(PipelineError::Info(format!(
-                "size {width}×{height}: need W = 2H, 1 ≤ H ≤ {max}"
+                "size {width}×{height}: need W = 2H, H ≥ 1"
             )));
         }
         if !(5..=256).contains(&channels) {
