@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds `pnvs`, then moves the camera in the real bedroom panorama (shared/fixtures/real) three
 # ways: with the learned networks in models/ (the paper's method: estimated depth and layout,
-# and there and back again with the cycle PSNR), and with the layout's geometry alone (`warp`:
+# there and back again with the cycle PSNR, and the full-resolution composite), and with the layout's geometry alone (`warp`:
 # view, hole mask, moved layout drawn over). Everything goes to out/demo/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,6 +19,8 @@ done
 for move in 0,1,0 -1,0,0 0.6,-0.8,0.3; do
   "$pnvs" synthesize --image "$fixtures/bedroom_aligned.png" --translation "$move" --cycle \
     -o "out/demo/bedroom_pnvs_${move//,/_}.png"
+  "$pnvs" synthesize --image "$fixtures/bedroom_aligned.png" --translation "$move" --full-resolution \
+    -o "out/demo/bedroom_pnvs_full_${move//,/_}.png"
 done
 echo "open out/demo/*.png to see the views"
 

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Sets up what the checks need (idempotent, fast when present) and runs every check CI runs:
 # formatting, clippy -D warnings, all tests and doctests, docs, the core's no_std builds for a
-# bare-metal target and wasm32, the file formats crate for wasm32, PSNR/SSIM checked against scikit-image and the training package's
-# tests (a few training steps, ONNX export run by tract, the splat against the core's golden
-# files) in a Python venv it creates, and the fuzz targets: every committed corpus replayed, then
-# each target fuzzed for FUZZ_SECONDS (default 20).
+# bare-metal target and wasm32, the file formats crate for wasm32, PSNR/SSIM checked against
+# scikit-image, the training package's tests (a few training steps, ONNX export run by tract, the
+# splat against the core's golden files) in a Python venv it creates, the web page built and
+# tested in headless Chromium (installed from Debian when missing) with its wasm bindings tested
+# in Node, and the fuzz targets: every committed corpus replayed, then each target fuzzed for
+# FUZZ_SECONDS (default 20).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -42,6 +44,7 @@ cargo fmt --manifest-path fuzz/Cargo.toml -- --check
 
 step "clippy"
 cargo clippy --workspace --all-targets --locked -- -D warnings
+cargo clippy -p pnvs-wasm --target wasm32-unknown-unknown --locked -- -D warnings
 
 step "docs"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet
@@ -66,6 +69,21 @@ step "training package"
 cargo build --release --locked -p pnvs-cli
 PNVS_BIN="${CARGO_TARGET_DIR:-$PWD/target}/release/pnvs" \
   "$venv/bin/python" -m pytest -q -p no:warnings -p no:cacheprovider train
+
+step "web page in Chromium"
+# Chromium and Node from Debian when missing; the page's node packages (playwright-core) pinned
+# by web/package-lock.json; the page built as scripts/web.sh serves it.
+apt_install() {
+  if [ "$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@"
+  else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@"; fi
+}
+command -v chromium >/dev/null || apt_install chromium
+command -v npm >/dev/null || apt_install nodejs npm
+if ! cmp -s web/package-lock.json web/node_modules/.pnvs-installed 2>/dev/null; then
+  (cd web && npm ci --no-audit --no-fund --loglevel=error && cp package-lock.json node_modules/.pnvs-installed)
+fi
+CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}" bash scripts/web.sh --build-only
+PNVS_BIN="${CARGO_TARGET_DIR:-$PWD/target}/release/pnvs" node --test web/tests/
 
 step "fuzz"
 fuzz_target_dir=${CARGO_TARGET_DIR:-$PWD/target}/fuzz

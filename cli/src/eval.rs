@@ -9,13 +9,13 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use anyhow::{Context, Result};
 use pnvs_core::{CameraHeight, CornerOptions, DVec3, FeatureMap, Room};
 use pnvs_formats::dataset::Axes;
-use pnvs_wasm::{DepthInput, Encoded, LayoutInput, Models};
+use pnvs_wasm::{DepthInput, Encoded, FullSource, LayoutInput, Models};
 
 use crate::files;
-use crate::fill::push_pull;
 use crate::metrics::{psnr, ssim};
 use crate::samples::{self, BadSample, Sample};
 use crate::warp::{WarpSettings, splat_view};
+use pnvs_wasm::fill::push_pull;
 
 /// A view synthesis method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,6 +30,12 @@ pub enum Method {
     PnvsGtDepth,
     /// The learned pipeline with the ground-truth depth and layout as input.
     PnvsGtDepthLayout,
+    /// [`Method::Pnvs`] composited at the renders' resolution with the splat of the source
+    /// (with the network's depth), scored after area-averaging to the evaluation size.
+    PnvsFull,
+    /// [`Method::PnvsGtDepth`] composited with the splat of the source with its ground-truth
+    /// depth.
+    PnvsGtDepthFull,
 }
 
 impl Method {
@@ -42,16 +48,21 @@ impl Method {
             Self::Pnvs => "pnvs",
             Self::PnvsGtDepth => "pnvs-gt-depth",
             Self::PnvsGtDepthLayout => "pnvs-gt-depth-layout",
+            Self::PnvsFull => "pnvs-full",
+            Self::PnvsGtDepthFull => "pnvs-gt-depth-full",
         }
     }
 
     /// Whether the method runs the networks.
     #[must_use]
     pub const fn is_learned(self) -> bool {
-        matches!(
-            self,
-            Self::Pnvs | Self::PnvsGtDepth | Self::PnvsGtDepthLayout
-        )
+        !matches!(self, Self::Geometry | Self::GeometryFill)
+    }
+
+    /// Whether the method composites at the renders' full resolution.
+    #[must_use]
+    pub const fn is_full_resolution(self) -> bool {
+        matches!(self, Self::PnvsFull | Self::PnvsGtDepthFull)
     }
 
     /// Synthesizes the target view of `sample` with the networks (`encoded`: the encoder's
@@ -68,9 +79,19 @@ impl Method {
         hole_threshold: f32,
     ) -> Result<(FeatureMap, f64)> {
         let height = CameraHeight::new(sample.camera_height()).context("camera height")?;
+        // The ground-truth depth on the networks' grid (the lower median of whole blocks).
+        let gt_depth = pnvs_wasm::resize::fit_depth(
+            &FeatureMap::from_vec(
+                sample.source_depth.clone(),
+                1,
+                sample.source.height(),
+                sample.source.width(),
+            )?,
+            models.info().height,
+        )?;
         let depth = match self {
-            Self::Pnvs => DepthInput::Network,
-            _ => DepthInput::Given(&sample.source_depth),
+            Self::Pnvs | Self::PnvsFull => DepthInput::Network,
+            _ => DepthInput::Given(gt_depth.as_slice()),
         };
         let room;
         let layout = if self == Self::PnvsGtDepthLayout {
@@ -83,7 +104,7 @@ impl Method {
             .context("the ground-truth layout is not a room")?;
             LayoutInput::Room(&room)
         } else {
-            LayoutInput::Network(height)
+            LayoutInput::NetworkIfFits(height)
         };
         let out = models.synthesize_encoded(encoded, t, depth, layout)?;
         let holes = out
@@ -109,7 +130,7 @@ impl Method {
             splatted.holes.iter().filter(|&&h| h).count() as f64 / splatted.holes.len() as f64;
         let mut image = splatted.image;
         if self == Self::GeometryFill {
-            push_pull(&mut image, &splatted.holes);
+            push_pull(&mut image, &splatted.holes)?;
         }
         Ok((image, missing))
     }
@@ -171,33 +192,76 @@ impl EvalSpec {
     }
 }
 
+/// The learned view of `method` (its name without `-full`) for `sample`, at the networks' size.
+fn learned_view(
+    spec: &EvalSpec,
+    method: Method,
+    encoded: &mut Option<Encoded>,
+    sample: &Sample,
+    t: DVec3,
+) -> Result<(FeatureMap, f64)> {
+    let models = spec
+        .models
+        .as_deref()
+        .context("the learned methods need --models")?;
+    if encoded.is_none() {
+        let image = models.fit_image(&sample.source)?;
+        *encoded = Some(models.encode(&image)?);
+    }
+    let encoded = encoded.as_ref().context("the encoder ran")?;
+    let base = match method {
+        Method::PnvsFull => Method::Pnvs,
+        Method::PnvsGtDepthFull => Method::PnvsGtDepth,
+        m => m,
+    };
+    base.run_learned(models, encoded, sample, t, spec.settings.hole_threshold)
+}
+
+/// Brings a view to the evaluation size: area averages down, bilinear up.
+fn to_size(image: FeatureMap, height: usize) -> Result<FeatureMap> {
+    Ok(if image.height() == height {
+        image
+    } else {
+        pnvs_wasm::resize::fit(&image, height)?
+    })
+}
+
 /// Scores one split entry with every method.
 fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> Result<Vec<Score>> {
     let mut sample = samples::read_sample(dir, source, index)?;
+    let original = spec
+        .methods
+        .iter()
+        .any(|m| m.is_full_resolution())
+        .then(|| sample.clone());
     sample.downsample(spec.downsample)?;
     let t = sample.translation(&spec.axes);
+    let size = sample.target.height();
     let mut out = Vec::new();
     let mut encoded = None;
     for &method in &spec.methods {
-        let (image, missing) = if method.is_learned() {
-            let models = spec
-                .models
-                .as_deref()
-                .context("the learned methods need --models")?;
-            if encoded.is_none() {
-                let image = models.fit_image(&sample.source)?;
-                encoded = Some(models.encode(&image)?);
-            }
-            let encoded = encoded.as_ref().expect("just set");
-            let target = models.fit_image(&sample.target)?;
-            anyhow::ensure!(
-                target.height() == sample.target.height(),
-                "{}: the networks take {}×{}; evaluate at that size (--downsample)",
-                sample.name,
-                2 * models.info().height,
-                models.info().height
-            );
-            method.run_learned(models, encoded, &sample, t, spec.settings.hole_threshold)?
+        let (image, missing) = if method.is_full_resolution() {
+            let original = original
+                .as_ref()
+                .context("kept for the full-resolution methods")?;
+            let (learned, _) = learned_view(spec, method, &mut encoded, &sample, t)?;
+            let depth = if method == Method::PnvsFull {
+                encoded.as_ref().context("the encoder ran")?.depth.clone()
+            } else {
+                FeatureMap::from_vec(
+                    original.source_depth.clone(),
+                    1,
+                    original.source.height(),
+                    original.source.width(),
+                )?
+            };
+            let composite = FullSource::new(&original.source, &depth)?.composite(&learned, t)?;
+            let missing = composite.holes.iter().filter(|&&h| h).count() as f64
+                / composite.holes.len() as f64;
+            (to_size(composite.image, size)?, missing)
+        } else if method.is_learned() {
+            let (image, missing) = learned_view(spec, method, &mut encoded, &sample, t)?;
+            (to_size(image, size)?, missing)
         } else {
             method.run(&sample, t, &spec.settings)?
         };

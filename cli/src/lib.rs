@@ -5,7 +5,6 @@ pub mod cycle;
 pub mod dataset;
 pub mod eval;
 pub mod files;
-pub mod fill;
 pub mod image_io;
 pub mod maps;
 pub mod metrics;

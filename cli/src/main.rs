@@ -13,7 +13,7 @@ use pnvs_cli::structure::{self, StructureSummary};
 use pnvs_cli::warp::{WarpInput, WarpSettings, warp};
 use pnvs_cli::{files, image_io, metrics, samples};
 use pnvs_core::{
-    CameraHeight, DVec3, Equirect, FeatureMap, Sigma, SplatOptions, WeightDepth, ZBuffer,
+    CameraHeight, DVec3, Equirect, FeatureMap, Metres, Sigma, SplatOptions, WeightDepth, ZBuffer,
 };
 use pnvs_formats::dataset::Axes;
 use pnvs_formats::layout;
@@ -61,7 +61,7 @@ enum Command {
 
 #[derive(clap::Args)]
 struct SynthesizeArgs {
-    /// Source panorama (PNG/JPEG, 2:1, a whole multiple of the networks' size).
+    /// Source panorama (PNG/JPEG, any 2:1 size).
     #[arg(long)]
     image: PathBuf,
     /// Camera translation X,Y,Z in metres (X right, Y forward, Z up).
@@ -73,9 +73,15 @@ struct SynthesizeArgs {
     /// Camera height above the floor, metres.
     #[arg(long, default_value_t = DEFAULT_CAMERA_HEIGHT)]
     camera_height: f64,
-    /// Networks folder.
-    #[arg(long, default_value = "models")]
-    models: PathBuf,
+    /// Networks folder (encoder.onnx, upsample.onnx, synth.onnx, model.json) [default: the
+    /// trained networks built into pnvs].
+    #[arg(long)]
+    models: Option<PathBuf>,
+    /// Write the full-resolution composite (the source's resolution, at most 2048×1024: the
+    /// splat of the source where it covers the view, the learned view elsewhere) instead of the
+    /// networks' 256×128.
+    #[arg(long)]
+    full_resolution: bool,
     /// Output image.
     #[arg(short, long)]
     out: PathBuf,
@@ -93,9 +99,9 @@ struct EvalStructureArgs {
     /// Split.
     #[arg(long, default_value = "val")]
     split: String,
-    /// Networks folder.
-    #[arg(long, default_value = "models")]
-    models: PathBuf,
+    /// Networks folder [default: the trained networks built into pnvs].
+    #[arg(long)]
+    models: Option<PathBuf>,
     /// Downsample panoramas by this factor to the networks' size.
     #[arg(long, default_value_t = 1)]
     downsample: usize,
@@ -131,6 +137,11 @@ enum MethodArg {
     PnvsGtDepth,
     /// The learned pipeline with the ground-truth depth and layout.
     PnvsGtDepthLayout,
+    /// `pnvs` composited at the renders' resolution with the splat of the source, then scored
+    /// at the evaluation size.
+    PnvsFull,
+    /// `pnvs-gt-depth` composited with the splat of the source with its ground-truth depth.
+    PnvsGtDepthFull,
 }
 
 #[derive(clap::Args)]
@@ -171,9 +182,9 @@ struct EvalArgs {
     #[arg(long)]
     threads: Option<usize>,
     /// Folder of the learned methods' networks (encoder.onnx, upsample.onnx, synth.onnx,
-    /// model.json).
-    #[arg(long, default_value = "models")]
-    models: PathBuf,
+    /// model.json) [default: the trained networks built into pnvs].
+    #[arg(long)]
+    models: Option<PathBuf>,
     /// Suffix of the learned methods' names in the table (e.g. --tag=-no-prior for an ablation).
     #[arg(long, default_value = "", allow_hyphen_values = true)]
     tag: String,
@@ -345,6 +356,8 @@ impl From<MethodArg> for Method {
             MethodArg::Pnvs => Self::Pnvs,
             MethodArg::PnvsGtDepth => Self::PnvsGtDepth,
             MethodArg::PnvsGtDepthLayout => Self::PnvsGtDepthLayout,
+            MethodArg::PnvsFull => Self::PnvsFull,
+            MethodArg::PnvsGtDepthFull => Self::PnvsGtDepthFull,
         }
     }
 }
@@ -364,8 +377,12 @@ fn threads(given: Option<usize>) -> usize {
 }
 
 /// Loads the networks of `dir`, naming it on failure.
-fn load_models(dir: &Path) -> Result<Models> {
-    Models::load_dir(dir).with_context(|| format!("cannot load the networks in {}", dir.display()))
+fn load_models(dir: Option<&Path>) -> Result<Models> {
+    match dir {
+        Some(dir) => Models::load_dir(dir)
+            .with_context(|| format!("cannot load the networks in {}", dir.display())),
+        None => Models::shipped().context("cannot load the built-in networks"),
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -548,7 +565,7 @@ fn run_warp(args: WarpArgs) -> Result<()> {
 fn run_eval(args: EvalArgs) -> Result<()> {
     let methods: Vec<Method> = args.methods.iter().map(|&m| m.into()).collect();
     let models = if methods.iter().any(|m| m.is_learned()) {
-        Some(std::sync::Arc::new(load_models(&args.models)?))
+        Some(std::sync::Arc::new(load_models(args.models.as_deref())?))
     } else {
         None
     };
@@ -589,73 +606,79 @@ fn run_eval(args: EvalArgs) -> Result<()> {
 }
 
 fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
-    use pnvs_wasm::{DepthInput, LayoutInput};
-    let models = load_models(&args.models)?;
+    use pnvs_wasm::{DepthInput, LayoutInput, Scene, SceneLayout};
+    let models = load_models(args.models.as_deref())?;
     let full = image_io::read_panorama(&args.image)?;
-    let image = models.fit_image(&full)?;
     let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
-    let room;
-    let layout = match &args.layout {
-        Some(path) => {
-            let file = files::read_layout(path, full.grid()?)?;
-            room = pnvs_core::Room::from_corners(
-                full.grid()?,
-                &file.points,
-                height,
-                pnvs_core::CornerOptions::default(),
-            )
-            .context("the layout does not describe a room around the camera")?;
-            LayoutInput::Room(&room)
-        }
-        None => LayoutInput::Network(height),
+    let points = match &args.layout {
+        Some(path) => Some(files::read_layout(path, full.grid()?)?.points),
+        None => None,
     };
+    let layout = points
+        .as_deref()
+        .map_or(SceneLayout::Estimated, SceneLayout::Points);
     let started = Instant::now();
+    let scene = Scene::new(&models, &full, layout, height).with_context(|| {
+        format!(
+            "{}: {}",
+            args.image.display(),
+            if points.is_some() {
+                "the layout does not describe a room around the camera"
+            } else {
+                "cannot prepare the panorama"
+            }
+        )
+    })?;
     let save = |map: &FeatureMap, path: &Path| -> Result<()> {
         image_io::save(
             &image::DynamicImage::ImageRgb8(image_io::to_rgb8(map.view())?),
             path,
         )
     };
+    let t = args.translation;
     if args.cycle {
+        let image = models.fit_image(&full)?;
         let c = pnvs_cli::cycle::cycle(
             &models,
             &image,
-            args.translation,
+            t,
             DepthInput::Network,
-            layout,
+            LayoutInput::Room(scene.room()),
         )?;
         save(&c.there.image, &args.out)?;
         let back = sibling(&args.out, "back");
         save(&c.back.image, &back)?;
         let visible = c.visible.iter().filter(|&&v| v).count() as f64 / c.visible.len() as f64;
         println!(
-            "cycle {:?} m and back: {:.2} dB over {:.1} % of the pixels ({:.2} s); wrote {} and {}",
-            args.translation,
+            "cycle {} and back: {:.2} dB over {:.1} % of the pixels ({:.2} s); wrote {} and {}",
+            Metres(t),
             c.psnr,
             100.0 * visible,
             started.elapsed().as_secs_f64(),
             args.out.display(),
             back.display()
         );
-    } else {
-        let out = models.synthesize(&image, args.translation, DepthInput::Network, layout)?;
-        save(&out.image, &args.out)?;
-        if let Some(e) = &out.layout_error {
-            eprintln!("no room fits the estimated layout ({e}); synthesized without it");
-        }
-        println!(
-            "synthesized {}×{} in {:.2} s: {}",
-            image.width(),
-            image.height(),
-            started.elapsed().as_secs_f64(),
-            args.out.display()
-        );
+        return Ok(());
     }
+    let image = if args.full_resolution {
+        scene.view(&models, t)?.composite.image
+    } else {
+        scene.learned(&models, t)?.image
+    };
+    save(&image, &args.out)?;
+    println!(
+        "synthesized the view moved by {} ({}×{}) in {:.2} s: {}",
+        Metres(t),
+        image.width(),
+        image.height(),
+        started.elapsed().as_secs_f64(),
+        args.out.display()
+    );
     Ok(())
 }
 
 fn run_eval_structure(args: EvalStructureArgs) -> Result<()> {
-    let models = load_models(&args.models)?;
+    let models = load_models(args.models.as_deref())?;
     let mut rows = Vec::new();
     for dir in &args.data {
         let scores =

@@ -8,6 +8,7 @@ use pnvs_core::{
     SplatOptions, SplatOutput, SplatStats, draw_boundaries, draw_corners, splat,
     upsample_nearest_2x,
 };
+use pnvs_wasm::{Extent, PipelineError};
 
 /// What to warp.
 #[derive(Clone, Copy, Debug)]
@@ -87,12 +88,12 @@ pub fn warp(input: WarpInput<'_>, settings: &WarpSettings) -> Result<WarpOutput>
         CornerOptions::default(),
     )
     .context("the layout does not describe a room around the camera")?;
-    let moved = room.moved(input.translation).with_context(|| {
-        format!(
-            "the move {:?} m leaves the room (its floor spans {:.2} m²)",
-            input.translation,
-            room.area()
-        )
+    let moved = room.moved(input.translation).map_err(|e| match e {
+        pnvs_core::Error::CameraOutsideRoom => anyhow::Error::new(PipelineError::LeavesRoom {
+            translation: input.translation,
+            extent: Extent::of(&room),
+        }),
+        e => anyhow::Error::new(e).context("cannot move the room"),
     })?;
 
     let mut layout_depth;

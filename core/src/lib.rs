@@ -57,6 +57,7 @@ pub mod postprocess;
 pub mod resample;
 pub mod room;
 pub mod splat;
+pub mod units;
 
 #[cfg(feature = "alloc")]
 pub use buffers::FeatureMap;
@@ -74,3 +75,4 @@ pub use room::{
     Room, VisibleSpan, WallHit,
 };
 pub use splat::{MAX_FEATURE, SplatOptions, SplatOutput, SplatStats, WeightDepth, ZBuffer, splat};
+pub use units::Metres;

@@ -460,15 +460,21 @@ impl Pass<'_, '_> {
                 let z = &mut self.zbuf[fp.nearest[k] as usize];
                 *z = z.min(d);
             }
+            // The soft weight depends on the point alone: one exponential for its four pixels.
+            let soft = match self.options.zbuffer {
+                ZBuffer::Soft { d_max } => math::expf(-d / d_max),
+                _ => 0.0,
+            };
             for (&index, b) in fp.index[k].iter().zip(fp.bilinear[k].iter_mut()) {
                 if *b <= 0.0 {
                     continue;
                 }
-                let z = self.zbuf[index as usize];
                 *b *= match self.options.zbuffer {
-                    ZBuffer::Soft { d_max } => math::expf(-d / d_max),
-                    ZBuffer::Softmax { temperature } => math::expf(-(d - z).max(0.0) / temperature),
-                    ZBuffer::Hard => f32::from(u8::from(d <= z)),
+                    ZBuffer::Soft { .. } => soft,
+                    ZBuffer::Softmax { temperature } => {
+                        math::expf(-(d - self.zbuf[index as usize]).max(0.0) / temperature)
+                    }
+                    ZBuffer::Hard => f32::from(u8::from(d <= self.zbuf[index as usize])),
                 };
                 // Subnormal weights have too few bits for the ratio Σw·F / Σw to stay exact.
                 if *b < f32::MIN_POSITIVE {

@@ -111,16 +111,21 @@ fn bad_inputs_are_errors() {
         models.synthesize(&s.source, DVec3::ZERO, DepthInput::Given(&[1.0; 7]), depth),
         Err(PipelineError::Input(_))
     ));
-    // Out of the room.
-    assert!(matches!(
-        models.synthesize(
-            &s.source,
-            DVec3::new(40.0, 0.0, 0.0),
-            DepthInput::Network,
-            depth
-        ),
-        Err(PipelineError::Geometry(_))
-    ));
+    // Out of the room: the error says where the room is.
+    let out = models.synthesize(
+        &s.source,
+        DVec3::new(40.0, 0.0, 0.0),
+        DepthInput::Network,
+        depth,
+    );
+    let Err(e @ PipelineError::LeavesRoom { .. }) = out else {
+        panic!("{out:?}");
+    };
+    assert!(
+        e.to_string()
+            .starts_with("a move by (40, 0, 0) m leaves the room"),
+        "{e}"
+    );
     // Not a network, and a description that disagrees with the files.
     let info = models.info();
     assert!(matches!(
@@ -148,9 +153,16 @@ fn bad_inputs_are_errors() {
         Models::from_bytes(wrong, &encoder, None, &synth),
         Err(PipelineError::Model { .. })
     ));
-    // A panorama that is not a multiple of the networks' size.
+    // Any 2:1 size fits; anything else does not.
+    assert_eq!(
+        models
+            .fit_image(&FeatureMap::zeros(3, 100, 200).unwrap())
+            .unwrap()
+            .height(),
+        128
+    );
     assert!(matches!(
-        models.fit_image(&FeatureMap::zeros(3, 100, 200).unwrap()),
+        models.fit_image(&FeatureMap::zeros(3, 100, 300).unwrap()),
         Err(PipelineError::Input(_))
     ));
     let big = image_io::read_panorama(
@@ -159,4 +171,71 @@ fn bad_inputs_are_errors() {
     )
     .unwrap();
     assert_eq!(models.fit_image(&big).unwrap().height(), 128);
+}
+
+#[test]
+fn the_scene_composites_the_splat_and_the_learned_view_at_full_resolution() {
+    use pnvs_wasm::{Scene, SceneLayout, resize};
+    let models = models();
+    let bedroom = image_io::read_panorama(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../shared/fixtures/real/bedroom_aligned.png"),
+    )
+    .unwrap();
+    // 1000×500: not a multiple of the networks' size.
+    let image = resize::fit(&bedroom, 500).unwrap();
+    let height = CameraHeight::new(1.6).unwrap();
+    let scene = Scene::new(&models, &image, SceneLayout::Estimated, height).unwrap();
+    assert_eq!(
+        (scene.source().width(), scene.source().height()),
+        (1000, 500)
+    );
+    let t = DVec3::new(0.0, 0.8, 0.0);
+    let view = scene.view(&models, t).unwrap();
+    let c = &view.composite;
+    assert_eq!((c.image.width(), c.image.height()), (1000, 500));
+    let plane = 1000 * 500;
+    let mut learned = FeatureMap::zeros(3, 500, 1000).unwrap();
+    resize::upsample_bilinear(view.learned.image.view(), learned.view_mut()).unwrap();
+    let (mut inner, mut holes) = (0, 0);
+    for k in 0..plane {
+        for ch in 0..3 {
+            let (out, geo, net) = (
+                c.image.as_slice()[ch * plane + k],
+                c.geometry.as_slice()[ch * plane + k],
+                learned.as_slice()[ch * plane + k],
+            );
+            if c.holes[k] {
+                // Holes are the learned view alone.
+                assert_eq!(c.alpha[k], 0.0);
+                assert!((out - net.clamp(0.0, 1.0)).abs() < 1e-6);
+            } else if c.alpha[k] == 1.0 {
+                assert!((out - geo.clamp(0.0, 1.0)).abs() < 1e-6);
+            }
+        }
+        holes += usize::from(c.holes[k]);
+        inner += usize::from(c.alpha[k] == 1.0);
+    }
+    // A 0.8 m move forward opens holes, and most of the view is the sharp splat.
+    assert!(
+        holes > plane / 200 && inner > plane / 2,
+        "{holes} holes, {inner} inner"
+    );
+    // The blend has no hard edge: α changes by at most a step of the feather per pixel.
+    for j in 0..500 {
+        for i in 0..1000 {
+            let (a, b) = (c.alpha[j * 1000 + i], c.alpha[j * 1000 + (i + 1) % 1000]);
+            if !c.holes[j * 1000 + i] && !c.holes[j * 1000 + (i + 1) % 1000] {
+                assert!((a - b).abs() <= 0.5, "α jumps {a} → {b} at ({i}, {j})");
+            }
+        }
+    }
+    // The preview at the source position is the source itself, nearly.
+    let preview = scene.preview(DVec3::ZERO).unwrap();
+    let source = resize::fit(&image, pnvs_wasm::scene::PREVIEW_HEIGHT).unwrap();
+    assert!(metrics::psnr(source.view(), preview.image.view()).unwrap() > 30.0);
+    // A move out of the estimated room is an error with the room's extent.
+    let e = scene.view(&models, DVec3::new(5.0, 0.0, 0.0)).unwrap_err();
+    assert!(matches!(e, PipelineError::LeavesRoom { .. }), "{e}");
+    assert!(e.to_string().contains("x from "), "{e}");
 }

@@ -3,9 +3,19 @@
 //! [`pipeline`] is the whole method of the paper for one source panorama and one camera
 //! translation: `encoder.onnx` (features, depth, boundary and corner maps) → layout
 //! post-processing and the room from the camera height (core) → `upsample.onnx` → splat (core) →
-//! the moved layout's maps (core) → `synth.onnx`. The same code runs natively (tests, the CLI's
-//! evaluation) and in the browser.
+//! the moved layout's maps (core) → `synth.onnx`. [`scene`] wraps it for one panorama seen from
+//! many positions — what does not depend on the camera computed once, a geometric preview, and
+//! the full-resolution composite. The same code runs natively (tests, the CLI) and in the browser
+//! (`web`, on `wasm32` only: the page's bindings).
 
+pub mod fill;
 pub mod pipeline;
+pub mod resize;
+pub mod scene;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
 
-pub use pipeline::{DepthInput, Encoded, LayoutInput, ModelInfo, Models, PipelineError, Synthesis};
+pub use pipeline::{
+    DepthInput, Encoded, Extent, LayoutInput, ModelInfo, Models, PipelineError, Prepared, Synthesis,
+};
+pub use scene::{Composite, FullSource, Preview, Scene, SceneLayout, View};

@@ -1,23 +1,23 @@
 //! The learned view synthesis pipeline (crate docs).
 //!
 //! The networks run at the fixed size they were exported for ([`ModelInfo`]); callers bring the
-//! panorama to that size ([`Models::fit_image`] area-averages an integer multiple down with the
-//! core's [`downsample_area`]).
+//! panorama to that size ([`Models::fit_image`]: any 2:1 size, area-averaged down or bilinear up,
+//! [`crate::resize`]).
 
 use std::fmt;
 use std::sync::Arc;
 
 use pnvs_core::{
     CameraHeight, DVec3, Equirect, FeatureMap, FeatureMapRef, FitOptions, FittedLayout, Limits,
-    Room, Sigma, SplatOptions, SplatOutput, downsample_area, draw_boundaries, draw_corners,
-    fit_layout, splat, upsample_nearest_2x,
+    Metres, Room, Sigma, SplatOptions, SplatOutput, draw_boundaries, draw_corners, fit_layout,
+    splat, upsample_nearest_2x,
 };
 use tract_onnx::prelude::*;
 
 type Plan = Arc<TypedRunnableModel>;
 
 /// What went wrong in the pipeline.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub enum PipelineError {
     /// A network file could not be loaded or run.
     Model {
@@ -30,8 +30,69 @@ pub enum PipelineError {
     Info(String),
     /// An input has the wrong size or contents.
     Input(String),
-    /// The translation leaves the room, or another geometric failure of the core.
+    /// A geometric failure of the core (an invalid room, bad buffers).
     Geometry(pnvs_core::Error),
+    /// No room fits the layout the networks estimated.
+    NoRoom(pnvs_core::Error),
+    /// The moved camera is not strictly inside the room the pipeline uses.
+    LeavesRoom {
+        /// The translation asked for, metres, source camera frame.
+        translation: DVec3,
+        /// The room's extent around the source camera.
+        extent: Extent,
+    },
+}
+
+/// The axis-aligned extent of a room in the source camera frame, metres.
+///
+/// # Examples
+/// ```
+/// # use pnvs_core::{DVec2, Room};
+/// let square = [DVec2::new(-2.0, -1.0), DVec2::new(2.0, -1.0), DVec2::new(2.0, 3.0), DVec2::new(-2.0, 3.0)];
+/// let extent = pnvs_wasm::Extent::of(&Room::new(&square, -1.5, 1.0).unwrap());
+/// assert_eq!(extent.to_string(), "x from -2 to 2 m, y from -1 to 3 m, z from -1.5 to 1 m");
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Extent {
+    /// Smallest x, y (the floor plan) and z (the floor).
+    pub min: DVec3,
+    /// Largest x, y and z (the ceiling).
+    pub max: DVec3,
+}
+
+impl Extent {
+    /// The extent of `room`.
+    #[must_use]
+    pub fn of(room: &Room) -> Self {
+        let (lo, hi) = room.plan().bounds();
+        Self {
+            min: lo.extend(room.floor_z()),
+            max: hi.extend(room.ceiling_z()),
+        }
+    }
+}
+
+impl fmt::Display for Extent {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // `Metres` prints "(a, b, c) m"; take the numbers from it so both read alike.
+        let numbers = |v: DVec3| {
+            let text = Metres(v).to_string();
+            let inner = text
+                .trim_start_matches('(')
+                .trim_end_matches(" m")
+                .trim_end_matches(')')
+                .to_owned();
+            inner.split(", ").map(str::to_owned).collect::<Vec<_>>()
+        };
+        let (lo, hi) = (numbers(self.min), numbers(self.max));
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            if k > 0 {
+                write!(f, ", ")?;
+            }
+            write!(f, "{axis} from {} to {} m", lo[k], hi[k])?;
+        }
+        Ok(())
+    }
 }
 
 impl fmt::Display for PipelineError {
@@ -41,6 +102,18 @@ impl fmt::Display for PipelineError {
             Self::Info(m) => write!(f, "model.json: {m}"),
             Self::Input(m) => write!(f, "{m}"),
             Self::Geometry(e) => write!(f, "{e}"),
+            Self::NoRoom(e) => write!(
+                f,
+                "no room fits the layout the networks estimated ({e}); give the layout instead"
+            ),
+            Self::LeavesRoom {
+                translation,
+                extent,
+            } => write!(
+                f,
+                "a move by {} leaves the room: from the source camera it spans {extent}",
+                Metres(*translation)
+            ),
         }
     }
 }
@@ -131,8 +204,13 @@ pub enum DepthInput<'a> {
 /// Where the source layout comes from.
 #[derive(Clone, Copy, Debug)]
 pub enum LayoutInput<'a> {
-    /// G_L's maps, post-processed with the camera height.
+    /// G_L's maps, post-processed with the camera height; an error when no room fits them or
+    /// the move leaves the room.
     Network(CameraHeight),
+    /// The same, but without a layout (zero maps, [`Synthesis::layout_error`] says why) when no
+    /// room fits or the move leaves the estimated room: for scoring on data whose target camera
+    /// is known to be inside the real room, which the estimate may underestimate.
+    NetworkIfFits(CameraHeight),
     /// A given room in the source camera frame (a layout file, the user, ground truth).
     Room(&'a Room),
 }
@@ -160,14 +238,16 @@ pub struct Synthesis {
     /// The splat's z-buffer: distance of the nearest splatted point per target pixel, metres
     /// (`0` in holes).
     pub depth: Vec<f32>,
-    /// The source room used (fitted or given), source camera frame; `None` when no room fits
-    /// the estimated maps or the move leaves the estimated room (the view is then synthesized
+    /// The source room used (fitted or given), source camera frame; `None` only with
+    /// [`LayoutInput::NetworkIfFits`] when the estimate was dropped (the view is then synthesized
     /// without a layout: zero maps).
     pub room: Option<Room>,
+    /// The same room seen from the moved camera.
+    pub moved: Option<Room>,
     /// The post-processing result when the layout came from the network and a room fits.
     pub fitted: Option<FittedLayout>,
-    /// Why the estimated layout was not used, when it was not.
-    pub layout_error: Option<pnvs_core::Error>,
+    /// Why the estimated layout was not used, when it was not ([`LayoutInput::NetworkIfFits`]).
+    pub layout_error: Option<PipelineError>,
     /// The moved layout's boundary map `B_t`, `3 × H × W`.
     pub boundary: FeatureMap,
     /// The moved layout's corner map `C_t`, `1 × H × W`.
@@ -215,6 +295,22 @@ fn load(name: &'static str, bytes: &[u8], inputs: &[Vec<usize>]) -> Result<Plan,
         .map_err(err)?
         .into_runnable()
         .map_err(err)
+}
+
+/// Checks that `image` is an RGB panorama of a 2:1 size.
+///
+/// # Errors
+/// [`PipelineError::Input`] otherwise.
+pub(crate) fn check_panorama(image: &FeatureMap) -> Result<(), PipelineError> {
+    let (ih, iw) = (image.height(), image.width());
+    if image.channels() != 3 || ih == 0 || iw != 2 * ih {
+        return Err(PipelineError::Input(format!(
+            "a {iw}×{ih} image with {} channels is not an RGB panorama: an equirectangular \
+             panorama is twice as wide as it is high",
+            image.channels()
+        )));
+    }
+    Ok(())
 }
 
 fn run(
@@ -336,31 +432,37 @@ impl Models {
         )
     }
 
+    /// The trained networks of the repository's `models/` folder, compiled into the binary
+    /// (feature `shipped-models`), so a program finds them wherever it runs.
+    ///
+    /// # Errors
+    /// As [`Models::from_bytes`] (never for the shipped files, which the tests load).
+    #[cfg(feature = "shipped-models")]
+    pub fn shipped() -> Result<Self, PipelineError> {
+        let info = std::str::from_utf8(include_bytes!("../../models/model.json"))
+            .map_err(|_| PipelineError::Info("not UTF-8".into()))?;
+        Self::from_bytes(
+            ModelInfo::parse(info)?,
+            include_bytes!("../../models/encoder.onnx"),
+            Some(include_bytes!("../../models/upsample.onnx")),
+            include_bytes!("../../models/synth.onnx"),
+        )
+    }
+
     /// What the networks expect.
     #[must_use]
     pub fn info(&self) -> ModelInfo {
         self.info
     }
 
-    /// Brings a `3 × H' × W'` panorama to the network grid by block averages; `H'` must be a
-    /// whole multiple of the network height.
+    /// Brings a `3 × H' × W'` panorama of any 2:1 size (`W' = 2H'`) to the network grid: area
+    /// averages when larger (the block mean for whole factors), bilinear when smaller.
     ///
     /// # Errors
-    /// [`PipelineError::Input`] for another channel count or a size that is not such a multiple.
+    /// [`PipelineError::Input`] for another channel count or a panorama that is not 2:1.
     pub fn fit_image(&self, image: &FeatureMap) -> Result<FeatureMap, PipelineError> {
-        let h = self.info.height;
-        let (ih, iw) = (image.height(), image.width());
-        if image.channels() != 3 || ih % h != 0 || iw != 2 * ih {
-            return Err(PipelineError::Input(format!(
-                "a {iw}×{ih} panorama with {} channels cannot be reduced to the networks' {}×{h} \
-                 RGB (need 3 channels and a height that is a multiple of {h})",
-                image.channels(),
-                2 * h
-            )));
-        }
-        let mut out = FeatureMap::zeros(3, h, 2 * h)?;
-        downsample_area(image.view(), out.view_mut())?;
-        Ok(out)
+        check_panorama(image)?;
+        crate::resize::fit(image, self.info.height)
     }
 
     /// Runs `encoder.onnx` on a panorama on the network grid.
@@ -405,9 +507,9 @@ impl Models {
     /// X right, Y forward, Z up) from a panorama on the network grid.
     ///
     /// # Errors
-    /// Bad inputs, a translation that leaves a given room, or a network failure. An estimated
-    /// layout that no room fits or that the move leaves is not an error: the view is synthesized
-    /// without it ([`Synthesis::layout_error`]).
+    /// Bad inputs, a network failure, [`PipelineError::NoRoom`] when no room fits an estimated
+    /// layout and [`PipelineError::LeavesRoom`] when the translation leaves the room used
+    /// (estimated or given; [`LayoutInput::NetworkIfFits`] drops the estimate instead).
     pub fn synthesize(
         &self,
         image: &FeatureMap,
@@ -430,37 +532,22 @@ impl Models {
         depth: DepthInput<'_>,
         layout: LayoutInput<'_>,
     ) -> Result<Synthesis, PipelineError> {
+        let prepared = self.prepare(encoded, depth)?;
+        self.synthesize_prepared(encoded, &prepared, translation, layout)
+    }
+
+    /// What the splat takes from one source whatever the camera: the features and the depth,
+    /// both 2× upsampled when the model has `upsample.onnx`.
+    ///
+    /// # Errors
+    /// A depth map of the wrong size, or a network failure.
+    pub fn prepare(
+        &self,
+        encoded: &Encoded,
+        depth: DepthInput<'_>,
+    ) -> Result<Prepared, PipelineError> {
         let (h, c) = (self.info.height, self.info.channels);
         let w = 2 * h;
-        // An estimated room that no fit gives, or that the move leaves (the estimate may be
-        // smaller than the real room), is dropped: the view is synthesized without a layout. A
-        // given room the move leaves is the caller's error.
-        let (room, moved, fitted, layout_error) = match layout {
-            LayoutInput::Network(height) => match fit_layout(
-                encoded.boundary.view(),
-                encoded.corner.view(),
-                height,
-                FitOptions::default(),
-            )
-            .and_then(|fit| Ok((fit.room.moved(translation)?, fit)))
-            {
-                Ok((moved, fit)) => (Some(fit.room.clone()), Some(moved), Some(fit), None),
-                Err(e) => (None, None, None, Some(e)),
-            },
-            LayoutInput::Room(room) => (
-                Some(room.clone()),
-                Some(room.moved(translation)?),
-                None,
-                None,
-            ),
-        };
-        let mut boundary = FeatureMap::zeros(3, h, w)?;
-        let mut corner = FeatureMap::zeros(1, h, w)?;
-        if let Some(moved) = &moved {
-            draw_boundaries(moved, boundary.view_mut(), Sigma::default())?;
-            draw_corners(moved, corner.view_mut(), Sigma::default())?;
-        }
-
         let depth = match depth {
             DepthInput::Network => encoded.depth.as_slice(),
             DepthInput::Given(d) => {
@@ -487,11 +574,98 @@ impl Models {
             }
             None => (encoded.features.clone(), depth.to_vec()),
         };
+        Ok(Prepared { features, depth })
+    }
+
+    /// The source room a layout input gives and the same room seen from the moved camera.
+    fn rooms(
+        encoded: &Encoded,
+        translation: DVec3,
+        layout: LayoutInput<'_>,
+    ) -> Result<Rooms, PipelineError> {
+        let leaves = |room: &Room| {
+            room.moved(translation).map_err(|e| match e {
+                pnvs_core::Error::CameraOutsideRoom => PipelineError::LeavesRoom {
+                    translation,
+                    extent: Extent::of(room),
+                },
+                e => PipelineError::Geometry(e),
+            })
+        };
+        let fit = |height| {
+            fit_layout(
+                encoded.boundary.view(),
+                encoded.corner.view(),
+                height,
+                FitOptions::default(),
+            )
+            .map_err(PipelineError::NoRoom)
+        };
+        Ok(match layout {
+            LayoutInput::Network(height) => {
+                let fitted = fit(height)?;
+                Rooms {
+                    moved: Some(leaves(&fitted.room)?),
+                    room: Some(fitted.room.clone()),
+                    fitted: Some(fitted),
+                    layout_error: None,
+                }
+            }
+            LayoutInput::NetworkIfFits(height) => {
+                match fit(height).and_then(|f| Ok((leaves(&f.room)?, f))) {
+                    Ok((moved, fitted)) => Rooms {
+                        moved: Some(moved),
+                        room: Some(fitted.room.clone()),
+                        fitted: Some(fitted),
+                        layout_error: None,
+                    },
+                    Err(e) => Rooms {
+                        moved: None,
+                        room: None,
+                        fitted: None,
+                        layout_error: Some(e),
+                    },
+                }
+            }
+            LayoutInput::Room(room) => Rooms {
+                moved: Some(leaves(room)?),
+                room: Some(room.clone()),
+                fitted: None,
+                layout_error: None,
+            },
+        })
+    }
+
+    /// [`Models::synthesize_encoded`] from [`Models::prepare`]'s result.
+    ///
+    /// # Errors
+    /// As [`Models::synthesize`].
+    pub fn synthesize_prepared(
+        &self,
+        encoded: &Encoded,
+        prepared: &Prepared,
+        translation: DVec3,
+        layout: LayoutInput<'_>,
+    ) -> Result<Synthesis, PipelineError> {
+        let (h, c) = (self.info.height, self.info.channels);
+        let w = 2 * h;
+        let Rooms {
+            room,
+            moved,
+            fitted,
+            layout_error,
+        } = Self::rooms(encoded, translation, layout)?;
+        let mut boundary = FeatureMap::zeros(3, h, w)?;
+        let mut corner = FeatureMap::zeros(1, h, w)?;
+        if let Some(moved) = &moved {
+            draw_boundaries(moved, boundary.view_mut(), Sigma::default())?;
+            draw_corners(moved, corner.view_mut(), Sigma::default())?;
+        }
         let mut warped = FeatureMap::zeros(c, h, w)?;
         let (mut coverage, mut zbuf) = (vec![0.0; h * w], vec![0.0; h * w]);
         splat(
-            features.view(),
-            &depth,
+            prepared.features.view(),
+            &prepared.depth,
             translation,
             SplatOutput {
                 features: warped.view_mut(),
@@ -519,10 +693,27 @@ impl Models {
             coverage,
             depth: zbuf,
             room,
+            moved,
             fitted,
             layout_error,
             boundary,
             corner,
         })
     }
+}
+
+/// [`Models::prepare`]'s result: what the splat of one source needs whatever the camera.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// `F_s`, 2× upsampled when the model has `upsample.onnx`.
+    pub features: FeatureMap,
+    /// `D_s` on the grid of `features`, metres.
+    pub depth: Vec<f32>,
+}
+
+struct Rooms {
+    room: Option<Room>,
+    moved: Option<Room>,
+    fitted: Option<FittedLayout>,
+    layout_error: Option<PipelineError>,
 }

@@ -8,6 +8,8 @@
 
 use pnvs_core::FeatureMap;
 
+use crate::PipelineError;
+
 struct Level {
     w: usize,
     h: usize,
@@ -19,31 +21,40 @@ struct Level {
 
 fn down(level: &Level, channels: usize) -> Level {
     let (w, h) = (level.w.div_ceil(2), level.h.div_ceil(2));
-    let mut colour = vec![0.0; channels * w * h];
-    let mut weight = vec![0.0; w * h];
+    let (fine_plane, plane) = (level.w * level.h, w * h);
+    let mut colour = vec![0.0; channels * plane];
+    let mut weight = vec![0.0; plane];
+    // The 2 × 2 block of a coarse pixel (`None` past the last row; columns wrap).
+    let block = |i: usize, j: usize| {
+        [(0, 0), (0, 1), (1, 0), (1, 1)].map(|(dj, di)| {
+            let (sj, si) = (2 * j + dj, (2 * i + di) % level.w);
+            (sj < level.h).then_some(sj * level.w + si)
+        })
+    };
+    let mut norm = vec![0.0; plane];
     for j in 0..h {
         for i in 0..w {
-            let mut wsum = 0.0;
-            let mut csum = vec![0.0; channels];
-            let mut count = 0.0;
-            for (dj, di) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
-                let (sj, si) = (2 * j + dj, (2 * i + di) % level.w);
-                if sj >= level.h {
-                    continue;
-                }
-                let p = sj * level.w + si;
-                wsum += level.weight[p];
-                for (c, s) in csum.iter_mut().enumerate() {
-                    *s += level.colour[c * level.w * level.h + p];
-                }
-                count += 1.0;
-            }
+            let taps = block(i, j);
+            let count = taps.iter().flatten().count() as f64;
+            let wsum: f64 = taps.iter().flatten().map(|&p| level.weight[p]).sum();
             let p = j * w + i;
             // Average, then saturate: a block with any known pixel is fully known when coarse.
             weight[p] = (wsum / count * 4.0).min(1.0);
-            let norm = if wsum > 0.0 { weight[p] / wsum } else { 0.0 };
-            for (c, s) in csum.iter().enumerate() {
-                colour[c * w * h + p] = s * norm;
+            norm[p] = if wsum > 0.0 { weight[p] / wsum } else { 0.0 };
+        }
+    }
+    for c in 0..channels {
+        let (src, dst) = (
+            &level.colour[c * fine_plane..(c + 1) * fine_plane],
+            &mut colour[c * plane..(c + 1) * plane],
+        );
+        for j in 0..h {
+            for i in 0..w {
+                let p = j * w + i;
+                if norm[p] > 0.0 {
+                    let sum: f64 = block(i, j).iter().flatten().map(|&q| src[q]).sum();
+                    dst[p] = sum * norm[p];
+                }
             }
         }
     }
@@ -55,13 +66,29 @@ fn down(level: &Level, channels: usize) -> Level {
     }
 }
 
-/// Fills the pixels where `holes` is true in a `C × H × W` image, in place.
+/// Fills the pixels where `holes` is true in a `C × H × W` image, in place; an image without a
+/// known pixel is left at zero.
 ///
-/// # Panics
-/// Never for matching inputs; `holes` must have `H·W` entries (checked by the caller).
-pub fn push_pull(image: &mut FeatureMap, holes: &[bool]) {
+/// # Errors
+/// [`PipelineError::Input`] unless `holes` has `H·W` entries.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::FeatureMap;
+/// let mut image = FeatureMap::from_vec(vec![1.0, 0.0, 3.0, 3.0], 1, 1, 4).unwrap();
+/// pnvs_wasm::fill::push_pull(&mut image, &[false, true, false, false]).unwrap();
+/// assert!(image.as_slice()[1] > 1.0 && image.as_slice()[1] < 3.0);
+/// assert!(pnvs_wasm::fill::push_pull(&mut image, &[false]).is_err());
+/// ```
+pub fn push_pull(image: &mut FeatureMap, holes: &[bool]) -> Result<(), PipelineError> {
     let (channels, h, w) = (image.channels(), image.height(), image.width());
     let plane = h * w;
+    if holes.len() != plane {
+        return Err(PipelineError::Input(format!(
+            "the hole mask has {} entries, the image {w}×{h} pixels",
+            holes.len()
+        )));
+    }
     let weight: Vec<f64> = holes
         .iter()
         .map(|&hole| if hole { 0.0 } else { 1.0 })
@@ -137,6 +164,7 @@ pub fn push_pull(image: &mut FeatureMap, holes: &[bool]) {
             0.0
         };
     }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -159,7 +187,7 @@ mod tests {
                 img.as_mut_slice()[k] = 0.0;
             }
         }
-        push_pull(&mut img, &holes);
+        push_pull(&mut img, &holes).unwrap();
         for (k, &hole) in holes.iter().enumerate() {
             let (a, b) = (img.as_slice()[k], truth.as_slice()[k]);
             if hole {
@@ -179,7 +207,7 @@ mod tests {
         for (k, x) in img.as_mut_slice().iter_mut().enumerate() {
             *x = if k % w == 1 || k % w == 14 { 1.0 } else { 0.0 };
         }
-        push_pull(&mut img, &holes);
+        push_pull(&mut img, &holes).unwrap();
         for j in 0..h {
             let (left, right) = (img.as_slice()[j * w], img.as_slice()[j * w + 15]);
             assert!(

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Builds the web demo (the pipeline in WebAssembly, the page, the networks and the examples) into
+# out/web/ and serves it on http://127.0.0.1:8000/ (PNVS_PORT to change). Installs what it needs:
+# the wasm32 rustup target and wasm-bindgen-cli at the version Cargo.lock pins (cached in
+# ~/.cache/pnvs/tools). `--build-only` stops after building.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+CACHE="${PNVS_CACHE:-$HOME/.cache/pnvs}"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$CACHE/target}"
+OUT="${PNVS_WEB_OUT:-out/web}"
+
+if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+  rustup target add wasm32-unknown-unknown
+fi
+
+version="$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/[^0-9.]/, ""); print; exit }' Cargo.lock)"
+bindgen="$CACHE/tools/bin/wasm-bindgen"
+if ! { [ -x "$bindgen" ] && "$bindgen" --version | grep -qF "$version"; }; then
+  echo "installing wasm-bindgen-cli $version (once, a few minutes)"
+  CARGO_TARGET_DIR="$CACHE/tools-target" cargo install --quiet --root "$CACHE/tools" \
+    wasm-bindgen-cli --version "$version" --force
+fi
+
+# simd128 for the wasm target only, so native builds keep their cache.
+CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="-C target-feature=+simd128" \
+  cargo build --quiet --release --target wasm32-unknown-unknown -p pnvs-wasm
+
+rm -rf "$OUT.new"
+mkdir -p "$OUT.new/models"
+"$bindgen" --target web --no-typescript --out-dir "$OUT.new/pkg" \
+  "$CARGO_TARGET_DIR/wasm32-unknown-unknown/release/pnvs_wasm.wasm"
+# With PNVS_WASM_OPT=1, wasm-opt -O3 from npm's binaryen (web/node_modules; Debian's is too old for
+# wasm-bindgen's output): about 30 % smaller, but minutes of work on two cores.
+opt=web/node_modules/.bin/wasm-opt
+if [ -x "$opt" ] && [ "${PNVS_WASM_OPT:-0}" = 1 ]; then
+  "$opt" -O3 --enable-simd --enable-bulk-memory --enable-nontrapping-float-to-int \
+    --enable-sign-ext --enable-mutable-globals --enable-reference-types --enable-multivalue \
+    "$OUT.new/pkg/pnvs_wasm_bg.wasm" -o "$OUT.new/pkg/pnvs_wasm_bg.wasm"
+fi
+cp web/index.html web/*.js web/style.css "$OUT.new/"
+cp -r web/examples "$OUT.new/examples"
+cp models/model.json models/encoder.onnx models/upsample.onnx models/synth.onnx "$OUT.new/models/"
+rm -rf "$OUT"
+mv "$OUT.new" "$OUT"
+echo "built $OUT ($(du -sh "$OUT" | cut -f1))"
+
+if [ "${1:-}" = "--build-only" ]; then
+  exit 0
+fi
+exec python3 scripts/serve.py "$OUT" --port "${PNVS_PORT:-8000}"

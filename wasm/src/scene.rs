@@ -1,0 +1,489 @@
+//! One source panorama and its views from moved cameras: what the web page and
+//! `pnvs synthesize` run.
+//!
+//! Once per panorama ([`Scene::new`]): fit it to the networks' grid, run the encoder, fit the
+//! layout (or take the given one), and cache everything that does not depend on the camera — the
+//! 2× upsampled features and depth of the splat, the source at the output and preview sizes with
+//! their depth. Per camera position:
+//!
+//! - [`Scene::preview`]: the geometric splat at [`PREVIEW_HEIGHT`] (the source at that size, one
+//!   point per pixel) with push–pull filling, fast enough to follow a drag;
+//! - [`Scene::learned`]: the learned view on the networks' grid;
+//! - [`Scene::view`]: the learned view composited at full resolution (below).
+//!
+//! **The full-resolution composite.** The output has the source's resolution, at most
+//! [`MAX_OUTPUT_HEIGHT`] rows. The source, 2× upsampled as in the paper, is splatted into it with
+//! the estimated depth (edge-aware upsampled, [`crate::resize::upsample_depth`]); where that splat
+//! covers the target (`Σw >` [`HOLE_WEIGHT`]) it is used, elsewhere the learned view, bilinearly
+//! upsampled. The weight of the splat, `α`, falls smoothly to zero at the holes' edges:
+//! `α = s(clamp(2·box_r(covered) − 1, 0, 1))` inside the covered area and `0` in holes, with `box_r`
+//! a box filter of radius `r = max(2, W/256)` px that wraps around the seam (and clamps at the
+//! poles) and `s` the smoothstep — a ramp `r` px wide on the covered side of each hole edge, so no
+//! rim of the splat's frayed border survives. `out = α·splat + (1 − α)·learned`.
+
+use pnvs_core::{
+    CameraHeight, CornerOptions, DVec2, DVec3, Equirect, FeatureMap, FittedLayout, Room,
+    SplatOptions, SplatOutput, splat, upsample_nearest_2x,
+};
+
+use crate::fill::push_pull;
+use crate::pipeline::{Extent, check_panorama};
+use crate::resize::{fit, fit_depth, upsample_bilinear};
+use crate::{DepthInput, Encoded, LayoutInput, Models, PipelineError, Prepared, Synthesis};
+
+/// Largest output height of [`Scene::view`] (2048 × 1024).
+pub const MAX_OUTPUT_HEIGHT: usize = 1024;
+
+/// Height of [`Scene::preview`] (512 × 256).
+pub const PREVIEW_HEIGHT: usize = 256;
+
+/// Target pixels whose splat weight `Σw` is at most this are holes (as `pnvs warp`).
+pub const HOLE_WEIGHT: f32 = 0.01;
+
+/// The source's layout.
+#[derive(Clone, Copy, Debug)]
+pub enum SceneLayout<'a> {
+    /// Estimated by the networks and post-processed with the camera height.
+    Estimated,
+    /// Corner points in the file order (ceiling, floor per corner) on the grid of the image
+    /// given to [`Scene::new`] — a layout file, or corners the user placed.
+    Points(&'a [DVec2]),
+}
+
+/// One source panorama, encoded, with its room (module docs).
+#[derive(Clone, Debug)]
+pub struct Scene {
+    height: CameraHeight,
+    full: FeatureMap,
+    full_source: FullSource,
+    preview_source: FeatureMap,
+    preview_depth: Vec<f32>,
+    encoded: Encoded,
+    prepared: Prepared,
+    room: Room,
+    points: Vec<DVec2>,
+    fitted: Option<FittedLayout>,
+}
+
+/// [`Scene::preview`]'s result, `PREVIEW_HEIGHT × 2·PREVIEW_HEIGHT`.
+#[derive(Clone, Debug)]
+pub struct Preview {
+    /// The splat with its holes filled by push–pull, `3 × H × W` in `[0, 1]`.
+    pub image: FeatureMap,
+    /// `true` where the splat left a hole.
+    pub holes: Vec<bool>,
+}
+
+/// [`Scene::view`]'s result: the learned view and its full-resolution composite.
+#[derive(Clone, Debug)]
+pub struct View {
+    /// The learned view on the networks' grid, with the maps it was made from.
+    pub learned: Synthesis,
+    /// The composite at full resolution.
+    pub composite: Composite,
+}
+
+/// The full-resolution composite of a learned view (module docs): [`FullSource::composite`].
+#[derive(Clone, Debug)]
+pub struct Composite {
+    /// The composite, `3 × H × W` in `[0, 1]`.
+    pub image: FeatureMap,
+    /// The splat of the source, holes black.
+    pub geometry: FeatureMap,
+    /// `true` where the splat left a hole.
+    pub holes: Vec<bool>,
+    /// The weight `α` of the splat in the composite.
+    pub alpha: Vec<f32>,
+    /// The splat's z-buffer: distance of the nearest point per pixel, metres (`0` in holes).
+    pub depth: Vec<f32>,
+}
+
+/// What the full-resolution composite splats: the source at the output size, 2× upsampled, with
+/// its depth.
+#[derive(Clone, Debug)]
+pub struct FullSource {
+    height: usize,
+    source2: FeatureMap,
+    depth2: Vec<f32>,
+}
+
+impl FullSource {
+    /// From a panorama at the output size (`3 × H × W`) and a distance map of any 2:1 size
+    /// (metres; resampled with [`fit_depth`]).
+    ///
+    /// # Errors
+    /// [`PipelineError::Input`] for maps that are not 2:1 panoramas.
+    pub fn new(source: &FeatureMap, depth: &FeatureMap) -> Result<Self, PipelineError> {
+        check_panorama(source)?;
+        let height = source.height();
+        Ok(Self {
+            height,
+            source2: upsampled_2x(source)?,
+            depth2: fit_depth(depth, 2 * height)?.into_vec(),
+        })
+    }
+
+    /// The output grid's height.
+    #[must_use]
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Composites `learned` (any 2:1 size, upsampled bilinearly) with the splat of the source
+    /// into the camera moved by `translation` (module docs).
+    ///
+    /// # Errors
+    /// [`PipelineError::Input`] for a learned view that is not 2:1 RGB or larger than the output,
+    /// [`PipelineError::Geometry`] for a translation the splat refuses.
+    pub fn composite(
+        &self,
+        learned: &FeatureMap,
+        translation: DVec3,
+    ) -> Result<Composite, PipelineError> {
+        check_panorama(learned)?;
+        let (h, w) = (self.height, 2 * self.height);
+        let (geometry, holes, depth) = splat_into(&self.source2, &self.depth2, translation, h)?;
+        let mut image = FeatureMap::zeros(3, h, w)?;
+        upsample_bilinear(learned.view(), image.view_mut())?;
+        let alpha = feather(&holes, h, w, (w / 256).max(2))?;
+        let plane = h * w;
+        for (c, out) in image.as_mut_slice().chunks_exact_mut(plane).enumerate() {
+            let geo = &geometry.as_slice()[c * plane..(c + 1) * plane];
+            for ((o, &g), &a) in out.iter_mut().zip(geo).zip(&alpha) {
+                *o = (a * g + (1.0 - a) * *o).clamp(0.0, 1.0);
+            }
+        }
+        Ok(Composite {
+            image,
+            geometry,
+            holes,
+            alpha,
+            depth,
+        })
+    }
+}
+
+fn upsampled_2x(map: &FeatureMap) -> Result<FeatureMap, PipelineError> {
+    let mut out = FeatureMap::zeros(map.channels(), 2 * map.height(), 2 * map.width())?;
+    upsample_nearest_2x(map.view(), out.view_mut())?;
+    Ok(out)
+}
+
+/// Splats `source` (with `depth` on its grid) into a `3 × height × 2·height` target.
+fn splat_into(
+    source: &FeatureMap,
+    depth: &[f32],
+    translation: DVec3,
+    height: usize,
+) -> Result<(FeatureMap, Vec<bool>, Vec<f32>), PipelineError> {
+    let mut image = FeatureMap::zeros(source.channels(), height, 2 * height)?;
+    let n = image.plane_len();
+    let (mut weights, mut zbuf) = (vec![0.0; n], vec![0.0; n]);
+    splat(
+        source.view(),
+        depth,
+        translation,
+        SplatOutput {
+            features: image.view_mut(),
+            weights: &mut weights,
+            depth: &mut zbuf,
+        },
+        SplatOptions::default(),
+    )?;
+    let holes = weights.iter().map(|&w| w <= HOLE_WEIGHT).collect();
+    Ok((image, holes, zbuf))
+}
+
+/// The splat's weight `α` in the composite (module docs): `0` in holes, rising over `radius`
+/// pixels inside the covered area, `1` further in.
+///
+/// # Errors
+/// [`PipelineError::Input`] unless `holes` has `height · width` entries.
+///
+/// # Examples
+/// ```
+/// // One row of 16 pixels, holes at 0..4: α is 0 there, then rises to 1.
+/// let holes: Vec<bool> = (0..16).map(|i| i < 4).collect();
+/// let alpha = pnvs_wasm::scene::feather(&holes, 1, 16, 2).unwrap();
+/// assert!(alpha[..4].iter().all(|&a| a == 0.0));
+/// assert!(alpha[4] < alpha[5] && alpha[5] < alpha[6] && alpha[9] == 1.0);
+/// ```
+pub fn feather(
+    holes: &[bool],
+    height: usize,
+    width: usize,
+    radius: usize,
+) -> Result<Vec<f32>, PipelineError> {
+    if holes.len() != height * width {
+        return Err(PipelineError::Input(format!(
+            "a hole mask of {} entries for a {width}×{height} image",
+            holes.len()
+        )));
+    }
+    let covered: Vec<f32> = holes.iter().map(|&h| if h { 0.0 } else { 1.0 }).collect();
+    let span = (2 * radius + 1) as f32;
+    // Horizontal box filter, wrapping across the seam: a running sum over the window.
+    let mut rows = vec![0.0f32; covered.len()];
+    for (src, dst) in covered
+        .chunks_exact(width)
+        .zip(rows.chunks_exact_mut(width))
+    {
+        let at = |i: isize| src[i.rem_euclid(width as isize) as usize];
+        let r = radius as isize;
+        let mut sum: f32 = (-r..=r).map(at).sum();
+        for (i, d) in dst.iter_mut().enumerate() {
+            *d = sum / span;
+            let i = i as isize;
+            sum += at(i + r + 1) - at(i - r);
+        }
+    }
+    // Vertical box filter, clamped at the poles.
+    let mut alpha = vec![0.0f32; covered.len()];
+    for i in 0..width {
+        let at = |j: isize| rows[j.clamp(0, height as isize - 1) as usize * width + i];
+        let r = radius as isize;
+        let mut sum: f32 = (-r..=r).map(at).sum();
+        for j in 0..height {
+            let b = sum / span;
+            let k = j * width + i;
+            alpha[k] = if holes[k] {
+                0.0
+            } else {
+                let x = (2.0 * b - 1.0).clamp(0.0, 1.0);
+                x * x * (3.0 - 2.0 * x)
+            };
+            let j = j as isize;
+            sum += at(j + r + 1) - at(j - r);
+        }
+    }
+    Ok(alpha)
+}
+
+impl Scene {
+    /// Encodes a panorama (`3 × H × W`, `W = 2H`, values in `[0, 1]`) and fits its room.
+    ///
+    /// # Errors
+    /// An image that is not a 2:1 RGB panorama, a layout that is not a room around the camera,
+    /// [`PipelineError::NoRoom`] when the networks' layout fits no room, a network failure.
+    pub fn new(
+        models: &Models,
+        image: &FeatureMap,
+        layout: SceneLayout<'_>,
+        height: CameraHeight,
+    ) -> Result<Self, PipelineError> {
+        let network = models.fit_image(image)?;
+        let encoded = models.encode(&network)?;
+        Self::from_encoded(models, image, encoded, None, layout, height)
+    }
+
+    /// [`Scene::new`] from the encoder's outputs for `image`, and optionally a given distance
+    /// map (metres, any 2:1 size: ground truth) in place of the network's.
+    ///
+    /// # Errors
+    /// As [`Scene::new`].
+    pub fn from_encoded(
+        models: &Models,
+        image: &FeatureMap,
+        encoded: Encoded,
+        depth: Option<&FeatureMap>,
+        layout: SceneLayout<'_>,
+        height: CameraHeight,
+    ) -> Result<Self, PipelineError> {
+        check_panorama(image)?;
+        let full = fit(image, image.height().min(MAX_OUTPUT_HEIGHT))?;
+        let out_h = full.height();
+        let net_h = models.info().height;
+        let depth = match depth {
+            Some(d) => d.clone(),
+            None => encoded.depth.clone(),
+        };
+        let net_depth = fit_depth(&depth, net_h)?;
+        let prepared = models.prepare(&encoded, DepthInput::Given(net_depth.as_slice()))?;
+        let (room, points, fitted) = match layout {
+            SceneLayout::Points(given) => {
+                let scale = out_h as f64 / image.height() as f64;
+                let points: Vec<DVec2> = given.iter().map(|&p| p * scale).collect();
+                let room = room_from(full.grid()?, &points, height)?;
+                (room, points, None)
+            }
+            SceneLayout::Estimated => {
+                let fitted = pnvs_core::fit_layout(
+                    encoded.boundary.view(),
+                    encoded.corner.view(),
+                    height,
+                    pnvs_core::FitOptions::default(),
+                )
+                .map_err(PipelineError::NoRoom)?;
+                let room = fitted.room.clone();
+                (
+                    room.clone(),
+                    layout_points(&room, full.grid()?)?,
+                    Some(fitted),
+                )
+            }
+        };
+        // The preview splats the source at its own size, one point per pixel (a quarter of the
+        // full view's 2× upsampled points): push–pull closes the cracks that leaves.
+        let preview_source = fit(&full, PREVIEW_HEIGHT)?;
+        let preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
+        Ok(Self {
+            height,
+            full_source: FullSource::new(&full, &depth)?,
+            full,
+            preview_source,
+            preview_depth,
+            encoded,
+            prepared,
+            room,
+            points,
+            fitted,
+        })
+    }
+
+    /// The output grid (the source's resolution, at most [`MAX_OUTPUT_HEIGHT`] rows).
+    ///
+    /// # Errors
+    /// Never for a scene [`Scene::new`] made.
+    pub fn grid(&self) -> Result<Equirect, PipelineError> {
+        Ok(self.full.grid()?)
+    }
+
+    /// The source at the output grid, `3 × H × W`.
+    #[must_use]
+    pub fn source(&self) -> &FeatureMap {
+        &self.full
+    }
+
+    /// The encoder's outputs.
+    #[must_use]
+    pub fn encoded(&self) -> &Encoded {
+        &self.encoded
+    }
+
+    /// The room the views use, source camera frame.
+    #[must_use]
+    pub fn room(&self) -> &Room {
+        &self.room
+    }
+
+    /// The room's corner points on the output grid, file order (ceiling, floor per corner).
+    #[must_use]
+    pub fn points(&self) -> &[DVec2] {
+        &self.points
+    }
+
+    /// The post-processing result when the layout was estimated and not edited since.
+    #[must_use]
+    pub fn fitted(&self) -> Option<&FittedLayout> {
+        self.fitted.as_ref()
+    }
+
+    /// The camera height the room was built with.
+    #[must_use]
+    pub fn camera_height(&self) -> CameraHeight {
+        self.height
+    }
+
+    /// Replaces the room with the one `points` (on the output grid, file order) describe — a
+    /// corrected layout; the scene is unchanged when they describe none.
+    ///
+    /// # Errors
+    /// [`PipelineError::Geometry`] with the core's reason when the points are not a room around
+    /// the camera.
+    pub fn set_points(&mut self, points: &[DVec2]) -> Result<(), PipelineError> {
+        self.room = room_from(self.grid()?, points, self.height)?;
+        self.points = points.to_vec();
+        self.fitted = None;
+        Ok(())
+    }
+
+    /// The room seen from the camera moved by `translation`.
+    ///
+    /// # Errors
+    /// [`PipelineError::LeavesRoom`] unless the moved camera is strictly inside the room.
+    pub fn moved(&self, translation: DVec3) -> Result<Room, PipelineError> {
+        self.room.moved(translation).map_err(|e| match e {
+            pnvs_core::Error::CameraOutsideRoom => PipelineError::LeavesRoom {
+                translation,
+                extent: Extent::of(&self.room),
+            },
+            e => PipelineError::Geometry(e),
+        })
+    }
+
+    /// The geometric preview from the camera moved by `translation` (module docs).
+    ///
+    /// # Errors
+    /// [`PipelineError::LeavesRoom`] for a move out of the room.
+    pub fn preview(&self, translation: DVec3) -> Result<Preview, PipelineError> {
+        self.moved(translation)?;
+        let (mut image, holes, _) = splat_into(
+            &self.preview_source,
+            &self.preview_depth,
+            translation,
+            PREVIEW_HEIGHT,
+        )?;
+        push_pull(&mut image, &holes)?;
+        Ok(Preview { image, holes })
+    }
+
+    /// The learned view from the camera moved by `translation`, on the networks' grid.
+    ///
+    /// # Errors
+    /// [`PipelineError::LeavesRoom`] for a move out of the room, a network failure.
+    pub fn learned(&self, models: &Models, translation: DVec3) -> Result<Synthesis, PipelineError> {
+        models.synthesize_prepared(
+            &self.encoded,
+            &self.prepared,
+            translation,
+            LayoutInput::Room(&self.room),
+        )
+    }
+
+    /// The learned view and its full-resolution composite (module docs).
+    ///
+    /// # Errors
+    /// As [`Scene::learned`].
+    pub fn view(&self, models: &Models, translation: DVec3) -> Result<View, PipelineError> {
+        let learned = self.learned(models, translation)?;
+        let composite = self.full_source.composite(&learned.image, translation)?;
+        Ok(View { learned, composite })
+    }
+}
+
+fn room_from(
+    grid: Equirect,
+    points: &[DVec2],
+    height: CameraHeight,
+) -> Result<Room, PipelineError> {
+    Ok(Room::from_corners(
+        grid,
+        points,
+        height,
+        CornerOptions::default(),
+    )?)
+}
+
+fn layout_points(room: &Room, grid: Equirect) -> Result<Vec<DVec2>, PipelineError> {
+    let mut points = vec![DVec2::ZERO; 2 * room.corners().len()];
+    room.layout_points(grid, &mut points)?;
+    Ok(points)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn feather_wraps_across_the_seam() {
+        // Holes in the last two columns: the first columns are near them across the seam.
+        let (h, w) = (4, 32);
+        let holes: Vec<bool> = (0..h * w).map(|k| k % w >= w - 2).collect();
+        let alpha = feather(&holes, h, w, 3).unwrap();
+        assert!(
+            alpha[0] < 0.5,
+            "column 0 is next to the hole across the seam"
+        );
+        assert!(alpha[w / 2] == 1.0);
+    }
+}

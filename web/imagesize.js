@@ -1,0 +1,77 @@
+// What a panorama file is, read from its header before anything is decoded or allocated for it.
+
+/** Largest image the page accepts (the pipeline's limit, 16384 × 8192). */
+export const MAX_PIXELS = 16384 * 8192;
+/** Panoramas wider than this are downscaled before processing (the output is at most 2048 wide). */
+export const MAX_PROCESS_WIDTH = 4096;
+
+function ascii(bytes, start, length) {
+  return String.fromCharCode(...bytes.subarray(start, start + length));
+}
+
+function u32(bytes, at) {
+  return ((bytes[at] << 24) | (bytes[at + 1] << 16) | (bytes[at + 2] << 8) | bytes[at + 3]) >>> 0;
+}
+
+function pngSize(bytes) {
+  if (bytes.length < 33 || ascii(bytes, 12, 4) !== 'IHDR') {
+    throw new Error('this PNG file is damaged: its header is missing');
+  }
+  const tail = ascii(bytes, Math.max(0, bytes.length - 12), 12);
+  if (!tail.includes('IEND')) {
+    throw new Error('this PNG file is truncated: it does not end with an IEND chunk');
+  }
+  return { type: 'image/png', width: u32(bytes, 16), height: u32(bytes, 20) };
+}
+
+function jpegSize(bytes) {
+  let at = 2;
+  let size = null;
+  while (at + 4 <= bytes.length) {
+    if (bytes[at] !== 0xff) throw new Error('this JPEG file is damaged: a marker is missing');
+    const marker = bytes[at + 1];
+    if (marker === 0xff) { at += 1; continue; }
+    if (marker === 0xd8 || (marker >= 0xd0 && marker <= 0xd7) || marker === 0x01) { at += 2; continue; }
+    const length = (bytes[at + 2] << 8) | bytes[at + 3];
+    const isFrame = marker >= 0xc0 && marker <= 0xcf && ![0xc4, 0xc8, 0xcc].includes(marker);
+    if (isFrame && at + 9 <= bytes.length) {
+      size = { height: (bytes[at + 5] << 8) | bytes[at + 6], width: (bytes[at + 7] << 8) | bytes[at + 8] };
+    }
+    if (marker === 0xda) break; // start of scan: the entropy-coded data follows
+    at += 2 + length;
+  }
+  if (!size) throw new Error('this JPEG file is damaged: it has no frame header');
+  // The image ends with an end-of-image marker (some writers pad a few bytes after it).
+  const tail = bytes.subarray(Math.max(0, bytes.length - 64));
+  let ends = false;
+  for (let i = 0; i + 1 < tail.length; i++) if (tail[i] === 0xff && tail[i + 1] === 0xd9) ends = true;
+  if (!ends) throw new Error('this JPEG file is truncated: it has no end-of-image marker');
+  return { type: 'image/jpeg', ...size };
+}
+
+/**
+ * The type and size of a PNG or JPEG panorama, or an Error whose message says why the file is
+ * refused: not PNG/JPEG, damaged, truncated, not 2:1, or larger than MAX_PIXELS.
+ */
+export function inspectImage(bytes) {
+  let info;
+  if (bytes.length >= 8 && bytes[0] === 0x89 && ascii(bytes, 1, 3) === 'PNG') {
+    info = pngSize(bytes);
+  } else if (bytes.length >= 3 && bytes[0] === 0xff && bytes[1] === 0xd8 && bytes[2] === 0xff) {
+    info = jpegSize(bytes);
+  } else {
+    throw new Error('not a PNG or JPEG image');
+  }
+  const { width, height } = info;
+  if (width === 0 || height === 0) throw new Error(`the image claims a size of ${width}×${height}`);
+  if (width * height > MAX_PIXELS) {
+    throw new Error(`the image is ${width}×${height}: this page accepts panoramas up to 16384×8192`);
+  }
+  if (width !== 2 * height) {
+    const ratio = (width / height).toFixed(2);
+    throw new Error(
+      `the image is ${width}×${height} (${ratio}:1): an equirectangular 360° panorama is exactly twice as wide as it is high`,
+    );
+  }
+  return info;
+}

@@ -1,0 +1,247 @@
+// The page in headless Chromium (WebGL through swiftshader): models load, the real bedroom's
+// learned view equals the native pipeline's, the camera and the layout can be dragged, bad files
+// are refused with a message and the page goes on working; no console error and no request
+// beyond the page's origin. Screenshots of each step go to out/web-test/.
+//
+// Needs the built page (scripts/web.sh --build-only) and the release CLI (PNVS_BIN, default
+// $CARGO_TARGET_DIR/release/pnvs).
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { ROOT, serve, launch, waitReady, waitView } from './harness.mjs';
+
+const ARTIFACTS = path.join(ROOT, 'out/web-test');
+const TARGET = process.env.CARGO_TARGET_DIR ?? path.join(os.homedir(), '.cache/pnvs/target');
+const PNVS = process.env.PNVS_BIN ?? path.join(TARGET, 'release/pnvs');
+const BEDROOM = path.join(ROOT, 'web/examples/bedroom.png');
+const BEDROOM_LAYOUT = path.join(ROOT, 'web/examples/bedroom.layout.json');
+const NATIVE = path.join(ARTIFACTS, 'native_bedroom_0_0.5_0.png');
+
+let server;
+let session;
+const shot = (name) => session.page.screenshot({ path: path.join(ARTIFACTS, `${name}.png`), fullPage: true });
+const errorCount = () => session.page.locator('#errors li').count();
+
+before(async () => {
+  fs.mkdirSync(ARTIFACTS, { recursive: true });
+  // The native pipeline's view of the same input and translation as the page's first view.
+  execFileSync(PNVS, ['synthesize', '--image', BEDROOM, '--layout', BEDROOM_LAYOUT,
+    '--translation', '0,0.5,0', '--full-resolution', '-o', NATIVE], { stdio: 'inherit' });
+  server = await serve({ '/__native.png': NATIVE });
+  session = await launch(server.url);
+});
+
+after(async () => {
+  await session?.browser.close();
+  server?.close();
+});
+
+test('the networks load and the progress bar reaches 100 %', async () => {
+  await waitReady(session.page);
+  assert.equal(await session.page.getAttribute('#progress', 'aria-valuenow'), '100');
+  await shot('1-ready');
+});
+
+test('the real bedroom: the learned view equals the native pipeline (PSNR ≥ 40 dB)', async () => {
+  const { page } = session;
+  await waitView(page, () => page.click('[data-example="bedroom"]'));
+  await shot('2-bedroom');
+  const result = await page.evaluate(async () => {
+    const t = window.pnvs.view.t;
+    const canvas = document.getElementById('result');
+    const mine = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
+    const blob = await (await fetch('/__native.png')).blob();
+    const bitmap = await createImageBitmap(blob, { colorSpaceConversion: 'none', premultiplyAlpha: 'none' });
+    const c = new OffscreenCanvas(bitmap.width, bitmap.height);
+    const g = c.getContext('2d');
+    g.drawImage(bitmap, 0, 0);
+    const theirs = g.getImageData(0, 0, bitmap.width, bitmap.height).data;
+    let sq = 0;
+    let n = 0;
+    let sum = 0;
+    let spread = 0;
+    for (let k = 0; k < mine.length; k += 4) {
+      for (let c = 0; c < 3; c++) {
+        const d = mine[k + c] - theirs[k + c];
+        sq += d * d;
+        n++;
+        sum += mine[k + c];
+        spread += Math.abs(mine[k + c] - mine[c]);
+      }
+    }
+    return {
+      t, size: [canvas.width, canvas.height, bitmap.width, bitmap.height],
+      psnr: 10 * Math.log10((255 * 255) / Math.max(sq / n, 1e-12)), mean: sum / n, spread: spread / n,
+    };
+  });
+  console.log(`bedroom at (${result.t}) m: ${result.size[0]}×${result.size[1]}, PSNR ${result.psnr.toFixed(2)} dB against the native pipeline`);
+  assert.deepEqual(result.t, [0, 0.5, 0]);
+  assert.deepEqual(result.size, [1024, 512, 1024, 512]);
+  assert.ok(result.mean > 20 && result.spread > 10, `the view is not blank (mean ${result.mean}, spread ${result.spread})`);
+  assert.ok(result.psnr >= 40, `PSNR ${result.psnr} dB`);
+});
+
+async function resultHash(page) {
+  return page.evaluate(() => {
+    const c = document.getElementById('result');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let h = 0;
+    for (let k = 0; k < d.length; k += 97) h = (h * 31 + d[k]) >>> 0;
+    return h;
+  });
+}
+
+test('dragging the camera on the floor plan changes the preview, then the learned view', async () => {
+  const { page } = session;
+  const before = await resultHash(page);
+  const previews = await page.evaluate(() => window.pnvs.timings.preview.length);
+  const [from, to] = await page.evaluate(() => {
+    const plan = document.getElementById('plan');
+    const rect = plan.getBoundingClientRect();
+    const { to } = window.pnvs.ui.plan.transform();
+    const t = window.pnvs.t;
+    const a = to(t);
+    const b = to([t[0] + 0.4, t[1] + 0.3, t[2]]);
+    return [[rect.left + a[0], rect.top + a[1]], [rect.left + b[0], rect.top + b[1]]];
+  });
+  await waitView(page, async () => {
+    await page.mouse.move(from[0], from[1]);
+    await page.mouse.down();
+    for (let k = 1; k <= 8; k++) {
+      await page.mouse.move(from[0] + ((to[0] - from[0]) * k) / 8, from[1] + ((to[1] - from[1]) * k) / 8);
+      await page.waitForTimeout(60);
+    }
+    await page.waitForFunction((n) => window.pnvs.timings.preview.length > n, previews);
+    await shot('3-dragging');
+    await page.mouse.up();
+  });
+  const t = await page.evaluate(() => window.pnvs.t);
+  assert.ok(Math.abs(t[0] - 0.4) < 0.05 && Math.abs(t[1] - 0.8) < 0.05, `camera at ${t}`);
+  assert.notEqual(await resultHash(page), before);
+  await shot('4-moved');
+});
+
+test('dragging a layout corner changes the room and the view follows', async () => {
+  const { page } = session;
+  const info = await page.evaluate(() => window.pnvs.info);
+  const views = await page.evaluate(() => window.pnvs.timings.view.length);
+  const [x, y, scale] = await page.evaluate(() => {
+    const c = document.getElementById('source');
+    const rect = c.getBoundingClientRect();
+    const p = window.pnvs.info.points;
+    const s = rect.width / c.width;
+    return [rect.left + p[2] * s, rect.top + p[3] * s, s]; // the first corner's floor point
+  });
+  await page.mouse.move(x, y);
+  await page.mouse.down();
+  await page.mouse.move(x + 12 * scale, y + 6 * scale, { steps: 4 });
+  await page.mouse.up();
+  await page.waitForFunction((n) => window.pnvs.timings.view.length > n && document.body.dataset.state === 'ready' && document.body.dataset.view === 'learned', views, { timeout: 120000 });
+  const after = await page.evaluate(() => window.pnvs.info);
+  assert.ok(Math.abs(after.points[2] - info.points[2] - 12) < 1, `corner u ${info.points[2]} → ${after.points[2]}`);
+  assert.equal(after.points[0], after.points[2], 'the ceiling point follows its floor point');
+  assert.notDeepEqual(after.plan, info.plan);
+  assert.equal(await errorCount(), 0);
+  await shot('5-corner');
+});
+
+function pngHeader(width, height) {
+  const ihdr = Buffer.alloc(25);
+  ihdr.writeUInt32BE(13, 0);
+  ihdr.write('IHDR', 4, 'latin1');
+  ihdr.writeUInt32BE(width, 8);
+  ihdr.writeUInt32BE(height, 12);
+  ihdr.set([8, 6, 0, 0, 0], 16);
+  const iend = Buffer.from([0, 0, 0, 0, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60, 0x82]);
+  return Buffer.concat([Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]), ihdr, iend]);
+}
+
+test('bad files get a message each and the page still works', async () => {
+  const { page } = session;
+  const made = await page.evaluate(async () => {
+    const c = new OffscreenCanvas(300, 100);
+    const g = c.getContext('2d');
+    g.fillStyle = '#48c';
+    g.fillRect(0, 0, 300, 100);
+    const wide = new Uint8Array(await (await c.convertToBlob({ type: 'image/png' })).arrayBuffer());
+    const bitmap = await createImageBitmap(await (await fetch('examples/bedroom.png')).blob());
+    const j = new OffscreenCanvas(bitmap.width, bitmap.height);
+    j.getContext('2d').drawImage(bitmap, 0, 0);
+    const jpeg = new Uint8Array(await (await j.convertToBlob({ type: 'image/jpeg', quality: 0.9 })).arrayBuffer());
+    return { wide: Array.from(wide), jpeg: Array.from(jpeg.subarray(0, jpeg.length >> 1)) };
+  });
+  const cases = [
+    ['corrupt.png', 'image/png', Buffer.from(Array.from({ length: 4096 }, (_, i) => (i * 7919) % 251)), /not a PNG or JPEG/],
+    ['truncated.jpg', 'image/jpeg', Buffer.from(made.jpeg), /truncated/],
+    ['wide.png', 'image/png', Buffer.from(made.wide), /300×100 \(3\.00:1\)/],
+    ['huge.png', 'image/png', pngHeader(20000, 10000), /20000×10000.*up to 16384×8192/],
+  ];
+  for (const [name, mimeType, buffer, expected] of cases) {
+    const before = await errorCount();
+    await page.setInputFiles('#files', { name, mimeType, buffer });
+    await page.waitForFunction((n) => document.querySelectorAll('#errors li').length > n, before);
+    const message = await page.locator('#errors li').last().textContent();
+    assert.match(message, expected, `${name}: ${message}`);
+    assert.ok(message.startsWith(name), message);
+    await shot(`6-refused-${name.replace('.', '-')}`);
+  }
+  // A move out of the room typed into the fields is refused with a message, the camera stays in.
+  const before = await errorCount();
+  await page.fill('#tx', '25');
+  await page.press('#tx', 'Enter');
+  await page.waitForFunction((n) => document.querySelectorAll('#errors li').length > n, before);
+  assert.match(await page.locator('#errors li').last().textContent(), /outside the room/);
+  assert.ok((await page.evaluate(() => window.pnvs.t[0])) < 10);
+  // Still working: a synthetic room opens and its view appears.
+  await waitView(page, () => page.click('[data-example="synthetic-1"]'));
+  assert.equal(await page.evaluate(() => window.pnvs.name), 'Synthetic room 1');
+  await shot('7-still-working');
+});
+
+test('the 360° viewer shows the result and the source', async () => {
+  const { page } = session;
+  const status = await page.textContent('#viewer-status');
+  assert.match(status, /^\d+×\d+/);
+  await page.check('input[name="look"][value="source"]');
+  await page.waitForFunction(() => /^\d+×\d+/.test(document.getElementById('viewer-status').textContent));
+  const lit = await page.evaluate(() => {
+    const c = document.getElementById('viewer');
+    const g = document.createElement('canvas');
+    g.width = 64;
+    g.height = 32;
+    const x = g.getContext('2d');
+    x.drawImage(c, 0, 0, 64, 32);
+    const d = x.getImageData(0, 0, 64, 32).data;
+    let spread = 0;
+    for (let k = 0; k < d.length; k += 4) spread += Math.abs(d[k] - d[0]);
+    return spread / (d.length / 4);
+  });
+  assert.ok(lit > 5, `the viewer is not blank (${lit})`);
+  await shot('8-viewer');
+});
+
+test('no console error and no request beyond the page origin', () => {
+  assert.deepEqual(session.consoleErrors, []);
+  const foreign = session.requests.filter((u) => !u.startsWith(server.url) && !u.startsWith('blob:') && !u.startsWith('data:'));
+  assert.deepEqual(foreign, []);
+});
+
+test('panoramas wider than the GPU texture limit are split into tiles', async () => {
+  const { browser } = session;
+  const page = await browser.newPage({ viewport: { width: 1200, height: 1400 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.goto(`${server.url}?maxTexture=256`);
+  await waitReady(page);
+  await waitView(page, () => page.click('[data-example="bedroom"]'));
+  const status = await page.textContent('#viewer-status');
+  assert.match(status, /1024×512 shown as 4×2 textures/);
+  await page.screenshot({ path: path.join(ARTIFACTS, '9-tiled-viewer.png'), fullPage: true });
+  assert.deepEqual(errors, []);
+  await page.close();
+});

@@ -1,0 +1,179 @@
+// The pipeline in a Web Worker: the page never blocks on the networks. Requests are
+// { id, type, ...args }; every reply is { id, ok, result } or { id, ok: false, error }, and
+// { type: 'progress', phase, loaded, total } reports downloads and long steps.
+
+import init, { Pipeline } from './pkg/pnvs_wasm.js';
+import { inspectImage, MAX_PROCESS_WIDTH } from './imagesize.js';
+
+let pipeline = null;
+let panorama = null;
+let source = null; // the decoded panorama the current one was opened from
+
+const progress = (phase, loaded, total) => self.postMessage({ type: 'progress', phase, loaded, total });
+
+/** Fetches same-origin files with one progress bar over all of them. */
+async function fetchAll(urls, phase) {
+  const responses = await Promise.all(urls.map(async (url) => {
+    const response = await fetch(url);
+    if (!response.ok) throw new Error(`cannot load ${url}: HTTP ${response.status}`);
+    return response;
+  }));
+  const total = responses.reduce((sum, r) => sum + Number(r.headers.get('content-length') || 0), 0);
+  let loaded = 0;
+  progress(phase, 0, total);
+  return Promise.all(responses.map(async (response) => {
+    const reader = response.body.getReader();
+    const chunks = [];
+    for (;;) {
+      const { done, value } = await reader.read();
+      if (done) break;
+      chunks.push(value);
+      loaded += value.length;
+      progress(phase, loaded, total);
+    }
+    const bytes = new Uint8Array(chunks.reduce((n, c) => n + c.length, 0));
+    let at = 0;
+    for (const c of chunks) { bytes.set(c, at); at += c.length; }
+    return bytes;
+  }));
+}
+
+/** Decodes a panorama file into RGBA pixels, downscaled to MAX_PROCESS_WIDTH when wider. */
+async function decode(bytes) {
+  const info = inspectImage(bytes);
+  let bitmap;
+  try {
+    bitmap = await createImageBitmap(new Blob([bytes], { type: info.type }), {
+      colorSpaceConversion: 'none',
+      premultiplyAlpha: 'none',
+    });
+  } catch (e) {
+    throw new Error(`the browser cannot decode this ${info.type === 'image/png' ? 'PNG' : 'JPEG'} file (${e.message})`);
+  }
+  let { width, height } = bitmap;
+  const downscaled = width > MAX_PROCESS_WIDTH;
+  if (downscaled) {
+    bitmap.close();
+    width = MAX_PROCESS_WIDTH;
+    height = MAX_PROCESS_WIDTH / 2;
+    bitmap = await createImageBitmap(new Blob([bytes], { type: info.type }), {
+      colorSpaceConversion: 'none', premultiplyAlpha: 'none',
+      resizeWidth: width, resizeHeight: height, resizeQuality: 'high',
+    });
+  }
+  const canvas = new OffscreenCanvas(width, height);
+  const context = canvas.getContext('2d', { colorSpace: 'srgb' });
+  context.drawImage(bitmap, 0, 0);
+  bitmap.close();
+  const rgba = new Uint8Array(context.getImageData(0, 0, width, height).data.buffer);
+  return { rgba, width, height, originalWidth: info.width, originalHeight: info.height, downscaled };
+}
+
+function describe() {
+  return {
+    width: panorama.width,
+    height: panorama.height,
+    points: Array.from(panorama.points()),
+    plan: Array.from(panorama.floorPlan()),
+    floorZ: panorama.floorZ,
+    ceilingZ: panorama.ceilingZ,
+    estimated: panorama.estimated,
+    boundary: Array.from(panorama.boundary()),
+  };
+}
+
+function frame(f, ms, full) {
+  const out = {
+    width: f.width, height: f.height, ms,
+    rgba: f.rgba(), holes: f.holes(), layout: f.layout(), corners: Array.from(f.corners()),
+    geometry: full ? f.geometry() : null, depth: full ? f.depth() : null,
+  };
+  f.free();
+  const transfer = [out.rgba.buffer, out.holes.buffer, out.layout.buffer];
+  if (full) transfer.push(out.geometry.buffer, out.depth.buffer);
+  return { value: out, transfer };
+}
+
+function open(layout, cameraHeight) {
+  progress('encoder', 0, 1);
+  const started = performance.now();
+  const next = pipeline.open(source.rgba, source.width, source.height, layout, cameraHeight);
+  if (panorama) panorama.free();
+  panorama = next;
+  progress('encoder', 1, 1);
+  return { ...describe(), ms: performance.now() - started };
+}
+
+const handlers = {
+  async init({ wasm, models }) {
+    const [wasmBytes] = await fetchAll([wasm], 'runtime');
+    await init({ module_or_path: wasmBytes });
+    const [json, encoder, upsample, synth] = await fetchAll(
+      ['model.json', 'encoder.onnx', 'upsample.onnx', 'synth.onnx'].map((f) => `${models}/${f}`),
+      'models',
+    );
+    const started = performance.now();
+    pipeline = new Pipeline(new TextDecoder().decode(json), encoder, upsample, synth);
+    return {
+      value: {
+        networkHeight: pipeline.networkHeight,
+        modelBytes: json.length + encoder.length + upsample.length + synth.length,
+        wasmBytes: wasmBytes.length,
+        loadMs: performance.now() - started,
+      },
+    };
+  },
+  async open({ bytes, layout, cameraHeight }) {
+    if (!pipeline) throw new Error('the networks are not loaded yet');
+    const decoded = await decode(new Uint8Array(bytes));
+    const previous = source;
+    source = decoded;
+    try {
+      const info = open(layout ? new Uint8Array(layout) : undefined, cameraHeight);
+      return {
+        value: {
+          ...info,
+          originalWidth: decoded.originalWidth,
+          originalHeight: decoded.originalHeight,
+          downscaled: decoded.downscaled,
+        },
+      };
+    } catch (e) {
+      source = previous;
+      throw e;
+    }
+  },
+  async reopen({ layout, cameraHeight }) {
+    if (!source) throw new Error('no panorama is open');
+    return { value: open(layout ? new Uint8Array(layout) : undefined, cameraHeight) };
+  },
+  async setPoints({ points }) {
+    panorama.setPoints(new Float64Array(points));
+    return { value: describe() };
+  },
+  async layoutJson() {
+    return { value: panorama.layoutJson() };
+  },
+  async preview({ t }) {
+    const started = performance.now();
+    const f = panorama.preview(t[0], t[1], t[2]);
+    return frame(f, performance.now() - started, false);
+  },
+  async view({ t }) {
+    const started = performance.now();
+    const f = panorama.view(t[0], t[1], t[2]);
+    return frame(f, performance.now() - started, true);
+  },
+};
+
+self.onmessage = async (event) => {
+  const { id, type } = event.data;
+  try {
+    const handler = handlers[type];
+    if (!handler) throw new Error(`unknown request ${type}`);
+    const { value, transfer = [] } = await handler(event.data);
+    self.postMessage({ id, ok: true, result: value }, transfer);
+  } catch (e) {
+    self.postMessage({ id, ok: false, error: e instanceof Error ? e.message : String(e) });
+  }
+};
