@@ -173,14 +173,23 @@ drop.addEventListener('drop', (e) => {
 });
 $('files').addEventListener('change', (e) => { readFiles(e.target.files); e.target.value = ''; });
 
-async function fetchBytes(url) {
-  const response = await fetch(url);
-  if (!response.ok) throw new Error(`cannot load ${url}: HTTP ${response.status}`);
-  return new Uint8Array(await response.arrayBuffer());
+// The examples are fetched once, right after the networks, so they open offline too.
+const fetched = new Map();
+function fetchBytes(url) {
+  if (!fetched.has(url)) {
+    const bytes = fetch(url).then(async (response) => {
+      if (!response.ok) throw new Error(`cannot load ${url}: HTTP ${response.status}`);
+      return new Uint8Array(await response.arrayBuffer());
+    });
+    bytes.catch(() => fetched.delete(url));
+    fetched.set(url, bytes);
+  }
+  return fetched.get(url).then((b) => b.slice());
 }
 
+let examples = [];
 async function loadExamples() {
-  const examples = await (await fetch('examples/examples.json')).json();
+  examples = await (await fetch('examples/examples.json')).json();
   for (const ex of examples) {
     const button = document.createElement('button');
     button.type = 'button';
@@ -501,6 +510,7 @@ async function start() {
     $('files').disabled = false;
     $('camera-height').disabled = false;
     document.querySelectorAll('[data-example]').forEach((b) => { b.disabled = false; });
+    for (const ex of examples) for (const url of [ex.image, ex.layout]) if (url) fetchBytes(url).catch(() => {});
   } catch (e) {
     showError(`The page cannot start: ${e.message}`);
     setProgress(0, 'Failed to start');

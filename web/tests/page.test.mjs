@@ -224,6 +224,17 @@ test('the 360° viewer shows the result and the source', async () => {
   await shot('8-viewer');
 });
 
+test('once loaded, the page works offline: the examples open without the network', async () => {
+  const { page } = session;
+  await page.context().setOffline(true);
+  try {
+    await waitView(page, () => page.click('[data-example="synthetic-2"]'));
+    assert.equal(await page.evaluate(() => window.pnvs.name), 'Synthetic room 2');
+  } finally {
+    await page.context().setOffline(false);
+  }
+});
+
 test('no console error and no request beyond the page origin', () => {
   assert.deepEqual(session.consoleErrors, []);
   const foreign = session.requests.filter((u) => !u.startsWith(server.url) && !u.startsWith('blob:') && !u.startsWith('data:'));
