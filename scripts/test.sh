@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Sets up what the checks need (idempotent, fast when present) and runs every check CI runs:
-# formatting, clippy -D warnings, all tests and doctests, docs, the core's no_std builds for a
-# bare-metal target and wasm32, the file formats crate for wasm32, PSNR/SSIM checked against
-# scikit-image, the training package's tests (a few training steps, ONNX export run by tract, the
-# splat against the core's golden files) in a Python venv it creates, the web page built and
-# tested in headless Chromium (installed from Debian when missing) with its wasm bindings tested
-# in Node, and the fuzz targets: every committed corpus replayed, then each target fuzzed for
-# FUZZ_SECONDS (default 20).
+# formatting, clippy -D warnings (the page's wasm bindings included), all tests and doctests,
+# docs, the core's no_std builds for a bare-metal target and wasm32, the file formats crate for
+# wasm32, PSNR/SSIM checked against scikit-image, the training package's tests (a few training
+# steps, ONNX export run by tract, the splat against the core's golden files) in a Python venv it
+# creates, the web page built and tested in headless Chromium (installed from Debian when
+# missing) with its wasm bindings tested in Node, and the fuzz targets: every committed corpus
+# replayed, then each target fuzzed for FUZZ_SECONDS (default 20).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -44,7 +44,6 @@ cargo fmt --manifest-path fuzz/Cargo.toml -- --check
 
 step "clippy"
 cargo clippy --workspace --all-targets --locked -- -D warnings
-cargo clippy -p pnvs-wasm --target wasm32-unknown-unknown --locked -- -D warnings
 
 step "docs"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked --quiet

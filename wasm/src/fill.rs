@@ -20,40 +20,33 @@ struct Level {
 }
 
 fn down(level: &Level, channels: usize) -> Level {
-    let (w, h) = (level.w.div_ceil(2), level.h.div_ceil(2));
-    let (fine_plane, plane) = (level.w * level.h, w * h);
+    let (fw, fh) = (level.w, level.h);
+    let (w, h) = (fw.div_ceil(2), fh.div_ceil(2));
+    let (fine_plane, plane) = (fw * fh, w * h);
     let mut colour = vec![0.0; channels * plane];
     let mut weight = vec![0.0; plane];
-    // The 2 × 2 block of a coarse pixel (`None` past the last row; columns wrap).
-    let block = |i: usize, j: usize| {
-        [(0, 0), (0, 1), (1, 0), (1, 1)].map(|(dj, di)| {
-            let (sj, si) = (2 * j + dj, (2 * i + di) % level.w);
-            (sj < level.h).then_some(sj * level.w + si)
-        })
-    };
-    let mut norm = vec![0.0; plane];
     for j in 0..h {
+        let (r0, r1) = (2 * j * fw, (2 * j + 1 < fh).then_some((2 * j + 1) * fw));
         for i in 0..w {
-            let taps = block(i, j);
-            let count = taps.iter().flatten().count() as f64;
-            let wsum: f64 = taps.iter().flatten().map(|&p| level.weight[p]).sum();
+            // The 2 × 2 block of the coarse pixel: columns wrap, a last odd row has one row.
+            let (c0, c1) = (2 * i % fw, (2 * i + 1) % fw);
+            let block = [
+                r0 + c0,
+                r0 + c1,
+                r1.map_or(0, |r| r + c0),
+                r1.map_or(0, |r| r + c1),
+            ];
+            let taps = &block[..if r1.is_some() { 4 } else { 2 }];
+            let wsum: f64 = taps.iter().map(|&q| level.weight[q]).sum();
             let p = j * w + i;
             // Average, then saturate: a block with any known pixel is fully known when coarse.
-            weight[p] = (wsum / count * 4.0).min(1.0);
-            norm[p] = if wsum > 0.0 { weight[p] / wsum } else { 0.0 };
-        }
-    }
-    for c in 0..channels {
-        let (src, dst) = (
-            &level.colour[c * fine_plane..(c + 1) * fine_plane],
-            &mut colour[c * plane..(c + 1) * plane],
-        );
-        for j in 0..h {
-            for i in 0..w {
-                let p = j * w + i;
-                if norm[p] > 0.0 {
-                    let sum: f64 = block(i, j).iter().flatten().map(|&q| src[q]).sum();
-                    dst[p] = sum * norm[p];
+            weight[p] = (wsum / taps.len() as f64 * 4.0).min(1.0);
+            if wsum > 0.0 {
+                let norm = weight[p] / wsum;
+                for c in 0..channels {
+                    let fine = &level.colour[c * fine_plane..(c + 1) * fine_plane];
+                    let sum: f64 = taps.iter().map(|&q| fine[q]).sum();
+                    colour[c * plane + p] = sum * norm;
                 }
             }
         }
@@ -93,11 +86,13 @@ pub fn push_pull(image: &mut FeatureMap, holes: &[bool]) -> Result<(), PipelineE
         .iter()
         .map(|&hole| if hole { 0.0 } else { 1.0 })
         .collect();
+    if !holes.contains(&true) {
+        return Ok(());
+    }
     let colour: Vec<f64> = image
         .as_slice()
-        .iter()
-        .enumerate()
-        .map(|(k, &x)| f64::from(x) * weight[k % plane])
+        .chunks_exact(plane)
+        .flat_map(|c| c.iter().zip(&weight).map(|(&x, &wgt)| f64::from(x) * wgt))
         .collect();
     let mut levels = vec![Level {
         w,
@@ -156,13 +151,14 @@ pub fn push_pull(image: &mut FeatureMap, holes: &[bool]) -> Result<(), PipelineE
         }
     }
     let finest = &levels[0];
-    for (k, x) in image.as_mut_slice().iter_mut().enumerate() {
-        let wgt = finest.weight[k % plane];
-        *x = if wgt > 0.0 {
-            (finest.colour[k] / wgt) as f32
-        } else {
-            0.0
-        };
+    for (out, colour) in image
+        .as_mut_slice()
+        .chunks_exact_mut(plane)
+        .zip(finest.colour.chunks_exact(plane))
+    {
+        for ((x, &c), &wgt) in out.iter_mut().zip(colour).zip(&finest.weight) {
+            *x = if wgt > 0.0 { (c / wgt) as f32 } else { 0.0 };
+        }
     }
     Ok(())
 }

@@ -6,13 +6,12 @@
 //! the moved layout's maps (core) → `synth.onnx`. [`scene`] wraps it for one panorama seen from
 //! many positions — what does not depend on the camera computed once, a geometric preview, and
 //! the full-resolution composite. The same code runs natively (tests, the CLI) and in the browser
-//! (`web`, on `wasm32` only: the page's bindings).
+//! ([`web`]: the page's bindings, which compile everywhere and run in wasm32).
 
 pub mod fill;
 pub mod pipeline;
 pub mod resize;
 pub mod scene;
-#[cfg(target_arch = "wasm32")]
 pub mod web;
 
 pub use pipeline::{

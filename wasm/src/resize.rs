@@ -67,6 +67,31 @@ fn check_up(src: &FeatureMapRef<'_>, dst: &FeatureMapMut<'_>) -> Result<(), Pipe
     Ok(())
 }
 
+fn bilinear(taps: [f32; 4], fx: f32, fy: f32) -> f32 {
+    let t = taps[0] + fx * (taps[1] - taps[0]);
+    let b = taps[2] + fx * (taps[3] - taps[2]);
+    t + fy * (b - t)
+}
+
+/// Writes `f(taps, fx, fy)` for every pixel of the larger `dst` plane: the four `src` readings
+/// around its centre (top-left, top-right, bottom-left, bottom-right; columns wrap, rows clamp)
+/// and the bilinear weights of the right and bottom ones.
+fn upsample_plane(
+    src: &[f32],
+    (sh, sw): (usize, usize),
+    dst: &mut [f32],
+    (dh, dw): (usize, usize),
+    f: impl Fn([f32; 4], f32, f32) -> f32,
+) {
+    let cols = columns(sw, dw);
+    for (&(r0, r1, fy), out) in rows(sh, dh).iter().zip(dst.chunks_exact_mut(dw)) {
+        let (top, bottom) = (&src[r0 * sw..(r0 + 1) * sw], &src[r1 * sw..(r1 + 1) * sw]);
+        for (&(c0, c1, fx), o) in cols.iter().zip(out) {
+            *o = f([top[c0], top[c1], bottom[c0], bottom[c1]], fx, fy);
+        }
+    }
+}
+
 /// Bilinear upsampling of an equirectangular map (module docs).
 ///
 /// # Errors
@@ -86,23 +111,14 @@ pub fn upsample_bilinear(
     mut dst: FeatureMapMut<'_>,
 ) -> Result<(), PipelineError> {
     check_up(&src, &dst)?;
-    let (sw, dw) = (src.width(), dst.width());
-    let cols = columns(sw, dw);
-    let rows = rows(src.height(), dst.height());
+    let (from, to) = ((src.height(), src.width()), (dst.height(), dst.width()));
     let (src_plane, dst_plane) = (src.plane_len(), dst.plane_len());
     for (s, d) in src
         .as_slice()
         .chunks_exact(src_plane)
         .zip(dst.as_mut_slice().chunks_exact_mut(dst_plane))
     {
-        for (&(r0, r1, fy), out) in rows.iter().zip(d.chunks_exact_mut(dw)) {
-            let (top, bottom) = (&s[r0 * sw..(r0 + 1) * sw], &s[r1 * sw..(r1 + 1) * sw]);
-            for (&(c0, c1, fx), o) in cols.iter().zip(out) {
-                let t = top[c0] + fx * (top[c1] - top[c0]);
-                let b = bottom[c0] + fx * (bottom[c1] - bottom[c0]);
-                *o = t + fy * (b - t);
-            }
-        }
+        upsample_plane(s, from, d, to, bilinear);
     }
     Ok(())
 }
@@ -136,28 +152,25 @@ pub fn upsample_depth(
             src.channels()
         )));
     }
-    let (sw, dw) = (src.width(), dst.width());
-    let cols = columns(sw, dw);
-    let rows = rows(src.height(), dst.height());
-    let s = src.as_slice();
-    for (&(r0, r1, fy), out) in rows.iter().zip(dst.as_mut_slice().chunks_exact_mut(dw)) {
-        let (top, bottom) = (&s[r0 * sw..(r0 + 1) * sw], &s[r1 * sw..(r1 + 1) * sw]);
-        for (&(c0, c1, fx), o) in cols.iter().zip(out) {
-            let taps = [top[c0], top[c1], bottom[c0], bottom[c1]];
+    let (from, to) = ((src.height(), src.width()), (dst.height(), dst.width()));
+    upsample_plane(
+        src.as_slice(),
+        from,
+        dst.as_mut_slice(),
+        to,
+        |taps, fx, fy| {
             let (lo, hi) = taps
                 .iter()
                 .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &d| {
                     (lo.min(d), hi.max(d))
                 });
-            *o = if hi - lo <= DEPTH_EDGE * lo {
-                let t = taps[0] + fx * (taps[1] - taps[0]);
-                let b = taps[2] + fx * (taps[3] - taps[2]);
-                t + fy * (b - t)
+            if hi - lo <= DEPTH_EDGE * lo {
+                bilinear(taps, fx, fy)
             } else {
                 taps[usize::from(fx >= 0.5) + 2 * usize::from(fy >= 0.5)]
-            };
-        }
-    }
+            }
+        },
+    );
     Ok(())
 }
 

@@ -1,5 +1,6 @@
-//! The bindings the web page calls (`wasm32` only): the pipeline of [`crate::scene`] behind a
-//! typed wasm-bindgen API. Every error becomes a JS `Error` carrying the pipeline's message.
+//! The bindings the web page calls (they run in wasm32; natively they only compile): the
+//! pipeline of [`crate::scene`] behind a typed wasm-bindgen API. Every error becomes a JS `Error`
+//! carrying the pipeline's message.
 //!
 //! The page fetches the networks from its own origin and hands their bytes to [`Pipeline::new`];
 //! [`Pipeline::open`] takes a decoded panorama (RGBA bytes, any 2:1 size) and an optional layout
@@ -13,6 +14,11 @@ use wasm_bindgen::prelude::*;
 
 use crate::scene::{Scene, SceneLayout};
 use crate::{ModelInfo, Models, PipelineError};
+
+/// Widest panorama [`Pipeline::open`] takes: the output is at most 2048 wide, so anything wider
+/// only costs memory (a 16384 × 8192 panorama would need 1.6 GB as floats); the page downscales
+/// larger ones when it decodes them.
+pub const MAX_OPEN_WIDTH: u32 = 8192;
 
 fn js(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
@@ -56,8 +62,9 @@ impl Pipeline {
     /// estimate it; `camera_height` is in metres.
     ///
     /// # Errors
-    /// An image that is not 2:1 or too large, a buffer of the wrong length, a layout file that
-    /// cannot be read or is not a room around the camera, no room fitting the estimate.
+    /// An image that is not 2:1 or wider than [`MAX_OPEN_WIDTH`], a buffer of the wrong length, a
+    /// layout file that cannot be read or is not a room around the camera, no room fitting the
+    /// estimate.
     pub fn open(
         &self,
         rgba: &[u8],
@@ -67,6 +74,11 @@ impl Pipeline {
         camera_height: f64,
     ) -> Result<Panorama, JsError> {
         Limits::DEFAULT.check_image(width, height).map_err(js)?;
+        if width > MAX_OPEN_WIDTH {
+            return Err(js(format!(
+                "a {width}×{height} panorama: downscale it to at most {MAX_OPEN_WIDTH} wide first"
+            )));
+        }
         let (w, h) = (width as usize, height as usize);
         if rgba.len() != 4 * w * h {
             return Err(js(format!(

@@ -48,7 +48,7 @@ const browserMs = {
   view: median(timings.view.slice(1)),
 };
 const row = (name, wasm, nat) => `| ${name} | ${wasm.toFixed(0)} ms | ${nat.toFixed(0)} ms | ${(wasm / nat).toFixed(2)}× |`;
-const version = execFileSync('/usr/bin/chromium', ['--version'], { encoding: 'utf8' }).trim();
+const version = execFileSync('/usr/bin/chromium', ['--version'], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] }).trim();
 console.log(`Real bedroom (${opened[0]}×${opened[1]} output), camera moved by (${T.join(', ')}) m; ${version}, headless, one worker thread; medians of ${RUNS} (previews: ${4 * RUNS}).\n`);
 console.log(`wasm: ${(raw / 1e6).toFixed(1)} MB raw, ${(gzipped / 1e6).toFixed(1)} MB gzipped; networks: ${(info.modelBytes / 1e6).toFixed(1)} MB; load to ready (runtime and networks downloaded from 127.0.0.1, networks optimized): ${ready} ms (native network load ${native.load_ms.toFixed(0)} ms).\n`);
 console.log('| step | Chromium (wasm, simd128) | native (same machine) | wasm / native |');
