@@ -48,15 +48,12 @@ pub fn read_panorama(path: &Path) -> Result<FeatureMap> {
     let rgb = open(path)?.into_rgb8();
     let (w, h) = rgb.dimensions();
     grid_of(path, w, h)?;
-    let plane = (w * h) as usize;
-    let mut map = FeatureMap::zeros(3, h as usize, w as usize)?;
-    let data = map.as_mut_slice();
-    for (k, px) in rgb.pixels().enumerate() {
-        for c in 0..3 {
-            data[c * plane + k] = f32::from(px[c]) / 255.0;
-        }
-    }
-    Ok(map)
+    Ok(pnvs_wasm::scene::panorama_from_bytes(
+        rgb.as_raw(),
+        3,
+        w as usize,
+        h as usize,
+    )?)
 }
 
 /// Reads an image (8- or 16-bit) as a `channels × H × W` map in `[0, 1]`: 3 channels as RGB, 1 as

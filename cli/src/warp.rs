@@ -8,7 +8,6 @@ use pnvs_core::{
     SplatOptions, SplatOutput, SplatStats, draw_boundaries, draw_corners, splat,
     upsample_nearest_2x,
 };
-use pnvs_wasm::{Extent, PipelineError};
 
 /// What to warp.
 #[derive(Clone, Copy, Debug)]
@@ -88,13 +87,7 @@ pub fn warp(input: WarpInput<'_>, settings: &WarpSettings) -> Result<WarpOutput>
         CornerOptions::default(),
     )
     .context("the layout does not describe a room around the camera")?;
-    let moved = room.moved(input.translation).map_err(|e| match e {
-        pnvs_core::Error::CameraOutsideRoom => anyhow::Error::new(PipelineError::LeavesRoom {
-            translation: input.translation,
-            extent: Extent::of(&room),
-        }),
-        e => anyhow::Error::new(e).context("cannot move the room"),
-    })?;
+    let moved = pnvs_wasm::pipeline::move_in(&room, input.translation)?;
 
     let mut layout_depth;
     let depth = match input.depth {

@@ -75,4 +75,4 @@ pub use room::{
     Room, VisibleSpan, WallHit,
 };
 pub use splat::{MAX_FEATURE, SplatOptions, SplatOutput, SplatStats, WeightDepth, ZBuffer, splat};
-pub use units::Metres;
+pub use units::{Metre, Metres};

@@ -1,4 +1,5 @@
-//! How the crates print quantities a person reads: [`Metres`].
+//! How the crates print quantities a person reads: [`Metres`] for vectors, [`Metre`] for one
+//! coordinate.
 
 use core::fmt;
 
@@ -19,10 +20,18 @@ use glam::DVec3;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Metres(pub DVec3);
 
-/// One coordinate as [`Metres`] prints it.
-struct Coordinate(f64);
+/// One coordinate as [`Metres`] prints it, without the unit: millimetres, trailing zeros dropped,
+/// scientific notation from a kilometre on.
+///
+/// # Examples
+/// ```
+/// assert_eq!(pnvs_core::Metre(-1.7244).to_string(), "-1.724");
+/// assert_eq!(pnvs_core::Metre(2.0).to_string(), "2");
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Metre(pub f64);
 
-impl fmt::Display for Coordinate {
+impl fmt::Display for Metre {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let x = self.0;
         if !x.is_finite() || x.abs() >= 1000.0 {
@@ -62,12 +71,6 @@ impl fmt::Write for Buffer<'_> {
 impl fmt::Display for Metres {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let DVec3 { x, y, z } = self.0;
-        write!(
-            f,
-            "({}, {}, {}) m",
-            Coordinate(x),
-            Coordinate(y),
-            Coordinate(z)
-        )
+        write!(f, "({}, {}, {}) m", Metre(x), Metre(y), Metre(z))
     }
 }

@@ -16,12 +16,7 @@ fn bench(c: &mut Criterion) {
         .expect("the real fixture")
         .into_rgb8();
     let (w, h) = (rgb.width() as usize, rgb.height() as usize);
-    let mut pano = pnvs_core::FeatureMap::zeros(3, h, w).unwrap();
-    for (k, px) in rgb.pixels().enumerate() {
-        for c in 0..3 {
-            pano.as_mut_slice()[c * w * h + k] = f32::from(px[c]) / 255.0;
-        }
-    }
+    let pano = pnvs_wasm::scene::panorama_from_bytes(rgb.as_raw(), 3, w, h).unwrap();
     let image = models.fit_image(&pano).unwrap();
     let h = models.info().height;
     let height = CameraHeight::new(1.6).unwrap();

@@ -5,7 +5,7 @@
 
 use std::time::Instant;
 
-use pnvs_core::{CameraHeight, DVec3, FeatureMap, Limits};
+use pnvs_core::{CameraHeight, DVec3, Limits};
 use pnvs_wasm::{Models, Scene, SceneLayout};
 
 fn median(mut xs: Vec<f64>) -> f64 {
@@ -35,12 +35,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t = DVec3::new(t[0], t[1], t[2]);
     let rgb = image::open(image)?.into_rgb8();
     let (w, h) = (rgb.width() as usize, rgb.height() as usize);
-    let mut pano = FeatureMap::zeros(3, h, w)?;
-    for (k, px) in rgb.pixels().enumerate() {
-        for c in 0..3 {
-            pano.as_mut_slice()[c * w * h + k] = f32::from(px[c]) / 255.0;
-        }
-    }
+    let pano = pnvs_wasm::scene::panorama_from_bytes(rgb.as_raw(), 3, w, h)?;
     let file =
         pnvs_formats::layout::parse(&std::fs::read(layout)?, pano.grid()?, &Limits::DEFAULT)?;
     let height = CameraHeight::new(1.6)?;

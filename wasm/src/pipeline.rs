@@ -9,8 +9,8 @@ use std::sync::Arc;
 
 use pnvs_core::{
     CameraHeight, DVec3, Equirect, FeatureMap, FeatureMapRef, FitOptions, FittedLayout, Limits,
-    Metres, Room, Sigma, SplatOptions, SplatOutput, draw_boundaries, draw_corners, fit_layout,
-    splat, upsample_nearest_2x,
+    Metre, Metres, Room, Sigma, SplatOptions, SplatOutput, draw_boundaries, draw_corners,
+    fit_layout, splat, upsample_nearest_2x,
 };
 use tract_onnx::prelude::*;
 
@@ -74,22 +74,12 @@ impl Extent {
 
 impl fmt::Display for Extent {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        // `Metres` prints "(a, b, c) m"; take the numbers from it so both read alike.
-        let numbers = |v: DVec3| {
-            let text = Metres(v).to_string();
-            let inner = text
-                .trim_start_matches('(')
-                .trim_end_matches(" m")
-                .trim_end_matches(')')
-                .to_owned();
-            inner.split(", ").map(str::to_owned).collect::<Vec<_>>()
-        };
-        let (lo, hi) = (numbers(self.min), numbers(self.max));
+        let (lo, hi) = (self.min.to_array(), self.max.to_array());
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
             if k > 0 {
                 write!(f, ", ")?;
             }
-            write!(f, "{axis} from {} to {} m", lo[k], hi[k])?;
+            write!(f, "{axis} from {} to {} m", Metre(lo[k]), Metre(hi[k]))?;
         }
         Ok(())
     }
@@ -583,24 +573,8 @@ impl Models {
         translation: DVec3,
         layout: LayoutInput<'_>,
     ) -> Result<Rooms, PipelineError> {
-        let leaves = |room: &Room| {
-            room.moved(translation).map_err(|e| match e {
-                pnvs_core::Error::CameraOutsideRoom => PipelineError::LeavesRoom {
-                    translation,
-                    extent: Extent::of(room),
-                },
-                e => PipelineError::Geometry(e),
-            })
-        };
-        let fit = |height| {
-            fit_layout(
-                encoded.boundary.view(),
-                encoded.corner.view(),
-                height,
-                FitOptions::default(),
-            )
-            .map_err(PipelineError::NoRoom)
-        };
+        let leaves = |room: &Room| move_in(room, translation);
+        let fit = |height| fit_room(encoded, height);
         Ok(match layout {
             LayoutInput::Network(height) => {
                 let fitted = fit(height)?;
@@ -700,6 +674,45 @@ impl Models {
             corner,
         })
     }
+}
+
+/// The same room seen from the camera moved by `translation`.
+///
+/// # Errors
+/// [`PipelineError::LeavesRoom`] (with the room's extent) unless the moved camera is strictly
+/// inside the room, [`PipelineError::Geometry`] for a non-finite translation.
+///
+/// # Examples
+/// ```
+/// # use pnvs_core::{DVec2, DVec3, Room};
+/// let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+/// let room = Room::new(&square, -1.5, 1.0).unwrap();
+/// assert!(pnvs_wasm::pipeline::move_in(&room, DVec3::new(1.0, 0.0, 0.0)).is_ok());
+/// let e = pnvs_wasm::pipeline::move_in(&room, DVec3::new(3.0, 0.0, 0.0)).unwrap_err();
+/// assert!(e.to_string().starts_with("a move by (3, 0, 0) m leaves the room"));
+/// ```
+pub fn move_in(room: &Room, translation: DVec3) -> Result<Room, PipelineError> {
+    room.moved(translation).map_err(|e| match e {
+        pnvs_core::Error::CameraOutsideRoom => PipelineError::LeavesRoom {
+            translation,
+            extent: Extent::of(room),
+        },
+        e => PipelineError::Geometry(e),
+    })
+}
+
+/// The room post-processing fits to the encoder's boundary and corner maps.
+///
+/// # Errors
+/// [`PipelineError::NoRoom`] with the core's reason when none fits.
+pub fn fit_room(encoded: &Encoded, height: CameraHeight) -> Result<FittedLayout, PipelineError> {
+    fit_layout(
+        encoded.boundary.view(),
+        encoded.corner.view(),
+        height,
+        FitOptions::default(),
+    )
+    .map_err(PipelineError::NoRoom)
 }
 
 /// [`Models::prepare`]'s result: what the splat of one source needs whatever the camera.

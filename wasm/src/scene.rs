@@ -27,7 +27,7 @@ use pnvs_core::{
 };
 
 use crate::fill::push_pull;
-use crate::pipeline::{Extent, check_panorama};
+use crate::pipeline::{check_panorama, fit_room, move_in};
 use crate::resize::{fit, fit_depth, upsample_bilinear};
 use crate::{DepthInput, Encoded, LayoutInput, Models, PipelineError, Prepared, Synthesis};
 
@@ -161,6 +161,43 @@ impl FullSource {
             depth,
         })
     }
+}
+
+/// An RGB panorama `3 × H × W` in `[0, 1]` from interleaved 8-bit pixels of `stride` bytes each
+/// (3: RGB, 4: RGBA, the alpha ignored), row by row.
+///
+/// # Errors
+/// [`PipelineError::Input`] for a stride below 3 or a buffer that is not `width · height · stride`
+/// bytes long.
+///
+/// # Examples
+/// ```
+/// let map = pnvs_wasm::scene::panorama_from_bytes(&[255, 0, 51, 9, 0, 255, 0, 9], 4, 2, 1).unwrap();
+/// assert_eq!(map.as_slice(), &[1.0, 0.0, 0.0, 1.0, 0.2, 0.0]);
+/// assert!(pnvs_wasm::scene::panorama_from_bytes(&[0; 7], 4, 2, 1).is_err());
+/// ```
+pub fn panorama_from_bytes(
+    bytes: &[u8],
+    stride: usize,
+    width: usize,
+    height: usize,
+) -> Result<FeatureMap, PipelineError> {
+    let plane = width * height;
+    if stride < 3 || Some(bytes.len()) != plane.checked_mul(stride) {
+        return Err(PipelineError::Input(format!(
+            "{} bytes of pixels for a {width}×{height} image of {stride} bytes a pixel (need {})",
+            bytes.len(),
+            plane.saturating_mul(stride)
+        )));
+    }
+    let mut map = FeatureMap::zeros(3, height, width)?;
+    let data = map.as_mut_slice();
+    for (k, px) in bytes.chunks_exact(stride).enumerate() {
+        for c in 0..3 {
+            data[c * plane + k] = f32::from(px[c]) / 255.0;
+        }
+    }
+    Ok(map)
 }
 
 fn upsampled_2x(map: &FeatureMap) -> Result<FeatureMap, PipelineError> {
@@ -307,13 +344,7 @@ impl Scene {
                 (room, points, None)
             }
             SceneLayout::Estimated => {
-                let fitted = pnvs_core::fit_layout(
-                    encoded.boundary.view(),
-                    encoded.corner.view(),
-                    height,
-                    pnvs_core::FitOptions::default(),
-                )
-                .map_err(PipelineError::NoRoom)?;
+                let fitted = fit_room(&encoded, height)?;
                 let room = fitted.room.clone();
                 (
                     room.clone(),
@@ -402,13 +433,7 @@ impl Scene {
     /// # Errors
     /// [`PipelineError::LeavesRoom`] unless the moved camera is strictly inside the room.
     pub fn moved(&self, translation: DVec3) -> Result<Room, PipelineError> {
-        self.room.moved(translation).map_err(|e| match e {
-            pnvs_core::Error::CameraOutsideRoom => PipelineError::LeavesRoom {
-                translation,
-                extent: Extent::of(&self.room),
-            },
-            e => PipelineError::Geometry(e),
-        })
+        move_in(&self.room, translation)
     }
 
     /// The geometric preview from the camera moved by `translation` (module docs).
