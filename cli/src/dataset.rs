@@ -170,10 +170,11 @@ pub fn write_plan(spec: &DatasetSpec, plan: &Plan) -> Result<()> {
             spec.samples,
             spec.threads,
         )?;
-        image_io::save(
-            &image_io::to_rgb8(view.image.view())?.into(),
-            &out.join(format!("{kind}_image/{file}.png")),
-        )?;
+        let mut rgb = image_io::to_rgb8(view.image.view())?;
+        if let Some(quality) = plan.scene_data.camera.jpeg_quality {
+            rgb = image_io::jpeg_round_trip(&rgb, quality)?;
+        }
+        image_io::save(&rgb.into(), &out.join(format!("{kind}_image/{file}.png")))?;
         image_io::save_depth_mm(
             &view.depth,
             spec.grid,

@@ -143,6 +143,23 @@ pub fn to_rgb8(map: FeatureMapRef<'_>) -> Result<image::RgbImage> {
     }))
 }
 
+/// The image after a JPEG round trip at `quality` (1–100): the blocking and ringing a camera's
+/// or a website's compression leaves.
+///
+/// # Errors
+/// When the encoder or decoder fails.
+pub fn jpeg_round_trip(image: &image::RgbImage, quality: u8) -> Result<image::RgbImage> {
+    let mut bytes = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, quality.clamp(1, 100))
+        .encode_image(image)
+        .context("cannot encode JPEG")?;
+    Ok(
+        image::load_from_memory_with_format(&bytes, image::ImageFormat::Jpeg)
+            .context("cannot decode JPEG")?
+            .to_rgb8(),
+    )
+}
+
 /// Writes an image, naming the path on failure.
 ///
 /// # Errors

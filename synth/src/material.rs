@@ -2,7 +2,10 @@
 //!
 //! Every pattern has its colours, scale and layout randomized per scene, so no two rooms look
 //! alike: wood planks, tiles and carpet for floors; paint, wallpaper (stripes, damask-like blots,
-//! checks) and plaster for walls and ceilings; wood, fabric and lacquer for furniture.
+//! checks) and plaster for walls and ceilings; wood, fabric and lacquer for furniture; book
+//! spines, leaves, curtain folds and lamp glow for the clutter; windows that show an exterior.
+//! Palettes range from neutral and pastel to bold and dark rooms. A material may be glossy
+//! (specular highlights of the lights) or emissive (window glass, lamp shades, ceiling lights).
 
 use crate::rng::{Rng, fbm, hash3, value_noise};
 
@@ -50,6 +53,18 @@ pub enum Pattern {
     Window,
     /// A framed picture: colourful abstract noise inside a frame, over `[0, 1]²`.
     Art,
+    /// A row of book spines along the first coordinate, each a few centimetres wide with its own
+    /// colour and a dark gap.
+    Spines,
+    /// Foliage: dark and light green blotches at leaf scale.
+    Leaves,
+    /// Curtain folds: a soft vertical shading of `period`.
+    Curtain {
+        /// Fold period, metres.
+        period: f64,
+    },
+    /// A light source seen directly (a lamp shade, a ceiling light): emits `emission`.
+    Glow,
 }
 
 /// A material: a pattern, two colours and a noise seed.
@@ -63,6 +78,10 @@ pub struct Material {
     pub accent: Rgb,
     /// Noise seed.
     pub seed: u64,
+    /// Specular strength in `[0, 1]` (0: matte).
+    pub gloss: f64,
+    /// Radiance of the emissive parts (window glass, [`Pattern::Glow`]) relative to the albedo.
+    pub emission: f64,
 }
 
 /// Frame and mullions of a window, over `[0, 1]²`.
@@ -196,23 +215,88 @@ impl Material {
                 mix(self.base, blob, 0.8)
             }
             Pattern::Window => {
-                // (s, t) in [0, 1]²: frame and mullions around glass showing a sky gradient.
-                let frame = window_frame(s, t);
-                if frame {
-                    self.accent
-                } else {
+                // (s, t) in [0, 1]²: frame and mullions around glass showing the outside: sky
+                // and clouds above a horizon, trees or buildings below it.
+                if window_frame(s, t) {
+                    return self.accent;
+                }
+                let horizon = 0.25 + 0.25 * hash3(0, 0, seed);
+                let skyline = horizon + 0.25 * fbm(s * 2.5, 0.0, seed ^ 3, 3);
+                if t > skyline {
                     let sky = mix(self.base, [0.95, 0.97, 1.0], t);
                     let cloud = fbm(s * 3.0, t * 2.0, seed, 3);
                     mix(sky, [1.0, 1.0, 1.0], (cloud - 0.55).max(0.0) * 1.5)
+                } else if seed % 2 == 0 {
+                    // Trees.
+                    let leaves = fbm(s * 18.0, t * 18.0, seed ^ 5, 3);
+                    mix([0.06, 0.16, 0.05], [0.35, 0.5, 0.2], leaves)
+                } else {
+                    // Buildings: facades with rows of windows.
+                    let block = hash3((s * 6.0).floor() as i64, 0, seed);
+                    let facade = mix([0.45, 0.42, 0.4], [0.8, 0.75, 0.68], block);
+                    let lit = line_mask(s * 6.0, 0.25, 0.06) * line_mask(t * 8.0, 1.0, 0.35);
+                    mix(facade, [0.2, 0.25, 0.3], 0.7 * lit)
                 }
             }
+            Pattern::Spines => {
+                // Books 2–6 cm wide, each its own colour.
+                let mut edge = 0.0;
+                let mut k = 0i64;
+                let s = s.rem_euclid(8.0);
+                loop {
+                    let width = 0.02 + 0.04 * hash3(k, 1, seed);
+                    if s < edge + width || k > 400 {
+                        let c = colour(
+                            hash3(k, 2, seed),
+                            0.25 + 0.6 * hash3(k, 3, seed),
+                            0.2 + 0.7 * hash3(k, 4, seed),
+                        );
+                        let gap = (s - edge).min(edge + width - s) < 0.002;
+                        let band = (t * 40.0 + hash3(k, 5, seed) * 9.0).sin() > 0.92;
+                        return if gap {
+                            scale(c, 0.3)
+                        } else if band {
+                            mix(c, [0.85, 0.75, 0.4], 0.6)
+                        } else {
+                            c
+                        };
+                    }
+                    edge += width;
+                    k += 1;
+                }
+            }
+            Pattern::Leaves => {
+                let n = fbm(s * 25.0, t * 25.0, seed, 3);
+                scale(
+                    mix(self.base, self.accent, n),
+                    0.6 + 0.6 * value_noise(s * 60.0, t * 60.0, seed ^ 9),
+                )
+            }
+            Pattern::Curtain { period } => {
+                let fold = 0.5 + 0.5 * (s / period * core::f64::consts::TAU).sin();
+                scale(
+                    mix(
+                        self.base,
+                        self.accent,
+                        0.15 * fbm(s * 20.0, t * 3.0, seed, 2),
+                    ),
+                    0.65 + 0.35 * fold,
+                )
+            }
+            Pattern::Glow => self.base,
         }
     }
 
-    /// Whether the surface emits (windows: the sky is seen, not lit).
+    /// The radiance an emissive point sends out (window glass, [`Pattern::Glow`]), linear RGB;
+    /// `None` where the material is lit instead.
     #[must_use]
-    pub fn emissive(&self, s: f64, t: f64) -> bool {
-        matches!(self.pattern, Pattern::Window) && !window_frame(s, t)
+    pub fn emitted(&self, s: f64, t: f64) -> Option<Rgb> {
+        let glows = match self.pattern {
+            Pattern::Window => !window_frame(s, t),
+            Pattern::Glow => true,
+            _ => false,
+        };
+        glows.then(|| scale(self.albedo(s, t), self.emission))
     }
 }
 
@@ -237,161 +321,242 @@ fn colour(hue: f64, saturation: f64, value: f64) -> Rgb {
     ]
 }
 
-/// A floor material: planks, tiles or carpet.
-pub fn floor(rng: &mut Rng) -> Material {
-    let seed = rng.next_u64();
-    match rng.below(3) {
-        0 => {
-            let base = colour(
-                rng.range(0.05, 0.11),
-                rng.range(0.4, 0.75),
-                rng.range(0.25, 0.7),
-            );
-            Material {
-                pattern: Pattern::Planks {
-                    width: rng.range(0.09, 0.22),
-                    length: rng.range(0.8, 2.0),
-                },
-                base,
-                accent: scale(base, 0.6),
-                seed,
-            }
-        }
-        1 => {
-            let base = colour(rng.unit(), rng.range(0.0, 0.3), rng.range(0.5, 0.9));
-            Material {
-                pattern: Pattern::Tiles {
-                    size: rng.range(0.2, 0.6),
-                },
-                base,
-                accent: colour(rng.unit(), 0.1, rng.range(0.3, 0.6)),
-                seed,
-            }
-        }
-        _ => {
-            let base = colour(rng.unit(), rng.range(0.2, 0.6), rng.range(0.3, 0.7));
-            Material {
-                pattern: Pattern::Carpet,
-                base,
-                accent: colour(rng.unit(), 0.3, 0.5),
-                seed,
-            }
+/// A matte material.
+const fn matte(pattern: Pattern, base: Rgb, accent: Rgb, seed: u64) -> Material {
+    Material {
+        pattern,
+        base,
+        accent,
+        seed,
+        gloss: 0.0,
+        emission: 0.0,
+    }
+}
+
+/// The colour scheme of a room: the walls' and the furniture's saturation and value ranges.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Palette {
+    /// Wall saturation range.
+    pub wall_saturation: (f64, f64),
+    /// Wall value range.
+    pub wall_value: (f64, f64),
+    /// Furniture saturation range.
+    pub saturation: (f64, f64),
+    /// Furniture value range.
+    pub value: (f64, f64),
+}
+
+impl Palette {
+    /// One of five schemes: neutral, pastel, bold, dark or white-modern.
+    pub fn random(rng: &mut Rng) -> Self {
+        let (wall_saturation, wall_value, saturation, value) = match rng.below(5) {
+            0 => ((0.03, 0.2), (0.55, 0.9), (0.1, 0.5), (0.2, 0.8)),
+            1 => ((0.1, 0.35), (0.75, 0.95), (0.15, 0.45), (0.5, 0.95)),
+            2 => ((0.35, 0.85), (0.35, 0.85), (0.5, 0.95), (0.3, 0.9)),
+            3 => ((0.1, 0.6), (0.12, 0.4), (0.2, 0.7), (0.08, 0.5)),
+            _ => ((0.0, 0.04), (0.85, 0.97), (0.0, 0.3), (0.05, 0.95)),
+        };
+        Self {
+            wall_saturation,
+            wall_value,
+            saturation,
+            value,
         }
     }
 }
 
-/// A wall material: paint, stripes or blots (wallpaper).
-pub fn wall(rng: &mut Rng) -> Material {
+/// A floor material: planks, tiles, stone or carpet; planks, tiles and stone may be glossy.
+pub fn floor(rng: &mut Rng) -> Material {
     let seed = rng.next_u64();
-    let base = colour(rng.unit(), rng.range(0.03, 0.35), rng.range(0.6, 0.95));
-    let accent = colour(rng.unit(), rng.range(0.1, 0.5), rng.range(0.4, 0.85));
-    let pattern = match rng.below(4) {
-        0 | 1 => Pattern::Paint,
-        2 => Pattern::Stripes {
+    let gloss = if rng.chance(0.55) {
+        rng.range(0.15, 0.6)
+    } else {
+        0.0
+    };
+    let mut m = match rng.below(4) {
+        0 => {
+            let base = colour(
+                rng.range(0.04, 0.12),
+                rng.range(0.3, 0.8),
+                rng.range(0.12, 0.75),
+            );
+            let pattern = Pattern::Planks {
+                width: rng.range(0.09, 0.22),
+                length: rng.range(0.8, 2.0),
+            };
+            matte(pattern, base, scale(base, rng.range(0.45, 0.75)), seed)
+        }
+        1 => {
+            let base = colour(rng.unit(), rng.range(0.0, 0.4), rng.range(0.2, 0.95));
+            let pattern = Pattern::Tiles {
+                size: rng.range(0.2, 0.8),
+            };
+            matte(
+                pattern,
+                base,
+                colour(rng.unit(), 0.1, rng.range(0.15, 0.7)),
+                seed,
+            )
+        }
+        2 => {
+            // Polished stone or concrete: mottled, no joints.
+            let base = colour(rng.unit(), rng.range(0.0, 0.15), rng.range(0.25, 0.85));
+            let accent = scale(base, rng.range(0.6, 0.9));
+            matte(Pattern::Plaster, base, accent, seed)
+        }
+        _ => {
+            let base = colour(rng.unit(), rng.range(0.1, 0.7), rng.range(0.15, 0.75));
+            let m = matte(Pattern::Carpet, base, colour(rng.unit(), 0.3, 0.5), seed);
+            return m;
+        }
+    };
+    m.gloss = gloss;
+    m
+}
+
+/// A wall material in `palette`: paint, stripes or blots (wallpaper).
+pub fn wall(rng: &mut Rng, palette: &Palette) -> Material {
+    let seed = rng.next_u64();
+    let (s0, s1) = palette.wall_saturation;
+    let (v0, v1) = palette.wall_value;
+    let base = colour(rng.unit(), rng.range(s0, s1), rng.range(v0, v1));
+    let accent = colour(rng.unit(), rng.range(0.1, 0.6), rng.range(0.2, 0.9));
+    let pattern = match rng.below(5) {
+        0..=2 => Pattern::Paint,
+        3 => Pattern::Stripes {
             period: rng.range(0.08, 0.4),
         },
         _ => Pattern::Blots {
             period: rng.range(0.25, 0.6),
         },
     };
-    Material {
-        pattern,
-        base,
-        accent,
-        seed,
-    }
+    matte(pattern, base, accent, seed)
 }
 
 /// A ceiling material: plaster or paint, light.
 pub fn ceiling(rng: &mut Rng) -> Material {
     let seed = rng.next_u64();
-    let base = colour(rng.unit(), rng.range(0.0, 0.08), rng.range(0.8, 0.97));
+    let base = colour(rng.unit(), rng.range(0.0, 0.08), rng.range(0.7, 0.97));
     let pattern = if rng.chance(0.6) {
         Pattern::Plaster
     } else {
         Pattern::Paint
     };
-    Material {
-        pattern,
-        base,
-        accent: base,
-        seed,
-    }
+    matte(pattern, base, base, seed)
 }
 
-/// A furniture material: wood, fabric or painted.
-pub fn furniture(rng: &mut Rng) -> Material {
+/// A furniture material in `palette`: wood, fabric or lacquer (glossy paint).
+pub fn furniture(rng: &mut Rng, palette: &Palette) -> Material {
     let seed = rng.next_u64();
+    let (s0, s1) = palette.saturation;
+    let (v0, v1) = palette.value;
     match rng.below(3) {
         0 => {
             let base = colour(
                 rng.range(0.04, 0.12),
-                rng.range(0.4, 0.8),
-                rng.range(0.2, 0.65),
+                rng.range(0.35, 0.8),
+                rng.range(0.12, 0.7),
             );
-            Material {
-                pattern: Pattern::Wood,
-                base,
-                accent: scale(base, 0.7),
-                seed,
-            }
+            let mut m = matte(Pattern::Wood, base, scale(base, 0.7), seed);
+            m.gloss = rng.range(0.0, 0.3);
+            m
         }
         1 => {
-            let base = colour(rng.unit(), rng.range(0.2, 0.7), rng.range(0.25, 0.8));
-            Material {
-                pattern: Pattern::Fabric,
-                base,
-                accent: scale(base, 0.8),
-                seed,
-            }
+            let base = colour(rng.unit(), rng.range(s0, s1), rng.range(v0, v1));
+            matte(Pattern::Fabric, base, scale(base, 0.8), seed)
         }
         _ => {
-            let base = colour(rng.unit(), rng.range(0.0, 0.5), rng.range(0.3, 0.95));
-            Material {
-                pattern: Pattern::Paint,
-                base,
-                accent: base,
-                seed,
-            }
+            let base = colour(rng.unit(), rng.range(s0, s1), rng.range(v0, v1));
+            let mut m = matte(Pattern::Paint, base, base, seed);
+            m.gloss = rng.range(0.1, 0.5);
+            m
         }
     }
+}
+
+/// A cushion or curtain fabric in `palette`: plain, striped or blotched cloth.
+pub fn cloth(rng: &mut Rng, palette: &Palette) -> Material {
+    let (s0, s1) = palette.saturation;
+    let (v0, v1) = palette.value;
+    let base = colour(rng.unit(), rng.range(s0, s1), rng.range(v0, v1));
+    let accent = colour(rng.unit(), rng.range(0.2, 0.8), rng.range(0.2, 0.9));
+    matte(Pattern::Fabric, base, accent, rng.next_u64())
+}
+
+/// A curtain: folded cloth.
+pub fn curtain(rng: &mut Rng, palette: &Palette) -> Material {
+    let mut m = cloth(rng, palette);
+    m.pattern = Pattern::Curtain {
+        period: rng.range(0.06, 0.15),
+    };
+    m
+}
+
+/// A row of books.
+pub fn books(rng: &mut Rng) -> Material {
+    matte(Pattern::Spines, [0.5; 3], [0.5; 3], rng.next_u64())
+}
+
+/// Foliage of a plant.
+pub fn leaves(rng: &mut Rng) -> Material {
+    let dark = colour(
+        rng.range(0.22, 0.38),
+        rng.range(0.5, 0.9),
+        rng.range(0.1, 0.3),
+    );
+    let light = colour(
+        rng.range(0.2, 0.32),
+        rng.range(0.4, 0.8),
+        rng.range(0.35, 0.7),
+    );
+    matte(Pattern::Leaves, dark, light, rng.next_u64())
+}
+
+/// A small object: a box, a pot, a vase (glossy paint of any colour).
+pub fn object(rng: &mut Rng) -> Material {
+    let base = colour(rng.unit(), rng.range(0.0, 0.9), rng.range(0.1, 0.95));
+    let mut m = matte(Pattern::Paint, base, base, rng.next_u64());
+    m.gloss = rng.range(0.0, 0.7);
+    m
+}
+
+/// A light seen directly: a warm or neutral glow, its brightness drawn from `brightness`.
+pub fn glow(rng: &mut Rng, brightness: (f64, f64)) -> Material {
+    let base = colour(rng.range(0.08, 0.14), rng.range(0.0, 0.35), 1.0);
+    let mut m = matte(Pattern::Glow, base, base, rng.next_u64());
+    m.emission = rng.range(brightness.0, brightness.1);
+    m
 }
 
 /// A door leaf material.
 pub fn door(rng: &mut Rng) -> Material {
     let base = colour(
         rng.range(0.05, 0.12),
-        rng.range(0.2, 0.7),
-        rng.range(0.3, 0.9),
+        rng.range(0.0, 0.7),
+        rng.range(0.2, 0.95),
     );
-    Material {
-        pattern: Pattern::Door,
-        base,
-        accent: scale(base, 0.75),
-        seed: rng.next_u64(),
-    }
+    let mut m = matte(Pattern::Door, base, scale(base, 0.75), rng.next_u64());
+    m.gloss = rng.range(0.0, 0.3);
+    m
 }
 
 /// A picture material (ground and frame colours).
 pub fn art(rng: &mut Rng) -> Material {
-    let base = colour(rng.unit(), rng.range(0.2, 0.8), rng.range(0.4, 0.9));
+    let base = colour(rng.unit(), rng.range(0.2, 0.9), rng.range(0.2, 0.95));
     let frame = colour(
         rng.range(0.05, 0.12),
         rng.range(0.0, 0.6),
-        rng.range(0.1, 0.8),
+        rng.range(0.05, 0.85),
     );
-    Material {
-        pattern: Pattern::Art,
-        base,
-        accent: frame,
-        seed: rng.next_u64(),
-    }
+    let mut m = matte(Pattern::Art, base, frame, rng.next_u64());
+    m.gloss = rng.range(0.0, 0.4);
+    m
 }
 
 /// A rug material: bold carpet, stripes or blots.
 pub fn rug(rng: &mut Rng) -> Material {
-    let base = colour(rng.unit(), rng.range(0.3, 0.8), rng.range(0.3, 0.8));
-    let accent = colour(rng.unit(), rng.range(0.3, 0.8), rng.range(0.2, 0.9));
+    let base = colour(rng.unit(), rng.range(0.2, 0.9), rng.range(0.15, 0.85));
+    let accent = colour(rng.unit(), rng.range(0.2, 0.9), rng.range(0.1, 0.9));
     let pattern = match rng.below(3) {
         0 => Pattern::Carpet,
         1 => Pattern::Stripes {
@@ -401,28 +566,21 @@ pub fn rug(rng: &mut Rng) -> Material {
             period: rng.range(0.2, 0.5),
         },
     };
-    Material {
-        pattern,
-        base,
-        accent,
-        seed: rng.next_u64(),
-    }
+    matte(pattern, base, accent, rng.next_u64())
 }
 
-/// A window material (sky and frame colours).
-pub fn window(rng: &mut Rng) -> Material {
+/// A window material: the outside (sky, trees or buildings) `daylight` times brighter than
+/// white paper, behind a frame.
+pub fn window(rng: &mut Rng, daylight: f64) -> Material {
     let sky = colour(
         rng.range(0.55, 0.62),
-        rng.range(0.2, 0.55),
-        rng.range(0.8, 1.0),
+        rng.range(0.15, 0.6),
+        rng.range(0.75, 1.0),
     );
-    let frame = colour(rng.unit(), rng.range(0.0, 0.2), rng.range(0.2, 0.95));
-    Material {
-        pattern: Pattern::Window,
-        base: sky,
-        accent: frame,
-        seed: rng.next_u64(),
-    }
+    let frame = colour(rng.unit(), rng.range(0.0, 0.2), rng.range(0.1, 0.95));
+    let mut m = matte(Pattern::Window, sky, frame, rng.next_u64());
+    m.emission = daylight;
+    m
 }
 
 #[cfg(test)]
@@ -433,15 +591,21 @@ mod tests {
     fn albedo_stays_in_range_for_every_material() {
         let mut rng = Rng::new(5);
         for k in 0..200 {
-            let m = match k % 8 {
+            let palette = Palette::random(&mut rng);
+            let m = match k % 13 {
+                0 => floor(&mut rng),
+                1 => wall(&mut rng, &palette),
+                2 => ceiling(&mut rng),
+                3 => furniture(&mut rng, &palette),
+                4 => door(&mut rng),
+                5 => window(&mut rng, 3.0),
                 6 => art(&mut rng),
                 7 => rug(&mut rng),
-                0 => floor(&mut rng),
-                1 => wall(&mut rng),
-                2 => ceiling(&mut rng),
-                3 => furniture(&mut rng),
-                4 => door(&mut rng),
-                _ => window(&mut rng),
+                8 => cloth(&mut rng, &palette),
+                9 => curtain(&mut rng, &palette),
+                10 => books(&mut rng),
+                11 => leaves(&mut rng),
+                _ => object(&mut rng),
             };
             for q in 0..50 {
                 let (s, t) = (q as f64 * 0.0731, q as f64 * 0.0193);

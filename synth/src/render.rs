@@ -3,16 +3,20 @@
 //! Each pixel averages `samples × samples` stratified rays through its area; the distance map is
 //! the distance along the pixel-centre ray (DESIGN.md: Euclidean distance from the camera). Walls,
 //! floor and ceiling come from pnvs-core's [`Room`] (the same exact geometry the layout maps use);
-//! furniture boxes are intersected with the slab test. Shading: ambient plus point lights with
-//! `1 / (1 + d²)` falloff and Lambert's cosine, a soft darkening where walls meet floor and ceiling,
-//! windows emissive; linear RGB is tone-mapped and encoded as sRGB.
+//! furniture boxes are intersected with the slab test. Shading: ambient plus spherical lights with
+//! `1 / (1 + d²)` falloff, Lambert's cosine, soft shadows (one shadow ray per sample towards a
+//! point of the light's sphere, stratified across the pixel's samples) and Blinn–Phong
+//! highlights on glossy materials; ambient occlusion where walls meet each other, the floor and
+//! the ceiling and on the floor around furniture; windows and lamps emissive. The camera's
+//! exposure and white balance scale the linear radiance, which is tone-mapped, encoded as sRGB
+//! and given the camera's sensor noise.
 
 use std::num::NonZeroU32;
 
 use pnvs_core::{DVec2, DVec3, Equirect, Error, FeatureMap, LonLat, ProjectedCorner, Room};
 
 use crate::material::Rgb;
-use crate::scene::{OpeningKind, Scene};
+use crate::scene::Scene;
 
 /// A rendered view.
 #[derive(Clone, Debug)]
@@ -109,55 +113,102 @@ fn rug_at(scene: &Scene, p: DVec2) -> Option<usize> {
         .map(|r| r.material)
 }
 
-/// Linear RGB radiance leaving the hit point towards the camera.
-fn shade(scene: &Scene, camera: DVec3, dir: DVec3, hit: &Hit) -> Rgb {
+/// Whether the segment from `p` to `p + to` crosses a box that casts shadows (emissive boxes,
+/// the lamps themselves, do not).
+fn occluded(scene: &Scene, p: DVec3, to: DVec3) -> bool {
+    let inv = to.recip();
+    scene.boxes.iter().any(|b| {
+        if scene.materials[b.material].emission > 0.0 {
+            return false;
+        }
+        let t0 = (b.min - p) * inv;
+        let t1 = (b.max - p) * inv;
+        let enter = t0.min(t1).max_element();
+        let exit = t0.max(t1).min_element();
+        enter < exit && exit > 1e-6 && enter < 1.0
+    })
+}
+
+/// A point on the unit sphere from two numbers in `[0, 1)`.
+fn sphere_point(a: f64, b: f64) -> DVec3 {
+    let z = 2.0 * a - 1.0;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let (s, c) = (core::f64::consts::TAU * b).sin_cos();
+    DVec3::new(r * c, r * s, z)
+}
+
+/// Ambient occlusion of a floor or ceiling point: darker near walls and, on the floor, around
+/// what stands on it.
+fn plane_occlusion(scene: &Scene, p: DVec3, floor: bool) -> f64 {
+    let xy = p.truncate();
+    let mut occlusion = 1.0 - 0.3 * (-scene.wall_distance(xy) / 0.15).exp();
+    if floor {
+        for b in &scene.boxes {
+            if b.min.z < 1e-6 {
+                let d = (b.min.truncate() - xy)
+                    .max(xy - b.max.truncate())
+                    .max(DVec2::ZERO);
+                occlusion *= 1.0 - 0.35 * (-d.length() / 0.1).exp();
+            }
+        }
+    }
+    occlusion
+}
+
+/// Linear RGB radiance leaving the hit point towards the camera; `jitter` (two numbers in
+/// `[0, 1)`) picks the point of each light its shadow ray goes to.
+fn shade(scene: &Scene, camera: DVec3, dir: DVec3, hit: &Hit, jitter: [f64; 2]) -> Rgb {
     let p = camera + dir * hit.t;
     let n = scene.polygon.len();
-    let (albedo, normal, emissive, occlusion) = match hit.surface {
+    let (material, s, t, normal, occlusion) = match hit.surface {
         Surface::Floor => (
-            scene.materials[rug_at(scene, p.truncate()).unwrap_or(scene.floor_material)]
-                .albedo(p.x, p.y),
+            rug_at(scene, p.truncate()).unwrap_or(scene.floor_material),
+            p.x,
+            p.y,
             DVec3::Z,
-            false,
-            1.0,
+            plane_occlusion(scene, p, true),
         ),
         Surface::Ceiling => (
-            scene.materials[scene.ceiling_material].albedo(p.x, p.y),
+            scene.ceiling_material,
+            p.x,
+            p.y,
             -DVec3::Z,
-            false,
-            1.0,
+            plane_occlusion(scene, p, false),
         ),
         Surface::Wall(k) => {
             let (a, b) = (scene.polygon[k], scene.polygon[(k + 1) % n]);
-            let along = (b - a).normalize();
+            let len = (b - a).length();
+            let along = (b - a) / len;
             let s = (p.truncate() - a).dot(along);
             let normal = DVec2::new(-along.y, along.x).extend(0.0);
             let edge = p.z.min(scene.height - p.z).max(0.0);
-            let occlusion = 1.0 - 0.28 * (-edge / 0.12).exp();
+            let corner = s.min(len - s).max(0.0);
+            let occlusion =
+                (1.0 - 0.28 * (-edge / 0.12).exp()) * (1.0 - 0.25 * (-corner / 0.15).exp());
             let opening = scene.openings.iter().find(|o| {
                 o.wall == k && s >= o.s[0] && s <= o.s[1] && p.z >= o.z[0] && p.z <= o.z[1]
             });
             match opening {
-                Some(o) => {
-                    let (u, v) = (
-                        (s - o.s[0]) / (o.s[1] - o.s[0]),
-                        (p.z - o.z[0]) / (o.z[1] - o.z[0]),
-                    );
-                    let m = &scene.materials[o.material];
-                    (
-                        m.albedo(u, v),
-                        normal,
-                        o.kind == OpeningKind::Window && m.emissive(u, v),
-                        1.0,
-                    )
-                }
-                None if p.z < scene.baseboard => (scene.baseboard_colour, normal, false, occlusion),
-                None => (
-                    scene.materials[scene.wall_materials[k]].albedo(s, p.z),
+                Some(o) => (
+                    o.material,
+                    (s - o.s[0]) / (o.s[1] - o.s[0]),
+                    (p.z - o.z[0]) / (o.z[1] - o.z[0]),
                     normal,
-                    false,
-                    occlusion,
+                    1.0,
                 ),
+                None if p.z < scene.baseboard => {
+                    return lit(
+                        scene,
+                        p,
+                        dir,
+                        normal,
+                        scene.baseboard_colour,
+                        0.2,
+                        occlusion,
+                        jitter,
+                    );
+                }
+                None => (scene.wall_materials[k], s, p.z, normal, occlusion),
             }
         }
         Surface::Box { index, axis } => {
@@ -174,33 +225,73 @@ fn shade(scene: &Scene, camera: DVec3, dir: DVec3, hit: &Hit) -> Rgb {
                 - 0.3
                     * (-(p.z - b.min.z).max(0.0) / 0.08).exp()
                     * f64::from(u8::from(b.min.z < 1e-6));
-            (
-                scene.materials[b.material].albedo(s, t),
-                normal,
-                false,
-                occlusion,
-            )
+            (b.material, s, t, normal, occlusion)
         }
     };
-    if emissive {
-        return albedo.map(|x| 1.6 * x);
+    let m = &scene.materials[material];
+    if let Some(radiance) = m.emitted(s, t) {
+        return radiance;
     }
-    let mut light = [scene.ambient; 3];
-    for l in &scene.lights {
-        let to = l.position - p;
+    lit(
+        scene,
+        p,
+        dir,
+        normal,
+        m.albedo(s, t),
+        m.gloss,
+        occlusion,
+        jitter,
+    )
+}
+
+/// Ambient and direct light on a point of albedo `albedo` and specular strength `gloss`.
+#[allow(clippy::too_many_arguments)]
+fn lit(
+    scene: &Scene,
+    p: DVec3,
+    dir: DVec3,
+    normal: DVec3,
+    albedo: Rgb,
+    gloss: f64,
+    occlusion: f64,
+    jitter: [f64; 2],
+) -> Rgb {
+    let mut diffuse = [scene.ambient * occlusion; 3];
+    let mut specular = [0.0; 3];
+    let start = p + normal * 1e-4;
+    for (k, l) in scene.lights.iter().enumerate() {
+        // Each light gets its own rotation of the pixel's stratified numbers.
+        let r = [
+            (jitter[0] + 0.618_034 * k as f64).fract(),
+            (jitter[1] + 0.414_214 * k as f64).fract(),
+        ];
+        // The lower half of the light's sphere: a fixture shines down and never from inside
+        // the ceiling.
+        let offset = sphere_point(r[0], r[1]) * l.radius;
+        let target = l.position + DVec3::new(offset.x, offset.y, -offset.z.abs());
+        let to = target - start;
         let d2 = to.length_squared();
-        let cos = normal.dot(to) / d2.sqrt();
-        if cos > 0.0 {
-            let falloff = cos / (1.0 + d2);
-            for (channel, intensity) in light.iter_mut().zip(l.intensity) {
-                *channel += intensity * falloff;
-            }
+        let d = d2.sqrt();
+        let cos = normal.dot(to) / d;
+        if cos <= 0.0 || occluded(scene, start, to) {
+            continue;
+        }
+        let falloff = 1.0 / (1.0 + d2);
+        let half = (to / d - dir).normalize_or_zero();
+        let highlight = if gloss > 0.0 {
+            gloss * 4.0 * normal.dot(half).max(0.0).powi(48)
+        } else {
+            0.0
+        };
+        for c in 0..3 {
+            diffuse[c] += l.intensity[c] * falloff * cos;
+            specular[c] += l.intensity[c] * falloff * highlight;
         }
     }
     [
-        albedo[0] * light[0] * occlusion,
-        albedo[1] * light[1] * occlusion,
-        albedo[2] * light[2] * occlusion,
+        albedo[0] * diffuse[0] + specular[0],
+        albedo[1] * diffuse[1] + specular[1],
+        albedo[2] * diffuse[2] + specular[2],
     ]
 }
 
@@ -213,6 +304,20 @@ fn encode(x: f64) -> f32 {
     } else {
         1.055 * y.powf(1.0 / 2.4) - 0.055
     }) as f32
+}
+
+/// A number in `[0, 1)` from a pixel, a channel and a seed.
+fn hash_unit(i: usize, j: usize, k: u64, seed: u64) -> f64 {
+    let mut x = seed
+        ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ (j as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
+        ^ k.wrapping_mul(0x1656_67B1_9E37_79F9);
+    x ^= x >> 33;
+    x = x.wrapping_mul(0xFF51_AFD7_ED55_8CCD);
+    x ^= x >> 33;
+    x = x.wrapping_mul(0xC4CE_B9FE_1A85_EC53);
+    x ^= x >> 33;
+    (x >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// Renders the scene from a camera at `camera` (world frame) onto `grid` with `samples²` rays per
@@ -235,6 +340,10 @@ pub fn render(
     let mut depth = vec![0.0f32; plane];
     let threads = threads.clamp(1, 64);
     let rows_per = h.div_ceil(threads);
+    // Noise and light sampling differ between cameras, deterministically.
+    let seed = camera.x.to_bits()
+        ^ camera.y.to_bits().rotate_left(21)
+        ^ camera.z.to_bits().rotate_left(42);
     let trace_at = |uv: DVec2| {
         let ll = grid.uv_to_lonlat(uv).expect("pixel inside the image");
         let dir = ll.direction();
@@ -251,9 +360,12 @@ pub fn render(
                     let mut colour = vec![0.0f32; 3 * (j1.saturating_sub(j0)) * w];
                     let mut dist = vec![0.0f32; (j1.saturating_sub(j0)) * w];
                     let inv = 1.0 / f64::from(samples);
+                    let response = scene.camera;
                     for j in j0..j1 {
                         for i in 0..w {
                             let mut sum = [0.0; 3];
+                            // The pixel's own rotation of the stratified light samples.
+                            let rotation = [hash_unit(i, j, 3, seed), hash_unit(i, j, 4, seed)];
                             for a in 0..samples {
                                 for b in 0..samples {
                                     let uv = DVec2::new(
@@ -261,7 +373,11 @@ pub fn render(
                                         j as f64 + (f64::from(b) + 0.5) * inv,
                                     );
                                     let (_, dir, hit) = trace_at(uv);
-                                    let c = shade(scene, camera, dir, &hit);
+                                    let jitter = [
+                                        ((f64::from(a) + 0.5) * inv + rotation[0]).fract(),
+                                        ((f64::from(b) + 0.5) * inv + rotation[1]).fract(),
+                                    ];
+                                    let c = shade(scene, camera, dir, &hit, jitter);
                                     for k in 0..3 {
                                         sum[k] += c[k];
                                     }
@@ -269,8 +385,19 @@ pub fn render(
                             }
                             let k = (j - j0) * w + i;
                             let n = f64::from(samples * samples);
+                            let luma = (0.2126 * sum[0] + 0.7152 * sum[1] + 0.0722 * sum[2]) / n;
                             for c in 0..3 {
-                                colour[3 * k + c] = encode(sum[c] / n);
+                                let x = (luma + response.saturation * (sum[c] / n - luma)).max(0.0)
+                                    * response.exposure
+                                    * response.white_balance[c];
+                                // Roughly Gaussian noise: the sum of three uniforms.
+                                let noise = (hash_unit(i, j, c as u64, seed)
+                                    + hash_unit(i, j, c as u64 + 8, seed)
+                                    + hash_unit(i, j, c as u64 + 16, seed)
+                                    - 1.5)
+                                    * 2.0
+                                    * response.noise;
+                                colour[3 * k + c] = (encode(x) + noise as f32).clamp(0.0, 1.0);
                             }
                             let (_, _, centre) =
                                 trace_at(DVec2::new(i as f64 + 0.5, j as f64 + 0.5));

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use pnvs_cli::dataset::{self, DatasetSpec, Set};
 use pnvs_cli::warp::{WarpSettings, splat_view};
-use pnvs_cli::{files, samples};
+use pnvs_cli::{files, image_io, samples};
 use pnvs_core::{CameraHeight, CornerOptions, DVec2, Equirect, FeatureMap, ProjectedCorner, Room};
 use pnvs_formats::dataset::Axes;
 use pnvs_synth::render;
@@ -120,7 +120,13 @@ fn ground_truth_splat_reproduces_the_target() {
     let grid = Equirect::new(1024, 512).unwrap();
     for (set, index) in [(Set::Easy, 0), (Set::Hard, 1)] {
         let s = spec(PathBuf::new(), set, grid, 2);
-        let plan = dataset::plan(&s, index).unwrap();
+        let mut plan = dataset::plan(&s, index).unwrap();
+        // Geometry only: matte surfaces and a noise-free camera, so nothing depends on the
+        // viewpoint but what the camera sees.
+        for m in &mut plan.scene_data.materials {
+            m.gloss = 0.0;
+        }
+        plan.scene_data.camera.noise = 0.0;
         let source = render(&plan.scene_data, plan.source, grid, TWO, 2).unwrap();
         let target_camera = plan.targets[0];
         let target = render(&plan.scene_data, target_camera, grid, TWO, 2).unwrap();
@@ -183,13 +189,19 @@ fn written_files_read_back() {
         let scene_index: usize = entry.scene[6..11].parse().unwrap();
         let plan = dataset::plan(&s, scene_index).unwrap();
         let view = render(&plan.scene_data, plan.source, grid, TWO, 2).unwrap();
+        // What was stored: the render after the camera's JPEG compression, if it has one.
+        let mut rgb = image_io::to_rgb8(view.image.view()).unwrap();
+        if let Some(quality) = plan.scene_data.camera.jpeg_quality {
+            rgb = image_io::jpeg_round_trip(&rgb, quality).unwrap();
+        }
+        let stored = pnvs_wasm::scene::panorama_from_bytes(rgb.as_raw(), 3, 128, 64).unwrap();
         let worst = |a: &[f32], b: &[f32]| {
             a.iter()
                 .zip(b)
                 .map(|(x, y)| (x - y).abs())
                 .fold(0.0f32, f32::max)
         };
-        assert!(worst(sample.source.as_slice(), view.image.as_slice()) <= 0.5 / 255.0 + 1e-6);
+        assert!(worst(sample.source.as_slice(), stored.as_slice()) <= 1e-6);
         assert!(worst(&sample.source_depth, &view.depth) <= 0.0005 + 1e-6);
         assert!((sample.source_camera - plan.source).length() < 1e-4);
         assert!((sample.target_camera - plan.targets[entry.index]).length() < 1e-4);
