@@ -40,7 +40,7 @@ if [ -x "$opt" ] && [ "${PNVS_WASM_OPT:-0}" = 1 ]; then
 fi
 cp web/index.html web/*.js web/style.css "$OUT.new/"
 cp -r web/examples "$OUT.new/examples"
-cp models/model.json models/encoder.onnx models/upsample.onnx models/synth.onnx "$OUT.new/models/"
+cp models/model.json models/encoder.onnx models/depth.onnx models/upsample.onnx models/synth.onnx "$OUT.new/models/"
 rm -rf "$OUT"
 mv "$OUT.new" "$OUT"
 echo "built $OUT ($(du -sh "$OUT" | cut -f1))"

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Reproduces the shipped models (models/) and their evaluation, stage by stage:
-#   bash train/reproduce.sh data | structure | synthesis | export | eval
-# Stage 1 is budgeted in step time (minutes: a faster machine takes more steps), stage 2 in steps; the
-# figures in models/MODEL_CARD.md come from the 2-core CPU machine named there.
+#   bash train/reproduce.sh data | init | structure | synthesis | ablation | export | eval
+# Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
+# models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
+# part of synthesis ran side by side (one thread each), then the second part of synthesis beside
+# the ablation.
 # WORK (default ~/pnvs-work) holds the data and runs; PNVS_VENV the Python environment that
 # scripts/test.sh creates.
 set -euo pipefail
@@ -17,61 +19,86 @@ case ${1:-} in
 data)
   cargo build --release --locked -p pnvs-cli
   for set in easy hard; do
-    # Training data at the networks' size; held-out test data at 512x1024 (evaluated at 128x256).
-    "$pnvs" dataset --out "$work/train/$set" --set "$set" --scenes 700 --seed 100 \
+    # Training data at the networks' size; held-out test data at 512x1024 (evaluated at 256x512).
+    "$pnvs" dataset --out "$work/train/$set" --set "$set" --scenes 600 --seed 100 \
       --resolution 128x256 --val-fraction 0.02
     "$pnvs" layout-maps "$work/train/$set" --resolution 128x256
-    "$pnvs" dataset --out "$work/test/$set" --set "$set" --scenes 200 --seed 9000 --val-fraction 1
+    "$pnvs" dataset --out "$work/test/$set" --set "$set" --scenes 30 --seed 9000 --val-fraction 1
   done
+  ;;
+init)
+  # The warm start: the previous release's networks (git tag-free: the commit before the
+  # layout-guided depth), with G_D widened to take the layout depth and its head at zero.
+  mkdir -p "$work/init"
+  for f in encoder.onnx upsample.onnx synth.onnx model.json; do
+    git show "${INIT_COMMIT:-ba83e07}:models/$f" > "$work/init/$f"
+  done
+  train structure --data "$work/train/easy" "$work/train/hard" --out "$work/runs/s0" \
+    --init-onnx "$work/init" --steps 1 --lr 1e-12 --threads "$threads"
   ;;
 structure)
-  # Stage 1, G_D and G_L: 17 min at lr 2e-4, then resumed with lr 6e-4 to 45 min, 10x drop at 85 %.
+  # Stage 1, G_D (over the layout depth) and G_L, from the warm start: 32 min of step time.
   train structure --data "$work/train/easy" "$work/train/hard" --out "$work/runs/structure" \
-    --minutes 16.8 --lr 2e-4 --drop 0.8 --bf16 --threads "$threads" --save-every 200
-  train structure --data "$work/train/easy" "$work/train/hard" --out "$work/runs/structure" \
-    --minutes 45 --lr 6e-4 --drop 0.85 --bf16 --threads "$threads" --save-every 200 --resume
+    --init-onnx "$work/init" --minutes 32 --lr 3e-4 --drop 0.8 --threads "$threads" \
+    --save-every 100 --resume
   ;;
 synthesis)
-  # Stage 2 (G_D, G_L frozen): the full model and the three ablations, the same budget each
-  # (steps, so runs that share the machine get equal budgets).
-  steps=${STEPS:-560}
-  for variant in full no-upsample no-prior no-consistency; do
-    flags=()
-    [ "$variant" = full ] || flags=("--$variant")
-    train synthesis --data "$work/train/easy" "$work/train/hard" --out "$work/runs/$variant" \
-      --structure "$work/runs/structure/last.pt" --steps "$steps" --lr 4e-4 --drop 0.8 \
-      --bf16 --threads "$threads" --save-every 100 "${flags[@]}"
+  # Stage 2 of the shipped model, in two parts that ran beside stage 1: first with the warm
+  # start's G_D (the bare layout depth) for the estimated half of the depths, then resumed over
+  # the trained stage 1.
+  data=(--data "$work/train/easy" "$work/train/hard")
+  train synthesis "${data[@]}" --out "$work/runs/full" --structure "$work/runs/s0/last.pt" \
+    --init-onnx "$work/init" --minutes 34 --lr 3e-4 --drop 0.9 --threads "$threads" \
+    --save-every 50 --resume
+  train synthesis "${data[@]}" --out "$work/runs/full" --structure "$work/runs/structure/last.pt" \
+    --minutes "${MINUTES_2:-56}" --lr 3e-4 --drop 0.75 --threads "$threads" \
+    --save-every 50 --resume
+  ;;
+ablation)
+  # The layout-prior ablation: G_S with and without B_t, C_t, two seeds each, the same budget,
+  # from scratch over the trained stage 1.
+  steps=${STEPS:-200}
+  for seed in 1 2; do
+    for variant in prior no-prior; do
+      flags=(--seed "$seed")
+      [ "$variant" = prior ] || flags+=(--no-prior)
+      train synthesis --data "$work/train/easy" "$work/train/hard" \
+        --out "$work/runs/$variant-$seed" --structure "$work/runs/structure/last.pt" \
+        --steps "$steps" --lr 4e-4 --drop 0.8 --threads "$threads" --save-every 50 \
+        "${flags[@]}"
+    done
   done
-  # The shipped model: the full run continued to 1200 steps.
-  cp -r "$work/runs/full" "$work/runs/full-long"
-  train synthesis --data "$work/train/easy" "$work/train/hard" --out "$work/runs/full-long" \
-    --structure "$work/runs/structure/last.pt" --steps 1200 --lr 4e-4 --drop 0.8 \
-    --bf16 --threads "$threads" --save-every 100 --resume
   ;;
 export)
-  for variant in full-long full no-upsample no-prior no-consistency; do
-    out=$work/models/$variant
-    [ "$variant" = full-long ] && out=$PWD/models
-    (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
-      --synthesis "$work/runs/$variant/last.pt" --out "$out")
+  (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
+    --synthesis "$work/runs/full/last.pt" --out "$PWD/../models")
+  for seed in 1 2; do
+    for variant in prior no-prior; do
+      (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
+        --synthesis "$work/runs/$variant-$seed/last.pt" --out "$work/models/$variant-$seed")
+    done
   done
   ;;
 eval)
   cargo build --release --locked -p pnvs-cli
-  data=(--data "$work/test/easy" --data "$work/test/hard" --downsample 4)
-  # Table 1: the shipped model on all 600 targets per set.
-  "$pnvs" eval "${data[@]}" --methods geometry,geometry-fill,pnvs,pnvs-gt-depth,pnvs-gt-depth-layout \
-    --models models --csv "$work/eval_shipped.csv"
-  # Table 3: the equal-budget runs on the first 300 targets per set.
-  for variant in full no-upsample no-prior no-consistency; do
-    "$pnvs" eval "${data[@]}" --limit 300 --methods pnvs,pnvs-gt-depth --models "$work/models/$variant" \
-      --tag="-$variant" --csv "$work/eval_$variant.csv"
+  # At the paper's size: the 512x1024 test renders area-averaged to 256x512.
+  data=(--data "$work/test/easy" --data "$work/test/hard" --downsample 2)
+  "$pnvs" eval "${data[@]}" --models models --csv "$work/eval_shipped.csv" \
+    --methods geometry,geometry-fill,layout-fill,pnvs,pnvs-gt-depth,pnvs-gt-depth-layout,pnvs-full,pnvs-gt-depth-full
+  for seed in 1 2; do
+    for variant in prior no-prior; do
+      "$pnvs" eval "${data[@]}" --methods pnvs-full,pnvs-gt-depth-full \
+        --models "$work/models/$variant-$seed" --tag="-$variant-$seed" \
+        --csv "$work/eval_$variant-$seed.csv"
+    done
   done
   "$pnvs" eval-structure --data "$work/test/easy" --data "$work/test/hard" --downsample 4 \
-    --models models --limit "${LIMIT_SOURCES:-100}"
+    --models models
+  "$pnvs" eval-reference --image ../shared/fixtures/real/bedroom_aligned.png \
+    --layout ../shared/fixtures/real/bedroom_aligned.layout.json --camera-height 1.6
   ;;
 *)
-  echo "usage: $0 data|structure|synthesis|export|eval" >&2
+  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval" >&2
   exit 2
   ;;
 esac

@@ -78,7 +78,7 @@ const state = {
   previewWanted: null,
   viewGeneration: 0,
   viewTimer: 0,
-  timings: { encoder: [], preview: [], view: [] },
+  timings: { encoder: [], depth: [], preview: [], view: [] },
 };
 window.pnvs = state; // for the page's tests and benchmark
 
@@ -333,7 +333,9 @@ sourceCanvas.addEventListener('pointerup', async () => {
   try {
     const info = await call('setPoints', { points });
     dragPoint = null;
+    state.timings.depth.push(info.depthMs);
     setInfo({ ...state.info, ...info });
+    $('source-info').textContent = `Layout edited: the depth network re-ran over the new room in ${info.depthMs.toFixed(0)} ms (the encoder's outputs are kept).`;
     plan.move(plan.t, true);
   } catch (e) {
     dragPoint = null;

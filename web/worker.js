@@ -108,16 +108,15 @@ const handlers = {
   async init({ wasm, models }) {
     const [wasmBytes] = await fetchAll([wasm], 'runtime');
     await init({ module_or_path: wasmBytes });
-    const [json, encoder, upsample, synth] = await fetchAll(
-      ['model.json', 'encoder.onnx', 'upsample.onnx', 'synth.onnx'].map((f) => `${models}/${f}`),
-      'models',
-    );
+    const files = ['model.json', 'encoder.onnx', 'depth.onnx', 'upsample.onnx', 'synth.onnx'];
+    const bytes = await fetchAll(files.map((f) => `${models}/${f}`), 'models');
+    const [json, encoder, depth, upsample, synth] = bytes;
     const started = performance.now();
-    pipeline = new Pipeline(new TextDecoder().decode(json), encoder, upsample, synth);
+    pipeline = new Pipeline(new TextDecoder().decode(json), encoder, depth, upsample, synth);
     return {
       value: {
         networkHeight: pipeline.networkHeight,
-        modelBytes: json.length + encoder.length + upsample.length + synth.length,
+        modelBytes: bytes.reduce((n, b) => n + b.length, 0),
         wasmBytes: wasmBytes.length,
         loadMs: performance.now() - started,
       },
@@ -148,8 +147,10 @@ const handlers = {
     return { value: open(layout ? new Uint8Array(layout) : undefined, cameraHeight) };
   },
   async setPoints({ points }) {
+    // The room changed: only the depth network runs again, over the new room's layout depth.
+    const started = performance.now();
     panorama.setPoints(new Float64Array(points));
-    return { value: describe() };
+    return { value: { ...describe(), depthMs: performance.now() - started } };
   },
   async layoutJson() {
     return { value: panorama.layoutJson() };

@@ -24,6 +24,9 @@ pub enum Method {
     Geometry,
     /// The same, holes filled by push–pull across the seam.
     GeometryFill,
+    /// What a user without the learned depth and synthesis would run: the room fitted to G_L's
+    /// layout → its layout depth → splat → push–pull.
+    LayoutFill,
     /// The learned pipeline with its own depth and layout (the paper's "ours").
     Pnvs,
     /// The learned pipeline with the ground-truth depth as input.
@@ -45,6 +48,7 @@ impl Method {
         match self {
             Self::Geometry => "geometry",
             Self::GeometryFill => "geometry-fill",
+            Self::LayoutFill => "layout-fill",
             Self::Pnvs => "pnvs",
             Self::PnvsGtDepth => "pnvs-gt-depth",
             Self::PnvsGtDepthLayout => "pnvs-gt-depth-layout",
@@ -53,10 +57,16 @@ impl Method {
         }
     }
 
-    /// Whether the method runs the networks.
+    /// Whether the method runs the learned synthesis.
     #[must_use]
     pub const fn is_learned(self) -> bool {
-        !matches!(self, Self::Geometry | Self::GeometryFill)
+        !matches!(self, Self::Geometry | Self::GeometryFill | Self::LayoutFill)
+    }
+
+    /// Whether the method needs the networks at all.
+    #[must_use]
+    pub const fn needs_models(self) -> bool {
+        self.is_learned() || matches!(self, Self::LayoutFill)
     }
 
     /// Whether the method composites at the renders' full resolution.
@@ -65,15 +75,16 @@ impl Method {
         matches!(self, Self::PnvsFull | Self::PnvsGtDepthFull)
     }
 
-    /// Synthesizes the target view of `sample` with the networks (`encoded`: the encoder's
-    /// outputs for the sample's source); returns the image and the hole fraction of the splat.
+    /// Synthesizes the target view of `sample` with the networks (`source`: the encoder's
+    /// outputs and G_D's depth for the sample's source); returns the image and the hole
+    /// fraction of the splat.
     ///
     /// # Errors
     /// When the move leaves the room or a network fails.
     pub fn run_learned(
         self,
         models: &Models,
-        encoded: &Encoded,
+        source: &Source,
         sample: &Sample,
         t: DVec3,
         hole_threshold: f32,
@@ -90,7 +101,7 @@ impl Method {
             models.info().height,
         )?;
         let depth = match self {
-            Self::Pnvs | Self::PnvsFull => DepthInput::Network,
+            Self::Pnvs | Self::PnvsFull => DepthInput::Given(source.depth.as_slice()),
             _ => DepthInput::Given(gt_depth.as_slice()),
         };
         let room;
@@ -106,7 +117,7 @@ impl Method {
         } else {
             LayoutInput::NetworkIfFits(height)
         };
-        let out = models.synthesize_encoded(encoded, t, depth, layout)?;
+        let out = models.synthesize_encoded(&source.encoded, t, depth, layout)?;
         let holes = out
             .coverage
             .iter()
@@ -115,7 +126,8 @@ impl Method {
         Ok((out.image, holes as f64 / out.coverage.len() as f64))
     }
 
-    /// Synthesizes the target view of `sample`.
+    /// Synthesizes the target view of `sample` by splatting (`layout_depth`: the source's
+    /// layout depth for [`Method::LayoutFill`], on the sample's grid).
     ///
     /// # Errors
     /// When the splat refuses the sample's data.
@@ -124,12 +136,18 @@ impl Method {
         sample: &Sample,
         t: DVec3,
         settings: &WarpSettings,
+        layout_depth: Option<&FeatureMap>,
     ) -> Result<(FeatureMap, f64)> {
-        let splatted = splat_view(&sample.source, &sample.source_depth, t, settings)?;
+        let depth = match (self, layout_depth) {
+            (Self::LayoutFill, Some(d)) => d.as_slice(),
+            (Self::LayoutFill, None) => anyhow::bail!("layout-fill needs the layout depth"),
+            _ => &sample.source_depth,
+        };
+        let splatted = splat_view(&sample.source, depth, t, settings)?;
         let missing =
             splatted.holes.iter().filter(|&&h| h).count() as f64 / splatted.holes.len() as f64;
         let mut image = splatted.image;
-        if self == Self::GeometryFill {
+        if matches!(self, Self::GeometryFill | Self::LayoutFill) {
             push_pull(&mut image, &splatted.holes)?;
         }
         Ok((image, missing))
@@ -192,11 +210,43 @@ impl EvalSpec {
     }
 }
 
+/// What the networks make of one source, once for all its targets and methods.
+#[derive(Clone, Debug)]
+pub struct Source {
+    /// The encoder's outputs.
+    pub encoded: Encoded,
+    /// The room fitted to G_L's maps with the true camera height, if one fits.
+    pub room: Option<Room>,
+    /// G_D's depth over that room's layout depth (a flat prior without one), network grid.
+    pub depth: FeatureMap,
+}
+
+impl Source {
+    /// Encodes `sample`'s source, fits its room and estimates its depth.
+    ///
+    /// # Errors
+    /// When a network fails.
+    pub fn of(models: &Models, sample: &Sample) -> Result<Self> {
+        let image = models.fit_image(&sample.source)?;
+        let encoded = models.encode(&image)?;
+        let height = CameraHeight::new(sample.camera_height()).context("camera height")?;
+        let room = pnvs_wasm::pipeline::fit_room(&encoded, height)
+            .ok()
+            .map(|f| f.room);
+        let depth = models.estimate_depth(&encoded, room.as_ref())?;
+        Ok(Self {
+            encoded,
+            room,
+            depth,
+        })
+    }
+}
+
 /// The learned view of `method` (its name without `-full`) for `sample`, at the networks' size.
 fn learned_view(
     spec: &EvalSpec,
     method: Method,
-    encoded: &mut Option<Encoded>,
+    cache: &mut Option<Source>,
     sample: &Sample,
     t: DVec3,
 ) -> Result<(FeatureMap, f64)> {
@@ -204,11 +254,10 @@ fn learned_view(
         .models
         .as_deref()
         .context("the learned methods need --models")?;
-    if encoded.is_none() {
-        let image = models.fit_image(&sample.source)?;
-        *encoded = Some(models.encode(&image)?);
+    if cache.is_none() {
+        *cache = Some(Source::of(models, sample)?);
     }
-    let encoded = encoded.as_ref().context("the encoder ran")?;
+    let encoded = cache.as_ref().context("the encoder ran")?;
     let base = match method {
         Method::PnvsFull => Method::Pnvs,
         Method::PnvsGtDepthFull => Method::PnvsGtDepth,
@@ -238,15 +287,15 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
     let t = sample.translation(&spec.axes);
     let size = sample.target.height();
     let mut out = Vec::new();
-    let mut encoded = None;
+    let mut cache = None;
     for &method in &spec.methods {
         let (image, missing) = if method.is_full_resolution() {
             let original = original
                 .as_ref()
                 .context("kept for the full-resolution methods")?;
-            let (learned, _) = learned_view(spec, method, &mut encoded, &sample, t)?;
+            let (learned, _) = learned_view(spec, method, &mut cache, &sample, t)?;
             let depth = if method == Method::PnvsFull {
-                encoded.as_ref().context("the encoder ran")?.depth.clone()
+                cache.as_ref().context("the encoder ran")?.depth.clone()
             } else {
                 FeatureMap::from_vec(
                     original.source_depth.clone(),
@@ -260,10 +309,26 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
                 / composite.holes.len() as f64;
             (to_size(composite.image, size)?, missing)
         } else if method.is_learned() {
-            let (image, missing) = learned_view(spec, method, &mut encoded, &sample, t)?;
+            let (image, missing) = learned_view(spec, method, &mut cache, &sample, t)?;
             (to_size(image, size)?, missing)
+        } else if method == Method::LayoutFill {
+            let models = spec
+                .models
+                .as_deref()
+                .context("layout-fill needs --models (G_L)")?;
+            if cache.is_none() {
+                cache = Some(Source::of(models, &sample)?);
+            }
+            let room = cache.as_ref().and_then(|c| c.room.as_ref());
+            let grid = sample.source.grid()?;
+            let mut depth = FeatureMap::zeros(1, grid.height() as usize, grid.width() as usize)?;
+            match room {
+                Some(room) => room.layout_depth(depth.view_mut())?,
+                None => depth.as_mut_slice().fill(pnvs_wasm::pipeline::FLAT_PRIOR_M),
+            }
+            method.run(&sample, t, &spec.settings, Some(&depth))?
         } else {
-            method.run(&sample, t, &spec.settings)?
+            method.run(&sample, t, &spec.settings, None)?
         };
         out.push(Score {
             set: set.to_owned(),

@@ -57,6 +57,26 @@ enum Command {
     Synthesize(SynthesizeArgs),
     /// Depth (AbsRel, RMSE) and layout (corner error, 3D IoU) quality of the networks' estimates.
     EvalStructure(EvalStructureArgs),
+    /// The networks' layout and depth on one panorama against a reference layout file (a real
+    /// panorama with a hand-made layout): corner error, 3D IoU, and G_D against the reference
+    /// layout depth on the upper half of the image.
+    EvalReference(EvalReferenceArgs),
+}
+
+#[derive(clap::Args)]
+struct EvalReferenceArgs {
+    /// Panorama (PNG/JPEG, any 2:1 size).
+    #[arg(long)]
+    image: PathBuf,
+    /// Its reference layout (layout.txt or HorizonNet JSON).
+    #[arg(long)]
+    layout: PathBuf,
+    /// Camera height above the floor, metres.
+    #[arg(long, default_value_t = 1.6)]
+    camera_height: f64,
+    /// Networks folder [default: the trained networks built into pnvs].
+    #[arg(long)]
+    models: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -73,7 +93,7 @@ struct SynthesizeArgs {
     /// Camera height above the floor, metres.
     #[arg(long, default_value_t = DEFAULT_CAMERA_HEIGHT)]
     camera_height: f64,
-    /// Networks folder (encoder.onnx, upsample.onnx, synth.onnx, model.json) [default: the
+    /// Networks folder (encoder.onnx, depth.onnx, upsample.onnx, synth.onnx, model.json) [default: the
     /// trained networks built into pnvs].
     #[arg(long)]
     models: Option<PathBuf>,
@@ -131,6 +151,9 @@ enum MethodArg {
     Geometry,
     /// Splat with ground-truth depth, holes filled by push–pull.
     GeometryFill,
+    /// Splat with the layout depth of the room fitted to G_L's layout, holes filled by
+    /// push–pull.
+    LayoutFill,
     /// The learned pipeline (--models) with its own depth and layout.
     Pnvs,
     /// The learned pipeline with the ground-truth depth.
@@ -181,7 +204,7 @@ struct EvalArgs {
     /// Worker threads [default: all cores].
     #[arg(long)]
     threads: Option<usize>,
-    /// Folder of the learned methods' networks (encoder.onnx, upsample.onnx, synth.onnx,
+    /// Folder of the learned methods' networks (encoder.onnx, depth.onnx, upsample.onnx, synth.onnx,
     /// model.json) [default: the trained networks built into pnvs].
     #[arg(long)]
     models: Option<PathBuf>,
@@ -353,6 +376,7 @@ impl From<MethodArg> for Method {
         match method {
             MethodArg::Geometry => Self::Geometry,
             MethodArg::GeometryFill => Self::GeometryFill,
+            MethodArg::LayoutFill => Self::LayoutFill,
             MethodArg::Pnvs => Self::Pnvs,
             MethodArg::PnvsGtDepth => Self::PnvsGtDepth,
             MethodArg::PnvsGtDepthLayout => Self::PnvsGtDepthLayout,
@@ -564,7 +588,7 @@ fn run_warp(args: WarpArgs) -> Result<()> {
 
 fn run_eval(args: EvalArgs) -> Result<()> {
     let methods: Vec<Method> = args.methods.iter().map(|&m| m.into()).collect();
-    let models = if methods.iter().any(|m| m.is_learned()) {
+    let models = if methods.iter().any(|m| m.needs_models()) {
         Some(std::sync::Arc::new(load_models(args.models.as_deref())?))
     } else {
         None
@@ -677,6 +701,27 @@ fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
     Ok(())
 }
 
+fn run_eval_reference(args: EvalReferenceArgs) -> Result<()> {
+    let models = load_models(args.models.as_deref())?;
+    let image = image_io::read_panorama(&args.image)?;
+    let layout = files::read_layout(&args.layout, image.grid()?)?;
+    let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
+    let s = structure::reference_scores(&models, &image, &layout.points, height)
+        .with_context(|| format!("{}", args.layout.display()))?;
+    let (w, h) = (image.width(), image.height());
+    match s.corner_error {
+        Some(e) => println!("corner error (median, {w}×{h} px): {e:.2}"),
+        None => println!("corner error: no room fits the estimated layout"),
+    }
+    println!("3D IoU: {:.4}", s.iou_3d);
+    println!(
+        "depth AbsRel against the reference layout depth (upper half): G_D over the fitted room \
+         {:.4}, G_D over the reference room {:.4}, the fitted room's layout depth {:.4}",
+        s.depth_abs_rel, s.depth_abs_rel_reference, s.prior_abs_rel
+    );
+    Ok(())
+}
+
 fn run_eval_structure(args: EvalStructureArgs) -> Result<()> {
     let models = load_models(args.models.as_deref())?;
     let mut rows = Vec::new();
@@ -778,6 +823,7 @@ fn main() -> Result<()> {
         Command::Layout(args) => run_layout(args),
         Command::MissingRate(args) => run_missing_rate(args),
         Command::LayoutMaps(args) => run_layout_maps(args),
+        Command::EvalReference(args) => run_eval_reference(args),
         Command::Synthesize(args) => run_synthesize(args),
         Command::EvalStructure(args) => run_eval_structure(args),
     }

@@ -7,17 +7,24 @@
 //! `source_boundary/{scene}_{room}.png` (RGB: wall–wall, ceiling–wall, floor–wall),
 //! `source_corner/{scene}_{room}.png` (grey), `target_boundary/{scene}_{room}_{i}.png`,
 //! `target_corner/{scene}_{room}_{i}.png`.
+//!
+//! With them, the layout depth of every source — the distance to the room's walls, floor and
+//! ceiling, the prior the depth network refines — as 16-bit millimetre PNGs:
+//! `source_layout_depth/` from the true room and `source_perturbed_depth/` from the room with its
+//! walls shifted and its ceiling moved (a fitted layout's typical errors, drawn deterministically
+//! from the view's name), so the network learns to trust the layout only where it is right.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::{Context, Result, ensure};
 use pnvs_core::{
-    CameraHeight, CornerOptions, DVec3, Equirect, FeatureMap, Room, Sigma, draw_boundaries,
+    CameraHeight, CornerOptions, DVec2, DVec3, Equirect, FeatureMap, Room, Sigma, draw_boundaries,
     draw_corners,
 };
 
 use pnvs_formats::dataset::Axes;
+use pnvs_synth::Rng;
 
 use crate::{files, image_io};
 
@@ -54,6 +61,64 @@ pub fn draw(room: &Room, grid: Equirect, sigma: Sigma) -> Result<LayoutMaps> {
     draw_boundaries(room, boundary.view_mut(), sigma)?;
     draw_corners(room, corner.view_mut(), sigma)?;
     Ok(LayoutMaps { boundary, corner })
+}
+
+/// The layout depth of `room` on `grid`, metres.
+///
+/// # Errors
+/// Only for a grid the map cannot be allocated for.
+pub fn layout_depth(room: &Room, grid: Equirect) -> Result<FeatureMap> {
+    let mut depth = FeatureMap::zeros(1, grid.height() as usize, grid.width() as usize)?;
+    room.layout_depth(depth.view_mut())?;
+    Ok(depth)
+}
+
+/// `room` as a layout estimate might have it: every wall shifted along its normal by up to
+/// `amount` of its distance, the plan turned by up to 2° and the ceiling moved by up to half of
+/// `amount`; `room` itself when no perturbed polygon is a room around the camera.
+#[must_use]
+pub fn perturbed(room: &Room, rng: &mut Rng, amount: f64) -> Room {
+    let corners = room.corners();
+    let n = corners.len();
+    let mut amount = amount;
+    for _attempt in 0..6 {
+        let turn = rng.range(-2.0, 2.0f64).to_radians();
+        let (s, c) = turn.sin_cos();
+        let rotate = |p: DVec2| DVec2::new(c * p.x - s * p.y, s * p.x + c * p.y);
+        // Each wall as a line (point, direction), shifted along its normal.
+        let lines: Vec<(DVec2, DVec2)> = (0..n)
+            .map(|k| {
+                let (a, b) = (rotate(corners[k]), rotate(corners[(k + 1) % n]));
+                let d = (b - a).normalize();
+                let normal = DVec2::new(-d.y, d.x);
+                let distance = a.dot(normal).abs();
+                (a + normal * distance * rng.range(-amount, amount), d)
+            })
+            .collect();
+        // Corner k is where wall k − 1 meets wall k.
+        let polygon: Option<Vec<DVec2>> = (0..n)
+            .map(|k| {
+                let (p, d) = lines[(k + n - 1) % n];
+                let (q, e) = lines[k];
+                let det = d.perp_dot(e);
+                (det.abs() > 1e-9).then(|| p + d * ((q - p).perp_dot(e) / det))
+            })
+            .collect();
+        let ceiling = room.ceiling_z() * (1.0 + rng.range(-amount, amount) / 2.0);
+        if let Some(Ok(r)) = polygon.map(|p| Room::new(&p, room.floor_z(), ceiling)) {
+            return r;
+        }
+        amount /= 2.0;
+    }
+    room.clone()
+}
+
+/// A deterministic stream for a view name.
+fn name_rng(name: &str) -> Rng {
+    let hash = name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    Rng::stream(hash, 5)
 }
 
 fn save_maps(maps: &LayoutMaps, boundary: &Path, corner: &Path) -> Result<()> {
@@ -111,7 +176,10 @@ pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
         spec.dir.display()
     );
     for kind in ["source", "target"] {
-        for what in ["boundary", "corner"] {
+        for what in ["boundary", "corner", "layout_depth", "perturbed_depth"] {
+            if kind == "target" && what.ends_with("depth") {
+                continue;
+            }
             let folder = spec.dir.join(format!("{kind}_{what}"));
             std::fs::create_dir_all(&folder)
                 .with_context(|| format!("cannot create {}", folder.display()))?;
@@ -127,6 +195,17 @@ pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
             &maps,
             &path("source", "boundary", source),
             &path("source", "corner", source),
+        )?;
+        image_io::save_depth_mm(
+            layout_depth(&room, spec.grid)?.as_slice(),
+            spec.grid,
+            &path("source", "layout_depth", source),
+        )?;
+        let off = perturbed(&room, &mut name_rng(source), 0.15);
+        image_io::save_depth_mm(
+            layout_depth(&off, spec.grid)?.as_slice(),
+            spec.grid,
+            &path("source", "perturbed_depth", source),
         )?;
         written += 1;
         for index in indices {
@@ -151,6 +230,26 @@ pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_perturbed_room_is_near_the_room_and_repeats_for_a_name() {
+        let square = [
+            DVec2::new(-2.0, -1.0),
+            DVec2::new(3.0, -1.0),
+            DVec2::new(3.0, 2.0),
+            DVec2::new(-2.0, 2.0),
+        ];
+        let room = Room::new(&square, -1.5, 1.0).unwrap();
+        let a = perturbed(&room, &mut name_rng("scene_00001_123456"), 0.15);
+        let b = perturbed(&room, &mut name_rng("scene_00001_123456"), 0.15);
+        assert_eq!(a, b);
+        assert_ne!(a, room);
+        for (p, q) in a.corners().iter().zip(room.corners()) {
+            assert!((*p - *q).length() < 0.15 * 3.0 * 1.5, "{p} vs {q}");
+        }
+        assert!((a.ceiling_z() - 1.0).abs() <= 0.075 + 1e-12);
+        assert_eq!(a.floor_z(), room.floor_z());
+    }
 
     #[test]
     fn maps_of_the_committed_sample_match_its_target_layouts() {

@@ -1,5 +1,7 @@
 //! `pnvs eval-structure`: the quality of the learned pipeline's depth (G_D) and layout (G_L
 //! through the post-processing) estimates on a PNVS-format dataset, per source and summarized.
+//! G_D refines a layout depth; it is scored over the room fitted to G_L's maps (what the
+//! pipeline runs) and over the true room, next to the bare layout depths it starts from.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -15,10 +17,16 @@ use crate::{files, samples};
 pub struct StructureScore {
     /// Source name.
     pub name: String,
-    /// Mean |D − D*| / D* over pixels with a reading.
+    /// Mean |D − D*| / D* over pixels with a reading, G_D over the fitted room.
     pub abs_rel: f64,
-    /// √ mean (D − D*)², metres.
+    /// √ mean (D − D*)², metres, G_D over the fitted room.
     pub rmse: f64,
+    /// AbsRel of G_D over the true room.
+    pub abs_rel_true_layout: f64,
+    /// AbsRel of the fitted room's bare layout depth (G_D's input).
+    pub prior_abs_rel: f64,
+    /// AbsRel of the true room's bare layout depth.
+    pub true_prior_abs_rel: f64,
     /// Median corner error of the fitted room's visible corners, pixels of the network grid;
     /// `None` when no room fits.
     pub corner_error: Option<f64>,
@@ -51,16 +59,6 @@ pub fn structure_scores(
         sample.downsample(factor)?;
         let image = models.fit_image(&sample.source)?;
         let encoded = models.encode(&image)?;
-        let (mut rel, mut sq, mut count) = (0.0, 0.0, 0usize);
-        for (&p, &g) in encoded.depth.as_slice().iter().zip(&sample.source_depth) {
-            if g > 0.0 {
-                let (p, g) = (f64::from(p), f64::from(g));
-                rel += (p - g).abs() / g;
-                sq += (p - g) * (p - g);
-                count += 1;
-            }
-        }
-        let count = count.max(1) as f64;
         let height = CameraHeight::new(sample.camera_height())?;
         let grid = image.grid()?;
         let truth = Room::from_corners(
@@ -76,6 +74,17 @@ pub fn structure_scores(
             height,
             pnvs_core::FitOptions::default(),
         );
+        let fitted_room = fit.as_ref().ok().map(|f| &f.room);
+        let gt = &sample.source_depth;
+        let depth = models.estimate_depth(&encoded, fitted_room)?;
+        let (abs_rel, rmse) = depth_errors(depth.as_slice(), gt);
+        let (abs_rel_true_layout, _) = depth_errors(
+            models.estimate_depth(&encoded, Some(&truth))?.as_slice(),
+            gt,
+        );
+        let (prior_abs_rel, _) = depth_errors(models.layout_depth(fitted_room)?.as_slice(), gt);
+        let (true_prior_abs_rel, _) =
+            depth_errors(models.layout_depth(Some(&truth))?.as_slice(), gt);
         let (corner_error, iou_3d, cuboid_fallback) = match &fit {
             Ok(fit) => {
                 let mut errors = layout_metrics::corner_errors(&truth, &fit.room, grid)?;
@@ -91,8 +100,11 @@ pub fn structure_scores(
         };
         out.push(StructureScore {
             name: source.clone(),
-            abs_rel: rel / count,
-            rmse: (sq / count).sqrt(),
+            abs_rel,
+            rmse,
+            abs_rel_true_layout,
+            prior_abs_rel,
+            true_prior_abs_rel,
             corner_error,
             iou_3d,
             cuboid_fallback,
@@ -101,6 +113,86 @@ pub fn structure_scores(
     }
     eprintln!();
     Ok(out)
+}
+
+/// The estimates on one panorama against a reference layout (a real panorama has no depth to
+/// score against: the reference room's layout depth stands in for it where furniture rarely
+/// stands, the upper half of the image: ceiling and upper walls).
+#[derive(Clone, Debug)]
+pub struct ReferenceScore {
+    /// Median corner error of the fitted room's visible corners, pixels of the panorama's own
+    /// grid; `None` when no room fits.
+    pub corner_error: Option<f64>,
+    /// 3D IoU of the fitted room with the reference room (0 when no room fits).
+    pub iou_3d: f64,
+    /// AbsRel of G_D (over the fitted room) against the reference layout depth, upper half.
+    pub depth_abs_rel: f64,
+    /// AbsRel of G_D over the reference room itself, upper half.
+    pub depth_abs_rel_reference: f64,
+    /// AbsRel of the fitted room's bare layout depth, upper half.
+    pub prior_abs_rel: f64,
+}
+
+/// Scores G_L (through the post-processing) and G_D on `image` against the reference layout
+/// `points` (on the image's grid, file order) with the camera height `height`.
+///
+/// # Errors
+/// When the reference is not a room around the camera or a network fails.
+pub fn reference_scores(
+    models: &Models,
+    image: &pnvs_core::FeatureMap,
+    points: &[pnvs_core::DVec2],
+    height: CameraHeight,
+) -> Result<ReferenceScore> {
+    let truth_full = Room::from_corners(image.grid()?, points, height, CornerOptions::default())
+        .context("the reference layout is not a room around the camera")?;
+    let network = models.fit_image(image)?;
+    let encoded = models.encode(&network)?;
+    let fit = pnvs_core::fit_layout(
+        encoded.boundary.view(),
+        encoded.corner.view(),
+        height,
+        pnvs_core::FitOptions::default(),
+    );
+    let fitted = fit.as_ref().ok().map(|f| &f.room);
+    let (corner_error, iou_3d) = match fitted {
+        Some(room) => {
+            let mut errors = layout_metrics::corner_errors(&truth_full, room, image.grid()?)?;
+            errors.sort_by(f64::total_cmp);
+            (
+                errors.get(errors.len() / 2).copied(),
+                layout_metrics::layout_iou(&truth_full, room, 256)?.1,
+            )
+        }
+        None => (None, 0.0),
+    };
+    let reference = models.layout_depth(Some(&truth_full))?;
+    let upper = reference.as_slice().len() / 2;
+    let score = |d: &pnvs_core::FeatureMap| {
+        depth_errors(&d.as_slice()[..upper], &reference.as_slice()[..upper]).0
+    };
+    Ok(ReferenceScore {
+        corner_error,
+        iou_3d,
+        depth_abs_rel: score(&models.estimate_depth(&encoded, fitted)?),
+        depth_abs_rel_reference: score(&models.estimate_depth(&encoded, Some(&truth_full))?),
+        prior_abs_rel: score(&models.layout_depth(fitted)?),
+    })
+}
+
+/// AbsRel and RMSE (metres) of `depth` against `truth` over the pixels with a reading.
+fn depth_errors(depth: &[f32], truth: &[f32]) -> (f64, f64) {
+    let (mut rel, mut sq, mut count) = (0.0, 0.0, 0usize);
+    for (&p, &g) in depth.iter().zip(truth) {
+        if g > 0.0 {
+            let (p, g) = (f64::from(p), f64::from(g));
+            rel += (p - g).abs() / g;
+            sq += (p - g) * (p - g);
+            count += 1;
+        }
+    }
+    let count = count.max(1) as f64;
+    (rel / count, (sq / count).sqrt())
 }
 
 /// The summary of one set's [`StructureScore`]s: the row of `pnvs eval-structure`'s table.
@@ -112,6 +204,12 @@ pub struct StructureSummary {
     pub abs_rel: f64,
     /// Mean depth RMSE, metres.
     pub rmse: f64,
+    /// Mean AbsRel of G_D over the true room.
+    pub abs_rel_true_layout: f64,
+    /// Mean AbsRel of the fitted room's layout depth.
+    pub prior_abs_rel: f64,
+    /// Mean AbsRel of the true room's layout depth.
+    pub true_prior_abs_rel: f64,
     /// Median over sources of the per-source median corner error, pixels (`NaN` when no room
     /// fitted anywhere).
     pub corner_error: f64,
@@ -141,6 +239,9 @@ impl StructureSummary {
             sources: scores.len(),
             abs_rel: mean(|s| s.abs_rel),
             rmse: mean(|s| s.rmse),
+            abs_rel_true_layout: mean(|s| s.abs_rel_true_layout),
+            prior_abs_rel: mean(|s| s.prior_abs_rel),
+            true_prior_abs_rel: mean(|s| s.true_prior_abs_rel),
             corner_error: median(scores.iter().filter_map(|s| s.corner_error).collect()),
             iou_mean: mean(|s| s.iou_3d),
             iou_median: median(scores.iter().map(|s| s.iou_3d).collect()),
@@ -154,15 +255,18 @@ impl StructureSummary {
 #[must_use]
 pub fn table(rows: &[(String, StructureSummary)]) -> String {
     let mut out = String::from(
-        "| set | sources | depth AbsRel | depth RMSE (m) | corner error median (px) | 3D IoU mean | 3D IoU median | no fit | cuboid |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| set | sources | depth AbsRel | depth RMSE (m) | AbsRel, true room | layout depth AbsRel | true layout depth AbsRel | corner error median (px) | 3D IoU mean | 3D IoU median | no fit | cuboid |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for (set, s) in rows {
         let _ = writeln!(
             out,
-            "| {set} | {} | {:.4} | {:.4} | {:.2} | {:.4} | {:.4} | {} | {} |",
+            "| {set} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.2} | {:.4} | {:.4} | {} | {} |",
             s.sources,
             s.abs_rel,
             s.rmse,
+            s.abs_rel_true_layout,
+            s.prior_abs_rel,
+            s.true_prior_abs_rel,
             s.corner_error,
             s.iou_mean,
             s.iou_median,
@@ -182,6 +286,9 @@ mod tests {
             name: String::new(),
             abs_rel,
             rmse: 2.0 * abs_rel,
+            abs_rel_true_layout: abs_rel / 2.0,
+            prior_abs_rel: abs_rel * 2.0,
+            true_prior_abs_rel: abs_rel,
             corner_error,
             iou_3d,
             cuboid_fallback: corner_error.is_some_and(|e| e > 5.0),
@@ -210,7 +317,7 @@ mod tests {
                 .lines()
                 .nth(2)
                 .unwrap()
-                .starts_with("| hard | 3 | 0.2000 | 0.4000 | 9.00 |")
+                .starts_with("| hard | 3 | 0.2000 | 0.4000 | 0.1000 | 0.4000 | 0.2000 | 9.00 |")
         );
         assert!(StructureSummary::of(&[]).corner_error.is_nan());
     }

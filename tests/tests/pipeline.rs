@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use pnvs_cli::{files, image_io, metrics, samples};
-use pnvs_core::{CameraHeight, CornerOptions, DVec3, FeatureMap, Room};
+use pnvs_core::{CameraHeight, CornerOptions, DVec2, DVec3, FeatureMap, Room};
 use pnvs_formats::dataset::Axes;
 use pnvs_wasm::{DepthInput, LayoutInput, ModelInfo, Models, PipelineError};
 
@@ -129,20 +129,26 @@ fn bad_inputs_are_errors() {
     // Not a network, and a description that disagrees with the files.
     let info = models.info();
     assert!(matches!(
-        Models::from_bytes(info, b"not onnx", None, b"not onnx"),
+        Models::from_bytes(info, b"not onnx", b"not onnx", None, b"not onnx"),
         Err(PipelineError::Info(_) | PipelineError::Model { .. })
     ));
     let encoder = std::fs::read(models_dir().join("encoder.onnx")).unwrap();
+    let depth = std::fs::read(models_dir().join("depth.onnx")).unwrap();
     let synth = std::fs::read(models_dir().join("synth.onnx")).unwrap();
     assert!(matches!(
-        Models::from_bytes(info, &encoder, None, &synth),
+        Models::from_bytes(info, &encoder, &depth, None, &synth),
         Err(PipelineError::Info(_))
     ));
     // A graph with the wrong number of inputs (the upsampling net where G_S belongs).
     let upsample = std::fs::read(models_dir().join("upsample.onnx")).unwrap();
     assert!(matches!(
-        Models::from_bytes(info, &encoder, Some(&upsample), &upsample),
+        Models::from_bytes(info, &encoder, &depth, Some(&upsample), &upsample),
         Err(PipelineError::Model { name: "synth", .. })
+    ));
+    // G_D takes the image and the layout depth: the encoder is no depth network.
+    assert!(matches!(
+        Models::from_bytes(info, &encoder, &encoder, Some(&upsample), &synth),
+        Err(PipelineError::Model { name: "depth", .. })
     ));
     let wrong = ModelInfo {
         height: 64,
@@ -150,7 +156,7 @@ fn bad_inputs_are_errors() {
         ..info
     };
     assert!(matches!(
-        Models::from_bytes(wrong, &encoder, None, &synth),
+        Models::from_bytes(wrong, &encoder, &depth, None, &synth),
         Err(PipelineError::Model { .. })
     ));
     // Any 2:1 size fits; anything else does not.
@@ -238,4 +244,63 @@ fn the_scene_composites_the_splat_and_the_learned_view_at_full_resolution() {
     let e = scene.view(&models, DVec3::new(5.0, 0.0, 0.0)).unwrap_err();
     assert!(matches!(e, PipelineError::LeavesRoom { .. }), "{e}");
     assert!(e.to_string().contains("x from "), "{e}");
+}
+
+#[test]
+fn the_depth_follows_the_room() {
+    let models = models();
+    for s in samples() {
+        let room = room_of(&s);
+        let encoded = models
+            .encode(&models.fit_image(&s.source).unwrap())
+            .unwrap();
+        let depth = models.estimate_depth(&encoded, Some(&room)).unwrap();
+        // The same room 30 % larger around the camera: G_D's walls move out with it.
+        let larger: Vec<DVec2> = room.corners().iter().map(|&p| p * 1.3).collect();
+        let larger = Room::new(&larger, room.floor_z(), room.ceiling_z()).unwrap();
+        let moved = models.estimate_depth(&encoded, Some(&larger)).unwrap();
+        let ratio: f64 = moved
+            .as_slice()
+            .iter()
+            .zip(depth.as_slice())
+            .map(|(&b, &a)| f64::from(b / a))
+            .sum::<f64>()
+            / depth.as_slice().len() as f64;
+        // (Floor and ceiling near the nadir and zenith do not move: the mean grows by less.)
+        assert!(ratio > 1.05, "{}: mean ratio {ratio:.3}", s.name);
+        // Over the true room G_D is far closer to the rendered depth than over no room.
+        let truth = pnvs_wasm::resize::fit_depth(
+            &FeatureMap::from_vec(
+                s.source_depth.clone(),
+                1,
+                s.source.height(),
+                s.source.width(),
+            )
+            .unwrap(),
+            models.info().height,
+        )
+        .unwrap();
+        let abs_rel = |d: &FeatureMap| {
+            let pairs: Vec<(f32, f32)> = d
+                .as_slice()
+                .iter()
+                .zip(truth.as_slice())
+                .filter(|&(_, &g)| g > 0.0)
+                .map(|(&p, &g)| (p, g))
+                .collect();
+            pairs
+                .iter()
+                .map(|&(p, g)| f64::from((p - g).abs() / g))
+                .sum::<f64>()
+                / pairs.len() as f64
+        };
+        let flat = models.estimate_depth(&encoded, None).unwrap();
+        assert!(
+            abs_rel(&depth) < 0.5 * abs_rel(&flat),
+            "{}: AbsRel {:.3} over the room, {:.3} over none",
+            s.name,
+            abs_rel(&depth),
+            abs_rel(&flat)
+        );
+    }
 }

@@ -4,8 +4,11 @@ A set folder holds `train.txt` / `val.txt` ("scene room index" lines), `source_i
 `source_depth/` (16-bit PNG, millimetres, 0 = no reading), `source_camera/` and
 `target_camera/` ("x y z", millimetres), `target_image/`, and the layout maps that
 `pnvs layout-maps` draws with pnvs-core: `source_boundary/`, `source_corner/`,
-`target_boundary/`, `target_corner/` (8-bit PNGs). The maps are never recomputed here: the
-geometry lives in the Rust core only.
+`target_boundary/`, `target_corner/` (8-bit PNGs), and the layout depth of each source: of the
+true room (`source_layout_depth/`), of a perturbed one (`source_perturbed_depth/`) and, when
+`pnvs layout-maps --fitted` drew it, of the room fitted to G_L's maps (`source_fitted_depth/`),
+all 16-bit millimetre PNGs. The maps are never recomputed here: the geometry lives in the Rust
+core only.
 
 Augmentations keep the geometry consistent: a horizontal roll by k columns turns the camera about
 the vertical axis, so the translation turns with it; a left-right flip mirrors x.
@@ -129,7 +132,9 @@ class PanoramaPairs(torch.utils.data.Dataset):
     Each item is a dict of float32 tensors: `source` (3, H, W), `source_depth` (1, H, W),
     `source_boundary` (3, H, W), `source_corner` (1, H, W), `target` (3, H, W),
     `target_depth` (1, H, W) when the set has it, `target_boundary`, `target_corner`, and
-    `translation` (3,), metres, in the source camera frame.
+    `translation` (3,), metres, in the source camera frame, and the source's layout depths
+    `source_layout_depth`, `source_perturbed_depth`, `source_fitted_depth` (1, H, W) where the
+    set has them.
     """
 
     def __init__(self, folders, split, size, axes=AXES_IDENTITY, augment=False, limit=None, seed=0):
@@ -161,6 +166,9 @@ class PanoramaPairs(torch.utils.data.Dataset):
                 "source_boundary": read_map(p("source_boundary", source), 3, self.size),
                 "source_corner": read_map(p("source_corner", source), 1, self.size),
             }
+            for prior in PRIORS:
+                if os.path.exists(p(f"source_{prior}", source)):
+                    self._sources[key][f"source_{prior}"] = read_depth(p(f"source_{prior}", source), self.size)
             self._sources[key] = {k: torch.from_numpy(v).half() for k, v in self._sources[key].items()}
         item = {
             "name": name,
@@ -190,8 +198,9 @@ class PanoramaPairs(torch.utils.data.Dataset):
         return item
 
 
+PRIORS = ("layout_depth", "perturbed_depth", "fitted_depth")
 IMAGE_KEYS = ("source", "source_depth", "source_boundary", "source_corner", "target",
-              "target_depth", "target_boundary", "target_corner")
+              "target_depth", "target_boundary", "target_corner") + tuple(f"source_{p}" for p in PRIORS)
 
 
 def augment(item, roll, flip):

@@ -3,8 +3,10 @@
     python -m pnvs_train.export --structure runs/structure/last.pt --synthesis runs/full/last.pt \
         --out ../models [--size 128x256]
 
-writes `encoder.onnx` (image (1, 3, H, W) -> features (1, C, H, W), depth (1, 1, H, W),
-boundary (1, 3, H, W), corner (1, 1, H, W)), `upsample.onnx` (features -> (1, C, 2H, 2W); omitted
+writes `encoder.onnx` (image (1, 3, H, W) -> features (1, C, H, W), boundary (1, 3, H, W),
+corner (1, 1, H, W): G_F and G_L), `depth.onnx` (image, layout depth (1, 1, H, W), metres ->
+depth (1, 1, H, W), metres: G_D, which the pipeline re-runs alone when the room changes),
+`upsample.onnx` (features -> (1, C, 2H, 2W); omitted
 for a model trained without upsampling) and `synth.onnx` (features (1, C, H, W), boundary,
 corner -> image (1, 3, H, W)) with concrete sizes (tract runs symbolic shapes several times
 slower), opset 17, weights inside the files.
@@ -72,9 +74,12 @@ def export(models, out, size):
     image = torch.rand(1, 3, h, w)
     paths = {}
     with torch.no_grad():
-        enc = nets.Encoders(models["depth"], models["layout"], models["features"]).eval()
+        enc = nets.Encoders(models["layout"], models["features"]).eval()
         paths["encoder"] = os.path.join(out, "encoder.onnx")
-        _export(enc, (image,), ["image"], ["features", "depth", "boundary", "corner"], paths["encoder"])
+        _export(enc, (image,), ["image"], ["features", "boundary", "corner"], paths["encoder"])
+        paths["depth"] = os.path.join(out, "depth.onnx")
+        _export(models["depth"], (image, 1.0 + 4.0 * torch.rand(1, 1, h, w)), ["image", "layout_depth"],
+                ["depth"], paths["depth"])
         if not models["config"]["synthesis"]["no_upsample"]:
             paths["upsample"] = os.path.join(out, "upsample.onnx")
             _export(models["upsample"], (torch.rand(1, c, h, w),), ["features"], ["upsampled"],

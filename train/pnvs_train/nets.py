@@ -4,7 +4,10 @@ All convolutions pad circularly in width (the panorama wraps at the seam; writte
 edge columns, which tract runs) and with zeros in height. Downsampling is a 4x4 stride-2
 convolution, upsampling nearest 2x followed by a 3x3 convolution.
 
-- `DepthNet` (G_D): U-Net, distance in metres (`exp` of the output).
+- `DepthNet` (G_D): U-Net over the image and the layout depth of the fitted room (drawn by
+  pnvs-core); it predicts a residual in log space over that prior, so walls, floor and ceiling
+  come out exact where the layout is right and the net only has to put furniture in front of
+  them (and correct the layout where it is off).
 - `LayoutNet` (G_L): LayoutNet-style encoder with a boundary decoder (B: wall-wall,
   ceiling-wall, floor-wall) and a corner decoder (C) that reads the boundary decoder's features.
 - `FeatureNet` (G_F): ResNet blocks; its output F_s starts with the image itself and a constant
@@ -90,19 +93,22 @@ class Decoder(nn.Module):
 
 
 class DepthNet(nn.Module):
-    """G_D: image (N, 3, H, W) in [0, 1] -> distance (N, 1, H, W), metres."""
+    """G_D: image (N, 3, H, W) in [0, 1] and layout depth (N, 1, H, W), metres -> distance
+    (N, 1, H, W), metres: `layout * exp(residual)`. The residual head starts at zero, so an
+    untrained G_D returns the layout depth."""
 
     def __init__(self, widths=(8, 16, 32, 64, 96)):
         super().__init__()
-        self.encoder = Encoder(3, widths)
+        self.encoder = Encoder(4, widths)
         self.decoder = Decoder(widths)
         self.head = Conv(widths[0], 1, act=False)
         nn.init.zeros_(self.head.conv.weight)
-        nn.init.constant_(self.head.conv.bias, 1.0)  # e^1 = 2.7 m, a typical room distance
+        nn.init.zeros_(self.head.conv.bias)
 
-    def forward(self, image):
-        x, _ = self.decoder(self.encoder(image))
-        return torch.exp(self.head(x).clamp(-4.0, 4.0))
+    def forward(self, image, layout_depth):
+        log_prior = torch.log(layout_depth.clamp(0.05, 100.0))
+        x, _ = self.decoder(self.encoder(torch.cat((image, log_prior - 1.0), dim=1)))
+        return torch.exp(log_prior + self.head(x).clamp(-3.0, 3.0))
 
 
 class LayoutNet(nn.Module):
@@ -228,15 +234,16 @@ class PatchDiscriminator(nn.Module):
 
 
 class Encoders(nn.Module):
-    """`encoder.onnx`: image (1, 3, H, W) -> features, depth, boundary, corner."""
+    """`encoder.onnx`: image (1, 3, H, W) -> features, boundary, corner (G_F and G_L: what does
+    not depend on the room)."""
 
-    def __init__(self, depth, layout, features):
+    def __init__(self, layout, features):
         super().__init__()
-        self.depth, self.layout, self.features = depth, layout, features
+        self.layout, self.features = layout, features
 
     def forward(self, image):
         b, c = self.layout(image)
-        return self.features(image), self.depth(image), b, c
+        return self.features(image), b, c
 
 
 def flops(module, *inputs):

@@ -1,9 +1,18 @@
 """Training, the paper's two-stage schedule.
 
-Stage `structure`: G_D and G_L, supervised by the rendered depth and the layout maps.
+Stage `structure`: G_D and G_L, supervised by the rendered depth and the layout maps. G_D
+refines a layout depth drawn by pnvs-core: per sample that of the true room, of a perturbed
+room or of the room fitted to G_L's maps (`choose_prior`), so it stays right when the layout is
+off.
 Stage `synthesis`: G_D and G_L frozen; G_F, the upsampling conv, G_S and the discriminator,
-trained with L1 + SSIM + adversarial + layout consistency (BCE of G_L on the synthesized view
-against the target layout maps drawn by pnvs-core).
+trained with L1 (weighted up in the holes of the splat) + SSIM + adversarial + layout
+consistency (BCE of G_L on the synthesized view against the target layout maps drawn by
+pnvs-core). The splat uses, per sample, the rendered depth or G_D's estimate
+(`--gt-depth-fraction`), so G_S sees both kinds of depth.
+
+`--init-onnx DIR` starts from the weights of an exported model (parameters are matched by name;
+a convolution that gained input channels keeps its old ones and starts the new ones at zero, one
+that lost some keeps the leading ones).
 
 Adam (0.9, 0.999), learning rate `--lr` dropped 10x after `--drop` of the budget; the budget is
 `--steps` or `--minutes`, whichever ends first. Checkpoints (`last.pt`, every `--save-every`
@@ -62,6 +71,10 @@ def arguments(argv=None):
     p.add_argument("--no-prior", action="store_true", help="ablation: G_S without the layout maps")
     p.add_argument("--no-consistency", action="store_true", help="ablation: no layout-consistency loss")
     p.add_argument("--gt-depth", action="store_true", help="splat with the rendered depth instead of G_D's")
+    p.add_argument("--gt-depth-fraction", type=float, default=0.5,
+                   help="fraction of samples splatted with the rendered depth (the rest: G_D's)")
+    p.add_argument("--w-holes", type=float, default=2.0, help="extra L1 weight in the splat's holes")
+    p.add_argument("--init-onnx", help="exported model folder to start from")
     p.add_argument("--w-ssim", type=float, default=1.0)
     p.add_argument("--w-adv", type=float, default=0.01)
     p.add_argument("--w-layout", type=float, default=0.1)
@@ -88,7 +101,8 @@ def trainable(args):
 
 def config(args):
     keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
-            "gt_depth", "w_ssim", "w_adv", "w_layout", "bf16")
+            "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
+            "seed", "init_onnx")
     return {k: getattr(args, k) for k in keys}
 
 
@@ -112,6 +126,7 @@ class Run:
         for name, keys in trainable(args):
             params = [p for k in keys for p in self.models[k].parameters()]
             self.optims[name] = torch.optim.Adam(params, lr=args.lr, betas=(0.9, 0.999))
+        self._depth_rng = torch.Generator().manual_seed(args.seed + 17)
         self.step = 0
         self.elapsed = 0.0
         self.history = []
@@ -122,10 +137,17 @@ class Run:
             for k in ("depth", "layout"):
                 self.models[k].load_state_dict(state["models"][k])
                 self.models[k].requires_grad_(False).eval()
+        if args.init_onnx and not (args.resume and os.path.exists(os.path.join(args.out, "last.pt"))):
+            init_from_onnx(self.models, args.init_onnx, args.stage)
         os.makedirs(args.out, exist_ok=True)
         self.path = os.path.join(args.out, "last.pt")
         if args.resume and os.path.exists(self.path):
             self.load(self.path)
+            if args.stage == "synthesis":
+                # The frozen networks are always the ones --structure names (a run may resume
+                # with a newer stage 1).
+                for k in ("depth", "layout"):
+                    self.models[k].load_state_dict(state["models"][k])
         self.wrapped = dict(self.models)
         if self.distributed:
             for _, keys in trainable(args):
@@ -172,12 +194,13 @@ class Run:
 
     def structure_step(self, batch):
         m = self.wrapped
-        # Target views are panoramas with depth and layout too: every other step trains on them.
+        # Target views are panoramas with layout too: every other step G_L trains on them.
         view = "target" if self.step % 2 and "target_depth" in batch else "source"
+        prior = choose_prior(batch, self.step)
         with self.autocast():
-            depth = m["depth"](batch[view])
+            depth = m["depth"](batch["source"], prior)
             b, c = m["layout"](batch[view], logits=True)
-        ld = losses.depth_loss(depth.float(), batch[f"{view}_depth"])
+        ld = losses.depth_loss(depth.float(), batch["source_depth"])
         ll = losses.layout_loss(b.float(), c.float(), batch[f"{view}_boundary"], batch[f"{view}_corner"])
         loss = ld + ll
         self.optims["g"].zero_grad(set_to_none=True)
@@ -191,11 +214,14 @@ class Run:
         h, w = a.size
         source = batch["source"]
         if depth is None:
-            if a.gt_depth:
-                depth = batch["source_depth"]
-            else:
+            depth = batch["source_depth"]
+            if not a.gt_depth:
                 with torch.no_grad():
-                    depth = self.models["depth"](source).float()
+                    estimate = self.models["depth"](source, choose_prior(batch, self.step)).float()
+                n = source.shape[0]
+                use_gt = (torch.rand(n, 1, 1, 1, generator=self._depth_rng) < a.gt_depth_fraction)
+                # Where the rendered depth has no reading (0), the estimate stands in.
+                depth = torch.where(use_gt.to(depth.device) & (depth > 0), depth, estimate)
         with self.autocast():
             fs = m["features"](source)
             if not a.no_upsample:
@@ -206,6 +232,7 @@ class Run:
         ft, _ = splat(fs, depth, batch["translation"], (h, w))
         with self.autocast():
             image = m["synthesis"](ft, batch["target_boundary"], batch["target_corner"])
+        self.last_coverage = ft[:, nets.PASSTHROUGH - 1:nets.PASSTHROUGH].detach()
         return image.float()
 
     def synthesis_step(self, batch):
@@ -221,7 +248,9 @@ class Run:
         ld.backward()
         self.optims["d"].step()
         # Generator.
-        l1 = (image - target).abs().mean()
+        # Holes of the splat (coverage near 0) weigh 1 + w_holes.
+        weight = 1.0 + a.w_holes * (1.0 - self.last_coverage.clamp(0.0, 1.0))
+        l1 = ((image - target).abs() * weight).mean() / weight.mean()
         lssim = 1.0 - losses.ssim(image, target)
         with self.autocast():
             adv = losses.hinge_g(m["discriminator"](torch.cat((image, bt, ct), 1)).float())
@@ -286,6 +315,66 @@ class Run:
         self.save()
         if self.distributed:
             dist.destroy_process_group()
+
+
+def choose_prior(batch, step):
+    """The layout depth G_D refines, per sample: the true room's (30 %), a perturbed room's
+    (40 %, or 60 % when the set has no fitted rooms), the room fitted to G_L's maps (30 %), or
+    rarely (5 %) a flat 2.5 m (what the pipeline uses when no room fits). Deterministic in the
+    step."""
+    true = batch["source_layout_depth"]
+    n = true.shape[0]
+    g = torch.Generator().manual_seed(1_000_003 * step + 7)
+    u = torch.rand(n, generator=g)
+    options = [true, batch.get("source_perturbed_depth", true)]
+    bounds = [0.3, 0.95 if "source_fitted_depth" not in batch else 0.65]
+    if "source_fitted_depth" in batch:
+        options.append(batch["source_fitted_depth"])
+        bounds.append(0.95)
+    out = torch.full_like(true, 2.5)
+    lo = 0.0
+    for option, hi in zip(options, bounds):
+        pick = ((u >= lo) & (u < hi)).view(n, 1, 1, 1).to(true.device)
+        valid = option > 0
+        out = torch.where(pick & valid, option, out)
+        out = torch.where(pick & ~valid, true, out)
+        lo = hi
+    return out
+
+
+def init_from_onnx(models, folder, stage):
+    """Copies the initializers of the exported ONNX files in `folder` into `models` by name.
+    A convolution whose input channels grew keeps the old ones and zeroes the new, one whose
+    input channels shrank (G_S without the layout inputs) keeps the leading ones; G_D's head
+    (its output's meaning changed from depth to a residual over the layout) is skipped."""
+    import onnx
+    from onnx import numpy_helper
+
+    weights = {}
+    for name in ("encoder", "upsample", "synth", "depth"):
+        path = os.path.join(folder, f"{name}.onnx")
+        if os.path.exists(path):
+            for t in onnx.load(path).graph.initializer:
+                key = f"{name}.{t.name}" if name in ("upsample", "depth") else t.name
+                weights[key] = torch.from_numpy(numpy_helper.to_array(t).copy())
+    copied = 0
+    for prefix, module in models.items():
+        for key, param in module.state_dict().items():
+            w = weights.get(f"{prefix}.{key}")
+            if w is None or (prefix == "depth" and key.startswith("head.")):
+                continue
+            with torch.no_grad():
+                if w.shape == param.shape:
+                    param.copy_(w)
+                elif w.dim() == 4 and w.shape[0] == param.shape[0] and w.shape[2:] == param.shape[2:]:
+                    # Input channels added (zero) or dropped (the leading ones kept).
+                    k = min(w.shape[1], param.shape[1])
+                    param.zero_()
+                    param[:, :k].copy_(w[:, :k])
+                else:
+                    continue
+            copied += 1
+    print(f"initialized {copied} tensors from {folder}")
 
 
 def write_log(folder, history):

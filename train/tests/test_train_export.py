@@ -55,12 +55,14 @@ def test_export_runs_in_tract_like_pytorch(runs, tmp_path):
     feats = torch.rand(1, c, 128, 256)
     b, cm = torch.rand(1, 3, 128, 256), torch.rand(1, 1, 128, 256)
     with torch.no_grad():
+        prior = 1.0 + 4.0 * torch.rand(1, 1, 128, 256)
         expected = {
-            "encoder": nets.Encoders(models["depth"], models["layout"], models["features"])(image),
+            "encoder": nets.Encoders(models["layout"], models["features"])(image),
+            "depth": (models["depth"](image, prior),),
             "upsample": (models["upsample"](feats),),
             "synth": (models["synthesis"](feats, b, cm),),
         }
-    inputs = {"encoder": [image], "upsample": [feats], "synth": [feats, b, cm]}
+    inputs = {"encoder": [image], "depth": [image, prior], "upsample": [feats], "synth": [feats, b, cm]}
     for name, path in paths.items():
         model = tract.onnx().load(path)
         for i, x in enumerate(inputs[name]):
@@ -102,3 +104,45 @@ def test_ablation_exports_keep_the_interface(runs, tmp_path):
     assert not meta["upsample"] and not meta["layout_prior"]
     model = tract.onnx().load(paths["synth"])
     assert model.input_count() == 3
+
+
+def test_untrained_depth_net_returns_the_layout_depth():
+    """G_D predicts a residual over its prior: with its zero-initialized head it is the prior."""
+    torch.manual_seed(0)
+    image, prior = torch.rand(2, 3, 32, 64), 0.5 + 5.0 * torch.rand(2, 1, 32, 64)
+    with torch.no_grad():
+        out = nets.DepthNet()(image, prior)
+    assert torch.allclose(out, prior, rtol=1e-5)
+
+
+def test_choose_prior_mixes_the_layout_depths(sample_sets):
+    from pnvs_train import data
+
+    items = data.PanoramaPairs(sample_sets, "train", (128, 256))
+    batch = torch.utils.data.default_collate([items[i] for i in range(len(items))][:8])
+    assert {"source_layout_depth", "source_perturbed_depth"} <= set(batch)
+    seen = set()
+    for step in range(40):
+        prior = train.choose_prior(batch, step)
+        for k in range(prior.shape[0]):
+            for name in ("source_layout_depth", "source_perturbed_depth"):
+                if torch.equal(prior[k], batch[name][k]):
+                    seen.add(name)
+            if torch.all(prior[k] == 2.5):
+                seen.add("flat")
+    assert seen == {"source_layout_depth", "source_perturbed_depth", "flat"}, seen
+
+
+def test_init_from_onnx_copies_matching_weights(runs, tmp_path):
+    structure, synthesis, _ = runs
+    models = export.load(os.path.join(structure, "last.pt"), os.path.join(synthesis, "last.pt"))
+    export.export(models, str(tmp_path), (128, 256))
+    fresh = {"depth": nets.DepthNet(), "layout": nets.LayoutNet(), "features": nets.FeatureNet(),
+             "upsample": nets.Upsample(), "synthesis": nets.SynthesisNet()}
+    train.init_from_onnx(fresh, str(tmp_path), "synthesis")
+    for name in ("layout", "features", "upsample", "synthesis"):
+        for key, value in models[name].state_dict().items():
+            assert torch.equal(fresh[name].state_dict()[key], value), f"{name}.{key}"
+    # G_D's head is left at zero: its meaning may differ from the exported model's.
+    assert torch.count_nonzero(fresh["depth"].head.conv.weight) == 0
+    assert torch.equal(fresh["depth"].encoder.stem.conv.weight, models["depth"].encoder.stem.conv.weight)

@@ -1,5 +1,6 @@
 //! Latency of the learned pipeline on the shipped networks (`models/`), natively, one thread:
-//! the encoder, and a whole synthesis (encoder, post-processing, upsampling, splat, layout maps,
+//! the encoder, G_D alone over a room's layout depth (what a layout edit costs), and a whole
+//! synthesis (encoder, post-processing, upsampling, splat, layout maps,
 //! synthesis network) with estimated depth and layout, on the real bedroom panorama.
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
@@ -23,6 +24,13 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group(format!("pipeline_{}x{h}", 2 * h));
     group.sample_size(10);
     group.bench_function("encoder", |b| b.iter(|| models.encode(&image).unwrap()));
+    let encoded = models.encode(&image).unwrap();
+    let room = pnvs_wasm::pipeline::fit_room(&encoded, height)
+        .expect("a room fits the bedroom")
+        .room;
+    group.bench_function("depth", |b| {
+        b.iter(|| models.estimate_depth(&encoded, Some(&room)).unwrap());
+    });
     group.bench_function("synthesize", |b| {
         b.iter(|| {
             models

@@ -1,9 +1,10 @@
 //! pnvs inference pipeline: the ONNX networks (run by tract) around the pnvs-core geometry.
 //!
 //! [`pipeline`] is the whole method of the paper for one source panorama and one camera
-//! translation: `encoder.onnx` (features, depth, boundary and corner maps) → layout
-//! post-processing and the room from the camera height (core) → `upsample.onnx` → splat (core) →
-//! the moved layout's maps (core) → `synth.onnx`. [`scene`] wraps it for one panorama seen from
+//! translation: `encoder.onnx` (features, boundary and corner maps) → layout post-processing and
+//! the room from the camera height (core) → the room's layout depth (core) → `depth.onnx` (the
+//! depth, a refinement of that layout depth) → `upsample.onnx` → splat (core) → the moved
+//! layout's maps (core) → `synth.onnx`. A corrected room re-runs only `depth.onnx`. [`scene`] wraps it for one panorama seen from
 //! many positions — what does not depend on the camera computed once, a geometric preview, and
 //! the full-resolution composite. The same code runs natively (tests, the CLI) and in the browser
 //! ([`web`]: the page's bindings, which compile everywhere and run in wasm32).

@@ -185,7 +185,8 @@ impl ModelInfo {
 /// Where the source depth comes from.
 #[derive(Clone, Copy, Debug)]
 pub enum DepthInput<'a> {
-    /// G_D's estimate.
+    /// G_D's estimate over the layout depth of the source room in use (the fitted or given one;
+    /// a flat [`FLAT_PRIOR_M`] when no room fits).
     Network,
     /// A given distance map on the network grid, metres (e.g. ground truth).
     Given(&'a [f32]),
@@ -205,13 +206,17 @@ pub enum LayoutInput<'a> {
     Room(&'a Room),
 }
 
-/// The encoder's outputs on the network grid.
+/// The distance prior G_D refines when no room is known, metres.
+pub const FLAT_PRIOR_M: f32 = 2.5;
+
+/// The encoder's outputs on the network grid (what does not depend on the room), with its
+/// input, which G_D reads again whenever the room changes.
 #[derive(Clone, Debug)]
 pub struct Encoded {
+    /// The panorama on the network grid, `3 × H × W`.
+    pub image: FeatureMap,
     /// `F_s`, `C × H × W`.
     pub features: FeatureMap,
-    /// `D_s`, metres, `1 × H × W`.
-    pub depth: FeatureMap,
     /// `B_s`, `3 × H × W`.
     pub boundary: FeatureMap,
     /// `C_s`, `1 × H × W`.
@@ -244,10 +249,11 @@ pub struct Synthesis {
     pub corner: FeatureMap,
 }
 
-/// The three networks, loaded and optimized for their fixed input size.
+/// The networks, loaded and optimized for their fixed input size.
 pub struct Models {
     info: ModelInfo,
     encoder: Plan,
+    depth: Plan,
     upsample: Option<Plan>,
     synth: Plan,
 }
@@ -356,7 +362,8 @@ fn output(
 }
 
 impl Models {
-    /// Loads the networks from their ONNX bytes; `upsample` must be given exactly when
+    /// Loads the networks from their ONNX bytes (`encoder.onnx`: G_F and G_L, `depth.onnx`:
+    /// G_D, `upsample.onnx`, `synth.onnx`: G_S); `upsample` must be given exactly when
     /// `info.upsample`.
     ///
     /// # Errors
@@ -365,6 +372,7 @@ impl Models {
     pub fn from_bytes(
         info: ModelInfo,
         encoder: &[u8],
+        depth: &[u8],
         upsample: Option<&[u8]>,
         synth: &[u8],
     ) -> Result<Self, PipelineError> {
@@ -380,6 +388,7 @@ impl Models {
         Ok(Self {
             info,
             encoder: load("encoder", encoder, &[vec![1, 3, h, w]])?,
+            depth: load("depth", depth, &[vec![1, 3, h, w], vec![1, 1, h, w]])?,
             upsample: upsample
                 .map(|bytes| load("upsample", bytes, &[vec![1, c, h, w]]))
                 .transpose()?,
@@ -391,8 +400,8 @@ impl Models {
         })
     }
 
-    /// Loads `encoder.onnx`, `upsample.onnx` (when the model has one), `synth.onnx` and
-    /// `model.json` from a folder.
+    /// Loads `encoder.onnx`, `depth.onnx`, `upsample.onnx` (when the model has one),
+    /// `synth.onnx` and `model.json` from a folder.
     ///
     /// # Errors
     /// A file that is missing or unreadable, or any error of [`Models::from_bytes`].
@@ -417,6 +426,7 @@ impl Models {
         Self::from_bytes(
             info,
             &read("encoder.onnx")?,
+            &read("depth.onnx")?,
             upsample.as_deref(),
             &read("synth.onnx")?,
         )
@@ -434,6 +444,7 @@ impl Models {
         Self::from_bytes(
             ModelInfo::parse(info)?,
             include_bytes!("../../models/encoder.onnx"),
+            include_bytes!("../../models/depth.onnx"),
             Some(include_bytes!("../../models/upsample.onnx")),
             include_bytes!("../../models/synth.onnx"),
         )
@@ -455,7 +466,7 @@ impl Models {
         crate::resize::fit(image, self.info.height)
     }
 
-    /// Runs `encoder.onnx` on a panorama on the network grid.
+    /// Runs `encoder.onnx` (G_F, G_L) on a panorama on the network grid.
     ///
     /// # Errors
     /// [`PipelineError::Input`] for an image of another size, [`PipelineError::Model`] when
@@ -465,18 +476,59 @@ impl Models {
         let w = 2 * h;
         self.check(image, 3, "the panorama")?;
         let out = run("encoder", &self.encoder, tvec![tensor(image.view())?])?;
-        if out.len() != 4 {
+        if out.len() != 3 {
             return Err(PipelineError::Model {
                 name: "encoder",
-                message: format!("{} outputs, expected 4", out.len()),
+                message: format!("{} outputs, expected 3", out.len()),
             });
         }
         Ok(Encoded {
+            image: image.clone(),
             features: output("encoder", &out[0], c, h, w)?,
-            depth: output("encoder", &out[1], 1, h, w)?,
-            boundary: output("encoder", &out[2], 3, h, w)?,
-            corner: output("encoder", &out[3], 1, h, w)?,
+            boundary: output("encoder", &out[1], 3, h, w)?,
+            corner: output("encoder", &out[2], 1, h, w)?,
         })
+    }
+
+    /// The layout depth of `room` on the network grid — G_D's prior — or a flat
+    /// [`FLAT_PRIOR_M`] without a room.
+    ///
+    /// # Errors
+    /// [`PipelineError::Geometry`] when the room cannot be drawn.
+    pub fn layout_depth(&self, room: Option<&Room>) -> Result<FeatureMap, PipelineError> {
+        let h = self.info.height;
+        let mut prior = FeatureMap::zeros(1, h, 2 * h)?;
+        match room {
+            Some(room) => room.layout_depth(prior.view_mut())?,
+            None => prior.as_mut_slice().fill(FLAT_PRIOR_M),
+        }
+        Ok(prior)
+    }
+
+    /// Runs `depth.onnx` (G_D): the source's distance map on the network grid, metres, refined
+    /// from the layout depth of `room` ([`Models::layout_depth`]). Cheap next to the encoder, so
+    /// a corrected room only re-runs this.
+    ///
+    /// # Errors
+    /// [`PipelineError::Model`] when tract fails or the output is not finite.
+    pub fn estimate_depth(
+        &self,
+        encoded: &Encoded,
+        room: Option<&Room>,
+    ) -> Result<FeatureMap, PipelineError> {
+        let h = self.info.height;
+        self.check(&encoded.image, 3, "the panorama")?;
+        let prior = self.layout_depth(room)?;
+        let out = run(
+            "depth",
+            &self.depth,
+            tvec![tensor(encoded.image.view())?, tensor(prior.view())?],
+        )?;
+        let first = out.first().ok_or(PipelineError::Model {
+            name: "depth",
+            message: "no output".into(),
+        })?;
+        output("depth", first, 1, h, 2 * h)
     }
 
     fn check(&self, map: &FeatureMap, channels: usize, what: &str) -> Result<(), PipelineError> {
@@ -522,34 +574,34 @@ impl Models {
         depth: DepthInput<'_>,
         layout: LayoutInput<'_>,
     ) -> Result<Synthesis, PipelineError> {
+        let source = Self::source_layout(encoded, layout)?;
+        let estimated;
+        let depth = match depth {
+            DepthInput::Network => {
+                estimated = self.estimate_depth(encoded, source.room.as_ref())?;
+                estimated.as_slice()
+            }
+            DepthInput::Given(d) => d,
+        };
         let prepared = self.prepare(encoded, depth)?;
-        self.synthesize_prepared(encoded, &prepared, translation, layout)
+        self.synthesize_with(&prepared, translation, source)
     }
 
-    /// What the splat takes from one source whatever the camera: the features and the depth,
-    /// both 2× upsampled when the model has `upsample.onnx`.
+    /// What the splat takes from one source whatever the camera: the features and the depth
+    /// (`H × W` metres on the network grid), both 2× upsampled when the model has
+    /// `upsample.onnx`.
     ///
     /// # Errors
     /// A depth map of the wrong size, or a network failure.
-    pub fn prepare(
-        &self,
-        encoded: &Encoded,
-        depth: DepthInput<'_>,
-    ) -> Result<Prepared, PipelineError> {
+    pub fn prepare(&self, encoded: &Encoded, depth: &[f32]) -> Result<Prepared, PipelineError> {
         let (h, c) = (self.info.height, self.info.channels);
         let w = 2 * h;
-        let depth = match depth {
-            DepthInput::Network => encoded.depth.as_slice(),
-            DepthInput::Given(d) => {
-                if d.len() != h * w {
-                    return Err(PipelineError::Input(format!(
-                        "the depth map has {} values, the networks take {h}×{w}",
-                        d.len()
-                    )));
-                }
-                d
-            }
-        };
+        if depth.len() != h * w {
+            return Err(PipelineError::Input(format!(
+                "the depth map has {} values, the networks take {h}×{w}",
+                depth.len()
+            )));
+        }
         let (features, depth) = match &self.upsample {
             Some(plan) => {
                 let out = run("upsample", plan, tvec![tensor(encoded.features.view())?])?;
@@ -567,45 +619,40 @@ impl Models {
         Ok(Prepared { features, depth })
     }
 
-    /// The source room a layout input gives and the same room seen from the moved camera.
-    fn rooms(
+    /// The source room a layout input gives (fitted with the camera height, or given).
+    fn source_layout(
         encoded: &Encoded,
-        translation: DVec3,
         layout: LayoutInput<'_>,
-    ) -> Result<Rooms, PipelineError> {
-        let leaves = |room: &Room| move_in(room, translation);
-        let fit = |height| fit_room(encoded, height);
+    ) -> Result<SourceLayout, PipelineError> {
         Ok(match layout {
             LayoutInput::Network(height) => {
-                let fitted = fit(height)?;
-                Rooms {
-                    moved: Some(leaves(&fitted.room)?),
+                let fitted = fit_room(encoded, height)?;
+                SourceLayout {
                     room: Some(fitted.room.clone()),
                     fitted: Some(fitted),
-                    layout_error: None,
+                    error: None,
+                    strict: true,
                 }
             }
-            LayoutInput::NetworkIfFits(height) => {
-                match fit(height).and_then(|f| Ok((leaves(&f.room)?, f))) {
-                    Ok((moved, fitted)) => Rooms {
-                        moved: Some(moved),
-                        room: Some(fitted.room.clone()),
-                        fitted: Some(fitted),
-                        layout_error: None,
-                    },
-                    Err(e) => Rooms {
-                        moved: None,
-                        room: None,
-                        fitted: None,
-                        layout_error: Some(e),
-                    },
-                }
-            }
-            LayoutInput::Room(room) => Rooms {
-                moved: Some(leaves(room)?),
+            LayoutInput::NetworkIfFits(height) => match fit_room(encoded, height) {
+                Ok(fitted) => SourceLayout {
+                    room: Some(fitted.room.clone()),
+                    fitted: Some(fitted),
+                    error: None,
+                    strict: false,
+                },
+                Err(e) => SourceLayout {
+                    room: None,
+                    fitted: None,
+                    error: Some(e),
+                    strict: false,
+                },
+            },
+            LayoutInput::Room(room) => SourceLayout {
                 room: Some(room.clone()),
                 fitted: None,
-                layout_error: None,
+                error: None,
+                strict: true,
             },
         })
     }
@@ -621,14 +668,36 @@ impl Models {
         translation: DVec3,
         layout: LayoutInput<'_>,
     ) -> Result<Synthesis, PipelineError> {
+        let source = Self::source_layout(encoded, layout)?;
+        self.synthesize_with(prepared, translation, source)
+    }
+
+    fn synthesize_with(
+        &self,
+        prepared: &Prepared,
+        translation: DVec3,
+        source: SourceLayout,
+    ) -> Result<Synthesis, PipelineError> {
         let (h, c) = (self.info.height, self.info.channels);
         let w = 2 * h;
-        let Rooms {
-            room,
-            moved,
-            fitted,
-            layout_error,
-        } = Self::rooms(encoded, translation, layout)?;
+        let SourceLayout {
+            mut room,
+            mut fitted,
+            error: mut layout_error,
+            strict,
+        } = source;
+        let moved = match room.as_ref().map(|r| move_in(r, translation)) {
+            Some(Ok(moved)) => Some(moved),
+            Some(Err(e)) if strict => return Err(e),
+            Some(Err(e)) => {
+                // The estimate is too small for a move known to stay in the real room.
+                room = None;
+                fitted = None;
+                layout_error = Some(e);
+                None
+            }
+            None => None,
+        };
         let mut boundary = FeatureMap::zeros(3, h, w)?;
         let mut corner = FeatureMap::zeros(1, h, w)?;
         if let Some(moved) = &moved {
@@ -724,9 +793,11 @@ pub struct Prepared {
     pub depth: Vec<f32>,
 }
 
-struct Rooms {
+/// The source room of a [`LayoutInput`], before any move.
+struct SourceLayout {
     room: Option<Room>,
-    moved: Option<Room>,
     fitted: Option<FittedLayout>,
-    layout_error: Option<PipelineError>,
+    error: Option<PipelineError>,
+    /// A move out of the room is an error (otherwise the layout is dropped).
+    strict: bool,
 }

@@ -2,9 +2,11 @@
 //! `pnvs synthesize` run.
 //!
 //! Once per panorama ([`Scene::new`]): fit it to the networks' grid, run the encoder, fit the
-//! layout (or take the given one), and cache everything that does not depend on the camera — the
-//! 2× upsampled features and depth of the splat, the source at the output and preview sizes with
-//! their depth. Per camera position:
+//! layout (or take the given one), estimate the depth over the room's layout depth, and cache
+//! everything that does not depend on the camera — the 2× upsampled features and depth of the
+//! splat, the source at the output and preview sizes with their depth. A corrected room
+//! ([`Scene::set_points`]) re-runs only the depth network and what follows from the depth. Per
+//! camera position:
 //!
 //! - [`Scene::preview`]: the geometric splat at [`PREVIEW_HEIGHT`] (the source at that size, one
 //!   point per pixel) with push–pull filling, fast enough to follow a drag;
@@ -29,7 +31,7 @@ use pnvs_core::{
 use crate::fill::push_pull;
 use crate::pipeline::{check_panorama, fit_room, move_in};
 use crate::resize::{fit, fit_depth, upsample_bilinear};
-use crate::{DepthInput, Encoded, LayoutInput, Models, PipelineError, Prepared, Synthesis};
+use crate::{Encoded, LayoutInput, Models, PipelineError, Prepared, Synthesis};
 
 /// Largest output height of [`Scene::view`] (2048 × 1024).
 pub const MAX_OUTPUT_HEIGHT: usize = 1024;
@@ -63,6 +65,10 @@ pub struct Scene {
     room: Room,
     points: Vec<DVec2>,
     fitted: Option<FittedLayout>,
+    /// The source's distance map, metres (given, or G_D's on the network grid).
+    depth: FeatureMap,
+    /// Whether `depth` was given (it then does not change with the room).
+    depth_given: bool,
 }
 
 /// [`Scene::preview`]'s result, `PREVIEW_HEIGHT × 2·PREVIEW_HEIGHT`.
@@ -329,13 +335,6 @@ impl Scene {
         check_panorama(image)?;
         let full = fit(image, image.height().min(MAX_OUTPUT_HEIGHT))?;
         let out_h = full.height();
-        let net_h = models.info().height;
-        let depth = match depth {
-            Some(d) => d.clone(),
-            None => encoded.depth.clone(),
-        };
-        let net_depth = fit_depth(&depth, net_h)?;
-        let prepared = models.prepare(&encoded, DepthInput::Given(net_depth.as_slice()))?;
         let (room, points, fitted) = match layout {
             SceneLayout::Points(given) => {
                 let scale = out_h as f64 / image.height() as f64;
@@ -353,6 +352,12 @@ impl Scene {
                 )
             }
         };
+        let (depth, depth_given) = match depth {
+            Some(d) => (d.clone(), true),
+            None => (models.estimate_depth(&encoded, Some(&room))?, false),
+        };
+        let net_depth = fit_depth(&depth, models.info().height)?;
+        let prepared = models.prepare(&encoded, net_depth.as_slice())?;
         // The preview splats the source at its own size, one point per pixel (a quarter of the
         // full view's 2× upsampled points): push–pull closes the cracks that leaves.
         let preview_source = fit(&full, PREVIEW_HEIGHT)?;
@@ -368,7 +373,30 @@ impl Scene {
             room,
             points,
             fitted,
+            depth,
+            depth_given,
         })
+    }
+
+    /// Re-runs G_D over the current room's layout depth (the encoder's outputs stay) and
+    /// everything the splats take from the depth.
+    fn refresh_depth(&mut self, models: &Models) -> Result<(), PipelineError> {
+        if self.depth_given {
+            return Ok(());
+        }
+        let depth = models.estimate_depth(&self.encoded, Some(&self.room))?;
+        self.prepared = models.prepare(&self.encoded, depth.as_slice())?;
+        self.preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
+        self.full_source = FullSource::new(&self.full, &depth)?;
+        self.depth = depth;
+        Ok(())
+    }
+
+    /// The source's distance map, metres: the given one, or G_D's on the network grid over the
+    /// current room.
+    #[must_use]
+    pub fn depth(&self) -> &FeatureMap {
+        &self.depth
     }
 
     /// The output grid (the source's resolution, at most [`MAX_OUTPUT_HEIGHT`] rows).
@@ -416,13 +444,19 @@ impl Scene {
     }
 
     /// Replaces the room with the one `points` (on the output grid, file order) describe — a
-    /// corrected layout; the scene is unchanged when they describe none.
+    /// corrected layout — and re-estimates the depth over it (G_D only: the encoder's outputs
+    /// do not depend on the room); the scene is unchanged when they describe none.
     ///
     /// # Errors
     /// [`PipelineError::Geometry`] with the core's reason when the points are not a room around
-    /// the camera.
-    pub fn set_points(&mut self, points: &[DVec2]) -> Result<(), PipelineError> {
-        self.room = room_from(self.grid()?, points, self.height)?;
+    /// the camera; a network failure.
+    pub fn set_points(&mut self, models: &Models, points: &[DVec2]) -> Result<(), PipelineError> {
+        let room = room_from(self.grid()?, points, self.height)?;
+        let previous = std::mem::replace(&mut self.room, room);
+        if let Err(e) = self.refresh_depth(models) {
+            self.room = previous;
+            return Err(e);
+        }
         self.points = points.to_vec();
         self.fitted = None;
         Ok(())

@@ -24,7 +24,7 @@ fn js(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
 }
 
-/// The three networks, loaded.
+/// The networks, loaded.
 #[wasm_bindgen]
 pub struct Pipeline {
     models: Rc<Models>,
@@ -32,8 +32,8 @@ pub struct Pipeline {
 
 #[wasm_bindgen]
 impl Pipeline {
-    /// Loads the networks from the bytes of `model.json`, `encoder.onnx`, `upsample.onnx`
-    /// (when the model has one) and `synth.onnx`.
+    /// Loads the networks from the bytes of `model.json`, `encoder.onnx`, `depth.onnx`,
+    /// `upsample.onnx` (when the model has one) and `synth.onnx`.
     ///
     /// # Errors
     /// The pipeline's message when a file is not what the model description says.
@@ -41,11 +41,13 @@ impl Pipeline {
     pub fn new(
         model_json: &str,
         encoder: &[u8],
+        depth: &[u8],
         upsample: Option<Vec<u8>>,
         synth: &[u8],
     ) -> Result<Pipeline, JsError> {
         let info = ModelInfo::parse(model_json).map_err(js)?;
-        let models = Models::from_bytes(info, encoder, upsample.as_deref(), synth).map_err(js)?;
+        let models =
+            Models::from_bytes(info, encoder, depth, upsample.as_deref(), synth).map_err(js)?;
         Ok(Self {
             models: Rc::new(models),
         })
@@ -199,7 +201,8 @@ impl Panorama {
         self.scene.room().ceiling_z()
     }
 
-    /// Replaces the room by the one the corner points (as [`Panorama::points`]) describe.
+    /// Replaces the room by the one the corner points (as [`Panorama::points`]) describe and
+    /// re-estimates the depth over it (G_D only).
     ///
     /// # Errors
     /// Why the points are not a room around the camera; the room is then unchanged.
@@ -213,8 +216,11 @@ impl Panorama {
             .map(|p| DVec2::new(p[0], p[1]))
             .collect();
         self.scene
-            .set_points(&points)
-            .map_err(|e| js(format!("not a room around the camera: {e}")))
+            .set_points(&self.models, &points)
+            .map_err(|e| match e {
+                PipelineError::Geometry(e) => js(format!("not a room around the camera: {e}")),
+                e => js(e),
+            })
     }
 
     /// The current layout as HorizonNet JSON for the output grid.

@@ -16,7 +16,7 @@ before(async () => {
   wasm = await import(path.join(SITE, 'pkg/pnvs_wasm.js'));
   await wasm.default({ module_or_path: read('pkg/pnvs_wasm_bg.wasm') });
   const json = new TextDecoder().decode(read('models/model.json'));
-  pipeline = new wasm.Pipeline(json, read('models/encoder.onnx'), read('models/upsample.onnx'), read('models/synth.onnx'));
+  pipeline = new wasm.Pipeline(json, read('models/encoder.onnx'), read('models/depth.onnx'), read('models/upsample.onnx'), read('models/synth.onnx'));
   // A plain grey 2:1 panorama with a box room drawn as layout.txt.
   const [w, h] = [512, 256];
   const rgba = new Uint8Array(w * h * 4).fill(128);
@@ -28,9 +28,9 @@ const throwsWith = (f, pattern) => assert.throws(f, (e) => e instanceof Error &&
 
 test('the networks and their description are checked', () => {
   const json = new TextDecoder().decode(read('models/model.json'));
-  throwsWith(() => new wasm.Pipeline('{', read('models/encoder.onnx'), read('models/upsample.onnx'), read('models/synth.onnx')), /model\.json/);
-  throwsWith(() => new wasm.Pipeline(json, new Uint8Array([1, 2, 3]), read('models/upsample.onnx'), read('models/synth.onnx')), /encoder\.onnx/);
-  throwsWith(() => new wasm.Pipeline(json, read('models/encoder.onnx'), undefined, read('models/synth.onnx')), /upsample/);
+  throwsWith(() => new wasm.Pipeline('{', read('models/encoder.onnx'), read('models/depth.onnx'), read('models/upsample.onnx'), read('models/synth.onnx')), /model\.json/);
+  throwsWith(() => new wasm.Pipeline(json, new Uint8Array([1, 2, 3]), read('models/depth.onnx'), read('models/upsample.onnx'), read('models/synth.onnx')), /encoder\.onnx/);
+  throwsWith(() => new wasm.Pipeline(json, read('models/encoder.onnx'), read('models/depth.onnx'), undefined, read('models/synth.onnx')), /upsample/);
   assert.equal(pipeline.networkHeight, 128);
 });
 
@@ -64,4 +64,21 @@ test('a move out of the room says the room extent; one inside renders', () => {
   const view = panorama.view(0.2, 0.1, 0);
   assert.equal(view.depth().length, 512 * 256);
   assert.equal(view.layout().length, 2 * 512);
+});
+
+test('a corrected room re-estimates the depth over its layout', () => {
+  const before = panorama.view(0.2, 0.1, 0).depth();
+  const points = panorama.points();
+  const wider = Float64Array.from(points);
+  // Pull the first corner's column (ceiling and floor point) 20 px to the left.
+  wider[0] -= 20;
+  wider[2] -= 20;
+  panorama.setPoints(wider);
+  const after = panorama.view(0.2, 0.1, 0).depth();
+  let changed = 0;
+  for (let k = 0; k < before.length; k += 1) if (Math.abs(before[k] - after[k]) > 0.01) changed += 1;
+  assert.ok(changed > before.length / 50, `${changed} of ${before.length} depth pixels changed`);
+  panorama.setPoints(points);
+  const back = panorama.view(0.2, 0.1, 0).depth();
+  assert.deepEqual(Array.from(back), Array.from(before), 'the original room gives the original depth');
 });

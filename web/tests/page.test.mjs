@@ -145,6 +145,10 @@ test('dragging a layout corner changes the room and the view follows', async () 
   assert.ok(Math.abs(after.points[2] - info.points[2] - 12) < 1, `corner u ${info.points[2]} → ${after.points[2]}`);
   assert.equal(after.points[0], after.points[2], 'the ceiling point follows its floor point');
   assert.notDeepEqual(after.plan, info.plan);
+  // Only the depth network re-ran, over the new room's layout depth.
+  const depthRuns = await page.evaluate(() => window.pnvs.timings.depth.length);
+  assert.ok(depthRuns >= 1, 'the depth was re-estimated');
+  assert.match(await page.textContent('#source-info'), /depth network re-ran over the new room in \d+ ms/);
   assert.equal(await errorCount(), 0);
   await shot('5-corner');
 });
