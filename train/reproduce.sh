@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Reproduces the shipped models (models/) and their evaluation, stage by stage:
 #   bash train/reproduce.sh data | init | structure | synthesis | ablation | export | eval
+# and `continue` to train the shipped model further from its committed checkpoints.
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -37,9 +38,9 @@ init)
     --init-onnx "$work/init" --steps 1 --lr 1e-12 --threads "$threads"
   ;;
 structure)
-  # Stage 1, G_D (over the layout depth) and G_L, from the warm start: 32 min of step time.
+  # Stage 1, G_D (over the layout depth) and G_L, from the warm start: 26 min of step time.
   train structure --data "$work/train/easy" "$work/train/hard" --out "$work/runs/structure" \
-    --init-onnx "$work/init" --minutes 32 --lr 3e-4 --drop 0.8 --threads "$threads" \
+    --init-onnx "$work/init" --minutes 26 --lr 3e-4 --drop 0.8 --threads "$threads" \
     --save-every 100 --resume
   ;;
 synthesis)
@@ -48,24 +49,27 @@ synthesis)
   # the trained stage 1.
   data=(--data "$work/train/easy" "$work/train/hard")
   train synthesis "${data[@]}" --out "$work/runs/full" --structure "$work/runs/s0/last.pt" \
-    --init-onnx "$work/init" --minutes 34 --lr 3e-4 --drop 0.9 --threads "$threads" \
+    --init-onnx "$work/init" --minutes 26 --lr 3e-4 --drop 0.9 --threads "$threads" \
     --save-every 50 --resume
+  rm -rf "$work/runs/full-a" && cp -r "$work/runs/full" "$work/runs/full-a"  # for the ablation
   train synthesis "${data[@]}" --out "$work/runs/full" --structure "$work/runs/structure/last.pt" \
-    --minutes "${MINUTES_2:-56}" --lr 3e-4 --drop 0.75 --threads "$threads" \
+    --minutes "${MINUTES_2:-38}" --lr 3e-4 --drop 0.85 --threads "$threads" \
     --save-every 50 --resume
   ;;
 ablation)
-  # The layout-prior ablation: G_S with and without B_t, C_t, two seeds each, the same budget,
-  # from scratch over the trained stage 1.
-  steps=${STEPS:-200}
+  # The layout-prior ablation: the first part of stage 2 (exported over the trained stage 1)
+  # fine-tuned with and without B_t, C_t (without them G_S's first convolution keeps its other
+  # input channels), two seeds each, the same steps. Run beside the second part of synthesis.
+  (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
+    --synthesis "$work/runs/full-a/last.pt" --out "$work/models/phase-a")
   for seed in 1 2; do
     for variant in prior no-prior; do
       flags=(--seed "$seed")
       [ "$variant" = prior ] || flags+=(--no-prior)
       train synthesis --data "$work/train/easy" "$work/train/hard" \
         --out "$work/runs/$variant-$seed" --structure "$work/runs/structure/last.pt" \
-        --steps "$steps" --lr 4e-4 --drop 0.8 --threads "$threads" --save-every 50 \
-        "${flags[@]}"
+        --init-onnx "$work/models/phase-a" --steps "${STEPS:-60}" --lr 3e-4 --drop 0.8 \
+        --threads "$threads" --save-every 30 "${flags[@]}"
     done
   done
   ;;
@@ -87,7 +91,7 @@ eval)
     --methods geometry,geometry-fill,layout-fill,pnvs,pnvs-gt-depth,pnvs-gt-depth-layout,pnvs-full,pnvs-gt-depth-full
   for seed in 1 2; do
     for variant in prior no-prior; do
-      "$pnvs" eval "${data[@]}" --methods pnvs-full,pnvs-gt-depth-full \
+      "$pnvs" eval "${data[@]}" --methods pnvs-gt-depth,pnvs-full \
         --models "$work/models/$variant-$seed" --tag="-$variant-$seed" \
         --csv "$work/eval_$variant-$seed.csv"
     done
@@ -97,8 +101,21 @@ eval)
   "$pnvs" eval-reference --image ../shared/fixtures/real/bedroom_aligned.png \
     --layout ../shared/fixtures/real/bedroom_aligned.layout.json --camera-height 1.6
   ;;
+continue)
+  # Continues the shipped runs from the checkpoints committed in models/checkpoints (they resume
+  # exactly: weights, optimizer state, step, step time, loss history): stage 2 to MINUTES of step
+  # time in all (the shipped run stopped at 38), then export into models/.
+  mkdir -p "$work/runs/structure" "$work/runs/full"
+  cp models/checkpoints/structure.pt "$work/runs/structure/last.pt"
+  cp models/checkpoints/synthesis.pt "$work/runs/full/last.pt"
+  train synthesis --data "$work/train/easy" "$work/train/hard" --out "$work/runs/full" \
+    --structure "$work/runs/structure/last.pt" --minutes "${MINUTES:-120}" --lr 3e-4 \
+    --drop 0.85 --threads "$threads" --save-every 50 --resume
+  (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
+    --synthesis "$work/runs/full/last.pt" --out "$PWD/../models")
+  ;;
 *)
-  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval" >&2
+  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval|continue" >&2
   exit 2
   ;;
 esac
