@@ -104,15 +104,17 @@ eval)
 continue)
   # Continues the shipped runs from the checkpoints committed in models/checkpoints (they resume
   # exactly: weights, optimizer state, step, step time, loss history): stage 2 to MINUTES of step
-  # time in all (the shipped run stopped at 38), then export into models/.
+  # time in all, in bfloat16 autocast with BF16=1 (where the CPU has bf16 hardware), then export
+  # into models/ and copy the checkpoint back for the next continuation.
   mkdir -p "$work/runs/structure" "$work/runs/full"
   cp models/checkpoints/structure.pt "$work/runs/structure/last.pt"
   cp models/checkpoints/synthesis.pt "$work/runs/full/last.pt"
   train synthesis --data "$work/train/easy" "$work/train/hard" --out "$work/runs/full" \
     --structure "$work/runs/structure/last.pt" --minutes "${MINUTES:-120}" --lr 3e-4 \
-    --drop 0.85 --threads "$threads" --save-every 50 --resume
+    --drop 0.85 --threads "$threads" --save-every 50 --resume ${BF16:+--bf16}
   (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
     --synthesis "$work/runs/full/last.pt" --out "$PWD/../models")
+  cp "$work/runs/full/last.pt" models/checkpoints/synthesis.pt
   ;;
 *)
   echo "usage: $0 data|init|structure|synthesis|ablation|export|eval|continue" >&2

@@ -61,6 +61,26 @@ enum Command {
     /// panorama with a hand-made layout): corner error, 3D IoU, and G_D against the reference
     /// layout depth on the upper half of the image.
     EvalReference(EvalReferenceArgs),
+    /// Time the hot paths (memory copy, splat, layout maps, each network) and write their inputs
+    /// and outputs as NumPy files for `scripts/bench.py`, which runs reference implementations
+    /// on them and prints the comparison.
+    Bench(BenchArgs),
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// Folder for the arrays and `pnvs.json`.
+    #[arg(long)]
+    out: PathBuf,
+    /// Timed runs per figure (the median is reported).
+    #[arg(long, default_value_t = 10)]
+    runs: usize,
+    /// Panorama the networks run on.
+    #[arg(long, default_value = "web/examples/bedroom.png")]
+    panorama: PathBuf,
+    /// Networks folder [default: the trained networks built into pnvs].
+    #[arg(long)]
+    models: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -81,12 +101,14 @@ struct EvalReferenceArgs {
 
 #[derive(clap::Args)]
 struct SynthesizeArgs {
-    /// Source panorama (PNG/JPEG, any 2:1 size).
+    /// Source panorama (PNG/JPEG, any 2:1 size); or a folder of them, or a PNVS split (its
+    /// source_image/), for a batch.
     #[arg(long)]
     image: PathBuf,
-    /// Camera translation X,Y,Z in metres (X right, Y forward, Z up).
-    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
-    translation: DVec3,
+    /// Camera translation X,Y,Z in metres (X right, Y forward, Z up); repeat for several views
+    /// of each panorama (a batch).
+    #[arg(long, required = true, value_parser = parse_vec3, allow_hyphen_values = true)]
+    translation: Vec<DVec3>,
     /// Layout file (layout.txt or HorizonNet JSON); default: estimated by the networks.
     #[arg(long)]
     layout: Option<PathBuf>,
@@ -102,13 +124,25 @@ struct SynthesizeArgs {
     /// networks' 256×128.
     #[arg(long)]
     full_resolution: bool,
-    /// Output image.
+    /// Output image; for a batch the output folder (OUT/{stem}_x{X}_y{Y}_z{Z}.png; views already
+    /// there are skipped, so a stopped batch resumes).
     #[arg(short, long)]
     out: PathBuf,
     /// Also synthesize back at the source (OUT's stem + `_back.png`) and report the PSNR over
     /// the pixels visible both ways.
     #[arg(long)]
     cycle: bool,
+    /// Batch: synthesize only shard K of M (panoramas i, in name order, with i mod M = K − 1),
+    /// e.g. 2/4 — for array jobs of a batch scheduler.
+    #[arg(long, default_value = "1/1", value_parser = parse_shard)]
+    shard: (usize, usize),
+    /// Batch: stop at the first panorama or view that fails instead of reporting it and going
+    /// on.
+    #[arg(long)]
+    strict: bool,
+    /// Batch: panoramas synthesized at once [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -631,6 +665,9 @@ fn run_eval(args: EvalArgs) -> Result<()> {
 
 fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
     use pnvs_wasm::{DepthInput, LayoutInput, Scene, SceneLayout};
+    if args.image.is_dir() || args.translation.len() > 1 {
+        return run_batch(args);
+    }
     let models = load_models(args.models.as_deref())?;
     let full = image_io::read_panorama(&args.image)?;
     let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
@@ -659,7 +696,7 @@ fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
             path,
         )
     };
-    let t = args.translation;
+    let t = args.translation[0];
     if args.cycle {
         let image = models.fit_image(&full)?;
         let c = pnvs_cli::cycle::cycle(
@@ -698,6 +735,58 @@ fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
         started.elapsed().as_secs_f64(),
         args.out.display()
     );
+    Ok(())
+}
+
+fn run_batch(args: SynthesizeArgs) -> Result<()> {
+    use pnvs_cli::batch::{self, BatchSpec};
+    anyhow::ensure!(
+        args.layout.is_none() && !args.cycle,
+        "--layout and --cycle take one panorama and one translation; a batch estimates each \
+         panorama's layout"
+    );
+    let spec = BatchSpec {
+        inputs: batch::list_inputs(&args.image)?,
+        translations: args.translation,
+        out: args.out,
+        shard: args.shard,
+        strict: args.strict,
+        full_resolution: args.full_resolution,
+        camera_height: CameraHeight::new(args.camera_height).context("--camera-height")?,
+        threads: threads(args.threads),
+    };
+    let models = load_models(args.models.as_deref())?;
+    let report = batch::run(&spec, &models)?;
+    for (path, error) in &report.failed {
+        eprintln!("failed: {}: {error}", path.display());
+    }
+    println!(
+        "{} panoramas: wrote {} views in {:.1} s ({:.2} views/s), {} already there: {}",
+        report.panoramas,
+        report.written,
+        report.seconds,
+        report.views_per_second(),
+        report.existing,
+        spec.out.display()
+    );
+    anyhow::ensure!(
+        report.failed.is_empty(),
+        "{} failures (listed above); the other views are written",
+        report.failed.len()
+    );
+    Ok(())
+}
+
+fn run_bench(args: BenchArgs) -> Result<()> {
+    let models = load_models(args.models.as_deref())?;
+    let table = pnvs_cli::bench::run(&pnvs_cli::bench::BenchSpec {
+        out: args.out.clone(),
+        runs: args.runs,
+        models: &models,
+        panorama: args.panorama,
+    })?;
+    print!("{table}");
+    println!("figures and arrays: {}", args.out.display());
     Ok(())
 }
 
@@ -826,5 +915,6 @@ fn main() -> Result<()> {
         Command::EvalReference(args) => run_eval_reference(args),
         Command::Synthesize(args) => run_synthesize(args),
         Command::EvalStructure(args) => run_eval_structure(args),
+        Command::Bench(args) => run_bench(args),
     }
 }

@@ -95,3 +95,157 @@ fn a_move_out_of_the_room_fails_with_its_extent() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("300×100"));
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn a_batch_writes_every_view_resumes_skips_bad_files_and_shards() {
+    let dir = scratch("batch");
+    let input = dir.join("in");
+    std::fs::create_dir_all(&input).unwrap();
+    let small = |name: &str| {
+        image::open(fixture())
+            .unwrap()
+            .resize_exact(512, 256, image::imageops::FilterType::Triangle)
+            .save(input.join(name))
+            .unwrap();
+    };
+    small("a.png");
+    small("b.jpg");
+    std::fs::write(input.join("broken.png"), b"not a png").unwrap();
+    std::fs::write(input.join("notes.txt"), b"not a panorama").unwrap();
+    let batch = |extra: &[&str]| {
+        let mut args = vec![
+            "synthesize",
+            "--image",
+            "in",
+            "--translation",
+            "0.3,0,0",
+            "--translation",
+            "-0.2,0.1,0",
+            "--translation",
+            "9,0,0",
+            "-o",
+            "out",
+        ];
+        args.extend(extra);
+        pnvs(&dir, &args)
+    };
+    let out = batch(&["--threads", "2"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    // The broken file and the move out of the room fail, are named, and the run exits non-zero
+    // after writing the rest.
+    assert!(!out.status.success());
+    assert!(stderr.contains("broken.png"), "{stderr}");
+    assert!(stderr.contains("moved by (9, 0, 0) m"), "{stderr}");
+    assert!(stderr.contains("3 failures"), "{stderr}");
+    let names = [
+        "a_x0.30_y0.00_z0.00.png",
+        "a_x-0.20_y0.10_z0.00.png",
+        "b_x0.30_y0.00_z0.00.png",
+        "b_x-0.20_y0.10_z0.00.png",
+    ];
+    let out_dir = dir.join("out");
+    for name in names {
+        assert_eq!(
+            image::image_dimensions(out_dir.join(name)).unwrap(),
+            (256, 128),
+            "{name}"
+        );
+    }
+    let mut listed: Vec<String> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    listed.sort();
+    assert_eq!(
+        listed.len(),
+        4,
+        "only complete views, no temporary files: {listed:?}"
+    );
+
+    // A rerun skips what exists (a removed view is written again).
+    std::fs::remove_file(out_dir.join(names[3])).unwrap();
+    let before = std::fs::metadata(out_dir.join(names[0]))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let out = batch(&[]);
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("wrote 1 views"),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("3 already there"));
+    assert_eq!(
+        std::fs::metadata(out_dir.join(names[0]))
+            .unwrap()
+            .modified()
+            .unwrap(),
+        before
+    );
+    assert!(out_dir.join(names[3]).is_file());
+
+    // --strict stops at the first failure; shards split the panoramas (a, b, broken in name
+    // order: shard 2/3 is b alone).
+    let out = pnvs(
+        &dir,
+        &[
+            "synthesize",
+            "--image",
+            "in",
+            "--translation",
+            "0,0.2,0",
+            "--translation",
+            "0.1,0,0",
+            "-o",
+            "shard",
+            "--shard",
+            "2/3",
+        ],
+    );
+    assert!(succeeded(&out));
+    let mut shard: Vec<String> = std::fs::read_dir(dir.join("shard"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    shard.sort();
+    assert_eq!(
+        shard,
+        ["b_x0.00_y0.20_z0.00.png", "b_x0.10_y0.00_z0.00.png"]
+    );
+    let out = pnvs(
+        &dir,
+        &[
+            "synthesize",
+            "--image",
+            "in",
+            "--translation",
+            "0,0.2,0",
+            "--translation",
+            "0.1,0,0",
+            "-o",
+            "strict",
+            "--shard",
+            "3/3",
+            "--strict",
+        ],
+    );
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("broken.png"));
+    let out = pnvs(
+        &dir,
+        &[
+            "synthesize",
+            "--image",
+            "in",
+            "--translation",
+            "0,0,0",
+            "-o",
+            "x",
+            "--shard",
+            "4/3",
+        ],
+    );
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("1 ≤ K ≤ M"));
+    std::fs::remove_dir_all(dir).unwrap();
+}

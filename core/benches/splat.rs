@@ -1,5 +1,6 @@
 //! Splat throughput: C = 64 and C = 3 features, 512×1024 source onto a 256×512 target, against a
-//! straightforward per-pixel reference of the same formula in the same run.
+//! straightforward per-pixel reference of the same formula in the same run (and, with the `rayon`
+//! feature, the threaded splat on two threads).
 #![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -108,6 +109,35 @@ fn bench_splat(c: &mut Criterion) {
                 black_box(splat(src.view(), &depth, t, output, SplatOptions::default()).unwrap())
             });
         });
+        // The threaded splat on two threads (feature `rayon`).
+        #[cfg(feature = "rayon")]
+        {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(2)
+                .build()
+                .unwrap();
+            group.bench_function(BenchmarkId::new("pnvs_core_parallel_2", channels), |b| {
+                b.iter(|| {
+                    let output = SplatOutput {
+                        features: out.view_mut(),
+                        weights: &mut weights,
+                        depth: &mut zbuf,
+                    };
+                    pool.install(|| {
+                        black_box(
+                            pnvs_core::parallel::splat(
+                                src.view(),
+                                &depth,
+                                t,
+                                output,
+                                SplatOptions::default(),
+                            )
+                            .unwrap(),
+                        )
+                    })
+                });
+            });
+        }
         let mut ref_out = vec![0.0f32; channels * DST_H * 2 * DST_H];
         group.bench_function(BenchmarkId::new("reference", channels), |b| {
             b.iter(|| reference(&src, &depth, t, &mut ref_out, &mut weights));

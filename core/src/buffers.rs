@@ -5,7 +5,9 @@
 //! core its own memory.
 
 use crate::coords::Equirect;
-use crate::error::{self, Buffer, Error, LimitExceeded};
+#[cfg(feature = "alloc")]
+use crate::error::LimitExceeded;
+use crate::error::{self, Buffer, Error};
 
 /// The number of elements of a `channels × height × width` map, with checked arithmetic.
 fn element_count(channels: usize, height: usize, width: usize) -> Result<usize, Error> {

@@ -163,58 +163,96 @@ fn project(room: &Room, grid: Equirect) -> Result<([ProjectedCorner; MAX_CORNERS
 /// assert!(b.as_slice().iter().all(|&x| (0.0..=1.0).contains(&x)));
 /// ```
 pub fn draw_boundaries(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) -> Result<(), Error> {
-    error::channels(Buffer::BoundaryMap, out.channels(), 3)?;
-    let grid = out.grid()?;
-    let (width, height, plane_len) = (out.width(), out.height(), out.plane_len());
-    let data = out.as_mut_slice();
-    data.fill(0.0);
-    let w = f64::from(grid.width());
+    let outline = Outline::of(room, &out)?;
+    let plane_len = out.plane_len();
+    for (channel, plane) in out.as_mut_slice().chunks_exact_mut(plane_len).enumerate() {
+        outline.draw(room, channel, plane, sigma);
+    }
+    Ok(())
+}
 
-    let (corners, n) = project(room, grid)?;
-    let (walls, curves) = data.split_at_mut(plane_len);
-    let mut walls = canvas(walls, width, height, sigma);
-    for c in corners[..n].iter().filter(|c| c.visible) {
-        walls.segment(c.ceiling, c.floor);
+/// What the three planes of a boundary map are drawn from: the room's projected corners and
+/// visible wall spans on the map's grid.
+pub(crate) struct Outline {
+    corners: [ProjectedCorner; MAX_CORNERS],
+    corner_count: usize,
+    spans: [VisibleSpan; MAX_CORNERS],
+    span_count: usize,
+    grid: Equirect,
+    width: usize,
+    height: usize,
+}
+
+impl Outline {
+    /// Checks that `out` is a 3-channel `W = 2H` map and projects `room` onto its grid.
+    pub(crate) fn of(room: &Room, out: &FeatureMapMut<'_>) -> Result<Self, Error> {
+        error::channels(Buffer::BoundaryMap, out.channels(), 3)?;
+        let grid = out.grid()?;
+        let (corners, corner_count) = project(room, grid)?;
+        let mut spans = [VisibleSpan::default(); MAX_CORNERS];
+        let span_count = room.visible_spans(&mut spans)?;
+        Ok(Self {
+            corners,
+            corner_count,
+            spans,
+            span_count,
+            grid,
+            width: out.width(),
+            height: out.height(),
+        })
     }
 
-    let mut spans = [VisibleSpan::default(); MAX_CORNERS];
-    let count = room.visible_spans(&mut spans)?;
-    let point = |span: &VisibleSpan, lon: f64| {
-        let (s, c) = math::sin_cos(lon);
-        let rho = room.distance_to_wall_line(span.wall, DVec2::new(s, c));
-        let (vc, vf) = room.boundary_rows(grid, rho);
-        let u = (lon / math::TAU + 0.5) * w;
-        (DVec2::new(u, vc), DVec2::new(u, vf))
-    };
-    for (channel, plane) in [1, 2].into_iter().zip(curves.chunks_exact_mut(plane_len)) {
-        let mut curve = canvas(plane, width, height, sigma);
-        let pick = |pair: (DVec2, DVec2)| if channel == 1 { pair.0 } else { pair.1 };
-        for span in &spans[..count] {
+    /// Draws boundary channel `channel` (0 wall–wall, 1 ceiling–wall, 2 floor–wall) into `plane`,
+    /// which is overwritten.
+    pub(crate) fn draw(&self, room: &Room, channel: usize, plane: &mut [f32], sigma: Sigma) {
+        plane.fill(0.0);
+        let mut canvas = canvas(plane, self.width, self.height, sigma);
+        if channel == 0 {
+            for c in self.corners[..self.corner_count]
+                .iter()
+                .filter(|c| c.visible)
+            {
+                canvas.segment(c.ceiling, c.floor);
+            }
+            return;
+        }
+        let (grid, w) = (self.grid, f64::from(self.grid.width()));
+        let point = |span: &VisibleSpan, lon: f64| {
+            let (s, c) = math::sin_cos(lon);
+            let rho = room.distance_to_wall_line(span.wall, DVec2::new(s, c));
+            let (vc, vf) = room.boundary_rows(grid, rho);
+            let u = (lon / math::TAU + 0.5) * w;
+            if channel == 1 {
+                DVec2::new(u, vc)
+            } else {
+                DVec2::new(u, vf)
+            }
+        };
+        for span in &self.spans[..self.span_count] {
             let steps = math::ceil((span.end - span.start) / math::TAU * w).max(1.0) as usize;
             let dlon = (span.end - span.start) / steps as f64;
-            let mut prev = pick(point(span, span.start));
+            let mut prev = point(span, span.start);
             for k in 1..=steps {
                 let lon = if k == steps {
                     span.end
                 } else {
                     span.start + k as f64 * dlon
                 };
-                let next = pick(point(span, lon));
+                let next = point(span, lon);
                 // Subdivide steep steps so samples stay within 1 px in v as well.
                 let sub = math::ceil(math::abs(next.y - prev.y)).clamp(1.0, 256.0) as usize;
                 let lon0 = lon - dlon;
                 let mut a = prev;
                 for m in 1..sub {
-                    let b = pick(point(span, lon0 + dlon * m as f64 / sub as f64));
-                    curve.segment(a, b);
+                    let b = point(span, lon0 + dlon * m as f64 / sub as f64);
+                    canvas.segment(a, b);
                     a = b;
                 }
-                curve.segment(a, next);
+                canvas.segment(a, next);
                 prev = next;
             }
         }
     }
-    Ok(())
 }
 
 /// Draws the corner map C of `room` seen from its camera into a 1-channel map: a Gaussian at the

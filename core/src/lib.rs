@@ -19,7 +19,7 @@
 //! Conventions (pixel centres, angles, axes, units, layout order) are those of the project's
 //! DESIGN.md and are restated where they matter. Every public function is total: bad input gives an
 //! [`Error`], never a panic. Features: `alloc` (the owned [`FeatureMap`]), `std` (implies `alloc`;
-//! default). All math goes through `libm`, so results are bit-identical on every target.
+//! default), `rayon` (implies `std`: [`parallel`], the splat and the layout maps on threads). All math goes through `libm`, so results are bit-identical on every target.
 //!
 //! # Examples
 //! ```
@@ -52,6 +52,8 @@ mod error;
 pub mod layout_metrics;
 pub mod limits;
 mod math;
+#[cfg(feature = "rayon")]
+pub mod parallel;
 #[cfg(feature = "alloc")]
 pub mod postprocess;
 pub mod resample;

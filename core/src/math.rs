@@ -40,6 +40,26 @@ pub(crate) fn expf(x: f32) -> f32 {
     libm::expf(x)
 }
 
+/// `floor(x)` as an integer, for `|x| < 2^52` (exact there; saturating beyond, 0 for NaN) —
+/// without the software `floor` of `libm`.
+#[inline]
+pub(crate) fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t - 1 } else { t }
+}
+
+/// `i mod w` into `[0, w)` for `w > 0`, by one add or subtract in the usual range `[−w, 2w)`.
+#[inline]
+pub(crate) fn wrap(i: i64, w: i64) -> i64 {
+    if i < 0 {
+        if i >= -w { i + w } else { i.rem_euclid(w) }
+    } else if i >= w {
+        if i < 2 * w { i - w } else { i.rem_euclid(w) }
+    } else {
+        i
+    }
+}
+
 #[inline]
 pub(crate) fn floor(x: f64) -> f64 {
     libm::floor(x)
@@ -58,6 +78,10 @@ pub(crate) fn abs(x: f64) -> f64 {
 /// `x mod m` in `[0, m)` for finite `x` and `m > 0` (exact: `fmod` has no rounding error).
 #[inline]
 pub(crate) fn rem_euclid(x: f64, m: f64) -> f64 {
+    // The common case, exactly what fmod returns for it, without its loop.
+    if x >= 0.0 && x < m {
+        return x;
+    }
     let r = libm::fmod(x, m);
     let r = if r < 0.0 { r + m } else { r };
     // `r + m` rounds up to `m` for tiny negative `r`: that is 0 on the circle.
@@ -73,6 +97,32 @@ pub(crate) fn wrap_angle(a: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_fast_floor_and_wrap_agree_with_the_exact_ones() {
+        for x in [
+            -3.5,
+            -1.0,
+            -0.25,
+            -1e-300,
+            0.0,
+            0.5,
+            1.0,
+            1_023.999_999,
+            4.5e15,
+            -4.5e15,
+        ] {
+            assert_eq!(floor_i64(x), floor(x) as i64, "{x}");
+        }
+        for i in -5000..5000 {
+            for w in [1, 7, 1024] {
+                assert_eq!(wrap(i, w), i.rem_euclid(w), "{i} {w}");
+            }
+        }
+        for x in [0.0, 1e-300, 512.5, 1_023.999_999_999] {
+            assert_eq!(rem_euclid(x, 1024.0), libm::fmod(x, 1024.0));
+        }
+    }
 
     #[test]
     fn rem_euclid_stays_in_range() {

@@ -153,8 +153,8 @@ pub struct SplatStats {
 /// Source pixels per tile: a row segment of up to 1024 pixels. Its geometry is computed once,
 /// then each channel is scattered for the whole tile, reading the channel's row contiguously (the
 /// planes lie a power-of-two stride apart, and switching between them per point thrashes caches).
-/// The tile's scratch takes about 62 KB of stack.
-const TILE: usize = 1024;
+/// The tile's scratch takes about 124 KB of stack.
+pub(crate) const TILE: usize = 1024;
 
 /// Largest feature magnitude splatted: larger (or non-finite) values are skipped as bad, so sums
 /// of many weighted features cannot overflow `f32`.
@@ -171,15 +171,66 @@ const TILE: usize = 1024;
 /// ```
 pub const MAX_FEATURE: f32 = 1e30;
 
-/// Per-tile scratch: where each source pixel of a tile goes.
-struct Footprints {
+/// Per-tile scratch: where each source pixel of a tile goes, with its full weights.
+#[derive(Clone)]
+pub(crate) struct Footprints {
     /// Source pixel index (row-major) of each tile point.
     source: [u32; TILE],
     index: [[u32; 4]; TILE],
+    /// Bilinear weights, then (after [`Pass::weigh`]) the full weights `w = b·z(D)`.
     bilinear: [[f32; 4]; TILE],
     nearest: [u32; TILE],
     depth: [f32; TILE],
     ok: [bool; TILE],
+    /// The tile points that are splatted, in order.
+    live: [u16; TILE],
+    /// Runs `[start, end)` of consecutive entries of `live` with the same four target pixels.
+    runs: [(u16, u16); TILE],
+    /// Points in the tile, entries in `live`, runs in `runs`.
+    len: usize,
+    live_count: usize,
+    run_count: usize,
+    /// What happened to the tile's points.
+    pub(crate) stats: SplatStats,
+    /// `sin`, `cos` of the longitudes of the column block `lon_key = (first column, source
+    /// width)`, kept from tile to tile of the block.
+    sin_lon: [f64; TILE],
+    cos_lon: [f64; TILE],
+    lon_key: (usize, usize),
+}
+
+impl Footprints {
+    pub(crate) const EMPTY: Self = Self {
+        source: [0; TILE],
+        index: [[0; 4]; TILE],
+        bilinear: [[0.0; 4]; TILE],
+        nearest: [0; TILE],
+        depth: [0.0; TILE],
+        ok: [false; TILE],
+        live: [0; TILE],
+        runs: [(0, 0); TILE],
+        len: 0,
+        live_count: 0,
+        run_count: 0,
+        stats: SplatStats {
+            splatted: 0,
+            bad_depth: 0,
+            bad_feature: 0,
+            at_camera: 0,
+        },
+        sin_lon: [0.0; TILE],
+        cos_lon: [0.0; TILE],
+        lon_key: (usize::MAX, 0),
+    };
+}
+
+impl core::ops::AddAssign for SplatStats {
+    fn add_assign(&mut self, other: Self) {
+        self.splatted += other.splatted;
+        self.bad_depth += other.bad_depth;
+        self.bad_feature += other.bad_feature;
+        self.at_camera += other.at_camera;
+    }
 }
 
 /// The target pixels and bilinear weights around continuous position `(u, v)`.
@@ -187,9 +238,8 @@ struct Footprints {
 fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
     let x = u - 0.5;
     let y = v - 0.5;
-    let (fi, fj) = (math::floor(x), math::floor(y));
-    let (fx, fy) = ((x - fi) as f32, (y - fj) as f32);
-    let (i0, j0) = (fi as i64, fj as i64);
+    let (i0, j0) = (math::floor_i64(x), math::floor_i64(y));
+    let (fx, fy) = ((x - i0 as f64) as f32, (y - j0 as f64) as f32);
     let (wi, hi) = (w as i64, h as i64);
     let at = |i: i64, j: i64| -> u32 {
         let (i, j) = if j < 0 {
@@ -199,7 +249,7 @@ fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
         } else {
             (i, j)
         };
-        (j * wi + i.rem_euclid(wi)) as u32
+        (j * wi + math::wrap(i, wi)) as u32
     };
     (
         [
@@ -220,8 +270,8 @@ fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
 /// The nearest target pixel of continuous position `(u, v)`.
 #[inline]
 fn nearest(u: f64, v: f64, w: usize, h: usize) -> u32 {
-    let i = (math::floor(u) as i64).rem_euclid(w as i64) as usize;
-    let j = (math::floor(v) as i64).clamp(0, h as i64 - 1) as usize;
+    let i = math::wrap(math::floor_i64(u), w as i64) as usize;
+    let j = math::floor_i64(v).clamp(0, h as i64 - 1) as usize;
     (j * w + i) as u32
 }
 
@@ -247,6 +297,71 @@ fn check_options(options: &SplatOptions) -> Result<(), Error> {
         return Err(Error::OutOfRange(Param::Epsilon));
     }
     Ok(())
+}
+
+/// The checked inputs of a splat and its cleared outputs.
+pub(crate) struct Prepared<'s, 't> {
+    pub(crate) pass: Pass<'s>,
+    pub(crate) target: FeatureMapMut<'t>,
+    pub(crate) weights: &'t mut [f32],
+    pub(crate) zbuf: &'t mut [f32],
+}
+
+/// Checks the inputs of [`splat`] and clears its outputs.
+pub(crate) fn prepare<'s, 't>(
+    source: FeatureMapRef<'s>,
+    depth: &'s [f32],
+    translation: DVec3,
+    out: SplatOutput<'t>,
+    options: SplatOptions,
+) -> Result<Prepared<'s, 't>, Error> {
+    let SplatOutput {
+        features: mut target,
+        weights,
+        depth: zbuf,
+    } = out;
+    let src_grid = source.grid()?;
+    let dst_grid = target.grid()?;
+    error::channels(Buffer::SplatTarget, target.channels(), source.channels())?;
+    error::length(Buffer::SourceDepth, depth.len(), source.plane_len())?;
+    error::length(Buffer::SplatWeights, weights.len(), target.plane_len())?;
+    error::length(Buffer::SplatDepth, zbuf.len(), target.plane_len())?;
+    check_options(&options)?;
+    let warp = Warp::new(src_grid, dst_grid, translation)?;
+
+    target.as_mut_slice().fill(0.0);
+    weights.fill(0.0);
+    zbuf.fill(f32::INFINITY);
+    let pass = Pass {
+        source,
+        depth,
+        warp,
+        options,
+        target_width: target.width(),
+        target_height: target.height(),
+    };
+    Ok(Prepared {
+        pass,
+        target,
+        weights,
+        zbuf,
+    })
+}
+
+/// Normalizes the accumulated features by `Σ w + ε` and marks empty z-buffer pixels `0`.
+pub(crate) fn finish(target: &mut FeatureMapMut<'_>, weights: &[f32], zbuf: &mut [f32], eps: f32) {
+    let n = weights.len();
+    for plane in target.as_mut_slice().chunks_exact_mut(n) {
+        for (x, &w) in plane.iter_mut().zip(weights.iter()) {
+            let denom = w + eps;
+            *x = if denom > 0.0 { *x / denom } else { 0.0 };
+        }
+    }
+    for d in zbuf.iter_mut() {
+        if *d == f32::INFINITY {
+            *d = 0.0;
+        }
+    }
 }
 
 /// Splats `source` (any channel count) with per-pixel depth `depth` (metres, `H_s·W_s`, the
@@ -289,131 +404,131 @@ pub fn splat(
     out: SplatOutput<'_>,
     options: SplatOptions,
 ) -> Result<SplatStats, Error> {
-    let SplatOutput {
-        features: mut target,
-        weights,
-        depth: zbuf,
-    } = out;
-    let src_grid = source.grid()?;
-    let dst_grid = target.grid()?;
-    error::channels(Buffer::SplatTarget, target.channels(), source.channels())?;
-    error::length(Buffer::SourceDepth, depth.len(), source.plane_len())?;
-    error::length(Buffer::SplatWeights, weights.len(), target.plane_len())?;
-    error::length(Buffer::SplatDepth, zbuf.len(), target.plane_len())?;
-    check_options(&options)?;
-    let warp = Warp::new(src_grid, dst_grid, translation)?;
-
-    target.as_mut_slice().fill(0.0);
-    weights.fill(0.0);
-    zbuf.fill(f32::INFINITY);
-
-    let mut pass = Pass {
-        source,
-        depth,
-        warp,
-        options,
-        target,
-        weights,
-        zbuf,
-        stats: SplatStats::default(),
-    };
-    if !matches!(options.zbuffer, ZBuffer::Soft { .. }) {
-        pass.run(Stage::NearestDepth);
-    }
-    pass.run(Stage::Accumulate);
-    let Pass {
+    let Prepared {
+        pass,
         mut target,
         weights,
         zbuf,
-        stats,
-        ..
-    } = pass;
-
-    let eps = options.epsilon;
-    let n = weights.len();
-    for plane in target.as_mut_slice().chunks_exact_mut(n) {
-        for (x, &w) in plane.iter_mut().zip(weights.iter()) {
-            let denom = w + eps;
-            *x = if denom > 0.0 { *x / denom } else { 0.0 };
+    } = prepare(source, depth, translation, out, options)?;
+    let mut fp = Footprints::EMPTY;
+    let mut stats = SplatStats::default();
+    if pass.needs_nearest_depth() {
+        for tile in 0..pass.tiles() {
+            pass.footprints(tile, &mut fp, zbuf, Stage::NearestDepth);
+            pass.nearest_depth(&fp, zbuf);
         }
     }
-    for d in zbuf.iter_mut() {
-        if *d == f32::INFINITY {
-            *d = 0.0;
-        }
+    let mut lanes4 = [[0.0; 4]; TILE];
+    let mut lanes8 = [[0.0; GROUP]; TILE];
+    for tile in 0..pass.tiles() {
+        pass.footprints(tile, &mut fp, zbuf, Stage::Accumulate);
+        pass.accumulate_weights(&fp, weights, zbuf);
+        scatter_all(&pass, &fp, target.as_mut_slice(), &mut lanes4, &mut lanes8);
+        stats += fp.stats;
     }
+    finish(&mut target, weights, zbuf, options.epsilon);
     Ok(stats)
 }
 
+/// Which pass over the source a tile's footprints are for.
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Stage {
-    /// Only fill the z-buffer (first pass of the hard and softmax modes).
+pub(crate) enum Stage {
+    /// Only the z-buffer (first pass of the hard and softmax modes).
     NearestDepth,
-    /// Accumulate weights and features (and, for the soft mode, the z-buffer).
+    /// Weights and features (and, for the soft mode, the z-buffer).
     Accumulate,
 }
 
-struct Pass<'s, 't> {
+/// One splat's inputs. The source is cut into tiles — row segments of up to [`TILE`] pixels,
+/// column block by column block, top row first — and each tile's points go through
+/// [`Pass::footprints`] (where they land, with their weights: independent per tile), then
+/// [`Pass::accumulate_weights`] and [`Pass::scatter`] per channel, tile after tile: every target
+/// pixel sums its contributions in the same order however the work is shared out.
+pub(crate) struct Pass<'s> {
     source: FeatureMapRef<'s>,
     depth: &'s [f32],
     warp: Warp,
     options: SplatOptions,
-    target: FeatureMapMut<'t>,
-    weights: &'t mut [f32],
-    zbuf: &'t mut [f32],
-    stats: SplatStats,
+    target_width: usize,
+    target_height: usize,
 }
 
-impl Pass<'_, '_> {
-    fn run(&mut self, stage: Stage) {
+impl Pass<'_> {
+    /// The hard and softmax z-buffers weigh points against the finished z-buffer, so they take a
+    /// first pass that only fills it.
+    pub(crate) fn needs_nearest_depth(&self) -> bool {
+        !matches!(self.options.zbuffer, ZBuffer::Soft { .. })
+    }
+
+    /// Number of tiles.
+    pub(crate) fn tiles(&self) -> usize {
+        self.source.width().div_ceil(TILE) * self.source.height()
+    }
+
+    /// Where the points of `tile` land, with their full weights for [`Stage::Accumulate`] (which
+    /// reads the z-buffer of a finished [`Stage::NearestDepth`] pass for the hard and softmax
+    /// modes); `fp` is overwritten.
+    pub(crate) fn footprints(&self, tile: usize, fp: &mut Footprints, zbuf: &[f32], stage: Stage) {
         let (sw, sh) = (self.source.width(), self.source.height());
         let grid = self.warp.source();
-        let mut sin_lon = [0.0; TILE];
-        let mut cos_lon = [0.0; TILE];
-        let mut fp = Footprints {
-            source: [0; TILE],
-            index: [[0; 4]; TILE],
-            bilinear: [[0.0; 4]; TILE],
-            nearest: [0; TILE],
-            depth: [0.0; TILE],
-            ok: [false; TILE],
-        };
-        for i0 in (0..sw).step_by(TILE) {
-            let n = TILE.min(sw - i0);
+        let (block, j) = (tile / sh, tile % sh);
+        let i0 = block * TILE;
+        let n = TILE.min(sw - i0);
+        fp.len = n;
+        fp.stats = SplatStats::default();
+        if fp.lon_key != (i0, sw) {
             for k in 0..n {
-                (sin_lon[k], cos_lon[k]) = math::sin_cos(grid.lon_of_u((i0 + k) as f64 + 0.5));
+                (fp.sin_lon[k], fp.cos_lon[k]) =
+                    math::sin_cos(grid.lon_of_u((i0 + k) as f64 + 0.5));
             }
-            for j in 0..sh {
-                let (st, ct) = math::sin_cos(grid.lat_of_v(j as f64 + 0.5));
-                for k in 0..n {
-                    let pixel = j * sw + i0 + k;
-                    let dir = DVec3::new(ct * sin_lon[k], ct * cos_lon[k], st);
-                    fp.source[k] = pixel as u32;
-                    self.footprint(&mut fp, k, dir, self.depth[pixel], stage);
+            fp.lon_key = (i0, sw);
+        }
+        let (st, ct) = math::sin_cos(grid.lat_of_v(j as f64 + 0.5));
+        for k in 0..n {
+            let pixel = j * sw + i0 + k;
+            let dir = DVec3::new(ct * fp.sin_lon[k], ct * fp.cos_lon[k], st);
+            fp.source[k] = pixel as u32;
+            self.footprint(fp, k, dir, self.depth[pixel], stage);
+        }
+        self.check_features(fp, stage);
+        fp.live_count = 0;
+        for k in (0..n).filter(|&k| fp.ok[k]) {
+            fp.live[fp.live_count] = k as u16;
+            fp.live_count += 1;
+        }
+        if stage == Stage::Accumulate {
+            self.weigh(fp, zbuf);
+            fp.run_count = 0;
+            for m in 0..fp.live_count {
+                let k = usize::from(fp.live[m]);
+                let count = fp.run_count;
+                if count > 0 {
+                    let first = usize::from(fp.live[usize::from(fp.runs[count - 1].0)]);
+                    if fp.index[first] == fp.index[k] {
+                        fp.runs[count - 1].1 = m as u16 + 1;
+                        continue;
+                    }
                 }
-                self.check_features(&mut fp, n, stage);
-                match stage {
-                    Stage::NearestDepth => self.nearest_depth(&fp, n),
-                    Stage::Accumulate => self.accumulate(&mut fp, n),
-                }
+                fp.runs[count] = (m as u16, m as u16 + 1);
+                fp.run_count += 1;
             }
         }
     }
 
     /// Where tile point `k` goes (sets `fp.ok[k] = false` when it is skipped).
     #[inline]
-    fn footprint(&mut self, fp: &mut Footprints, k: usize, dir: DVec3, d: f32, stage: Stage) {
+    fn footprint(&self, fp: &mut Footprints, k: usize, dir: DVec3, d: f32, stage: Stage) {
         let count = stage == Stage::Accumulate;
         fp.ok[k] = false;
         if !(d.is_finite() && d > 0.0) {
-            self.stats.bad_depth += usize::from(count);
+            fp.stats.bad_depth += usize::from(count);
             return;
         }
         let Some(hit) = self.warp.map_point(dir * f64::from(d)) else {
-            self.stats.at_camera += usize::from(count);
+            fp.stats.at_camera += usize::from(count);
             return;
         };
-        let (tw, th) = (self.target.width(), self.target.height());
+        let (tw, th) = (self.target_width, self.target_height);
         fp.depth[k] = match self.options.weight_depth {
             WeightDepth::Target => hit.distance as f32,
             WeightDepth::Source => d,
@@ -429,37 +544,28 @@ impl Pass<'_, '_> {
     }
 
     /// Drops the tile's points that have a feature outside `±MAX_FEATURE` (or NaN).
-    fn check_features(&mut self, fp: &mut Footprints, n: usize, stage: Stage) {
+    fn check_features(&self, fp: &mut Footprints, stage: Stage) {
         let src = self.source.as_slice();
         let plane = self.source.plane_len();
+        let n = fp.len;
         for c in 0..self.source.channels() {
             let values = &src[c * plane..][..plane];
             for (ok, &pixel) in fp.ok[..n].iter_mut().zip(&fp.source[..n]) {
                 let x = values[pixel as usize];
                 if *ok && (x.is_nan() || x.abs() > MAX_FEATURE) {
                     *ok = false;
-                    self.stats.bad_feature += usize::from(stage == Stage::Accumulate);
+                    fp.stats.bad_feature += usize::from(stage == Stage::Accumulate);
                 }
             }
         }
     }
 
-    fn nearest_depth(&mut self, fp: &Footprints, n: usize) {
-        for k in (0..n).filter(|&k| fp.ok[k]) {
-            let z = &mut self.zbuf[fp.nearest[k] as usize];
-            *z = z.min(fp.depth[k]);
-        }
-    }
-
-    fn accumulate(&mut self, fp: &mut Footprints, n: usize) {
-        // Turn the bilinear weights into the full weights w = b·z(D).
-        for k in (0..n).filter(|&k| fp.ok[k]) {
-            self.stats.splatted += 1;
+    /// Turns the bilinear weights into the full weights `w = b·z(D)`.
+    fn weigh(&self, fp: &mut Footprints, zbuf: &[f32]) {
+        for m in 0..fp.live_count {
+            let k = usize::from(fp.live[m]);
+            fp.stats.splatted += 1;
             let d = fp.depth[k];
-            if let ZBuffer::Soft { .. } = self.options.zbuffer {
-                let z = &mut self.zbuf[fp.nearest[k] as usize];
-                *z = z.min(d);
-            }
             // The soft weight depends on the point alone: one exponential for its four pixels.
             let soft = match self.options.zbuffer {
                 ZBuffer::Soft { d_max } => math::expf(-d / d_max),
@@ -472,50 +578,115 @@ impl Pass<'_, '_> {
                 *b *= match self.options.zbuffer {
                     ZBuffer::Soft { .. } => soft,
                     ZBuffer::Softmax { temperature } => {
-                        math::expf(-(d - self.zbuf[index as usize]).max(0.0) / temperature)
+                        math::expf(-(d - zbuf[index as usize]).max(0.0) / temperature)
                     }
-                    ZBuffer::Hard => f32::from(u8::from(d <= self.zbuf[index as usize])),
+                    ZBuffer::Hard => f32::from(u8::from(d <= zbuf[index as usize])),
                 };
                 // Subnormal weights have too few bits for the ratio Σw·F / Σw to stay exact.
                 if *b < f32::MIN_POSITIVE {
                     *b = 0.0;
                 }
-                self.weights[index as usize] += *b;
             }
         }
-        // Consecutive points often share their four target pixels (the source is usually denser
-        // than the target): sum such runs in registers and write each run once, instead of a
-        // read-modify-write chain through memory per point.
-        let mut runs = [(0u16, 0u16); TILE];
-        let mut count = 0;
-        for k in (0..n).filter(|&k| fp.ok[k]) {
-            if count > 0 && fp.index[usize::from(runs[count - 1].0)] == fp.index[k] {
-                runs[count - 1].1 = k as u16 + 1;
-            } else {
-                runs[count] = (k as u16, k as u16 + 1);
-                count += 1;
+    }
+
+    /// The first pass of the hard and softmax modes: the z-buffer minimum.
+    pub(crate) fn nearest_depth(&self, fp: &Footprints, zbuf: &mut [f32]) {
+        for &k in &fp.live[..fp.live_count] {
+            let k = usize::from(k);
+            let z = &mut zbuf[fp.nearest[k] as usize];
+            *z = z.min(fp.depth[k]);
+        }
+    }
+
+    /// Adds the tile's weights to `Σ w` (and, in the soft mode, its depths to the z-buffer).
+    pub(crate) fn accumulate_weights(
+        &self,
+        fp: &Footprints,
+        weights: &mut [f32],
+        zbuf: &mut [f32],
+    ) {
+        let soft = matches!(self.options.zbuffer, ZBuffer::Soft { .. });
+        for &k in &fp.live[..fp.live_count] {
+            let k = usize::from(k);
+            if soft {
+                let z = &mut zbuf[fp.nearest[k] as usize];
+                *z = z.min(fp.depth[k]);
+            }
+            for (&index, &b) in fp.index[k].iter().zip(&fp.bilinear[k]) {
+                if b > 0.0 {
+                    weights[index as usize] += b;
+                }
             }
         }
-        let runs = &runs[..count];
+    }
+
+    /// Scatters the channels `first..first + g` of the tile into `planes`, their `g` target planes
+    /// (`g ≤ G`), with `lanes` as scratch. The channels are gathered point by point into `G` lanes,
+    /// so each point's weighted values are summed as `G`-wide vectors. Consecutive points often
+    /// share their four target pixels (the source is usually denser than the target): such runs
+    /// are summed in registers and written once, instead of a read-modify-write chain through
+    /// memory per point. Each value is the same sum, in the same order, as one channel alone.
+    pub(crate) fn scatter<const G: usize>(
+        &self,
+        fp: &Footprints,
+        first: usize,
+        planes: &mut [f32],
+        lanes: &mut [[f32; G]; TILE],
+    ) {
         let plane = self.source.plane_len();
-        let target_plane = self.target.plane_len();
+        let target_plane = self.target_width * self.target_height;
+        let g = planes.len() / target_plane;
+        let live = &fp.live[..fp.live_count];
+        let Some(&k0) = live.first() else {
+            return;
+        };
+        let start = fp.source[usize::from(k0)] as usize - usize::from(k0);
         let src = self.source.as_slice();
-        let dst = self.target.as_mut_slice();
-        for c in 0..self.source.channels() {
-            let values = &src[c * plane..][..plane];
-            let out = &mut dst[c * target_plane..][..target_plane];
-            for &(start, end) in runs {
-                let mut sum = [0.0f32; 4];
-                for k in (usize::from(start)..usize::from(end)).filter(|&k| fp.ok[k]) {
-                    let x = values[fp.source[k] as usize];
-                    for (s, &w) in sum.iter_mut().zip(&fp.bilinear[k]) {
+        for lane in 0..g {
+            let values = &src[(first + lane) * plane + start..][..fp.len];
+            for (x, &k) in lanes.iter_mut().zip(live) {
+                x[lane] = values[usize::from(k)];
+            }
+        }
+        for &(a, b) in &fp.runs[..fp.run_count] {
+            let (a, b) = (usize::from(a), usize::from(b));
+            let mut sum = [[0.0f32; G]; 4];
+            for (x, &k) in lanes[a..b].iter().zip(&live[a..b]) {
+                let w = fp.bilinear[usize::from(k)];
+                for (s, &w) in sum.iter_mut().zip(&w) {
+                    for (s, &x) in s.iter_mut().zip(x) {
                         *s += w * x;
                     }
                 }
-                for (&index, s) in fp.index[usize::from(start)].iter().zip(sum) {
-                    out[index as usize] += s;
+            }
+            let index = fp.index[usize::from(live[a])];
+            for (out, lane) in planes.chunks_exact_mut(target_plane).zip(0..g) {
+                for (&i, s) in index.iter().zip(&sum) {
+                    out[i as usize] += s[lane];
                 }
             }
+        }
+    }
+}
+
+/// Channels scattered together (the lanes of [`Pass::scatter`]): 8, or 4 for up to 4 channels.
+pub(crate) const GROUP: usize = 8;
+
+/// Scatters every channel of the tile into `target` (`C` planes), in groups of [`GROUP`].
+pub(crate) fn scatter_all(
+    pass: &Pass<'_>,
+    fp: &Footprints,
+    target: &mut [f32],
+    lanes4: &mut [[f32; 4]; TILE],
+    lanes8: &mut [[f32; 8]; TILE],
+) {
+    let target_plane = pass.target_width * pass.target_height;
+    for (k, planes) in target.chunks_mut(GROUP * target_plane).enumerate() {
+        if planes.len() <= 4 * target_plane {
+            pass.scatter(fp, k * GROUP, planes, lanes4);
+        } else {
+            pass.scatter(fp, k * GROUP, planes, lanes8);
         }
     }
 }

@@ -7,15 +7,19 @@
 //! layout's maps (core) → `synth.onnx`. A corrected room re-runs only `depth.onnx`. [`scene`] wraps it for one panorama seen from
 //! many positions — what does not depend on the camera computed once, a geometric preview, and
 //! the full-resolution composite. The same code runs natively (tests, the CLI) and in the browser
-//! ([`web`]: the page's bindings, which compile everywhere and run in wasm32).
+//! ([`web`]: the page's bindings, which compile everywhere and run in wasm32). With the `rayon`
+//! feature (native only) the splat, the layout maps and the fill run on the rayon pool, with the
+//! same results.
 
 pub mod fill;
+mod kernels;
 pub mod pipeline;
 pub mod resize;
 pub mod scene;
 pub mod web;
 
 pub use pipeline::{
-    DepthInput, Encoded, Extent, LayoutInput, ModelInfo, Models, PipelineError, Prepared, Synthesis,
+    DepthInput, Encoded, Extent, LayoutInput, ModelInfo, Models, Network, PipelineError, Prepared,
+    Synthesis,
 };
 pub use scene::{Composite, FullSource, Preview, Scene, SceneLayout, View};

@@ -9,10 +9,11 @@ use std::sync::Arc;
 
 use pnvs_core::{
     CameraHeight, DVec3, Equirect, FeatureMap, FeatureMapRef, FitOptions, FittedLayout, Limits,
-    Metre, Metres, Room, Sigma, SplatOptions, SplatOutput, draw_boundaries, draw_corners,
-    fit_layout, splat, upsample_nearest_2x,
+    Metre, Metres, Room, Sigma, SplatOptions, SplatOutput, fit_layout, upsample_nearest_2x,
 };
 use tract_onnx::prelude::*;
+
+use crate::kernels::{draw_layout_maps, splat};
 
 type Plan = Arc<TypedRunnableModel>;
 
@@ -266,6 +267,40 @@ impl fmt::Debug for Models {
     }
 }
 
+/// One of the networks of [`Models`], for running it alone ([`Models::run_network`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Network {
+    /// `encoder.onnx`: image → features, boundary map, corner map.
+    Encoder,
+    /// `depth.onnx`: image, layout depth → depth.
+    Depth,
+    /// `upsample.onnx`: features → 2× features.
+    Upsample,
+    /// `synth.onnx`: warped features, boundary map, corner map → image.
+    Synth,
+}
+
+impl Network {
+    /// Every network, in pipeline order.
+    pub const ALL: [Self; 4] = [Self::Encoder, Self::Depth, Self::Upsample, Self::Synth];
+
+    /// The network's file stem.
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_wasm::Network::Synth.name(), "synth");
+    /// ```
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Encoder => "encoder",
+            Self::Depth => "depth",
+            Self::Upsample => "upsample",
+            Self::Synth => "synth",
+        }
+    }
+}
+
 fn load(name: &'static str, bytes: &[u8], inputs: &[Vec<usize>]) -> Result<Plan, PipelineError> {
     let err = |e: TractError| PipelineError::Model {
         name,
@@ -448,6 +483,45 @@ impl Models {
             Some(include_bytes!("../../models/upsample.onnx")),
             include_bytes!("../../models/synth.onnx"),
         )
+    }
+
+    /// Runs one network alone on `inputs` (each `C × H × W` as the network was exported for, in
+    /// its input order) and returns its outputs: what the pipeline runs, for benchmarks and for
+    /// checking the networks against another runtime.
+    ///
+    /// # Errors
+    /// [`PipelineError::Model`] when the model has no such network (a model without
+    /// upsampling), the inputs do not fit it, or an output is not a finite `1 × C × H × W`
+    /// tensor.
+    pub fn run_network(
+        &self,
+        network: Network,
+        inputs: &[FeatureMapRef<'_>],
+    ) -> Result<Vec<FeatureMap>, PipelineError> {
+        let name = network.name();
+        let plan = match network {
+            Network::Encoder => &self.encoder,
+            Network::Depth => &self.depth,
+            Network::Upsample => self.upsample.as_ref().ok_or(PipelineError::Model {
+                name,
+                message: "this model has no upsampling network".into(),
+            })?,
+            Network::Synth => &self.synth,
+        };
+        let tensors = inputs
+            .iter()
+            .map(|&m| tensor(m))
+            .collect::<Result<_, _>>()?;
+        run(name, plan, tensors)?
+            .iter()
+            .map(|value| match *value.shape() {
+                [1, c, h, w] => output(name, value, c, h, w),
+                ref shape => Err(PipelineError::Model {
+                    name,
+                    message: format!("output of shape {shape:?}, expected [1, C, H, W]"),
+                }),
+            })
+            .collect()
     }
 
     /// What the networks expect.
@@ -701,8 +775,12 @@ impl Models {
         let mut boundary = FeatureMap::zeros(3, h, w)?;
         let mut corner = FeatureMap::zeros(1, h, w)?;
         if let Some(moved) = &moved {
-            draw_boundaries(moved, boundary.view_mut(), Sigma::default())?;
-            draw_corners(moved, corner.view_mut(), Sigma::default())?;
+            draw_layout_maps(
+                moved,
+                boundary.view_mut(),
+                corner.view_mut(),
+                Sigma::default(),
+            )?;
         }
         let mut warped = FeatureMap::zeros(c, h, w)?;
         let (mut coverage, mut zbuf) = (vec![0.0; h * w], vec![0.0; h * w]);

@@ -25,10 +25,10 @@
 
 use pnvs_core::{
     CameraHeight, CornerOptions, DVec2, DVec3, Equirect, FeatureMap, FittedLayout, Room,
-    SplatOptions, SplatOutput, splat, upsample_nearest_2x,
+    SplatOptions, SplatOutput, upsample_nearest_2x,
 };
 
-use crate::fill::push_pull;
+use crate::kernels::{push_pull, splat};
 use crate::pipeline::{check_panorama, fit_room, move_in};
 use crate::resize::{fit, fit_depth, upsample_bilinear};
 use crate::{Encoded, LayoutInput, Models, PipelineError, Prepared, Synthesis};

@@ -1,0 +1,194 @@
+//! Threads for the hot paths (feature `rayon`, which needs `std`): the splat and the layout maps
+//! on the current [rayon](https://docs.rs/rayon) pool, with the single-threaded functions'
+//! results bit for bit — the work is shared out so that every output value is computed by the
+//! same operations in the same order (run them inside `ThreadPool::install` to choose the
+//! threads).
+//!
+//! - [`splat()`]: tiles of source pixels find their target pixels and weights in parallel, a block
+//!   of tiles at a time; then `Σ w` and each group of 8 feature channels are scattered by their
+//!   own task, tile after tile, so no two threads add into the same value.
+//! - [`draw_boundaries`] and [`draw_layout_maps`]: one task per map plane.
+
+use std::cell::Cell;
+use std::vec::Vec;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::draw::Outline;
+use crate::splat::{self, Footprints, GROUP, Prepared, Stage, TILE};
+use crate::{
+    Error, FeatureMapMut, FeatureMapRef, Room, Sigma, SplatOptions, SplatOutput, SplatStats,
+    draw_corners,
+};
+
+/// Tiles (source row segments of up to 1024 pixels) whose footprints are found in one parallel
+/// step: 8 take about 600 KB of scratch (kept per thread between calls), which stays in cache
+/// while the tasks that scatter them read it.
+const BLOCK: usize = 8;
+
+std::thread_local! {
+    /// Footprint scratch, taken out while a splat runs (a nested call on the same thread, which
+    /// rayon's work stealing allows, finds it empty and makes its own).
+    static SCRATCH: Cell<Vec<Footprints>> = const { Cell::new(Vec::new()) };
+}
+
+/// [`crate::splat()`] on the current rayon pool: the same checks, errors and results, bit for bit.
+///
+/// # Errors
+/// As [`crate::splat()`].
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{FeatureMap, FeatureMapRef, SplatOptions, SplatOutput};
+/// use glam::DVec3;
+/// let (h, w) = (32, 64);
+/// let image: Vec<f32> = (0..3 * h * w).map(|k| (k % 7) as f32).collect();
+/// let depth: Vec<f32> = (0..h * w).map(|k| 1.0 + (k % 5) as f32 * 0.3).collect();
+/// let source = FeatureMapRef::from_slice(&image, 3, h, w).unwrap();
+/// let t = DVec3::new(0.2, 0.1, 0.0);
+/// let run = |parallel: bool| {
+///     let mut out = FeatureMap::zeros(3, h, w).unwrap();
+///     let (mut weights, mut zbuf) = (vec![0.0; h * w], vec![0.0; h * w]);
+///     let o = SplatOutput { features: out.view_mut(), weights: &mut weights, depth: &mut zbuf };
+///     let stats = if parallel {
+///         pnvs_core::parallel::splat(source, &depth, t, o, SplatOptions::default())
+///     } else {
+///         pnvs_core::splat(source, &depth, t, o, SplatOptions::default())
+///     };
+///     (stats.unwrap(), out.into_vec(), weights)
+/// };
+/// assert_eq!(run(true), run(false));
+/// ```
+pub fn splat(
+    source: FeatureMapRef<'_>,
+    depth: &[f32],
+    translation: DVec3,
+    out: SplatOutput<'_>,
+    options: SplatOptions,
+) -> Result<SplatStats, Error> {
+    let Prepared {
+        pass,
+        mut target,
+        weights,
+        zbuf,
+    } = splat::prepare(source, depth, translation, out, options)?;
+    let mut scratch = SCRATCH.take();
+    if scratch.len() < BLOCK {
+        scratch.resize(BLOCK, Footprints::EMPTY);
+    }
+    let tiles = pass.tiles();
+    let plane = target.plane_len();
+    let mut stats = SplatStats::default();
+    let stages: &[Stage] = if pass.needs_nearest_depth() {
+        &[Stage::NearestDepth, Stage::Accumulate]
+    } else {
+        &[Stage::Accumulate]
+    };
+    for &stage in stages {
+        for first in (0..tiles).step_by(BLOCK) {
+            let block = &mut scratch[..BLOCK.min(tiles - first)];
+            let read = &*zbuf;
+            block
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(k, fp)| pass.footprints(first + k, fp, read, stage));
+            let block = &*block;
+            if stage == Stage::NearestDepth {
+                for fp in block {
+                    pass.nearest_depth(fp, zbuf);
+                }
+                continue;
+            }
+            rayon::join(
+                || {
+                    for fp in block {
+                        pass.accumulate_weights(fp, weights, zbuf);
+                    }
+                },
+                || {
+                    target
+                        .as_mut_slice()
+                        .par_chunks_mut(GROUP * plane)
+                        .enumerate()
+                        .for_each(|(k, planes)| {
+                            if planes.len() <= 4 * plane {
+                                let mut lanes = [[0.0; 4]; TILE];
+                                for fp in block {
+                                    pass.scatter(fp, k * GROUP, planes, &mut lanes);
+                                }
+                            } else {
+                                let mut lanes = [[0.0; GROUP]; TILE];
+                                for fp in block {
+                                    pass.scatter(fp, k * GROUP, planes, &mut lanes);
+                                }
+                            }
+                        });
+                },
+            );
+            for fp in block {
+                stats += fp.stats;
+            }
+        }
+    }
+    SCRATCH.set(scratch);
+    splat::finish(&mut target, weights, zbuf, options.epsilon);
+    Ok(stats)
+}
+
+/// [`crate::draw_boundaries`] with one task per plane: the same map, bit for bit.
+///
+/// # Errors
+/// As [`crate::draw_boundaries`].
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{FeatureMap, Room, Sigma};
+/// use glam::DVec2;
+/// let square = [DVec2::new(-2.0, -1.0), DVec2::new(2.0, -1.0), DVec2::new(2.0, 3.0), DVec2::new(-2.0, 3.0)];
+/// let room = Room::new(&square, -1.5, 1.0).unwrap();
+/// let (mut a, mut b) = (FeatureMap::zeros(3, 64, 128).unwrap(), FeatureMap::zeros(3, 64, 128).unwrap());
+/// pnvs_core::draw_boundaries(&room, a.view_mut(), Sigma::default()).unwrap();
+/// pnvs_core::parallel::draw_boundaries(&room, b.view_mut(), Sigma::default()).unwrap();
+/// assert_eq!(a.as_slice(), b.as_slice());
+/// ```
+pub fn draw_boundaries(room: &Room, mut out: FeatureMapMut<'_>, sigma: Sigma) -> Result<(), Error> {
+    let outline = Outline::of(room, &out)?;
+    let plane = out.plane_len();
+    out.as_mut_slice()
+        .par_chunks_exact_mut(plane)
+        .enumerate()
+        .for_each(|(channel, p)| outline.draw(room, channel, p, sigma));
+    Ok(())
+}
+
+/// The boundary map B (3 channels) and corner map C (1 channel) of `room`, all four planes drawn
+/// in parallel: as [`crate::draw_boundaries`] and [`crate::draw_corners`], bit for bit.
+///
+/// # Errors
+/// As [`crate::draw_boundaries`] and [`crate::draw_corners`].
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{FeatureMap, Room, Sigma};
+/// use glam::DVec2;
+/// let square = [DVec2::new(-2.0, -1.0), DVec2::new(2.0, -1.0), DVec2::new(2.0, 3.0), DVec2::new(-2.0, 3.0)];
+/// let room = Room::new(&square, -1.5, 1.0).unwrap();
+/// let (mut b, mut c) = (FeatureMap::zeros(3, 64, 128).unwrap(), FeatureMap::zeros(1, 64, 128).unwrap());
+/// pnvs_core::parallel::draw_layout_maps(&room, b.view_mut(), c.view_mut(), Sigma::default()).unwrap();
+/// let mut c1 = FeatureMap::zeros(1, 64, 128).unwrap();
+/// pnvs_core::draw_corners(&room, c1.view_mut(), Sigma::default()).unwrap();
+/// assert_eq!(c.as_slice(), c1.as_slice());
+/// ```
+pub fn draw_layout_maps(
+    room: &Room,
+    boundary: FeatureMapMut<'_>,
+    corner: FeatureMapMut<'_>,
+    sigma: Sigma,
+) -> Result<(), Error> {
+    let (b, c) = rayon::join(
+        || draw_boundaries(room, boundary, sigma),
+        || draw_corners(room, corner, sigma),
+    );
+    b.and(c)
+}

@@ -1,0 +1,162 @@
+//! The threaded splat and layout maps give the single-threaded results bit for bit.
+#![cfg(feature = "rayon")]
+
+use pnvs_core::{
+    DVec2, DVec3, FeatureMap, Room, Sigma, SplatOptions, SplatOutput, SplatStats, WeightDepth,
+    ZBuffer, draw_boundaries, draw_corners, parallel, splat,
+};
+
+type Splatted = (SplatStats, Vec<f32>, Vec<f32>, Vec<f32>);
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+}
+
+fn room() -> Room {
+    let poly = [
+        DVec2::new(-2.0, -1.5),
+        DVec2::new(3.0, -1.5),
+        DVec2::new(3.0, 0.5),
+        DVec2::new(1.0, 0.5),
+        DVec2::new(1.0, 2.5),
+        DVec2::new(-2.0, 2.5),
+    ];
+    Room::new(&poly, -1.6, 1.2).unwrap()
+}
+
+/// A source of `channels` × `h` × 2h with the room's layout depth (plus furniture-like steps), a
+/// few bad depths and a few bad features.
+fn source(channels: usize, h: usize) -> (FeatureMap, Vec<f32>) {
+    let mut depth = FeatureMap::zeros(1, h, 2 * h).unwrap();
+    room().layout_depth(depth.view_mut()).unwrap();
+    let mut depth = depth.into_vec();
+    for (k, d) in depth.iter_mut().enumerate() {
+        if k % 97 == 0 {
+            *d *= 0.6;
+        }
+        if k % 1009 == 0 {
+            *d = f32::NAN;
+        }
+    }
+    let n = h * 2 * h;
+    let mut data: Vec<f32> = (0..channels * n)
+        .map(|k| ((k * 2_654_435_761) % 1000) as f32 / 1000.0 - 0.3)
+        .collect();
+    data[7] = f32::INFINITY;
+    (
+        FeatureMap::from_vec(data, channels, h, 2 * h).unwrap(),
+        depth,
+    )
+}
+
+fn run(
+    threaded: Option<usize>,
+    src: &FeatureMap,
+    depth: &[f32],
+    t: DVec3,
+    th: usize,
+    options: SplatOptions,
+) -> Splatted {
+    let mut out = FeatureMap::zeros(src.channels(), th, 2 * th).unwrap();
+    let (mut weights, mut zbuf) = (vec![0.0; 2 * th * th], vec![0.0; 2 * th * th]);
+    let o = SplatOutput {
+        features: out.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
+    let stats = match threaded {
+        Some(n) => pool(n).install(|| parallel::splat(src.view(), depth, t, o, options)),
+        None => splat(src.view(), depth, t, o, options),
+    }
+    .unwrap();
+    (stats, out.into_vec(), weights, zbuf)
+}
+
+fn bits(x: &[f32]) -> Vec<u32> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+#[test]
+fn the_threaded_splat_matches_the_single_threaded_one_bit_for_bit() {
+    // 640×1280: two column blocks of tiles (1024 + 256), 640 rows (20 blocks of 32 tiles).
+    let (src, depth) = source(5, 640);
+    let options = [
+        SplatOptions::default(),
+        SplatOptions {
+            zbuffer: ZBuffer::Softmax { temperature: 0.05 },
+            ..SplatOptions::default()
+        },
+        SplatOptions {
+            zbuffer: ZBuffer::Hard,
+            weight_depth: WeightDepth::Source,
+            ..SplatOptions::default()
+        },
+    ];
+    for options in options {
+        for (t, th) in [
+            (DVec3::new(0.6, 0.8, 0.0), 256),
+            (DVec3::new(-0.3, 0.2, 0.4), 320),
+        ] {
+            let reference = run(None, &src, &depth, t, th, options);
+            assert!(reference.0.bad_depth > 0 && reference.0.bad_feature > 0);
+            for threads in [1, 2, 3] {
+                let threaded = run(Some(threads), &src, &depth, t, th, options);
+                assert_eq!(threaded.0, reference.0, "{options:?} {threads} threads");
+                for (a, b) in [
+                    (&threaded.1, &reference.1),
+                    (&threaded.2, &reference.2),
+                    (&threaded.3, &reference.3),
+                ] {
+                    assert_eq!(bits(a), bits(b), "{options:?} {threads} threads");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_threaded_splat_reports_the_same_errors() {
+    let (src, depth) = source(3, 32);
+    let mut out = FeatureMap::zeros(3, 16, 32).unwrap();
+    let (mut weights, mut zbuf) = (vec![0.0; 512], vec![0.0; 511]);
+    let o = SplatOutput {
+        features: out.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
+    let threaded = parallel::splat(src.view(), &depth, DVec3::X, o, SplatOptions::default());
+    let o = SplatOutput {
+        features: out.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
+    assert_eq!(
+        threaded,
+        splat(src.view(), &depth, DVec3::X, o, SplatOptions::default())
+    );
+    assert!(threaded.is_err());
+}
+
+#[test]
+fn the_threaded_layout_maps_match_bit_for_bit() {
+    let moved = room().moved(DVec3::new(0.4, -0.3, 0.1)).unwrap();
+    for h in [64, 256] {
+        let mut b = FeatureMap::zeros(3, h, 2 * h).unwrap();
+        let mut c = FeatureMap::zeros(1, h, 2 * h).unwrap();
+        draw_boundaries(&moved, b.view_mut(), Sigma::default()).unwrap();
+        draw_corners(&moved, c.view_mut(), Sigma::default()).unwrap();
+        let mut pb = FeatureMap::zeros(3, h, 2 * h).unwrap();
+        let mut pc = FeatureMap::zeros(1, h, 2 * h).unwrap();
+        pool(2)
+            .install(|| {
+                parallel::draw_layout_maps(&moved, pb.view_mut(), pc.view_mut(), Sigma::default())
+            })
+            .unwrap();
+        assert_eq!(bits(b.as_slice()), bits(pb.as_slice()));
+        assert_eq!(bits(c.as_slice()), bits(pc.as_slice()));
+        assert!(b.as_slice().iter().any(|&x| x > 0.9));
+    }
+}

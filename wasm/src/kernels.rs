@@ -1,0 +1,44 @@
+//! The core's hot paths as the pipeline runs them: with the `rayon` feature (native builds) on
+//! the current rayon pool, with the single-threaded functions' results bit for bit; without it
+//! (the browser) on the calling thread.
+
+use pnvs_core::{DVec3, Error, FeatureMap, FeatureMapMut, FeatureMapRef, Room, Sigma};
+use pnvs_core::{SplatOptions, SplatOutput, SplatStats};
+
+use crate::PipelineError;
+
+/// [`pnvs_core::splat`].
+pub(crate) fn splat(
+    source: FeatureMapRef<'_>,
+    depth: &[f32],
+    translation: DVec3,
+    out: SplatOutput<'_>,
+    options: SplatOptions,
+) -> Result<SplatStats, Error> {
+    #[cfg(feature = "rayon")]
+    return pnvs_core::parallel::splat(source, depth, translation, out, options);
+    #[cfg(not(feature = "rayon"))]
+    pnvs_core::splat(source, depth, translation, out, options)
+}
+
+/// [`pnvs_core::draw_boundaries`] and [`pnvs_core::draw_corners`].
+pub(crate) fn draw_layout_maps(
+    room: &Room,
+    boundary: FeatureMapMut<'_>,
+    corner: FeatureMapMut<'_>,
+    sigma: Sigma,
+) -> Result<(), Error> {
+    #[cfg(feature = "rayon")]
+    return pnvs_core::parallel::draw_layout_maps(room, boundary, corner, sigma);
+    #[cfg(not(feature = "rayon"))]
+    pnvs_core::draw_boundaries(room, boundary, sigma)
+        .and(pnvs_core::draw_corners(room, corner, sigma))
+}
+
+/// [`crate::fill::push_pull`].
+pub(crate) fn push_pull(image: &mut FeatureMap, holes: &[bool]) -> Result<(), PipelineError> {
+    #[cfg(feature = "rayon")]
+    return crate::fill::push_pull_parallel(image, holes);
+    #[cfg(not(feature = "rayon"))]
+    crate::fill::push_pull(image, holes)
+}
