@@ -169,7 +169,7 @@ def main():
             ft, dt = torch.from_numpy(feat), torch.from_numpy(depth)
             s_torch, (o_torch, w_torch) = timed(runs, lambda: splat_torch(ft, dt))
             s_np, (o_np, w_np) = timed(runs, lambda: splat_numpy(feat, depth, threads))
-            t64 = torch.tensor([T])
+            t64 = torch.from_numpy(T[None].copy())
             s_64, (o_64, _) = timed(runs, lambda: splat_training(ft[None], dt[None], t64, (TARGET, 2 * TARGET)))
             # Differences where a target pixel has weight (float32 geometry moves points by
             # ~1e-4 px near the seam: the normalized values differ by about as much).

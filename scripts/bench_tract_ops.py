@@ -8,6 +8,7 @@ Prints a Markdown table: nearest 2x Resize (every decoder upsampling), the Slice
 circular padding (before every convolution), and two 3x3 convolutions.
 """
 
+import importlib.metadata
 import statistics
 import tempfile
 import time
@@ -59,7 +60,7 @@ def main():
         ("Conv 3×3, 12 → 12, 256×512", Conv(12), (1, 12, 256, 512)),
         ("Conv 3×3, 64 → 64, 32×64", Conv(64), (1, 64, 32, 64)),
     ]
-    print(f"tract (Python package {getattr(tract, '__version__', '')}) against onnxruntime {ort.__version__}, one thread, medians of 9\n")
+    print(f"tract {importlib.metadata.version('tract')} (Python package) against onnxruntime {ort.__version__}, one thread, medians of 9\n")
     print("| op | tract | onnxruntime | tract / onnxruntime |")
     print("|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
