@@ -5,8 +5,8 @@
 # maps, onnxruntime on those files: figures, ratios and output differences), the single ops
 # where tract and onnxruntime differ (scripts/bench_tract_ops.py), batch synthesis
 # throughput, and web/tests/bench.mjs (the page's steps in headless Chromium next to native).
-# Needs what scripts/test.sh sets up (the venv, Chromium, the page's node packages); installs
-# onnxruntime into the venv. RUNS sets the timed runs per figure (default 10).
+# Needs what scripts/test.sh sets up (the venv, Chromium); installs onnxruntime into the venv and
+# the page's node packages when missing. RUNS sets the timed runs per figure (default 10).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -37,5 +37,8 @@ rm -rf "$out/batch"
   --translation -0.3,-0.3,0 -o "$out/batch" 2>/dev/null | sed 's/^/batch, 256×128: /'
 
 echo
+if ! cmp -s web/package-lock.json web/node_modules/.pnvs-installed 2>/dev/null; then
+  (cd web && npm ci --no-audit --no-fund --loglevel=error && cp package-lock.json node_modules/.pnvs-installed)
+fi
 CARGO_TARGET_DIR="$target" bash scripts/web.sh --build-only >/dev/null
 RUNS=5 node web/tests/bench.mjs
