@@ -283,16 +283,11 @@ pub fn run(spec: &BenchSpec<'_>) -> Result<String> {
             outputs = models.run_network(network, &views)?;
             Ok(())
         })?;
-        for (k, m) in maps.iter().enumerate() {
+        let inputs = maps.iter().copied().map(|m| ("in", m));
+        let outs = outputs.iter().map(|m| ("out", m));
+        for (k, (side, m)) in inputs.enumerate().chain(outs.enumerate()) {
             save_npy(
-                &spec.out.join(format!("{name}_in{k}.npy")),
-                &[1, m.channels(), m.height(), m.width()],
-                m.as_slice(),
-            )?;
-        }
-        for (k, m) in outputs.iter().enumerate() {
-            save_npy(
-                &spec.out.join(format!("{name}_out{k}.npy")),
+                &spec.out.join(format!("{name}_{side}{k}.npy")),
                 &[1, m.channels(), m.height(), m.width()],
                 m.as_slice(),
             )?;

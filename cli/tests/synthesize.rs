@@ -33,6 +33,34 @@ fn pnvs(dir: &Path, args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// The file names in `dir`, sorted.
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// `pnvs synthesize --image in` with the two translations of the shard checks, into `out`, plus
+/// `extra`.
+fn two_views(dir: &Path, out: &str, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "synthesize",
+        "--image",
+        "in",
+        "--translation",
+        "0,0.2,0",
+        "--translation",
+        "0.1,0,0",
+        "-o",
+        out,
+    ];
+    args.extend(extra);
+    pnvs(dir, &args)
+}
+
 fn succeeded(out: &std::process::Output) -> bool {
     if !out.status.success() {
         eprintln!("{}", String::from_utf8_lossy(&out.stderr));
@@ -151,11 +179,7 @@ fn a_batch_writes_every_view_resumes_skips_bad_files_and_shards() {
             "{name}"
         );
     }
-    let mut listed: Vec<String> = std::fs::read_dir(&out_dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    listed.sort();
+    let listed = names_in(&out_dir);
     assert_eq!(
         listed.len(),
         4,
@@ -186,49 +210,13 @@ fn a_batch_writes_every_view_resumes_skips_bad_files_and_shards() {
 
     // --strict stops at the first failure; shards split the panoramas (a, b, broken in name
     // order: shard 2/3 is b alone).
-    let out = pnvs(
-        &dir,
-        &[
-            "synthesize",
-            "--image",
-            "in",
-            "--translation",
-            "0,0.2,0",
-            "--translation",
-            "0.1,0,0",
-            "-o",
-            "shard",
-            "--shard",
-            "2/3",
-        ],
-    );
+    let out = two_views(&dir, "shard", &["--shard", "2/3"]);
     assert!(succeeded(&out));
-    let mut shard: Vec<String> = std::fs::read_dir(dir.join("shard"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    shard.sort();
     assert_eq!(
-        shard,
+        names_in(&dir.join("shard")),
         ["b_x0.00_y0.20_z0.00.png", "b_x0.10_y0.00_z0.00.png"]
     );
-    let out = pnvs(
-        &dir,
-        &[
-            "synthesize",
-            "--image",
-            "in",
-            "--translation",
-            "0,0.2,0",
-            "--translation",
-            "0.1,0,0",
-            "-o",
-            "strict",
-            "--shard",
-            "3/3",
-            "--strict",
-        ],
-    );
+    let out = two_views(&dir, "strict", &["--shard", "3/3", "--strict"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("broken.png"));
     let out = pnvs(
