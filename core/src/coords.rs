@@ -537,19 +537,48 @@ impl Warp {
     /// Maps a source camera-frame point to the target view (`None` at the target camera).
     #[inline]
     pub(crate) fn map_point(&self, p: DVec3) -> Option<Warped> {
-        let q = p - self.translation;
+        let (uv, distance) = self.project(p - self.translation);
+        (distance >= Self::MIN_DISTANCE && distance.is_finite()).then_some(Warped { uv, distance })
+    }
+
+    /// [`Warp::map_point`] for the points `depth[k]·dir_k` of a source row segment, whose
+    /// directions are `(cos θ·sin φ_k, cos θ·cos φ_k, sin θ)` with `(sin θ, cos θ) = lat` and
+    /// `sin φ_k, cos φ_k` from `lon`: their target positions and distances, bit for bit
+    /// `map_point`'s, into `u`, `v`, `distance` (all as long as `depth`). A point that
+    /// `map_point` rejects gets a distance below [`Warp::MIN_DISTANCE`] or not finite. Without
+    /// branches, so the loops vectorize.
+    #[inline]
+    pub(crate) fn map_row(
+        &self,
+        lon: (&[f64], &[f64]),
+        lat: (f64, f64),
+        depth: &[f32],
+        out: (&mut [f64], &mut [f64], &mut [f64]),
+    ) {
+        let n = depth.len();
+        let (sin_lon, cos_lon) = (&lon.0[..n], &lon.1[..n]);
+        let (u, v, distance) = (&mut out.0[..n], &mut out.1[..n], &mut out.2[..n]);
+        let (st, ct) = lat;
+        for k in 0..n {
+            let dir = DVec3::new(ct * sin_lon[k], ct * cos_lon[k], st);
+            let (uv, d) = self.project(dir * f64::from(depth[k]) - self.translation);
+            (u[k], v[k], distance[k]) = (uv.x, uv.y, d);
+        }
+    }
+
+    /// Target image position and distance of `q`, a point relative to the target camera.
+    #[inline(always)]
+    fn project(&self, q: DVec3) -> (DVec2, f64) {
         let horizontal2 = q.x * q.x + q.y * q.y;
         let distance = math::sqrt(horizontal2 + q.z * q.z);
-        if !(distance >= Self::MIN_DISTANCE && distance.is_finite()) {
-            return None;
-        }
-        // The squares are finite here, so √(x² + y²) needs no hypot, and `u_of_lon` wraps φ.
-        let lon = math::atan2(q.x, q.y);
-        let lat = math::atan2(q.z, math::sqrt(horizontal2));
-        Some(Warped {
-            uv: DVec2::new(self.target.u_of_lon(lon), self.target.v_of_lat(lat)),
-            distance,
-        })
+        // The squares are finite for a finite distance, so √(x² + y²) needs no hypot.
+        let lon = math::atan2_branchless(q.x, q.y);
+        let lat = math::atan2_branchless(q.z, math::sqrt(horizontal2));
+        // φ ∈ [−π, π] puts the column in [0, W]: only W itself wraps (to 0, as `u_of_lon`).
+        let w = f64::from(self.target.width);
+        let x = (lon / math::TAU + 0.5) * w;
+        let u = if x >= w { x - w } else { x };
+        (DVec2::new(u, self.target.v_of_lat(lat)), distance)
     }
 }
 

@@ -197,6 +197,10 @@ pub(crate) struct Footprints {
     sin_lon: [f64; TILE],
     cos_lon: [f64; TILE],
     lon_key: (usize, usize),
+    /// Target positions and distances of the tile's points ([`Warp::map_row`]).
+    u: [f64; TILE],
+    v: [f64; TILE],
+    distance: [f64; TILE],
 }
 
 impl Footprints {
@@ -221,6 +225,9 @@ impl Footprints {
         sin_lon: [0.0; TILE],
         cos_lon: [0.0; TILE],
         lon_key: (usize::MAX, 0),
+        u: [0.0; TILE],
+        v: [0.0; TILE],
+        distance: [0.0; TILE],
     };
 }
 
@@ -233,30 +240,47 @@ impl core::ops::AddAssign for SplatStats {
     }
 }
 
-/// The target pixels and bilinear weights around continuous position `(u, v)`.
-#[inline]
+/// The target pixels and bilinear weights around continuous position `(u, v)`, `u ∈ [0, W)`,
+/// `v ∈ [0, H]` (where [`Warp::map_row`] puts every point): rows above the first and below the last
+/// cross the pole to the opposite column, columns wrap around the seam. Without branches, so the
+/// loop over a tile's points vectorizes; any other `(u, v)` gives some pixel of the grid or an
+/// index that is never read (points that are not splatted).
+#[inline(always)]
 fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
     let x = u - 0.5;
     let y = v - 0.5;
-    let (i0, j0) = (math::floor_i64(x), math::floor_i64(y));
-    let (fx, fy) = ((x - i0 as f64) as f32, (y - j0 as f64) as f32);
-    let (wi, hi) = (w as i64, h as i64);
-    let at = |i: i64, j: i64| -> u32 {
-        let (i, j) = if j < 0 {
-            (i + wi / 2, -1 - j)
-        } else if j >= hi {
-            (i + wi / 2, 2 * hi - 1 - j)
+    let (i0, j0) = (floor_i32(x), floor_i32(y));
+    let (fx, fy) = ((x - f64::from(i0)) as f32, (y - f64::from(j0)) as f32);
+    let (wi, hi) = (w as i32, h as i32);
+    let at = |i: i32, j: i32| -> u32 {
+        let (above, below) = (j < 0, j >= hi);
+        let i = if above || below {
+            i.wrapping_add(wi / 2)
         } else {
-            (i, j)
+            i
         };
-        (j * wi + math::wrap(i, wi)) as u32
+        let j = if above {
+            -1 - j
+        } else if below {
+            (2 * hi - 1).wrapping_sub(j)
+        } else {
+            j
+        };
+        let i = if i < 0 {
+            i.wrapping_add(wi)
+        } else if i >= wi {
+            i.wrapping_sub(wi)
+        } else {
+            i
+        };
+        j.wrapping_mul(wi).wrapping_add(i) as u32
     };
     (
         [
             at(i0, j0),
-            at(i0 + 1, j0),
-            at(i0, j0 + 1),
-            at(i0 + 1, j0 + 1),
+            at(i0.wrapping_add(1), j0),
+            at(i0, j0.wrapping_add(1)),
+            at(i0.wrapping_add(1), j0.wrapping_add(1)),
         ],
         [
             (1.0 - fx) * (1.0 - fy),
@@ -267,12 +291,26 @@ fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
     )
 }
 
-/// The nearest target pixel of continuous position `(u, v)`.
-#[inline]
+/// The nearest target pixel of continuous position `(u, v)`, `u ∈ [0, W)`, `v ∈ [0, H]` (as
+/// [`neighbours`]).
+#[inline(always)]
 fn nearest(u: f64, v: f64, w: usize, h: usize) -> u32 {
-    let i = math::wrap(math::floor_i64(u), w as i64) as usize;
-    let j = math::floor_i64(v).clamp(0, h as i64 - 1) as usize;
-    (j * w + i) as u32
+    let (wi, hi) = (w as i32, h as i32);
+    let i = floor_i32(u);
+    let i = if i >= wi { i.wrapping_sub(wi) } else { i };
+    let j = floor_i32(v).clamp(0, hi - 1);
+    j.wrapping_mul(wi).wrapping_add(i) as u32
+}
+
+/// `floor(x)` for `|x| < 2³¹` (0 for NaN), without libm's software `floor`.
+#[inline(always)]
+fn floor_i32(x: f64) -> i32 {
+    let t = x as i32;
+    if f64::from(t) > x {
+        t.wrapping_sub(1)
+    } else {
+        t
+    }
 }
 
 fn check_options(options: &SplatOptions) -> Result<(), Error> {
@@ -483,12 +521,23 @@ impl Pass<'_> {
             }
             fp.lon_key = (i0, sw);
         }
-        let (st, ct) = math::sin_cos(grid.lat_of_v(j as f64 + 0.5));
+        let row = j * sw + i0;
+        let depth = &self.depth[row..row + n];
+        self.warp.map_row(
+            (&fp.sin_lon, &fp.cos_lon),
+            math::sin_cos(grid.lat_of_v(j as f64 + 0.5)),
+            depth,
+            (&mut fp.u, &mut fp.v, &mut fp.distance),
+        );
+        let (tw, th) = (self.target_width, self.target_height);
         for k in 0..n {
-            let pixel = j * sw + i0 + k;
-            let dir = DVec3::new(ct * fp.sin_lon[k], ct * fp.cos_lon[k], st);
-            fp.source[k] = pixel as u32;
-            self.footprint(fp, k, dir, self.depth[pixel], stage);
+            let (u, v) = (fp.u[k], fp.v[k]);
+            fp.nearest[k] = nearest(u, v, tw, th);
+            (fp.index[k], fp.bilinear[k]) = neighbours(u, v, tw, th);
+        }
+        for (k, &d) in depth.iter().enumerate() {
+            fp.source[k] = (row + k) as u32;
+            self.footprint(fp, k, d, stage);
         }
         self.check_features(fp, stage);
         fp.live_count = 0;
@@ -517,28 +566,25 @@ impl Pass<'_> {
 
     /// Where tile point `k` goes (sets `fp.ok[k] = false` when it is skipped).
     #[inline]
-    fn footprint(&self, fp: &mut Footprints, k: usize, dir: DVec3, d: f32, stage: Stage) {
+    fn footprint(&self, fp: &mut Footprints, k: usize, d: f32, stage: Stage) {
         let count = stage == Stage::Accumulate;
         fp.ok[k] = false;
         if !(d.is_finite() && d > 0.0) {
             fp.stats.bad_depth += usize::from(count);
             return;
         }
-        let Some(hit) = self.warp.map_point(dir * f64::from(d)) else {
+        let distance = fp.distance[k];
+        if !(distance >= Warp::MIN_DISTANCE && distance.is_finite()) {
             fp.stats.at_camera += usize::from(count);
             return;
-        };
-        let (tw, th) = (self.target_width, self.target_height);
+        }
         fp.depth[k] = match self.options.weight_depth {
-            WeightDepth::Target => hit.distance as f32,
+            WeightDepth::Target => distance as f32,
             WeightDepth::Source => d,
         };
-        fp.nearest[k] = nearest(hit.uv.x, hit.uv.y, tw, th);
         if self.options.zbuffer == ZBuffer::Hard {
             fp.index[k] = [fp.nearest[k]; 4];
             fp.bilinear[k] = [1.0, 0.0, 0.0, 0.0];
-        } else {
-            (fp.index[k], fp.bilinear[k]) = neighbours(hit.uv.x, hit.uv.y, tw, th);
         }
         fp.ok[k] = true;
     }
@@ -704,6 +750,82 @@ mod tests {
         assert!((b.iter().sum::<f32>() - 1.0).abs() < 1e-6);
         let (index, _) = neighbours(7.9, 3.9, 8, 4);
         assert_eq!(index, [3 * 8 + 7, 3 * 8, 3 * 8 + 3, 3 * 8 + 4]);
+    }
+
+    /// The neighbours by the plain definition: floor, pole crossing, `rem_euclid` around the seam.
+    fn neighbours_by_definition(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
+        let (x, y) = (u - 0.5, v - 0.5);
+        let (i0, j0) = (math::floor(x) as i64, math::floor(y) as i64);
+        let (fx, fy) = ((x - i0 as f64) as f32, (y - j0 as f64) as f32);
+        let (wi, hi) = (w as i64, h as i64);
+        let at = |i: i64, j: i64| -> u32 {
+            let (i, j) = if j < 0 {
+                (i + wi / 2, -1 - j)
+            } else if j >= hi {
+                (i + wi / 2, 2 * hi - 1 - j)
+            } else {
+                (i, j)
+            };
+            (j * wi + i.rem_euclid(wi)) as u32
+        };
+        let index = [
+            at(i0, j0),
+            at(i0 + 1, j0),
+            at(i0, j0 + 1),
+            at(i0 + 1, j0 + 1),
+        ];
+        let b = [
+            (1.0 - fx) * (1.0 - fy),
+            fx * (1.0 - fy),
+            (1.0 - fx) * fy,
+            fx * fy,
+        ];
+        (index, b)
+    }
+
+    #[test]
+    fn branchless_neighbours_agree_with_the_definition_over_the_grid() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut unit = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (w, h) in [(2, 1), (8, 4), (512, 256), (65_536, 32_768)] {
+            let (wf, hf) = (w as f64, h as f64);
+            // Edges, pixel centres and boundaries, and random positions.
+            let edges = [
+                (0.0, 0.0),
+                (wf - 1e-9, hf),
+                (0.5, 0.5),
+                (wf - 0.5, hf - 0.5),
+            ];
+            let more = [
+                (0.0, hf),
+                (wf - 1e-7, 0.0),
+                (1.0, 1.0),
+                (wf / 2.0, hf / 2.0),
+            ];
+            let random = (0..40_000).map(|n| {
+                let (a, b) = (unit() * wf, unit() * hf);
+                if n % 2 == 0 {
+                    (a, b)
+                } else {
+                    (math::floor(a) + 0.5, math::floor(b) + 0.5)
+                }
+            });
+            for (u, v) in edges.into_iter().chain(more).chain(random) {
+                let u = if u >= wf { u - wf } else { u };
+                let (index, b) = neighbours(u, v, w, h);
+                let (want_index, want_b) = neighbours_by_definition(u, v, w, h);
+                assert_eq!(index, want_index, "({u}, {v}) on {w}×{h}");
+                assert_eq!(b.map(f32::to_bits), want_b.map(f32::to_bits));
+                let i = (math::floor(u) as i64).rem_euclid(w as i64);
+                let j = (math::floor(v) as i64).clamp(0, h as i64 - 1);
+                assert_eq!(nearest(u, v, w, h), (j * w as i64 + i) as u32);
+            }
+        }
     }
 
     #[test]
