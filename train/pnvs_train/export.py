@@ -6,8 +6,9 @@
 writes `encoder.onnx` (image (1, 3, H, W) -> features (1, C, H, W), boundary (1, 3, H, W),
 corner (1, 1, H, W): G_F and G_L), `depth.onnx` (image, layout depth (1, 1, H, W), metres ->
 depth (1, 1, H, W), metres: G_D, which the pipeline re-runs alone when the room changes),
-`upsample.onnx` (features -> (1, C, 2H, 2W); omitted
-for a model trained without upsampling) and `synth.onnx` (features (1, C, H, W), boundary,
+`upsample.onnx` (the nearest 2x upsampling of the features, which pnvs-core
+computes, (1, C, 2H, 2W) -> (1, C, 2H, 2W): the convolution of Conv(Upsample(F_s)); omitted for a
+model trained without upsampling; `model.json` says `"core_upsampling": true`) and `synth.onnx` (features (1, C, H, W), boundary,
 corner -> image (1, 3, H, W)) with concrete sizes (tract runs symbolic shapes several times
 slower), opset 17, weights inside the files.
 """
@@ -82,12 +83,17 @@ def export(models, out, size):
                 ["depth"], paths["depth"])
         if not models["config"]["synthesis"]["no_upsample"]:
             paths["upsample"] = os.path.join(out, "upsample.onnx")
-            _export(models["upsample"], (torch.rand(1, c, h, w),), ["features"], ["upsampled"],
+            # Over features already upsampled: the nearest 2x upsampling is exact, so pnvs-core
+            # does it (tract's Resize is several times slower than its convolutions).
+            upsampled = nets.Upsample(c, upsampled=True).eval()
+            upsampled.load_state_dict(models["upsample"].state_dict())
+            _export(upsampled, (torch.rand(1, c, 2 * h, 2 * w),), ["features"], ["upsampled"],
                     paths["upsample"])
         paths["synth"] = os.path.join(out, "synth.onnx")
         _export(KeepInputs(models["synthesis"]), (torch.rand(1, c, h, w), torch.rand(1, 3, h, w), torch.rand(1, 1, h, w)),
                 ["features", "boundary", "corner"], ["image"], paths["synth"])
     meta = {"height": h, "width": w, "channels": c, "upsample": "upsample" in paths,
+            "core_upsampling": "upsample" in paths,
             "layout_prior": not models["config"]["synthesis"]["no_prior"], "opset": OPSET,
             "training": models["config"]}
     with open(os.path.join(out, "model.json"), "w") as f:

@@ -163,12 +163,15 @@ class FeatureNet(nn.Module):
 class Upsample(nn.Module):
     """F_s' = Conv(Upsample(F_s)) at 2x; the image and coverage channels are upsampled only."""
 
-    def __init__(self, channels=16):
+    def __init__(self, channels=16, upsampled=False):
+        """`upsampled`: the input is already the nearest 2x upsampling of F_s (the exported file:
+        pnvs-core upsamples, exactly and faster than an ONNX Resize); the weights are the same."""
         super().__init__()
+        self.upsampled = upsampled
         self.conv = Conv(channels, channels - PASSTHROUGH, act=False)
 
     def forward(self, features):
-        x = up(features)
+        x = features if self.upsampled else up(features)
         return torch.cat((x[:, :PASSTHROUGH], self.conv(x)), dim=1)
 
 

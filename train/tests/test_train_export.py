@@ -49,6 +49,7 @@ def test_export_runs_in_tract_like_pytorch(runs, tmp_path):
     paths = export.export(models, str(tmp_path), (128, 256))
     meta = json.load(open(os.path.join(tmp_path, "model.json")))
     assert meta["height"] == 128 and meta["upsample"] and meta["channels"] == 16
+    assert meta["core_upsampling"]
     torch.manual_seed(0)
     c = meta["channels"]
     image = torch.rand(1, 3, 128, 256)
@@ -62,7 +63,9 @@ def test_export_runs_in_tract_like_pytorch(runs, tmp_path):
             "upsample": (models["upsample"](feats),),
             "synth": (models["synthesis"](feats, b, cm),),
         }
-    inputs = {"encoder": [image], "depth": [image, prior], "upsample": [feats], "synth": [feats, b, cm]}
+    # upsample.onnx takes the features upsampled (by pnvs-core in the pipeline).
+    inputs = {"encoder": [image], "depth": [image, prior], "upsample": [nets.up(feats)],
+              "synth": [feats, b, cm]}
     for name, path in paths.items():
         model = tract.onnx().load(path)
         for i, x in enumerate(inputs[name]):

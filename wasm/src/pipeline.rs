@@ -126,6 +126,10 @@ pub struct ModelInfo {
     pub channels: usize,
     /// Whether `upsample.onnx` exists (the model splats the 2× upsampled features).
     pub upsample: bool,
+    /// Whether `upsample.onnx` takes the features already upsampled (nearest 2×, done by the
+    /// core: exact, and several times faster than the ONNX `Resize`), as the current export
+    /// writes it (`"core_upsampling": true`); older files upsample inside the network.
+    pub core_upsampling: bool,
 }
 
 impl ModelInfo {
@@ -139,7 +143,10 @@ impl ModelInfo {
     /// # Examples
     /// ```
     /// let info = pnvs_wasm::ModelInfo::parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true}"#).unwrap();
-    /// assert_eq!((info.height, info.channels, info.upsample), (128, 16, true));
+    /// assert_eq!((info.height, info.channels, info.upsample, info.core_upsampling), (128, 16, true, false));
+    /// let info = pnvs_wasm::ModelInfo::parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "core_upsampling": true}"#).unwrap();
+    /// assert!(info.core_upsampling);
+    /// assert!(pnvs_wasm::ModelInfo::parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "core_upsampling": 1}"#).is_err());
     /// assert!(pnvs_wasm::ModelInfo::parse(r#"{"height": 128, "width": 200, "channels": 16, "upsample": true}"#).is_err());
     /// ```
     pub fn parse(text: &str) -> Result<Self, PipelineError> {
@@ -169,10 +176,17 @@ impl ModelInfo {
             .get("upsample")
             .and_then(serde_json::Value::as_bool)
             .ok_or_else(|| PipelineError::Info("\"upsample\" must be true or false".into()))?;
+        let core_upsampling = match v.get("core_upsampling") {
+            None => false,
+            Some(x) => x.as_bool().ok_or_else(|| {
+                PipelineError::Info("\"core_upsampling\" must be true or false".into())
+            })?,
+        };
         Ok(Self {
             height,
             channels,
             upsample,
+            core_upsampling: upsample && core_upsampling,
         })
     }
 
@@ -386,7 +400,11 @@ fn output(
             ),
         });
     }
-    let data: Vec<f32> = view.iter().copied().collect();
+    // Outputs are contiguous: one copy (iterating an IxDyn view costs several ns per value).
+    let data: Vec<f32> = match view.as_slice() {
+        Some(values) => values.to_vec(),
+        None => view.iter().copied().collect(),
+    };
     if let Some(x) = data.iter().find(|x| !x.is_finite()) {
         return Err(PipelineError::Model {
             name,
@@ -425,7 +443,14 @@ impl Models {
             encoder: load("encoder", encoder, &[vec![1, 3, h, w]])?,
             depth: load("depth", depth, &[vec![1, 3, h, w], vec![1, 1, h, w]])?,
             upsample: upsample
-                .map(|bytes| load("upsample", bytes, &[vec![1, c, h, w]]))
+                .map(|bytes| {
+                    let shape = if info.core_upsampling {
+                        vec![1, c, 2 * h, 2 * w]
+                    } else {
+                        vec![1, c, h, w]
+                    };
+                    load("upsample", bytes, &[shape])
+                })
                 .transpose()?,
             synth: load(
                 "synth",
@@ -678,7 +703,14 @@ impl Models {
         }
         let (features, depth) = match &self.upsample {
             Some(plan) => {
-                let out = run("upsample", plan, tvec![tensor(encoded.features.view())?])?;
+                let input = if self.info.core_upsampling {
+                    let mut up = FeatureMap::zeros(c, 2 * h, 2 * w)?;
+                    upsample_nearest_2x(encoded.features.view(), up.view_mut())?;
+                    tensor(up.view())?
+                } else {
+                    tensor(encoded.features.view())?
+                };
+                let out = run("upsample", plan, tvec![input])?;
                 let first = out.first().ok_or(PipelineError::Model {
                     name: "upsample",
                     message: "no output".into(),
