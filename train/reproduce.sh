@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Reproduces the shipped models (models/) and their evaluation, stage by stage:
-#   bash train/reproduce.sh data | init | structure | synthesis | ablation | export | eval
-# and `continue` to train the shipped model further from its committed checkpoints.
+#   bash train/reproduce.sh data | init | structure | synthesis | export
+# then `continue` (stage 2 further from its committed checkpoint), `ablation`, `fitted` and
+# `continue-structure` (stage 1 further, over the fitted rooms too), and `eval`: the shipped
+# model is the result of all of them in this order.
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -51,37 +53,30 @@ synthesis)
   train synthesis "${data[@]}" --out "$work/runs/full" --structure "$work/runs/s0/last.pt" \
     --init-onnx "$work/init" --minutes 26 --lr 3e-4 --drop 0.9 --threads "$threads" \
     --save-every 50 --resume
-  rm -rf "$work/runs/full-a" && cp -r "$work/runs/full" "$work/runs/full-a"  # for the ablation
   train synthesis "${data[@]}" --out "$work/runs/full" --structure "$work/runs/structure/last.pt" \
     --minutes "${MINUTES_2:-38}" --lr 3e-4 --drop 0.85 --threads "$threads" \
     --save-every 50 --resume
   ;;
 ablation)
-  # The layout-prior ablation: the first part of stage 2 (exported over the trained stage 1)
-  # fine-tuned with and without B_t, C_t (without them G_S's first convolution keeps its other
-  # input channels), two seeds each, the same steps. Run beside the second part of synthesis.
-  (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
-    --synthesis "$work/runs/full-a/last.pt" --out "$work/models/phase-a")
+  # The layout-prior ablation: the shipped networks fine-tuned with and without B_t, C_t
+  # (without them G_S's first convolution keeps its other input channels) over the shipped
+  # stage 1, two seeds each, the same steps, in bfloat16 autocast with BF16=1.
   for seed in 1 2; do
     for variant in prior no-prior; do
       flags=(--seed "$seed")
       [ "$variant" = prior ] || flags+=(--no-prior)
       train synthesis --data "$work/train/easy" "$work/train/hard" \
-        --out "$work/runs/$variant-$seed" --structure "$work/runs/structure/last.pt" \
-        --init-onnx "$work/models/phase-a" --steps "${STEPS:-60}" --lr 3e-4 --drop 0.8 \
-        --threads "$threads" --save-every 30 "${flags[@]}"
+        --out "$work/runs/$variant-$seed" --structure "$PWD/models/checkpoints/structure.pt" \
+        --init-onnx "$PWD/models" --steps "${STEPS:-150}" --lr 3e-4 --drop 0.8 \
+        --threads "$threads" --save-every 50 --resume ${BF16:+--bf16} "${flags[@]}"
+      (cd train && "$py" -m pnvs_train.export --structure "$PWD/../models/checkpoints/structure.pt" \
+        --synthesis "$work/runs/$variant-$seed/last.pt" --out "$work/models/$variant-$seed")
     done
   done
   ;;
 export)
   (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
     --synthesis "$work/runs/full/last.pt" --out "$PWD/../models")
-  for seed in 1 2; do
-    for variant in prior no-prior; do
-      (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
-        --synthesis "$work/runs/$variant-$seed/last.pt" --out "$work/models/$variant-$seed")
-    done
-  done
   ;;
 eval)
   cargo build --release --locked -p pnvs-cli
@@ -101,6 +96,34 @@ eval)
   "$pnvs" eval-reference --image ../shared/fixtures/real/bedroom_aligned.png \
     --layout ../shared/fixtures/real/bedroom_aligned.layout.json --camera-height 1.6
   ;;
+fitted)
+  # The layout depth of the room fitted to the shipped G_L's maps of every training source
+  # (source_fitted_depth/): stage 1 then refines it for 30 % of its samples, the prior G_D meets
+  # in the pipeline.
+  cargo build --release --locked -p pnvs-cli
+  for set in easy hard; do
+    "$pnvs" layout-maps "$work/train/$set" --resolution 128x256 --fitted models
+  done
+  ;;
+continue-structure)
+  # Stage 1 trained on from its committed checkpoint (after `fitted`) to MINUTES of step time in
+  # all, lr back at 3e-4 and dropped at 85 %, in bfloat16 autocast with BF16=1; then its weights
+  # interpolated half-way back to the checkpoint it started from (pnvs_train.interpolate: the run
+  # alone fits the synthetic rooms better and the real bedroom worse, the midpoint keeps most of
+  # the first), exported with the committed synthesis checkpoint, and the interpolated
+  # checkpoint (weights, with the run's optimizer state and step) copied back.
+  mkdir -p "$work/runs/structure"
+  cp models/checkpoints/structure.pt "$work/runs/structure/start.pt"
+  cp models/checkpoints/structure.pt "$work/runs/structure/last.pt"
+  train structure --data "$work/train/easy" "$work/train/hard" --out "$work/runs/structure" \
+    --minutes "${MINUTES:-86}" --lr 3e-4 --drop 0.85 --threads "$threads" --save-every 100 \
+    --resume ${BF16:+--bf16}
+  (cd train && "$py" -m pnvs_train.interpolate "$work/runs/structure/start.pt" \
+    "$work/runs/structure/last.pt" --alpha "${ALPHA:-0.5}" --out "$work/runs/structure/mixed.pt")
+  (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/mixed.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$PWD/../models")
+  cp "$work/runs/structure/mixed.pt" models/checkpoints/structure.pt
+  ;;
 continue)
   # Continues the shipped runs from the checkpoints committed in models/checkpoints (they resume
   # exactly: weights, optimizer state, step, step time, loss history): stage 2 to MINUTES of step
@@ -117,7 +140,7 @@ continue)
   cp "$work/runs/full/last.pt" models/checkpoints/synthesis.pt
   ;;
 *)
-  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval|continue" >&2
+  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval|fitted|continue-structure|continue" >&2
   exit 2
   ;;
 esac

@@ -177,6 +177,11 @@ struct LayoutMapsArgs {
     /// World-to-camera axis mapping of the camera files, e.g. -y,x,z.
     #[arg(long, default_value = "x,y,z")]
     axes: Axes,
+    /// Also the layout depth of the room fitted to these networks' layout of every source
+    /// (`source_fitted_depth/`, at the networks' size, which --resolution must be): a model
+    /// folder, or `shipped` for the built-in networks.
+    #[arg(long, value_name = "MODELS")]
+    fitted: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -837,6 +842,16 @@ fn run_layout_maps(args: LayoutMapsArgs) -> Result<()> {
         "drew the layout maps of {written} views ({w}×{h}) in {:.1} s",
         started.elapsed().as_secs_f64()
     );
+    if let Some(dir) = &args.fitted {
+        let started = Instant::now();
+        let models = load_models((dir.as_os_str() != "shipped").then_some(dir.as_path()))?;
+        let (sources, unfitted) = pnvs_cli::maps::write_fitted(&args.data, grid, &models)?;
+        println!(
+            "drew the fitted layout depth of {sources} sources ({unfitted} without a fit, flat \
+             prior) in {:.1} s",
+            started.elapsed().as_secs_f64()
+        );
+    }
     Ok(())
 }
 

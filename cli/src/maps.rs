@@ -13,6 +13,9 @@
 //! `source_layout_depth/` from the true room and `source_perturbed_depth/` from the room with its
 //! walls shifted and its ceiling moved (a fitted layout's typical errors, drawn deterministically
 //! from the view's name), so the network learns to trust the layout only where it is right.
+//! With [`write_fitted()`], also `source_fitted_depth/`: the layout depth of the room fitted to
+//! G_L's maps of the source (the networks' own estimate, post-processed by the core with the
+//! true camera height; a flat prior where no room fits), the prior G_D meets in the pipeline.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -225,6 +228,64 @@ pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
         }
     }
     Ok(written)
+}
+
+/// Writes `source_fitted_depth/{source}.png` for every source listed in `train.txt` and
+/// `val.txt`: the encoder of `models` over the source image, the room fitted to its maps with the
+/// camera height of the source's camera file, and that room's layout depth at the networks' size
+/// ([`pnvs_wasm::pipeline::FLAT_PRIOR_M`] everywhere when no room fits, as in the pipeline). Returns how
+/// many sources were written and how many of them had no fit.
+///
+/// # Errors
+/// When `grid` is not the networks' size, on the first source that cannot be read or run (its
+/// name is in the message), or a file that cannot be written.
+pub fn write_fitted(
+    dir: &Path,
+    grid: Equirect,
+    models: &pnvs_wasm::Models,
+) -> Result<(usize, usize)> {
+    ensure!(
+        models.info().grid() == grid,
+        "the fitted layout depth is drawn at the networks' size {}x{}, not {}x{}",
+        models.info().grid().height(),
+        models.info().grid().width(),
+        grid.height(),
+        grid.width()
+    );
+    let mut sources = std::collections::BTreeSet::new();
+    for split in ["train", "val"] {
+        if dir.join(format!("{split}.txt")).exists() {
+            sources.extend(files::read_split(dir, split)?.iter().map(|e| e.source()));
+        }
+    }
+    ensure!(
+        !sources.is_empty(),
+        "{}: no train.txt or val.txt with samples",
+        dir.display()
+    );
+    let folder = dir.join("source_fitted_depth");
+    std::fs::create_dir_all(&folder)
+        .with_context(|| format!("cannot create {}", folder.display()))?;
+    let mut unfitted = 0;
+    for source in &sources {
+        let mut run = || -> Result<FeatureMap> {
+            let image = image_io::read_panorama(&dir.join(format!("source_image/{source}.png")))?;
+            let encoded = models.encode(&models.fit_image(&image)?)?;
+            let camera = files::read_camera(&dir.join(format!("source_camera/{source}.txt")))?;
+            let height = CameraHeight::new(camera.z)
+                .with_context(|| format!("camera height {} m", camera.z))?;
+            let fit = pnvs_wasm::pipeline::fit_room(&encoded, height).ok();
+            unfitted += usize::from(fit.is_none());
+            Ok(models.layout_depth(fit.as_ref().map(|f| &f.room))?)
+        };
+        let depth = run().with_context(|| format!("{}: {source}", dir.display()))?;
+        image_io::save_depth_mm(
+            depth.as_slice(),
+            grid,
+            &folder.join(format!("{source}.png")),
+        )?;
+    }
+    Ok((sources.len(), unfitted))
 }
 
 #[cfg(test)]

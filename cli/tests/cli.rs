@@ -515,3 +515,66 @@ fn layout_fits_maps_of_the_bedroom() {
         "floor boundary",
     );
 }
+
+#[test]
+fn layout_maps_draw_the_fitted_rooms_layout_depth() {
+    let dir = scratch("fitted").join("hard");
+    let _ = std::fs::remove_dir_all(&dir);
+    copy_dir(&sample_set("hard"), &dir);
+    let d = dir.to_str().unwrap();
+    // The fitted layout depth is drawn where the networks run: any other size is refused.
+    let out = pnvs(&[
+        "layout-maps",
+        d,
+        "--resolution",
+        "64x128",
+        "--fitted",
+        "shipped",
+    ]);
+    assert_clean_failure(&out, "networks' size");
+    let out = pnvs(&[
+        "layout-maps",
+        d,
+        "--resolution",
+        "128x256",
+        "--fitted",
+        "shipped",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let sources = std::fs::read_dir(dir.join("source_image")).unwrap().count();
+    assert!(
+        String::from_utf8_lossy(&out.stdout)
+            .contains(&format!("fitted layout depth of {sources} sources")),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    for entry in std::fs::read_dir(dir.join("source_image")).unwrap() {
+        let name = entry.unwrap().file_name();
+        let fitted = image::open(dir.join("source_fitted_depth").join(&name))
+            .unwrap()
+            .into_luma16();
+        let truth = image::open(dir.join("source_layout_depth").join(&name))
+            .unwrap()
+            .into_luma16();
+        assert_eq!(fitted.dimensions(), (256, 128));
+        // A room near the true one: every pixel has a distance, mostly within 25 % of the true
+        // room's.
+        let close = fitted
+            .pixels()
+            .zip(truth.pixels())
+            .filter(|(f, t)| {
+                let (f, t) = (f64::from(f.0[0]), f64::from(t.0[0]));
+                f > 0.0 && (f - t).abs() <= 0.25 * t
+            })
+            .count();
+        assert!(fitted.pixels().all(|p| p.0[0] > 0), "{name:?}");
+        assert!(
+            close * 10 >= 256 * 128 * 7,
+            "{name:?}: {close} close pixels"
+        );
+    }
+}
