@@ -259,15 +259,27 @@ fn the_depth_follows_the_room() {
         let larger: Vec<DVec2> = room.corners().iter().map(|&p| p * 1.3).collect();
         let larger = Room::new(&larger, room.floor_z(), room.ceiling_z()).unwrap();
         let moved = models.estimate_depth(&encoded, Some(&larger)).unwrap();
-        let ratio: f64 = moved
-            .as_slice()
-            .iter()
-            .zip(depth.as_slice())
-            .map(|(&b, &a)| f64::from(b / a))
-            .sum::<f64>()
-            / depth.as_slice().len() as f64;
-        // (Floor and ceiling near the nadir and zenith do not move: the mean grows by less.)
-        assert!(ratio > 1.05, "{}: mean ratio {ratio:.3}", s.name);
+        let mean_ratio = |b: &FeatureMap, a: &FeatureMap| -> f64 {
+            b.as_slice()
+                .iter()
+                .zip(a.as_slice())
+                .map(|(&b, &a)| f64::from(b / a))
+                .sum::<f64>()
+                / a.as_slice().len() as f64
+        };
+        let ratio = mean_ratio(&moved, &depth);
+        // The prior itself grows by less than 1.3 on average (floor and ceiling near the nadir
+        // and zenith do not move). G_D, trained to correct rooms that are off, follows a good
+        // part of the change, not all of it: at least a third.
+        let prior = mean_ratio(
+            &models.layout_depth(Some(&larger)).unwrap(),
+            &models.layout_depth(Some(&room)).unwrap(),
+        );
+        assert!(
+            prior > 1.05 && ratio - 1.0 > (prior - 1.0) / 3.0,
+            "{}: mean ratio {ratio:.3}, the prior's {prior:.3}",
+            s.name
+        );
         // Over the true room G_D is far closer to the rendered depth than over no room.
         let truth = pnvs_wasm::resize::fit_depth(
             &FeatureMap::from_vec(
