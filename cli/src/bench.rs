@@ -265,19 +265,7 @@ pub fn run(spec: &BenchSpec<'_>) -> Result<String> {
     let encoded = models.encode(&image)?;
     let fitted = pnvs_wasm::pipeline::fit_room(&encoded, CameraHeight::new(1.6)?).ok();
     let prior = models.layout_depth(fitted.as_ref().map(|f| &f.room))?;
-    // upsample.onnx takes the features upsampled by the core in the current export.
-    let upsampled = if models.info().core_upsampling {
-        let (c, h, w) = (
-            encoded.features.channels(),
-            encoded.features.height(),
-            encoded.features.width(),
-        );
-        let mut up = FeatureMap::zeros(c, 2 * h, 2 * w)?;
-        pnvs_core::upsample_nearest_2x(encoded.features.view(), up.view_mut())?;
-        up
-    } else {
-        encoded.features.clone()
-    };
+    let upsampled = models.upsample_input(&encoded.features)?;
     let inputs: [(Network, Vec<&FeatureMap>); 4] = [
         (Network::Encoder, vec![&image]),
         (Network::Depth, vec![&image, &prior]),

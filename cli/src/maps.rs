@@ -158,17 +158,16 @@ pub fn source_room(dir: &Path, source: &str) -> Result<(Room, DVec3)> {
     Ok((room, camera))
 }
 
-/// Draws and writes the maps of every source and target view listed in `train.txt` and `val.txt`;
-/// returns how many views were written.
+/// The sources listed in `train.txt` and `val.txt` of `dir` (`{scene}_{room}`), each with the
+/// indices of its targets.
 ///
 /// # Errors
-/// On the first sample that cannot be read or drawn (its name is in the message), or a file that
-/// cannot be written.
-pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
+/// When a split file is malformed or neither lists a sample.
+fn sources_of(dir: &Path) -> Result<BTreeMap<String, Vec<usize>>> {
     let mut targets: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     for split in ["train", "val"] {
-        if spec.dir.join(format!("{split}.txt")).exists() {
-            for entry in files::read_split(spec.dir, split)? {
+        if dir.join(format!("{split}.txt")).exists() {
+            for entry in files::read_split(dir, split)? {
                 targets.entry(entry.source()).or_default().push(entry.index);
             }
         }
@@ -176,8 +175,19 @@ pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
     ensure!(
         !targets.is_empty(),
         "{}: no train.txt or val.txt with samples",
-        spec.dir.display()
+        dir.display()
     );
+    Ok(targets)
+}
+
+/// Draws and writes the maps of every source and target view listed in `train.txt` and `val.txt`;
+/// returns how many views were written.
+///
+/// # Errors
+/// On the first sample that cannot be read or drawn (its name is in the message), or a file that
+/// cannot be written.
+pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
+    let targets = sources_of(spec.dir)?;
     for kind in ["source", "target"] {
         for what in ["boundary", "corner", "layout_depth", "perturbed_depth"] {
             if kind == "target" && what.ends_with("depth") {
@@ -252,22 +262,12 @@ pub fn write_fitted(
         grid.height(),
         grid.width()
     );
-    let mut sources = std::collections::BTreeSet::new();
-    for split in ["train", "val"] {
-        if dir.join(format!("{split}.txt")).exists() {
-            sources.extend(files::read_split(dir, split)?.iter().map(|e| e.source()));
-        }
-    }
-    ensure!(
-        !sources.is_empty(),
-        "{}: no train.txt or val.txt with samples",
-        dir.display()
-    );
+    let sources = sources_of(dir)?;
     let folder = dir.join("source_fitted_depth");
     std::fs::create_dir_all(&folder)
         .with_context(|| format!("cannot create {}", folder.display()))?;
     let mut unfitted = 0;
-    for source in &sources {
+    for source in sources.keys() {
         let mut run = || -> Result<FeatureMap> {
             let image = image_io::read_panorama(&dir.join(format!("source_image/{source}.png")))?;
             let encoded = models.encode(&models.fit_image(&image)?)?;

@@ -130,6 +130,15 @@ pub(crate) fn wrap_angle(a: f64) -> f64 {
     rem_euclid(a + PI, TAU) - PI
 }
 
+/// The next value of a xorshift64 stream (tests' deterministic inputs).
+#[cfg(test)]
+pub(crate) fn xorshift(state: &mut u64) -> u64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    *state
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -153,12 +162,7 @@ mod tests {
     #[test]
     fn the_branchless_atan2_is_within_2_ulp_of_libm() {
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = || xorshift(&mut state);
         let mut worst = 0;
         for n in 0..400_000 {
             // Uniform angles and lengths over many octaves, and raw bit patterns.

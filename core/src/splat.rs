@@ -786,12 +786,7 @@ mod tests {
     #[test]
     fn branchless_neighbours_agree_with_the_definition_over_the_grid() {
         let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut unit = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = || (math::xorshift(&mut state) >> 11) as f64 / (1u64 << 53) as f64;
         for (w, h) in [(2, 1), (8, 4), (512, 256), (65_536, 32_768)] {
             let (wf, hf) = (w as f64, h as f64);
             // Edges, pixel centres and boundaries, and random positions.

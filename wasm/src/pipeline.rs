@@ -686,6 +686,24 @@ impl Models {
         self.synthesize_with(&prepared, translation, source)
     }
 
+    /// What `upsample.onnx` takes for the features `F_s`: their nearest 2× upsampling when the
+    /// file expects the core to do it ([`ModelInfo::core_upsampling`]), else `F_s` itself.
+    ///
+    /// # Errors
+    /// Features too large to upsample.
+    pub fn upsample_input<'a>(
+        &self,
+        features: &'a FeatureMap,
+    ) -> Result<std::borrow::Cow<'a, FeatureMap>, PipelineError> {
+        if !self.info.core_upsampling {
+            return Ok(std::borrow::Cow::Borrowed(features));
+        }
+        let (c, h, w) = (features.channels(), features.height(), features.width());
+        let mut up = FeatureMap::zeros(c, 2 * h, 2 * w)?;
+        upsample_nearest_2x(features.view(), up.view_mut())?;
+        Ok(std::borrow::Cow::Owned(up))
+    }
+
     /// What the splat takes from one source whatever the camera: the features and the depth
     /// (`H × W` metres on the network grid), both 2× upsampled when the model has
     /// `upsample.onnx`.
@@ -703,14 +721,8 @@ impl Models {
         }
         let (features, depth) = match &self.upsample {
             Some(plan) => {
-                let input = if self.info.core_upsampling {
-                    let mut up = FeatureMap::zeros(c, 2 * h, 2 * w)?;
-                    upsample_nearest_2x(encoded.features.view(), up.view_mut())?;
-                    tensor(up.view())?
-                } else {
-                    tensor(encoded.features.view())?
-                };
-                let out = run("upsample", plan, tvec![input])?;
+                let input = self.upsample_input(&encoded.features)?;
+                let out = run("upsample", plan, tvec![tensor(input.view())?])?;
                 let first = out.first().ok_or(PipelineError::Model {
                     name: "upsample",
                     message: "no output".into(),
