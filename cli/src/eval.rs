@@ -16,6 +16,7 @@ use crate::metrics::{psnr, ssim};
 use crate::samples::{self, BadSample, Sample};
 use crate::warp::{WarpSettings, splat_view};
 use pnvs_wasm::fill::push_pull;
+use pnvs_wasm::scene::composite_zbuffer;
 
 /// A view synthesis method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,6 +25,9 @@ pub enum Method {
     Geometry,
     /// The same, holes filled by push–pull across the seam.
     GeometryFill,
+    /// [`Method::GeometryFill`] at the renders' resolution, scored after area-averaging to the
+    /// evaluation size: what the `-full` methods are to be compared with.
+    GeometryFillFull,
     /// What a user without the learned depth and synthesis would run: the room fitted to G_L's
     /// layout → its layout depth → splat → push–pull.
     LayoutFill,
@@ -48,6 +52,7 @@ impl Method {
         match self {
             Self::Geometry => "geometry",
             Self::GeometryFill => "geometry-fill",
+            Self::GeometryFillFull => "geometry-fill-full",
             Self::LayoutFill => "layout-fill",
             Self::Pnvs => "pnvs",
             Self::PnvsGtDepth => "pnvs-gt-depth",
@@ -60,7 +65,10 @@ impl Method {
     /// Whether the method runs the learned synthesis.
     #[must_use]
     pub const fn is_learned(self) -> bool {
-        !matches!(self, Self::Geometry | Self::GeometryFill | Self::LayoutFill)
+        !matches!(
+            self,
+            Self::Geometry | Self::GeometryFill | Self::GeometryFillFull | Self::LayoutFill
+        )
     }
 
     /// Whether the method needs the networks at all.
@@ -72,7 +80,10 @@ impl Method {
     /// Whether the method composites at the renders' full resolution.
     #[must_use]
     pub const fn is_full_resolution(self) -> bool {
-        matches!(self, Self::PnvsFull | Self::PnvsGtDepthFull)
+        matches!(
+            self,
+            Self::GeometryFillFull | Self::PnvsFull | Self::PnvsGtDepthFull
+        )
     }
 
     /// Synthesizes the target view of `sample` with the networks (`source`: the encoder's
@@ -147,7 +158,10 @@ impl Method {
         let missing =
             splatted.holes.iter().filter(|&&h| h).count() as f64 / splatted.holes.len() as f64;
         let mut image = splatted.image;
-        if matches!(self, Self::GeometryFill | Self::LayoutFill) {
+        if matches!(
+            self,
+            Self::GeometryFill | Self::GeometryFillFull | Self::LayoutFill
+        ) {
             push_pull(&mut image, &splatted.holes)?;
         }
         Ok((image, missing))
@@ -171,6 +185,63 @@ pub struct Score {
     pub psnr: f64,
     /// SSIM.
     pub ssim: f64,
+    /// Squared error summed over the target pixels the source sees and over those it does not
+    /// ([`Sample::seen`]; mean over the channels per pixel), with the pixel counts; zero counts
+    /// without a target depth map.
+    pub split: SplitError,
+}
+
+/// A view's squared error over the target pixels the source sees and over the rest.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SplitError {
+    /// Σ over the seen pixels of the channels' mean squared error.
+    pub seen: f64,
+    /// Seen pixels.
+    pub seen_pixels: usize,
+    /// The same over the pixels the source does not see.
+    pub unseen: f64,
+    /// Pixels the source does not see.
+    pub unseen_pixels: usize,
+}
+
+impl SplitError {
+    /// The error of `image` against `target` split by `seen` (per pixel).
+    ///
+    /// # Errors
+    /// When the maps or the mask differ in size.
+    pub fn of(image: &FeatureMap, target: &FeatureMap, seen: &[bool]) -> Result<Self> {
+        let plane = target.plane_len();
+        anyhow::ensure!(
+            image.as_slice().len() == target.as_slice().len() && seen.len() == plane,
+            "the view, the target and the visibility mask differ in size"
+        );
+        let channels = target.channels();
+        let mut split = Self::default();
+        for (k, &seen) in seen.iter().enumerate() {
+            let e: f64 = (0..channels)
+                .map(|c| {
+                    let d = f64::from(image.as_slice()[c * plane + k])
+                        - f64::from(target.as_slice()[c * plane + k]);
+                    d * d
+                })
+                .sum::<f64>()
+                / channels as f64;
+            if seen {
+                split.seen += e;
+                split.seen_pixels += 1;
+            } else {
+                split.unseen += e;
+                split.unseen_pixels += 1;
+            }
+        }
+        Ok(split)
+    }
+
+    /// PSNR (peak 1) of a sum of squared errors over `pixels`; `None` for no pixels.
+    #[must_use]
+    pub fn psnr(sum: f64, pixels: usize) -> Option<f64> {
+        (pixels > 0).then(|| -10.0 * (sum / pixels as f64).max(1e-12).log10())
+    }
 }
 
 /// How to evaluate.
@@ -286,10 +357,17 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
     sample.downsample(spec.downsample)?;
     let t = sample.translation(&spec.axes);
     let size = sample.target.height();
+    let seen = sample.seen(&spec.axes)?;
     let mut out = Vec::new();
     let mut cache = None;
     for &method in &spec.methods {
-        let (image, missing) = if method.is_full_resolution() {
+        let (image, missing) = if method == Method::GeometryFillFull {
+            let original = original
+                .as_ref()
+                .context("kept for the full-resolution methods")?;
+            let (image, missing) = Method::GeometryFill.run(original, t, &spec.settings, None)?;
+            (to_size(image, size)?, missing)
+        } else if method.is_full_resolution() {
             let original = original
                 .as_ref()
                 .context("kept for the full-resolution methods")?;
@@ -304,7 +382,9 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
                     original.source.width(),
                 )?
             };
-            let composite = FullSource::new(&original.source, &depth)?.composite(&learned, t)?;
+            let given = method == Method::PnvsGtDepthFull;
+            let composite = FullSource::new(&original.source, &depth, composite_zbuffer(given))?
+                .composite(&learned, t)?;
             let missing = composite.holes.iter().filter(|&&h| h).count() as f64
                 / composite.holes.len() as f64;
             (to_size(composite.image, size)?, missing)
@@ -338,6 +418,10 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
             missing,
             psnr: psnr(sample.target.view(), image.view())?,
             ssim: ssim(sample.target.view(), image.view())?,
+            split: match &seen {
+                Some(seen) => SplitError::of(&image, &sample.target, seen)?,
+                None => SplitError::default(),
+            },
         });
     }
     Ok(out)
@@ -406,33 +490,16 @@ pub fn run(spec: &EvalSpec, threads: usize) -> Result<(Vec<Score>, Vec<BadSample
 /// The paper-style table: one row per method, PSNR and SSIM per set (means over targets).
 #[must_use]
 pub fn table(scores: &[Score], sets: &[String], methods: &[String]) -> String {
-    let mut out = String::new();
-    write!(out, "| method |").unwrap();
-    for set in sets {
-        write!(out, " {set} PSNR | {set} SSIM | {set} missing |").unwrap();
-    }
-    writeln!(out).unwrap();
-    writeln!(out, "|---|{}", "---|---|---|".repeat(sets.len())).unwrap();
-    for m in methods {
-        write!(out, "| {m} |").unwrap();
-        for set in sets {
-            let rows: Vec<&Score> = scores
-                .iter()
-                .filter(|s| &s.set == set && &s.method == m)
-                .collect();
-            let n = rows.len().max(1) as f64;
-            let mean = |f: fn(&Score) -> f64| rows.iter().map(|s| f(s)).sum::<f64>() / n;
-            write!(
-                out,
-                " {:.2} | {:.4} | {:.2}% |",
-                mean(|s| s.psnr),
-                mean(|s| s.ssim),
-                100.0 * mean(|s| s.missing)
-            )
-            .unwrap();
-        }
-        writeln!(out).unwrap();
-    }
+    let mut out = per_set_table(scores, sets, methods, ["PSNR", "SSIM", "missing"], |rows| {
+        let n = rows.len().max(1) as f64;
+        let mean = |f: fn(&Score) -> f64| rows.iter().map(|s| f(s)).sum::<f64>() / n;
+        format!(
+            "{:.2} | {:.4} | {:.2}%",
+            mean(|s| s.psnr),
+            mean(|s| s.ssim),
+            100.0 * mean(|s| s.missing)
+        )
+    });
     let counts: Vec<String> = sets
         .iter()
         .map(|set| {
@@ -446,18 +513,93 @@ pub fn table(scores: &[Score], sets: &[String], methods: &[String]) -> String {
         })
         .collect();
     writeln!(out, "\ntargets per set: {}", counts.join(", ")).unwrap();
+    if scores.iter().any(|s| s.split.unseen_pixels > 0) {
+        // PSNR over the target pixels the source sees and over those it does not (the squared
+        // error pooled over each set's targets), and the share of the pixels not seen.
+        out.push_str(
+            "\nPSNR over the target pixels the source sees / does not see (pooled over the set):\n\n",
+        );
+        out.push_str(&per_set_table(
+            scores,
+            sets,
+            methods,
+            ["seen", "unseen", "unseen share"],
+            |rows| {
+                let mut total = SplitError::default();
+                for s in rows {
+                    total.seen += s.split.seen;
+                    total.seen_pixels += s.split.seen_pixels;
+                    total.unseen += s.split.unseen;
+                    total.unseen_pixels += s.split.unseen_pixels;
+                }
+                let show = |x: Option<f64>| x.map_or_else(|| "—".to_owned(), |x| format!("{x:.2}"));
+                let pixels = (total.seen_pixels + total.unseen_pixels).max(1);
+                format!(
+                    "{} | {} | {:.2}%",
+                    show(SplitError::psnr(total.seen, total.seen_pixels)),
+                    show(SplitError::psnr(total.unseen, total.unseen_pixels)),
+                    100.0 * total.unseen_pixels as f64 / pixels as f64
+                )
+            },
+        ));
+    }
+    out
+}
+
+/// A Markdown table with one row per method and three `columns` per set, whose cells `cells`
+/// writes from the set's scores of the method.
+fn per_set_table(
+    scores: &[Score],
+    sets: &[String],
+    methods: &[String],
+    columns: [&str; 3],
+    cells: impl Fn(&[&Score]) -> String,
+) -> String {
+    let mut out = String::from("| method |");
+    for set in sets {
+        for column in columns {
+            write!(out, " {set} {column} |").unwrap();
+        }
+    }
+    writeln!(out).unwrap();
+    writeln!(out, "|---|{}", "---|---|---|".repeat(sets.len())).unwrap();
+    for m in methods {
+        write!(out, "| {m} |").unwrap();
+        for set in sets {
+            let rows: Vec<&Score> = scores
+                .iter()
+                .filter(|s| &s.set == set && &s.method == m)
+                .collect();
+            write!(out, " {} |", cells(&rows)).unwrap();
+        }
+        writeln!(out).unwrap();
+    }
     out
 }
 
 /// Per-image CSV.
 #[must_use]
 pub fn csv(scores: &[Score]) -> String {
-    let mut out = String::from("set,name,method,distance_m,missing,psnr_db,ssim\n");
+    let mut out = String::from(
+        "set,name,method,distance_m,missing,psnr_db,ssim,unseen,psnr_seen_db,psnr_unseen_db\n",
+    );
     for s in scores {
+        let p = &s.split;
+        let pixels = (p.seen_pixels + p.unseen_pixels).max(1);
+        let show = |x: Option<f64>| x.map_or_else(String::new, |x| format!("{x:.4}"));
         writeln!(
             out,
-            "{},{},{},{:.4},{:.6},{:.4},{:.6}",
-            s.set, s.name, s.method, s.distance, s.missing, s.psnr, s.ssim
+            "{},{},{},{:.4},{:.6},{:.4},{:.6},{:.6},{},{}",
+            s.set,
+            s.name,
+            s.method,
+            s.distance,
+            s.missing,
+            s.psnr,
+            s.ssim,
+            p.unseen_pixels as f64 / pixels as f64,
+            show(SplitError::psnr(p.seen, p.seen_pixels)),
+            show(SplitError::psnr(p.unseen, p.unseen_pixels))
         )
         .unwrap();
     }

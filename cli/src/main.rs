@@ -112,6 +112,11 @@ struct SynthesizeArgs {
     /// Layout file (layout.txt or HorizonNet JSON); default: estimated by the networks.
     #[arg(long)]
     layout: Option<PathBuf>,
+    /// Distance map of the panorama (16-bit PNG in millimetres, 0 = no reading, the panorama's
+    /// size: a depth sensor's or a renderer's) in place of the depth network's estimate; the
+    /// full-resolution composite then splats with a sharper z-buffer (softmax, 0.1 m).
+    #[arg(long)]
+    depth: Option<PathBuf>,
     /// Camera height above the floor, metres.
     #[arg(long, default_value_t = DEFAULT_CAMERA_HEIGHT)]
     camera_height: f64,
@@ -190,6 +195,9 @@ enum MethodArg {
     Geometry,
     /// Splat with ground-truth depth, holes filled by push–pull.
     GeometryFill,
+    /// `geometry-fill` at the renders' resolution, then scored at the evaluation size (the
+    /// classical counterpart of the `-full` methods).
+    GeometryFillFull,
     /// Splat with the layout depth of the room fitted to G_L's layout, holes filled by
     /// push–pull.
     LayoutFill,
@@ -234,9 +242,8 @@ struct EvalArgs {
     /// Downsample panoramas by this factor first (2: 512×1024 → 256×512, the paper's input).
     #[arg(long, default_value_t = 1)]
     downsample: usize,
-    /// Depth the z-buffer weighs.
-    #[arg(long, value_enum, default_value = "target")]
-    weight_depth: WeightDepthArg,
+    #[command(flatten)]
+    zbuffer: ZBufferArgs,
     /// Per-image CSV output.
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -415,6 +422,7 @@ impl From<MethodArg> for Method {
         match method {
             MethodArg::Geometry => Self::Geometry,
             MethodArg::GeometryFill => Self::GeometryFill,
+            MethodArg::GeometryFillFull => Self::GeometryFillFull,
             MethodArg::LayoutFill => Self::LayoutFill,
             MethodArg::Pnvs => Self::Pnvs,
             MethodArg::PnvsGtDepth => Self::PnvsGtDepth,
@@ -466,6 +474,47 @@ enum WeightDepthArg {
     Source,
 }
 
+/// How the splat resolves points landing on one target pixel.
+#[derive(clap::Args)]
+struct ZBufferArgs {
+    /// Z-buffer.
+    #[arg(long, value_enum, default_value = "soft")]
+    zbuffer: ZBufferArg,
+    /// d_max of the soft z-buffer, metres.
+    #[arg(long, default_value_t = 10.0)]
+    d_max: f32,
+    /// Temperature of the softmax z-buffer, metres.
+    #[arg(long, default_value_t = 0.1)]
+    temperature: f32,
+    /// Depth the z-buffer weighs.
+    #[arg(long, value_enum, default_value = "target")]
+    weight_depth: WeightDepthArg,
+}
+
+impl ZBufferArgs {
+    /// The splat options these arguments select.
+    fn options(&self) -> Result<SplatOptions> {
+        for (name, value) in [("--d-max", self.d_max), ("--temperature", self.temperature)] {
+            anyhow::ensure!(
+                value.is_finite() && value > 0.0,
+                "{name} must be a positive number of metres, not {value}"
+            );
+        }
+        let zbuffer = match self.zbuffer {
+            ZBufferArg::Soft => ZBuffer::Soft { d_max: self.d_max },
+            ZBufferArg::Softmax => ZBuffer::Softmax {
+                temperature: self.temperature,
+            },
+            ZBufferArg::Hard => ZBuffer::Hard,
+        };
+        Ok(SplatOptions {
+            zbuffer,
+            weight_depth: self.weight_depth.into(),
+            ..SplatOptions::default()
+        })
+    }
+}
+
 #[derive(clap::Args)]
 struct WarpArgs {
     /// Source panorama (PNG or JPEG, 2:1 equirectangular).
@@ -492,18 +541,8 @@ struct WarpArgs {
     /// Splat the source as it is instead of 2× nearest-upsampled.
     #[arg(long)]
     no_upsample: bool,
-    /// Z-buffer.
-    #[arg(long, value_enum, default_value = "soft")]
-    zbuffer: ZBufferArg,
-    /// d_max of the soft z-buffer, metres.
-    #[arg(long, default_value_t = 10.0)]
-    d_max: f32,
-    /// Temperature of the softmax z-buffer, metres.
-    #[arg(long, default_value_t = 0.1)]
-    temperature: f32,
-    /// Depth the z-buffer weighs.
-    #[arg(long, value_enum, default_value = "target")]
-    weight_depth: WeightDepthArg,
+    #[command(flatten)]
+    zbuffer: ZBufferArgs,
     /// σ of the drawn layout, pixels.
     #[arg(long, default_value_t = 1.5)]
     sigma: f64,
@@ -547,20 +586,9 @@ fn run_warp(args: WarpArgs) -> Result<()> {
         .as_deref()
         .map(|p| image_io::read_depth_mm(p, image.width(), image.height()))
         .transpose()?;
-    let zbuffer = match args.zbuffer {
-        ZBufferArg::Soft => ZBuffer::Soft { d_max: args.d_max },
-        ZBufferArg::Softmax => ZBuffer::Softmax {
-            temperature: args.temperature,
-        },
-        ZBufferArg::Hard => ZBuffer::Hard,
-    };
     let settings = WarpSettings {
         upsample: !args.no_upsample,
-        splat: SplatOptions {
-            zbuffer,
-            weight_depth: args.weight_depth.into(),
-            ..SplatOptions::default()
-        },
+        splat: args.zbuffer.options()?,
         sigma: Sigma::new(args.sigma).context("--sigma")?,
         ..WarpSettings::default()
     };
@@ -642,10 +670,7 @@ fn run_eval(args: EvalArgs) -> Result<()> {
         limit: args.limit,
         downsample: args.downsample,
         settings: WarpSettings {
-            splat: SplatOptions {
-                weight_depth: args.weight_depth.into(),
-                ..SplatOptions::default()
-            },
+            splat: args.zbuffer.options()?,
             ..WarpSettings::default()
         },
         models,
@@ -673,6 +698,10 @@ fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
     if args.image.is_dir() || args.translation.len() > 1 {
         return run_batch(args);
     }
+    anyhow::ensure!(
+        !(args.cycle && args.depth.is_some()),
+        "--cycle measures the networks' own depth: leave out --depth"
+    );
     let models = load_models(args.models.as_deref())?;
     let full = image_io::read_panorama(&args.image)?;
     let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
@@ -683,8 +712,29 @@ fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
     let layout = points
         .as_deref()
         .map_or(SceneLayout::Estimated, SceneLayout::Points);
+    let depth = args
+        .depth
+        .as_deref()
+        .map(|path| -> Result<FeatureMap> {
+            let (w, h) = (full.width(), full.height());
+            Ok(FeatureMap::from_vec(
+                image_io::read_depth_mm(path, w, h)?,
+                1,
+                h,
+                w,
+            )?)
+        })
+        .transpose()?;
     let started = Instant::now();
-    let scene = Scene::new(&models, &full, layout, height).with_context(|| {
+    let scene = match &depth {
+        None => Scene::new(&models, &full, layout, height),
+        Some(depth) => models
+            .encode(&models.fit_image(&full)?)
+            .and_then(|encoded| {
+                Scene::from_encoded(&models, &full, encoded, Some(depth), layout, height)
+            }),
+    }
+    .with_context(|| {
         format!(
             "{}: {}",
             args.image.display(),
@@ -746,9 +796,9 @@ fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
 fn run_batch(args: SynthesizeArgs) -> Result<()> {
     use pnvs_cli::batch::{self, BatchSpec};
     anyhow::ensure!(
-        args.layout.is_none() && !args.cycle,
-        "--layout and --cycle take one panorama and one translation; a batch estimates each \
-         panorama's layout"
+        args.layout.is_none() && args.depth.is_none() && !args.cycle,
+        "--layout, --depth and --cycle take one panorama and one translation; a batch estimates \
+         each panorama's layout and depth"
     );
     let spec = BatchSpec {
         inputs: batch::list_inputs(&args.image)?,

@@ -15,7 +15,7 @@
 use std::path::Path;
 
 use anyhow::{Result, bail, ensure};
-use pnvs_core::{DVec2, DVec3, FeatureMap, FeatureMapRef, downsample_area, downsample_depth};
+use pnvs_core::{DVec2, DVec3, FeatureMap, FeatureMapRef, Warp, downsample_area, downsample_depth};
 use pnvs_formats::dataset::Axes;
 
 use crate::{files, image_io};
@@ -37,6 +37,8 @@ pub struct Sample {
     pub target: FeatureMap,
     /// Target camera, metres.
     pub target_camera: DVec3,
+    /// Target distance map, metres (`H·W`, 0 = no reading), when the set has `target_depth/`.
+    pub target_depth: Option<Vec<f32>>,
 }
 
 impl Sample {
@@ -50,6 +52,48 @@ impl Sample {
     #[must_use]
     pub fn camera_height(&self) -> f64 {
         self.source_camera.z
+    }
+
+    /// Which target pixels the source camera sees (`None` without a target depth map): the
+    /// pixel's surface point, from the target depth, moved into the source camera and compared
+    /// with the source depth around where it lands — seen when one of the four source pixels
+    /// around it is no nearer than the point by more than [`SEEN_TOLERANCE`] (relative). The
+    /// rest — disoccluded or outside everything the source saw — is what a method must invent;
+    /// pixels without a depth reading count as not seen.
+    ///
+    /// # Errors
+    /// When the panoramas are not on one equirectangular grid.
+    pub fn seen(&self, axes: &Axes) -> Result<Option<Vec<bool>>> {
+        let Some(target_depth) = &self.target_depth else {
+            return Ok(None);
+        };
+        let grid = self.source.grid()?;
+        ensure!(
+            self.target.grid()? == grid && target_depth.len() == grid.pixels(),
+            "{}: the target and its depth are not on the source's grid",
+            self.name
+        );
+        let (w, h) = (grid.width() as usize, grid.height() as usize);
+        let back = Warp::new(grid, grid, -self.translation(axes))?;
+        let depth_at = |i: i64, j: i64| -> f32 {
+            let j = j.clamp(0, h as i64 - 1) as usize;
+            self.source_depth[j * w + i.rem_euclid(w as i64) as usize]
+        };
+        let mut seen = vec![false; w * h];
+        for (k, &d) in target_depth.iter().enumerate() {
+            let centre = DVec2::new((k % w) as f64 + 0.5, (k / w) as f64 + 0.5);
+            let Some(hit) = back.map(centre, f64::from(d)) else {
+                continue;
+            };
+            // The four source pixel centres around where the point lands.
+            let (x, y) = (hit.uv.x - 0.5, hit.uv.y - 0.5);
+            let (i, j) = (x.floor() as i64, y.floor() as i64);
+            let nearest_allowed = hit.distance * (1.0 - SEEN_TOLERANCE);
+            seen[k] = [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)]
+                .iter()
+                .any(|&(a, b)| f64::from(depth_at(a, b)) >= nearest_allowed);
+        }
+        Ok(Some(seen))
     }
 
     /// Reduces the sample by the whole factor `f` with the project's one downsampling rule
@@ -80,12 +124,24 @@ impl Sample {
             depth.view_mut(),
         )?;
         self.source_depth = depth.into_vec();
+        if let Some(target_depth) = &self.target_depth {
+            let mut depth = FeatureMap::zeros(1, nh, nw)?;
+            downsample_depth(
+                FeatureMapRef::from_slice(target_depth, 1, h, w)?,
+                depth.view_mut(),
+            )?;
+            self.target_depth = Some(depth.into_vec());
+        }
         for p in &mut self.source_layout {
             *p /= f as f64;
         }
         Ok(())
     }
 }
+
+/// Relative depth difference within which a target pixel's surface point counts as the one the
+/// source sees ([`Sample::seen`]).
+pub const SEEN_TOLERANCE: f64 = 0.03;
 
 /// The label of a set folder in tables and CSV: its last path component.
 #[must_use]
@@ -127,6 +183,11 @@ pub fn read_sample(dir: &Path, source: &str, index: usize) -> Result<Sample> {
         target.height()
     );
     let target_camera = files::read_camera(&dir.join(format!("target_camera/{name}.txt")))?;
+    let target_depth_path = dir.join(format!("target_depth/{name}.png"));
+    let target_depth = target_depth_path
+        .is_file()
+        .then(|| image_io::read_depth_mm(&target_depth_path, w, h))
+        .transpose()?;
     Ok(Sample {
         name,
         source: image,
@@ -135,5 +196,6 @@ pub fn read_sample(dir: &Path, source: &str, index: usize) -> Result<Sample> {
         source_camera,
         target,
         target_camera,
+        target_depth,
     })
 }

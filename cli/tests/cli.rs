@@ -284,6 +284,8 @@ fn eval_scores_the_committed_sample() {
         hard.to_str().unwrap(),
         "--split",
         "train",
+        "--methods",
+        "geometry,geometry-fill,geometry-fill-full",
         "--csv",
         csv.to_str().unwrap(),
     ]);
@@ -296,6 +298,7 @@ fn eval_scores_the_committed_sample() {
     assert!(
         stdout.contains("| geometry-fill |")
             && stdout.contains("easy PSNR")
+            && stdout.contains("the source sees / does not see")
             && stdout.contains("0 bad samples"),
         "{stdout}"
     );
@@ -315,6 +318,29 @@ fn eval_scores_the_committed_sample() {
         values.iter().sum::<f64>() / values.len() as f64
     };
     assert!(mean("geometry-fill", 5) > mean("geometry", 5));
+    // Without --downsample the renders are the evaluation size: the -full method is the same.
+    assert_eq!(mean("geometry-fill-full", 5), mean("geometry-fill", 5));
+    // What the source does not see is filled worse than what it sees is reproduced.
+    let hard_rows = rows
+        .lines()
+        .filter(|l| l.starts_with("hard,") && l.split(',').nth(2) == Some("geometry-fill"));
+    for row in hard_rows {
+        let fields: Vec<&str> = row.split(',').collect();
+        let (seen, unseen): (f64, f64) = (fields[8].parse().unwrap(), fields[9].parse().unwrap());
+        assert!(seen > unseen + 3.0, "{row}");
+    }
+    // The z-buffer settings are checked before anything runs.
+    let out = pnvs(&[
+        "eval",
+        "--data",
+        hard.to_str().unwrap(),
+        "--zbuffer",
+        "softmax",
+        "--temperature",
+        "0",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--temperature must be a positive"));
 }
 
 #[test]

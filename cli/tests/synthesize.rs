@@ -237,3 +237,39 @@ fn a_batch_writes_every_view_resumes_skips_bad_files_and_shards() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("1 ≤ K ≤ M"));
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn a_given_depth_map_replaces_the_estimate() {
+    let dir = scratch("depth");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/pnvs/hard");
+    let image = data.join("source_image/scene_00000_809176.png");
+    let depth = data.join("source_depth/scene_00000_809176.png");
+    let run = |extra: &[&str], out: &str| {
+        let mut args = vec!["--full-resolution", "-o", out];
+        args.extend(extra);
+        synthesize(&dir, &image, "0,0.6,0", &args)
+    };
+    assert!(succeeded(&run(
+        &["--depth", depth.to_str().unwrap()],
+        "given.png"
+    )));
+    assert!(succeeded(&run(&[], "estimated.png")));
+    let pixels = |name: &str| image::open(dir.join(name)).unwrap().to_rgb8().into_raw();
+    let (given, estimated) = (pixels("given.png"), pixels("estimated.png"));
+    assert_eq!(given.len(), estimated.len());
+    let differ = given.iter().zip(&estimated).filter(|(a, b)| a != b).count();
+    assert!(differ * 20 > given.len(), "only {differ} values differ");
+
+    // A depth map of another size, or one that is not 16-bit, names the file.
+    let out = run(&["--depth", fixture().to_str().unwrap()], "bad.png");
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("bedroom_aligned.png"), "{stderr}");
+    let out = run(
+        &["--depth", depth.to_str().unwrap(), "--cycle"],
+        "cycle.png",
+    );
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--cycle"));
+    std::fs::remove_dir_all(dir).unwrap();
+}

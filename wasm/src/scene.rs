@@ -15,7 +15,8 @@
 //!
 //! **The full-resolution composite.** The output has the source's resolution, at most
 //! [`MAX_OUTPUT_HEIGHT`] rows. The source, 2× upsampled as in the paper, is splatted into it with
-//! the estimated depth (edge-aware upsampled, [`crate::resize::upsample_depth`]); where that splat
+//! the estimated depth (edge-aware upsampled, [`crate::resize::upsample_depth`]) — or a given one,
+//! then through the sharper z-buffer of [`composite_zbuffer`] —; where that splat
 //! covers the target (`Σw >` [`HOLE_WEIGHT`]) it is used, elsewhere the learned view, bilinearly
 //! upsampled. The weight of the splat, `α`, falls smoothly to zero at the holes' edges:
 //! `α = s(clamp(2·box_r(covered) − 1, 0, 1))` inside the covered area and `0` in holes, with `box_r`
@@ -25,7 +26,7 @@
 
 use pnvs_core::{
     CameraHeight, CornerOptions, DVec2, DVec3, Equirect, FeatureMap, FittedLayout, Room,
-    SplatOptions, SplatOutput, upsample_nearest_2x,
+    SplatOptions, SplatOutput, ZBuffer, upsample_nearest_2x,
 };
 
 use crate::kernels::{push_pull, splat};
@@ -41,6 +42,35 @@ pub const PREVIEW_HEIGHT: usize = 256;
 
 /// Target pixels whose splat weight `Σw` is at most this are holes (as `pnvs warp`).
 pub const HOLE_WEIGHT: f32 = 0.01;
+
+/// The z-buffer of the full-resolution composite's splat for a depth map that was given (measured
+/// or rendered, [`Scene::from_encoded`]): softmax splatting relative to the surface that owns each
+/// pixel, temperature 0.1 m. The paper's soft z-buffer (`exp(−D/10 m)`, what the networks were
+/// trained with and still get) weighs a point 1 m behind another at 0.9 of it, so at full
+/// resolution the background shows through the edges of everything in front of it; this one
+/// gives it `e^−10`. With the true depth of the held-out rooms it lifts the composite by 0.8 dB
+/// (hard) and 1.0 dB (easy), flat between 0.05 and 0.2 m. With G_D's estimate, whose edges are not
+/// where the image's are, it gains nothing (−0.02 dB) and costs a second pass over the source
+/// (+50 % for the view), so estimated depth keeps the paper's: [`composite_zbuffer`].
+pub const GIVEN_DEPTH_ZBUFFER: ZBuffer = ZBuffer::Softmax { temperature: 0.1 };
+
+/// The composite's z-buffer: [`GIVEN_DEPTH_ZBUFFER`] for a given depth map, the paper's soft one
+/// for the networks' estimate.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::ZBuffer;
+/// assert_eq!(pnvs_wasm::scene::composite_zbuffer(true), ZBuffer::Softmax { temperature: 0.1 });
+/// assert_eq!(pnvs_wasm::scene::composite_zbuffer(false), ZBuffer::Soft { d_max: 10.0 });
+/// ```
+#[must_use]
+pub fn composite_zbuffer(depth_given: bool) -> ZBuffer {
+    if depth_given {
+        GIVEN_DEPTH_ZBUFFER
+    } else {
+        SplatOptions::default().zbuffer
+    }
+}
 
 /// The source's layout.
 #[derive(Clone, Copy, Debug)]
@@ -111,21 +141,28 @@ pub struct FullSource {
     height: usize,
     source2: FeatureMap,
     depth2: Vec<f32>,
+    zbuffer: ZBuffer,
 }
 
 impl FullSource {
     /// From a panorama at the output size (`3 × H × W`) and a distance map of any 2:1 size
-    /// (metres; resampled with [`fit_depth`]).
+    /// (metres; resampled with [`fit_depth`]), splatted through `zbuffer`
+    /// ([`composite_zbuffer`]).
     ///
     /// # Errors
     /// [`PipelineError::Input`] for maps that are not 2:1 panoramas.
-    pub fn new(source: &FeatureMap, depth: &FeatureMap) -> Result<Self, PipelineError> {
+    pub fn new(
+        source: &FeatureMap,
+        depth: &FeatureMap,
+        zbuffer: ZBuffer,
+    ) -> Result<Self, PipelineError> {
         check_panorama(source)?;
         let height = source.height();
         Ok(Self {
             height,
             source2: upsampled_2x(source)?,
             depth2: fit_depth(depth, 2 * height)?.into_vec(),
+            zbuffer,
         })
     }
 
@@ -148,7 +185,8 @@ impl FullSource {
     ) -> Result<Composite, PipelineError> {
         check_panorama(learned)?;
         let (h, w) = (self.height, 2 * self.height);
-        let (geometry, holes, depth) = splat_into(&self.source2, &self.depth2, translation, h)?;
+        let (geometry, holes, depth) =
+            splat_into(&self.source2, &self.depth2, translation, h, self.zbuffer)?;
         let mut image = FeatureMap::zeros(3, h, w)?;
         upsample_bilinear(learned.view(), image.view_mut())?;
         let alpha = feather(&holes, h, w, (w / 256).max(2))?;
@@ -212,12 +250,14 @@ fn upsampled_2x(map: &FeatureMap) -> Result<FeatureMap, PipelineError> {
     Ok(out)
 }
 
-/// Splats `source` (with `depth` on its grid) into a `3 × height × 2·height` target.
+/// Splats `source` (with `depth` on its grid) into a `3 × height × 2·height` target through
+/// `zbuffer`.
 fn splat_into(
     source: &FeatureMap,
     depth: &[f32],
     translation: DVec3,
     height: usize,
+    zbuffer: ZBuffer,
 ) -> Result<(FeatureMap, Vec<bool>, Vec<f32>), PipelineError> {
     let mut image = FeatureMap::zeros(source.channels(), height, 2 * height)?;
     let n = image.plane_len();
@@ -231,7 +271,10 @@ fn splat_into(
             weights: &mut weights,
             depth: &mut zbuf,
         },
-        SplatOptions::default(),
+        SplatOptions {
+            zbuffer,
+            ..SplatOptions::default()
+        },
     )?;
     let holes = weights.iter().map(|&w| w <= HOLE_WEIGHT).collect();
     Ok((image, holes, zbuf))
@@ -364,7 +407,7 @@ impl Scene {
         let preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
         Ok(Self {
             height,
-            full_source: FullSource::new(&full, &depth)?,
+            full_source: FullSource::new(&full, &depth, composite_zbuffer(depth_given))?,
             full,
             preview_source,
             preview_depth,
@@ -387,7 +430,7 @@ impl Scene {
         let depth = models.estimate_depth(&self.encoded, Some(&self.room))?;
         self.prepared = models.prepare(&self.encoded, depth.as_slice())?;
         self.preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
-        self.full_source = FullSource::new(&self.full, &depth)?;
+        self.full_source = FullSource::new(&self.full, &depth, composite_zbuffer(false))?;
         self.depth = depth;
         Ok(())
     }
@@ -481,6 +524,7 @@ impl Scene {
             &self.preview_depth,
             translation,
             PREVIEW_HEIGHT,
+            SplatOptions::default().zbuffer,
         )?;
         push_pull(&mut image, &holes)?;
         Ok(Preview { image, holes })
@@ -544,5 +588,44 @@ mod tests {
             "column 0 is next to the hole across the seam"
         );
         assert!(alpha[w / 2] == 1.0);
+    }
+
+    #[test]
+    fn the_composite_keeps_the_background_behind_what_is_in_front() {
+        // A red pillar 1 m away (columns 28..36) in front of blue walls 3 m away; moved sideways,
+        // the pillar passes over walls that the source saw beside it, and both land on the
+        // same pixels.
+        let (h, w) = (32, 64);
+        let plane = h * w;
+        let pillar = |k: usize| (28..36).contains(&(k % w)) && (10..22).contains(&(k / w));
+        let mut source = FeatureMap::zeros(3, h, w).unwrap();
+        let mut depth = FeatureMap::zeros(1, h, w).unwrap();
+        for k in 0..plane {
+            let near = pillar(k);
+            source.as_mut_slice()[k] = if near { 1.0 } else { 0.0 };
+            source.as_mut_slice()[2 * plane + k] = if near { 0.0 } else { 1.0 };
+            depth.as_mut_slice()[k] = if near { 1.0 } else { 3.0 };
+        }
+        let learned = FeatureMap::from_vec(vec![0.5; 3 * plane], 3, h, w).unwrap();
+        // The blue of the walls where the pillar owns the pixel.
+        let wall_through_pillar = |given: bool| {
+            let out = FullSource::new(&source, &depth, composite_zbuffer(given))
+                .unwrap()
+                .composite(&learned, DVec3::new(0.3, 0.0, 0.0))
+                .unwrap();
+            let owned: Vec<usize> = (0..plane)
+                .filter(|&k| out.alpha[k] == 1.0 && out.depth[k] > 0.0 && out.depth[k] < 2.0)
+                .collect();
+            assert!(owned.len() > 20, "the pillar covers {} pixels", owned.len());
+            owned
+                .iter()
+                .map(|&k| out.image.as_slice()[2 * plane + k])
+                .fold(0.0f32, f32::max)
+        };
+        let worst = wall_through_pillar(true);
+        // The paper's exp(−D/10 m), kept for the networks' estimate, mixes the walls in.
+        let paper = wall_through_pillar(false);
+        assert!(paper > 0.3, "the soft z-buffer mixed in only {paper}");
+        assert!(worst < 0.01, "the wall shows through the pillar at {worst}");
     }
 }
