@@ -234,7 +234,7 @@ fn bad_layouts_and_moves_are_reported() {
     );
     assert_clean_failure(
         &warp(&image, &layout, &["--move", "0,1,0", "--d-max", "0"], &out),
-        "d_max",
+        "--d-max must be a positive",
     );
 
     let depth = dir.join("depth.png");
