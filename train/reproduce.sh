@@ -83,7 +83,7 @@ eval)
   # At the paper's size: the 512x1024 test renders area-averaged to 256x512.
   data=(--data "$work/test/easy" --data "$work/test/hard" --downsample 2)
   "$pnvs" eval "${data[@]}" --models models --csv "$work/eval_shipped.csv" \
-    --methods geometry,geometry-fill,geometry-fill-full,layout-fill,pnvs,pnvs-gt-depth,pnvs-gt-depth-layout,pnvs-full,pnvs-gt-depth-full
+    --methods geometry,geometry-fill,geometry-fill-full,layout-fill,depth-fill,pnvs,pnvs-gt-depth,pnvs-gt-depth-layout,pnvs-full,pnvs-gt-depth-full
   # The classical rows again with the composite's z-buffer (softmax, 0.1 m).
   "$pnvs" eval "${data[@]}" --methods geometry-fill,geometry-fill-full,layout-fill --models models \
     --zbuffer softmax --temperature 0.1 --csv "$work/eval_softmax.csv"

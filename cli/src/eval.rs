@@ -31,6 +31,8 @@ pub enum Method {
     /// What a user without the learned depth and synthesis would run: the room fitted to G_L's
     /// layout → its layout depth → splat → push–pull.
     LayoutFill,
+    /// The learned pipeline without G_S: G_D's depth over the fitted room → splat → push–pull.
+    DepthFill,
     /// The learned pipeline with its own depth and layout (the paper's "ours").
     Pnvs,
     /// The learned pipeline with the ground-truth depth as input.
@@ -54,6 +56,7 @@ impl Method {
             Self::GeometryFill => "geometry-fill",
             Self::GeometryFillFull => "geometry-fill-full",
             Self::LayoutFill => "layout-fill",
+            Self::DepthFill => "depth-fill",
             Self::Pnvs => "pnvs",
             Self::PnvsGtDepth => "pnvs-gt-depth",
             Self::PnvsGtDepthLayout => "pnvs-gt-depth-layout",
@@ -67,14 +70,18 @@ impl Method {
     pub const fn is_learned(self) -> bool {
         !matches!(
             self,
-            Self::Geometry | Self::GeometryFill | Self::GeometryFillFull | Self::LayoutFill
+            Self::Geometry
+                | Self::GeometryFill
+                | Self::GeometryFillFull
+                | Self::LayoutFill
+                | Self::DepthFill
         )
     }
 
     /// Whether the method needs the networks at all.
     #[must_use]
     pub const fn needs_models(self) -> bool {
-        self.is_learned() || matches!(self, Self::LayoutFill)
+        self.is_learned() || matches!(self, Self::LayoutFill | Self::DepthFill)
     }
 
     /// Whether the method composites at the renders' full resolution.
@@ -137,8 +144,9 @@ impl Method {
         Ok((out.image, holes as f64 / out.coverage.len() as f64))
     }
 
-    /// Synthesizes the target view of `sample` by splatting (`layout_depth`: the source's
-    /// layout depth for [`Method::LayoutFill`], on the sample's grid).
+    /// Synthesizes the target view of `sample` by splatting (`estimate`: the source's layout
+    /// depth for [`Method::LayoutFill`], G_D's depth for [`Method::DepthFill`], on the sample's
+    /// grid).
     ///
     /// # Errors
     /// When the splat refuses the sample's data.
@@ -147,11 +155,13 @@ impl Method {
         sample: &Sample,
         t: DVec3,
         settings: &WarpSettings,
-        layout_depth: Option<&FeatureMap>,
+        estimate: Option<&FeatureMap>,
     ) -> Result<(FeatureMap, f64)> {
-        let depth = match (self, layout_depth) {
-            (Self::LayoutFill, Some(d)) => d.as_slice(),
-            (Self::LayoutFill, None) => anyhow::bail!("layout-fill needs the layout depth"),
+        let depth = match (self, estimate) {
+            (Self::LayoutFill | Self::DepthFill, Some(d)) => d.as_slice(),
+            (Self::LayoutFill | Self::DepthFill, None) => {
+                anyhow::bail!("{} needs the estimated depth", self.name())
+            }
             _ => &sample.source_depth,
         };
         let splatted = splat_view(&sample.source, depth, t, settings)?;
@@ -160,7 +170,7 @@ impl Method {
         let mut image = splatted.image;
         if matches!(
             self,
-            Self::GeometryFill | Self::GeometryFillFull | Self::LayoutFill
+            Self::GeometryFill | Self::GeometryFillFull | Self::LayoutFill | Self::DepthFill
         ) {
             push_pull(&mut image, &splatted.holes)?;
         }
@@ -391,21 +401,27 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
         } else if method.is_learned() {
             let (image, missing) = learned_view(spec, method, &mut cache, &sample, t)?;
             (to_size(image, size)?, missing)
-        } else if method == Method::LayoutFill {
+        } else if matches!(method, Method::LayoutFill | Method::DepthFill) {
             let models = spec
                 .models
                 .as_deref()
-                .context("layout-fill needs --models (G_L)")?;
+                .with_context(|| format!("{} needs --models", method.name()))?;
             if cache.is_none() {
                 cache = Some(Source::of(models, &sample)?);
             }
-            let room = cache.as_ref().and_then(|c| c.room.as_ref());
+            let source = cache.as_ref().context("the encoder ran")?;
             let grid = sample.source.grid()?;
-            let mut depth = FeatureMap::zeros(1, grid.height() as usize, grid.width() as usize)?;
-            match room {
-                Some(room) => room.layout_depth(depth.view_mut())?,
-                None => depth.as_mut_slice().fill(pnvs_wasm::pipeline::FLAT_PRIOR_M),
-            }
+            let depth = if method == Method::DepthFill {
+                pnvs_wasm::resize::fit_depth(&source.depth, grid.height() as usize)?
+            } else {
+                let mut depth =
+                    FeatureMap::zeros(1, grid.height() as usize, grid.width() as usize)?;
+                match &source.room {
+                    Some(room) => room.layout_depth(depth.view_mut())?,
+                    None => depth.as_mut_slice().fill(pnvs_wasm::pipeline::FLAT_PRIOR_M),
+                }
+                depth
+            };
             method.run(&sample, t, &spec.settings, Some(&depth))?
         } else {
             method.run(&sample, t, &spec.settings, None)?

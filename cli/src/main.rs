@@ -201,6 +201,8 @@ enum MethodArg {
     /// Splat with the layout depth of the room fitted to G_L's layout, holes filled by
     /// push–pull.
     LayoutFill,
+    /// The learned pipeline without G_S: G_D's depth over the fitted room, splat, push–pull.
+    DepthFill,
     /// The learned pipeline (--models) with its own depth and layout.
     Pnvs,
     /// The learned pipeline with the ground-truth depth.
@@ -424,6 +426,7 @@ impl From<MethodArg> for Method {
             MethodArg::GeometryFill => Self::GeometryFill,
             MethodArg::GeometryFillFull => Self::GeometryFillFull,
             MethodArg::LayoutFill => Self::LayoutFill,
+            MethodArg::DepthFill => Self::DepthFill,
             MethodArg::Pnvs => Self::Pnvs,
             MethodArg::PnvsGtDepth => Self::PnvsGtDepth,
             MethodArg::PnvsGtDepthLayout => Self::PnvsGtDepthLayout,

@@ -316,3 +316,47 @@ fn the_depth_follows_the_room() {
         );
     }
 }
+
+#[test]
+fn the_fills_over_estimated_depths_score_below_the_true_depth_and_differ() {
+    use pnvs_cli::eval::{self, EvalSpec, Method};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/pnvs/hard");
+    let methods = vec![Method::GeometryFill, Method::LayoutFill, Method::DepthFill];
+    let spec = EvalSpec {
+        data: vec![dir],
+        split: "train".into(),
+        methods: methods.clone(),
+        axes: Axes::IDENTITY,
+        strict: true,
+        limit: None,
+        downsample: 1,
+        settings: pnvs_cli::warp::WarpSettings::default(),
+        models: Some(std::sync::Arc::new(models())),
+        tag: String::new(),
+    };
+    let (scores, bad) = eval::run(&spec, 2).unwrap();
+    assert!(bad.is_empty());
+    let of = |m: Method| -> Vec<f64> {
+        scores
+            .iter()
+            .filter(|s| s.method == m.name())
+            .map(|s| s.psnr)
+            .collect()
+    };
+    let (truth, layout, depth) = (
+        of(Method::GeometryFill),
+        of(Method::LayoutFill),
+        of(Method::DepthFill),
+    );
+    assert_eq!((layout.len(), depth.len()), (truth.len(), truth.len()));
+    for k in 0..truth.len() {
+        // G_D puts furniture in front of the walls: a different view from the bare layout's.
+        assert!(
+            (layout[k] - depth[k]).abs() > 1e-3,
+            "target {k}: {} dB both",
+            layout[k]
+        );
+        assert!(truth[k] > layout[k].max(depth[k]), "target {k}");
+        assert!(layout[k].min(depth[k]) > 15.0, "target {k}");
+    }
+}
