@@ -6,9 +6,9 @@
 //!   under a final name, and a rerun skips the outputs that exist (resumable).
 //! - `shard = (k, m)` takes the panoramas `i` (in sorted order) with `i mod m = k − 1`, the scheme
 //!   of `pnvs dataset`: `m` jobs of a batch scheduler split the work with no overlap.
-//! - A panorama that cannot be read or prepared, or a move that leaves its room, is reported with
-//!   its path and skipped; with `strict` the first failure stops the run (views already written
-//!   stay).
+//! - A panorama that cannot be read or prepared (or whose given depth map cannot be read), or a
+//!   move that leaves its room, is reported with its path and skipped; with `strict` the first
+//!   failure stops the run (views already written stay).
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -41,6 +41,10 @@ pub struct BatchSpec {
     pub camera_height: CameraHeight,
     /// Panoramas synthesized at once.
     pub threads: usize,
+    /// Distance maps in place of the depth network's: a folder of 16-bit PNGs in millimetres
+    /// named like the panoramas (`{stem}.png`, as a PNVS split's `source_depth/`), or the one
+    /// map of a single panorama.
+    pub depth: Option<PathBuf>,
 }
 
 /// What a batch did.
@@ -190,8 +194,22 @@ fn one(
         return Ok(Vec::new());
     }
     let full = image_io::read_panorama(input)?;
-    let scene = Scene::new(models, &full, SceneLayout::Estimated, spec.camera_height)
-        .context("cannot prepare the panorama")?;
+    let depth = match &spec.depth {
+        None => None,
+        Some(path) if path.is_file() => Some(read_depth(path, &full)?),
+        Some(dir) => {
+            let stem = input.file_stem().unwrap_or_default().to_string_lossy();
+            Some(read_depth(&dir.join(format!("{stem}.png")), &full)?)
+        }
+    };
+    let scene = scene(
+        models,
+        &full,
+        SceneLayout::Estimated,
+        depth.as_ref(),
+        spec.camera_height,
+    )
+    .context("cannot prepare the panorama")?;
     let mut failed = Vec::new();
     for (t, path) in todo {
         let view = if spec.full_resolution {
@@ -209,6 +227,41 @@ fn one(
         }
     }
     Ok(failed)
+}
+
+/// A 16-bit distance map in millimetres of `panorama`'s size, in metres.
+///
+/// # Errors
+/// An unreadable file, or one that is not a 16-bit PNG of the panorama's size (naming it).
+pub fn read_depth(path: &Path, panorama: &FeatureMap) -> Result<FeatureMap> {
+    let (w, h) = (panorama.width(), panorama.height());
+    Ok(FeatureMap::from_vec(
+        image_io::read_depth_mm(path, w, h)?,
+        1,
+        h,
+        w,
+    )?)
+}
+
+/// The scene of one panorama: encoded, its room fitted (or given by `layout`), and its depth
+/// estimated over that room — or `depth`, when given.
+///
+/// # Errors
+/// As [`Scene::new`].
+pub fn scene(
+    models: &Models,
+    full: &FeatureMap,
+    layout: SceneLayout<'_>,
+    depth: Option<&FeatureMap>,
+    height: CameraHeight,
+) -> Result<Scene, pnvs_wasm::PipelineError> {
+    match depth {
+        None => Scene::new(models, full, layout, height),
+        Some(depth) => {
+            let encoded = models.encode(&models.fit_image(full)?)?;
+            Scene::from_encoded(models, full, encoded, Some(depth), layout, height)
+        }
+    }
 }
 
 /// Runs the batch (module docs), with a progress line on stderr.

@@ -113,7 +113,8 @@ struct SynthesizeArgs {
     #[arg(long)]
     layout: Option<PathBuf>,
     /// Distance map of the panorama (16-bit PNG in millimetres, 0 = no reading, the panorama's
-    /// size: a depth sensor's or a renderer's) in place of the depth network's estimate; the
+    /// size: a depth sensor's or a renderer's) in place of the depth network's estimate; for a
+    /// batch, a folder of them named like the panoramas (a PNVS split's source_depth/). The
     /// full-resolution composite then splats with a sharper z-buffer (softmax, 0.1 m).
     #[arg(long)]
     depth: Option<PathBuf>,
@@ -697,7 +698,7 @@ fn run_eval(args: EvalArgs) -> Result<()> {
 }
 
 fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
-    use pnvs_wasm::{DepthInput, LayoutInput, Scene, SceneLayout};
+    use pnvs_wasm::{DepthInput, LayoutInput, SceneLayout};
     if args.image.is_dir() || args.translation.len() > 1 {
         return run_batch(args);
     }
@@ -718,36 +719,21 @@ fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
     let depth = args
         .depth
         .as_deref()
-        .map(|path| -> Result<FeatureMap> {
-            let (w, h) = (full.width(), full.height());
-            Ok(FeatureMap::from_vec(
-                image_io::read_depth_mm(path, w, h)?,
-                1,
-                h,
-                w,
-            )?)
-        })
+        .map(|path| pnvs_cli::batch::read_depth(path, &full))
         .transpose()?;
     let started = Instant::now();
-    let scene = match &depth {
-        None => Scene::new(&models, &full, layout, height),
-        Some(depth) => models
-            .encode(&models.fit_image(&full)?)
-            .and_then(|encoded| {
-                Scene::from_encoded(&models, &full, encoded, Some(depth), layout, height)
-            }),
-    }
-    .with_context(|| {
-        format!(
-            "{}: {}",
-            args.image.display(),
-            if points.is_some() {
-                "the layout does not describe a room around the camera"
-            } else {
-                "cannot prepare the panorama"
-            }
-        )
-    })?;
+    let scene = pnvs_cli::batch::scene(&models, &full, layout, depth.as_ref(), height)
+        .with_context(|| {
+            format!(
+                "{}: {}",
+                args.image.display(),
+                if points.is_some() {
+                    "the layout does not describe a room around the camera"
+                } else {
+                    "cannot prepare the panorama"
+                }
+            )
+        })?;
     let save = |map: &FeatureMap, path: &Path| -> Result<()> {
         image_io::save(
             &image::DynamicImage::ImageRgb8(image_io::to_rgb8(map.view())?),
@@ -799,10 +785,17 @@ fn run_synthesize(args: SynthesizeArgs) -> Result<()> {
 fn run_batch(args: SynthesizeArgs) -> Result<()> {
     use pnvs_cli::batch::{self, BatchSpec};
     anyhow::ensure!(
-        args.layout.is_none() && args.depth.is_none() && !args.cycle,
-        "--layout, --depth and --cycle take one panorama and one translation; a batch estimates \
-         each panorama's layout and depth"
+        args.layout.is_none() && !args.cycle,
+        "--layout and --cycle take one panorama and one translation; a batch estimates each \
+         panorama's layout"
     );
+    if let Some(depth) = &args.depth {
+        anyhow::ensure!(
+            depth.is_dir() || (depth.is_file() && args.image.is_file()),
+            "--depth {}: a batch takes a folder of distance maps named like the panoramas",
+            depth.display()
+        );
+    }
     let spec = BatchSpec {
         inputs: batch::list_inputs(&args.image)?,
         translations: args.translation,
@@ -812,6 +805,7 @@ fn run_batch(args: SynthesizeArgs) -> Result<()> {
         full_resolution: args.full_resolution,
         camera_height: CameraHeight::new(args.camera_height).context("--camera-height")?,
         threads: threads(args.threads),
+        depth: args.depth,
     };
     let models = load_models(args.models.as_deref())?;
     let report = batch::run(&spec, &models)?;

@@ -271,5 +271,42 @@ fn a_given_depth_map_replaces_the_estimate() {
     );
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--cycle"));
+
+    // A batch over the split takes each panorama's map from the folder, by name; a panorama
+    // whose map is missing is reported and the others are written.
+    let depths = dir.join("depths");
+    std::fs::create_dir_all(&depths).unwrap();
+    for name in ["scene_00000_809176.png", "scene_00001_724495.png"] {
+        std::fs::copy(data.join("source_depth").join(name), depths.join(name)).unwrap();
+    }
+    let out = pnvs(
+        &dir,
+        &[
+            "synthesize",
+            "--image",
+            data.to_str().unwrap(),
+            "--translation",
+            "0,0.6,0",
+            "--full-resolution",
+            "--depth",
+            depths.to_str().unwrap(),
+            "-o",
+            "views",
+        ],
+    );
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("scene_00002_405450.png"), "{stderr}");
+    assert_eq!(
+        names_in(&dir.join("views")),
+        [
+            "scene_00000_809176_x0.00_y0.60_z0.00.png",
+            "scene_00001_724495_x0.00_y0.60_z0.00.png"
+        ]
+    );
+    assert_eq!(
+        pixels("views/scene_00000_809176_x0.00_y0.60_z0.00.png"),
+        given
+    );
     std::fs::remove_dir_all(dir).unwrap();
 }
