@@ -15,10 +15,10 @@
 //!
 //! **The full-resolution composite.** The output has the source's resolution, at most
 //! [`MAX_OUTPUT_HEIGHT`] rows. The source, 2× upsampled as in the paper, is splatted into it with
-//! the estimated depth (edge-aware upsampled, [`crate::resize::upsample_depth`]) — or a given one,
-//! then through the sharper z-buffer of [`composite_zbuffer`] —; where that splat
-//! covers the target (`Σw >` [`HOLE_WEIGHT`]) it is used, elsewhere the learned view, bilinearly
-//! upsampled. The weight of the splat, `α`, falls smoothly to zero at the holes' edges:
+//! the estimated depth (edge-aware upsampled, [`crate::resize::upsample_depth`]), or with a given
+//! one through the sharper z-buffer of [`composite_zbuffer`]; where that splat covers the target
+//! (`Σw >` [`HOLE_WEIGHT`]) it is used, elsewhere the learned view, bilinearly upsampled. The
+//! weight of the splat, `α`, falls smoothly to zero at the holes' edges:
 //! `α = s(clamp(2·box_r(covered) − 1, 0, 1))` inside the covered area and `0` in holes, with `box_r`
 //! a box filter of radius `r = max(2, W/256)` px that wraps around the seam (and clamps at the
 //! poles) and `s` the smoothstep — a ramp `r` px wide on the covered side of each hole edge, so no
