@@ -15,7 +15,8 @@
 use std::path::Path;
 
 use anyhow::{Result, bail, ensure};
-use pnvs_core::{DVec2, DVec3, FeatureMap, FeatureMapRef, Warp, downsample_area, downsample_depth};
+use pnvs_core::splat::{SEEN_TOLERANCE, seen_by_source};
+use pnvs_core::{DVec2, DVec3, FeatureMap, FeatureMapRef, downsample_area, downsample_depth};
 use pnvs_formats::dataset::Axes;
 
 use crate::{files, image_io};
@@ -54,12 +55,8 @@ impl Sample {
         self.source_camera.z
     }
 
-    /// Which target pixels the source camera sees (`None` without a target depth map): the
-    /// pixel's surface point, from the target depth, moved into the source camera and compared
-    /// with the source depth around where it lands — seen when one of the four source pixels
-    /// around it is no nearer than the point by more than [`SEEN_TOLERANCE`] (relative). The
-    /// rest — disoccluded or outside everything the source saw — is what a method must invent;
-    /// pixels without a depth reading count as not seen.
+    /// Which target pixels the source camera sees (`None` without a target depth map):
+    /// [`seen_by_source`] with [`SEEN_TOLERANCE`].
     ///
     /// # Errors
     /// When the panoramas are not on one equirectangular grid.
@@ -73,26 +70,15 @@ impl Sample {
             "{}: the target and its depth are not on the source's grid",
             self.name
         );
-        let (w, h) = (grid.width() as usize, grid.height() as usize);
-        let back = Warp::new(grid, grid, -self.translation(axes))?;
-        let depth_at = |i: i64, j: i64| -> f32 {
-            let j = j.clamp(0, h as i64 - 1) as usize;
-            self.source_depth[j * w + i.rem_euclid(w as i64) as usize]
-        };
-        let mut seen = vec![false; w * h];
-        for (k, &d) in target_depth.iter().enumerate() {
-            let centre = DVec2::new((k % w) as f64 + 0.5, (k / w) as f64 + 0.5);
-            let Some(hit) = back.map(centre, f64::from(d)) else {
-                continue;
-            };
-            // The four source pixel centres around where the point lands.
-            let (x, y) = (hit.uv.x - 0.5, hit.uv.y - 0.5);
-            let (i, j) = (x.floor() as i64, y.floor() as i64);
-            let nearest_allowed = hit.distance * (1.0 - SEEN_TOLERANCE);
-            seen[k] = [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)]
-                .iter()
-                .any(|&(a, b)| f64::from(depth_at(a, b)) >= nearest_allowed);
-        }
+        let mut seen = vec![false; grid.pixels()];
+        seen_by_source(
+            &self.source_depth,
+            grid,
+            target_depth,
+            self.translation(axes),
+            SEEN_TOLERANCE,
+            &mut seen,
+        )?;
         Ok(Some(seen))
     }
 
@@ -138,10 +124,6 @@ impl Sample {
         Ok(())
     }
 }
-
-/// Relative depth difference within which a target pixel's surface point counts as the one the
-/// source sees ([`Sample::seen`]).
-pub const SEEN_TOLERANCE: f64 = 0.03;
 
 /// The label of a set folder in tables and CSV: its last path component.
 #[must_use]

@@ -120,6 +120,10 @@ pub enum Buffer {
     LayoutPoints,
     /// Output slots for visible wall spans.
     VisibleSpans,
+    /// A target view's depth (one value per target pixel).
+    TargetDepth,
+    /// The output of [`crate::splat::seen_by_source`] (one flag per target pixel).
+    Visibility,
 }
 
 /// The argument an [`Error::NonFinite`] or [`Error::OutOfRange`] is about. Each has one rule,
@@ -177,6 +181,8 @@ pub enum Param {
     Factor,
     /// The sampling resolution of a layout IoU.
     Resolution,
+    /// The relative depth tolerance of [`crate::splat::seen_by_source`].
+    SeenTolerance,
 }
 
 impl Param {
@@ -203,6 +209,7 @@ impl Param {
             Self::NmsRadius => "at least 1 column",
             Self::Factor => "a whole number ≥ 1 that divides the size, at most 16 for depth",
             Self::Resolution => "within [8, 4096]",
+            Self::SeenTolerance => "within [0, 1)",
         }
     }
 
@@ -236,6 +243,7 @@ impl Param {
             Self::NmsRadius => "non-maximum suppression radius",
             Self::Factor => "downsampling factor",
             Self::Resolution => "IoU resolution",
+            Self::SeenTolerance => "visibility tolerance",
         }
     }
 }
@@ -399,6 +407,8 @@ impl fmt::Display for Buffer {
             Self::ProjectedCorners => "projected corners",
             Self::LayoutPoints => "layout points",
             Self::VisibleSpans => "visible spans",
+            Self::TargetDepth => "target depth",
+            Self::Visibility => "visibility mask",
         })
     }
 }

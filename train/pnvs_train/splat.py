@@ -101,37 +101,3 @@ def splat(features, depth, translation, target_size, d_max=10.0, eps=1e-8, weigh
     )
     out = out / (total.unsqueeze(1) + eps)
     return out.reshape(n, c, ht, wt), total.reshape(n, 1, ht, wt)
-
-
-SEEN_TOLERANCE = 0.03
-
-
-def seen(source_depth, target_depth, translation, tolerance=SEEN_TOLERANCE):
-    """Which target pixels the source camera sees, (N, 1, H, W) bool, as `pnvs eval` decides it
-    (`pnvs_cli::samples::Sample::seen`): each target pixel's surface point, from the target
-    depth, moved into the source camera, is seen when one of the four source pixels around where
-    it lands is no nearer than it by more than `tolerance` (relative). Pixels without a depth
-    reading are not seen. Both depths (N, 1, H, W) metres on one W = 2H grid; translation (N, 3),
-    the target camera in the source camera frame."""
-    n, _, h, w = target_depth.shape
-    if source_depth.shape != target_depth.shape or w != 2 * h:
-        raise ValueError(f"depths must be (N, 1, H, 2H) alike: {tuple(source_depth.shape)}, "
-                         f"{tuple(target_depth.shape)}")
-    dirs = pixel_directions(h, w, device=target_depth.device).reshape(3, 1, h * w)
-    d64 = target_depth.reshape(n, h * w).double()
-    points = dirs * d64.unsqueeze(0) + translation.double().t().unsqueeze(-1)  # (3, N, P)
-    qx, qy, qz = points[0], points[1], points[2]
-    horizontal2 = qx * qx + qy * qy
-    distance = torch.sqrt(horizontal2 + qz * qz)
-    u = torch.remainder((torch.atan2(qx, qy) / (2 * math.pi) + 0.5) * w, w)
-    v = (0.5 - torch.atan2(qz, torch.sqrt(horizontal2)) / math.pi) * h
-    x, y = torch.floor(u - 0.5).long(), torch.floor(v - 0.5).long()
-    flat = source_depth.reshape(n, h * w).double()
-    allowed = distance * (1.0 - tolerance)
-    out = torch.zeros_like(allowed, dtype=torch.bool)
-    for di, dj in ((0, 0), (1, 0), (0, 1), (1, 1)):
-        j = (y + dj).clamp(0, h - 1)
-        i = torch.remainder(x + di, w)
-        out |= flat.gather(1, j * w + i) >= allowed
-    out &= (d64 > 0) & (distance >= MIN_DISTANCE)
-    return out.reshape(n, 1, h, w)

@@ -38,7 +38,7 @@ import torch.nn.functional as F
 from tqdm import tqdm
 
 from . import data, losses, nets
-from .splat import seen, splat
+from .splat import splat
 
 
 def parse_size(text):
@@ -74,9 +74,6 @@ def arguments(argv=None):
     p.add_argument("--gt-depth-fraction", type=float, default=0.5,
                    help="fraction of samples splatted with the rendered depth (the rest: G_D's)")
     p.add_argument("--w-holes", type=float, default=2.0, help="extra L1 weight in the splat's holes")
-    p.add_argument("--w-unseen", type=float, default=0.0,
-                   help="extra L1 weight on the target pixels the source does not see (from the "
-                        "target depth; 0: off)")
     p.add_argument("--init-onnx", help="exported model folder to start from")
     p.add_argument("--w-ssim", type=float, default=1.0)
     p.add_argument("--w-adv", type=float, default=0.01)
@@ -104,7 +101,7 @@ def trainable(args):
 
 def config(args):
     keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
-            "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "w_unseen", "bf16",
+            "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
             "seed", "init_onnx")
     return {k: getattr(args, k) for k in keys}
 
@@ -253,10 +250,6 @@ class Run:
         # Generator.
         # Holes of the splat (coverage near 0) weigh 1 + w_holes.
         weight = 1.0 + a.w_holes * (1.0 - self.last_coverage.clamp(0.0, 1.0))
-        if a.w_unseen > 0 and "target_depth" in batch:
-            # What the source does not see (disoccluded) weighs w_unseen more.
-            unseen = ~seen(batch["source_depth"], batch["target_depth"], batch["translation"])
-            weight = weight + a.w_unseen * unseen.to(weight.dtype)
         l1 = ((image - target).abs() * weight).mean() / weight.mean()
         lssim = 1.0 - losses.ssim(image, target)
         with self.autocast():

@@ -78,24 +78,3 @@ def test_downsampling_matches_the_core(factor):
     with np.errstate(all="ignore"):
         mean = np.nanmean(valid, axis=(1, 3))
     assert np.nanmax(np.abs(np.nan_to_num(mean) - expected)) > 0.1
-
-
-def test_seen_marks_what_the_source_has_the_colours_of(sample_sets):
-    from pnvs_train.splat import pixel_directions, seen
-
-    ds = data.PanoramaPairs(sample_sets[1:], "train", (128, 256))
-    for k in range(len(ds)):
-        item = ds[k]
-        s = seen(item["source_depth"][None], item["target_depth"][None], item["translation"][None])[0, 0]
-        assert 0.005 < float((~s).float().mean()) < 0.5
-        # Where each target pixel's point lands in the source: the source's colour there.
-        h, w = s.shape
-        p = pixel_directions(h, w) * item["target_depth"][0].double() + item["translation"].double()[:, None, None]
-        u = ((torch.atan2(p[0], p[1]) / (2 * np.pi) + 0.5) * w).long().clamp(0, w - 1)
-        v = ((0.5 - torch.atan2(p[2], torch.sqrt(p[0] ** 2 + p[1] ** 2)) / np.pi) * h).long().clamp(0, h - 1)
-        error = (item["source"][:, v, u] - item["target"]).abs().mean(0)
-        assert error[s].mean() < 0.03 and error[~s].mean() > 4 * error[s].mean()
-    # An unmoved camera sees every pixel with a reading.
-    item = ds[0]
-    same = seen(item["source_depth"][None], item["source_depth"][None], torch.zeros(1, 3))[0, 0]
-    assert bool((same == (item["source_depth"][0] > 0)).all())
