@@ -5,32 +5,35 @@
 //! threads).
 //!
 //! - [`splat()`]: tiles of source pixels find their target pixels and weights in parallel, a block
-//!   of tiles at a time; then `Σ w` and each group of 8 feature channels are scattered by their
-//!   own task, tile after tile, so no two threads add into the same value.
+//!   of tiles at a time, while the block before is scattered: `Σ w` and each group of 8 feature
+//!   channels by their own task, tile after tile, so no two threads add into the same value.
 //! - [`draw_boundaries`] and [`draw_layout_maps`]: one task per map plane.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::vec::Vec;
 
 use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::draw::Outline;
-use crate::splat::{self, Footprints, GROUP, Prepared, Stage, TILE};
+use crate::splat::{self, Footprints, GROUP, Prepared, Rows, Stage, TILE};
 use crate::{
     Error, FeatureMapMut, FeatureMapRef, Room, Sigma, SplatOptions, SplatOutput, SplatStats,
     draw_corners,
 };
 
 /// Tiles (source row segments of up to 1024 pixels) whose footprints are found in one parallel
-/// step: 8 take about 600 KB of scratch (kept per thread between calls), which stays in cache
-/// while the tasks that scatter them read it.
-const BLOCK: usize = 8;
+/// step: two blocks of 32 take about 3 MB of scratch (kept per thread between calls). Fewer
+/// tiles per block mean more steps, and each step wakes the threads (8 tiles per block took
+/// 13.5 ms for the C = 3 benchmark splat on two threads, 32 tiles 10.8 ms).
+const BLOCK: usize = 32;
 
 std::thread_local! {
     /// Footprint scratch, taken out while a splat runs (a nested call on the same thread, which
     /// rayon's work stealing allows, finds it empty and makes its own).
     static SCRATCH: Cell<Vec<Footprints>> = const { Cell::new(Vec::new()) };
+    /// The geometry scratch of the tiles this thread finds the footprints of.
+    static ROWS: RefCell<Rows> = const { RefCell::new(Rows::EMPTY) };
 }
 
 /// [`crate::splat()`] on the current rayon pool: the same checks, errors and results, bit for bit.
@@ -74,66 +77,113 @@ pub fn splat(
         zbuf,
     } = splat::prepare(source, depth, translation, out, options)?;
     let mut scratch = SCRATCH.take();
-    if scratch.len() < BLOCK {
-        scratch.resize(BLOCK, Footprints::EMPTY);
+    if scratch.len() < 2 * BLOCK {
+        scratch.resize(2 * BLOCK, Footprints::EMPTY);
     }
-    let tiles = pass.tiles();
-    let plane = target.plane_len();
-    let mut stats = SplatStats::default();
-    let stages: &[Stage] = if pass.needs_nearest_depth() {
-        &[Stage::NearestDepth, Stage::Accumulate]
-    } else {
-        &[Stage::Accumulate]
-    };
-    for &stage in stages {
-        for first in (0..tiles).step_by(BLOCK) {
-            let block = &mut scratch[..BLOCK.min(tiles - first)];
-            let read = &*zbuf;
-            block
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(k, fp)| pass.footprints(first + k, fp, read, stage));
-            let block = &*block;
-            if stage == Stage::NearestDepth {
-                for fp in block {
-                    pass.nearest_depth(fp, zbuf);
-                }
-                continue;
-            }
-            rayon::join(
-                || {
-                    for fp in block {
-                        pass.accumulate_weights(fp, weights, zbuf);
-                    }
-                },
-                || {
-                    target
-                        .as_mut_slice()
-                        .par_chunks_mut(GROUP * plane)
-                        .enumerate()
-                        .for_each(|(k, planes)| {
-                            if planes.len() <= 4 * plane {
-                                let mut lanes = [[0.0; 4]; TILE];
-                                for fp in block {
-                                    pass.scatter(fp, k * GROUP, planes, &mut lanes);
-                                }
-                            } else {
-                                let mut lanes = [[0.0; GROUP]; TILE];
-                                for fp in block {
-                                    pass.scatter(fp, k * GROUP, planes, &mut lanes);
-                                }
-                            }
-                        });
-                },
-            );
+    if pass.needs_nearest_depth() {
+        pipeline(&pass, &mut scratch, &[], Stage::NearestDepth, |block| {
             for fp in block {
-                stats += fp.stats;
+                pass.nearest_depth(fp, zbuf);
             }
+        });
+    }
+    let mut stats = SplatStats::default();
+    let mut accumulate = |block: &[Footprints], zbuf: Option<&mut [f32]>| {
+        scatter_block(&pass, block, weights, zbuf, target.as_mut_slice());
+        for fp in block {
+            stats += fp.stats;
         }
+    };
+    if pass.needs_nearest_depth() {
+        // The weights read the finished z-buffer.
+        let read = &*zbuf;
+        pipeline(&pass, &mut scratch, read, Stage::Accumulate, |block| {
+            accumulate(block, None);
+        });
+    } else {
+        // The soft mode's z-buffer is found along with the weights.
+        pipeline(&pass, &mut scratch, &[], Stage::Accumulate, |block| {
+            accumulate(block, Some(&mut *zbuf));
+        });
     }
     SCRATCH.set(scratch);
     splat::finish(&mut target, weights, zbuf, options.epsilon);
     Ok(stats)
+}
+
+/// Runs `stage` over the source a block of tiles at a time: the footprints of the next block are
+/// found (in parallel) while `consume` takes the block before it, and `consume` sees the blocks in
+/// order. `scratch` holds two blocks.
+fn pipeline(
+    pass: &splat::Pass<'_>,
+    scratch: &mut [Footprints],
+    zbuf: &[f32],
+    stage: Stage,
+    mut consume: impl FnMut(&[Footprints]) + Send,
+) {
+    let tiles = pass.tiles();
+    let find = |first: usize, block: &mut [Footprints]| {
+        let block = &mut block[..BLOCK.min(tiles - first)];
+        block.par_iter_mut().enumerate().for_each(|(k, fp)| {
+            ROWS.with_borrow_mut(|rows| pass.footprints(first + k, fp, rows, zbuf, stage));
+        });
+    };
+    let (mut ready, mut next) = scratch.split_at_mut(BLOCK);
+    find(0, ready);
+    for first in (0..tiles).step_by(BLOCK) {
+        let len = BLOCK.min(tiles - first);
+        let then = first + BLOCK;
+        rayon::join(
+            || {
+                if then < tiles {
+                    find(then, next);
+                }
+            },
+            || consume(&ready[..len]),
+        );
+        core::mem::swap(&mut ready, &mut next);
+    }
+}
+
+/// Adds a block of tiles to `Σ w` (and the soft mode's z-buffer, when given) and to the
+/// features: `Σ w` and each group of [`GROUP`] channels in their own task, tile after tile.
+fn scatter_block(
+    pass: &splat::Pass<'_>,
+    block: &[Footprints],
+    weights: &mut [f32],
+    zbuf: Option<&mut [f32]>,
+    target: &mut [f32],
+) {
+    let plane = weights.len();
+    rayon::join(
+        || {
+            let mut zbuf = zbuf;
+            for fp in block {
+                if let Some(zbuf) = zbuf.as_deref_mut() {
+                    pass.nearest_depth(fp, zbuf);
+                }
+                pass.accumulate_weights(fp, weights);
+            }
+        },
+        || {
+            target
+                .par_chunks_mut(GROUP * plane)
+                .enumerate()
+                .for_each(|(k, planes)| {
+                    if planes.len() <= 4 * plane {
+                        let mut lanes = [[0.0; 4]; TILE];
+                        for fp in block {
+                            pass.scatter(fp, k * GROUP, planes, &mut lanes);
+                        }
+                    } else {
+                        let mut lanes = [[0.0; GROUP]; TILE];
+                        for fp in block {
+                            pass.scatter(fp, k * GROUP, planes, &mut lanes);
+                        }
+                    }
+                });
+        },
+    );
 }
 
 /// [`crate::draw_boundaries`] with one task per plane: the same map, bit for bit.

@@ -250,14 +250,20 @@ pub(crate) struct Footprints {
     ok: [bool; TILE],
     /// The tile points that are splatted, in order.
     live: [u16; TILE],
-    /// Runs `[start, end)` of consecutive entries of `live` with the same four target pixels.
-    runs: [(u16, u16); TILE],
-    /// Points in the tile, entries in `live`, runs in `runs`.
+    /// Runs of consecutive entries of `live` with the same four target pixels: run `r` is
+    /// `run_start[r]..run_start[r + 1]`.
+    run_start: [u16; TILE + 1],
+    /// Points in the tile, entries in `live`, runs in `run_start`.
     len: usize,
     live_count: usize,
     run_count: usize,
     /// What happened to the tile's points.
     pub(crate) stats: SplatStats,
+}
+
+/// Scratch of [`Pass::footprints`] that its result does not need: the geometry of one tile.
+#[derive(Clone)]
+pub(crate) struct Rows {
     /// `sin`, `cos` of the longitudes of the column block `lon_key = (first column, source
     /// width)`, kept from tile to tile of the block.
     sin_lon: [f64; TILE],
@@ -269,6 +275,17 @@ pub(crate) struct Footprints {
     distance: [f64; TILE],
 }
 
+impl Rows {
+    pub(crate) const EMPTY: Self = Self {
+        sin_lon: [0.0; TILE],
+        cos_lon: [0.0; TILE],
+        lon_key: (usize::MAX, 0),
+        u: [0.0; TILE],
+        v: [0.0; TILE],
+        distance: [0.0; TILE],
+    };
+}
+
 impl Footprints {
     pub(crate) const EMPTY: Self = Self {
         source: [0; TILE],
@@ -278,7 +295,7 @@ impl Footprints {
         depth: [0.0; TILE],
         ok: [false; TILE],
         live: [0; TILE],
-        runs: [(0, 0); TILE],
+        run_start: [0; TILE + 1],
         len: 0,
         live_count: 0,
         run_count: 0,
@@ -288,12 +305,6 @@ impl Footprints {
             bad_feature: 0,
             at_camera: 0,
         },
-        sin_lon: [0.0; TILE],
-        cos_lon: [0.0; TILE],
-        lon_key: (usize::MAX, 0),
-        u: [0.0; TILE],
-        v: [0.0; TILE],
-        distance: [0.0; TILE],
     };
 }
 
@@ -357,6 +368,36 @@ fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
     )
 }
 
+/// [`neighbours`] for a position whose four pixels lie inside the grid, and whether they do:
+/// the same pixels and weights when they do, without the wraps.
+#[inline(always)]
+fn inner_neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4], bool) {
+    let x = u - 0.5;
+    let y = v - 0.5;
+    let (i0, j0) = (floor_i32(x), floor_i32(y));
+    let (fx, fy) = ((x - f64::from(i0)) as f32, (y - f64::from(j0)) as f32);
+    let (i0, j0) = (i0 as u32, j0 as u32);
+    let (w, h) = (w as u32, h as u32);
+    // Negative columns and rows are large as unsigned numbers.
+    let inner = (i0 < w - 1) & (j0 < h - 1);
+    let first = j0.wrapping_mul(w).wrapping_add(i0);
+    (
+        [
+            first,
+            first.wrapping_add(1),
+            first.wrapping_add(w),
+            first.wrapping_add(w + 1),
+        ],
+        [
+            (1.0 - fx) * (1.0 - fy),
+            fx * (1.0 - fy),
+            (1.0 - fx) * fy,
+            fx * fy,
+        ],
+        inner,
+    )
+}
+
 /// The nearest target pixel of continuous position `(u, v)`, `u ∈ [0, W)`, `v ∈ [0, H]` (as
 /// [`neighbours`]).
 #[inline(always)]
@@ -368,15 +409,14 @@ fn nearest(u: f64, v: f64, w: usize, h: usize) -> u32 {
     j.wrapping_mul(wi).wrapping_add(i) as u32
 }
 
-/// `floor(x)` for `|x| < 2³¹` (0 for NaN), without libm's software `floor`.
+/// `floor(x)` for `|x| < 2³¹` (any value for NaN), without libm's software `floor` and without a
+/// saturating float-to-integer conversion, so loops over points vectorize.
 #[inline(always)]
 fn floor_i32(x: f64) -> i32 {
-    let t = x as i32;
-    if f64::from(t) > x {
-        t.wrapping_sub(1)
-    } else {
-        t
-    }
+    // Adding 1.5·2⁵² rounds to an integer, which the low bits then hold in two's complement.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let t = (x + ROUND).to_bits() as i32;
+    t.wrapping_sub(i32::from(f64::from(t) > x))
 }
 
 fn check_options(options: &SplatOptions) -> Result<(), Error> {
@@ -515,18 +555,22 @@ pub fn splat(
         zbuf,
     } = prepare(source, depth, translation, out, options)?;
     let mut fp = Footprints::EMPTY;
+    let mut rows = Rows::EMPTY;
     let mut stats = SplatStats::default();
     if pass.needs_nearest_depth() {
         for tile in 0..pass.tiles() {
-            pass.footprints(tile, &mut fp, zbuf, Stage::NearestDepth);
+            pass.footprints(tile, &mut fp, &mut rows, zbuf, Stage::NearestDepth);
             pass.nearest_depth(&fp, zbuf);
         }
     }
     let mut lanes4 = [[0.0; 4]; TILE];
-    let mut lanes8 = [[0.0; GROUP]; TILE];
+    let mut lanes8 = [[0.0; 8]; TILE];
     for tile in 0..pass.tiles() {
-        pass.footprints(tile, &mut fp, zbuf, Stage::Accumulate);
-        pass.accumulate_weights(&fp, weights, zbuf);
+        pass.footprints(tile, &mut fp, &mut rows, zbuf, Stage::Accumulate);
+        if !pass.needs_nearest_depth() {
+            pass.nearest_depth(&fp, zbuf);
+        }
+        pass.accumulate_weights(&fp, weights);
         scatter_all(&pass, &fp, target.as_mut_slice(), &mut lanes4, &mut lanes8);
         stats += fp.stats;
     }
@@ -572,7 +616,14 @@ impl Pass<'_> {
     /// Where the points of `tile` land, with their full weights for [`Stage::Accumulate`] (which
     /// reads the z-buffer of a finished [`Stage::NearestDepth`] pass for the hard and softmax
     /// modes); `fp` is overwritten.
-    pub(crate) fn footprints(&self, tile: usize, fp: &mut Footprints, zbuf: &[f32], stage: Stage) {
+    pub(crate) fn footprints(
+        &self,
+        tile: usize,
+        fp: &mut Footprints,
+        rows: &mut Rows,
+        zbuf: &[f32],
+        stage: Stage,
+    ) {
         let (sw, sh) = (self.source.width(), self.source.height());
         let grid = self.warp.source();
         let (block, j) = (tile / sh, tile % sh);
@@ -580,129 +631,160 @@ impl Pass<'_> {
         let n = TILE.min(sw - i0);
         fp.len = n;
         fp.stats = SplatStats::default();
-        if fp.lon_key != (i0, sw) {
+        if rows.lon_key != (i0, sw) {
             for k in 0..n {
-                (fp.sin_lon[k], fp.cos_lon[k]) =
+                (rows.sin_lon[k], rows.cos_lon[k]) =
                     math::sin_cos(grid.lon_of_u((i0 + k) as f64 + 0.5));
             }
-            fp.lon_key = (i0, sw);
+            rows.lon_key = (i0, sw);
         }
         let row = j * sw + i0;
         let depth = &self.depth[row..row + n];
         self.warp.map_row(
-            (&fp.sin_lon, &fp.cos_lon),
+            (&rows.sin_lon, &rows.cos_lon),
             math::sin_cos(grid.lat_of_v(j as f64 + 0.5)),
             depth,
-            (&mut fp.u, &mut fp.v, &mut fp.distance),
+            (&mut rows.u, &mut rows.v, &mut rows.distance),
         );
         let (tw, th) = (self.target_width, self.target_height);
+        // `ok` marks the points whose four pixels lie inside the grid (it is set for its own
+        // purpose below).
         for k in 0..n {
-            let (u, v) = (fp.u[k], fp.v[k]);
+            let (u, v) = (rows.u[k], rows.v[k]);
             fp.nearest[k] = nearest(u, v, tw, th);
-            (fp.index[k], fp.bilinear[k]) = neighbours(u, v, tw, th);
+            (fp.index[k], fp.bilinear[k], fp.ok[k]) = inner_neighbours(u, v, tw, th);
         }
-        for (k, &d) in depth.iter().enumerate() {
-            fp.source[k] = (row + k) as u32;
-            self.footprint(fp, k, d, stage);
-        }
-        self.check_features(fp, stage);
-        fp.live_count = 0;
-        for k in (0..n).filter(|&k| fp.ok[k]) {
-            fp.live[fp.live_count] = k as u16;
-            fp.live_count += 1;
-        }
-        if stage == Stage::Accumulate {
-            self.weigh(fp, zbuf);
-            fp.run_count = 0;
-            for m in 0..fp.live_count {
-                let k = usize::from(fp.live[m]);
-                let count = fp.run_count;
-                if count > 0 {
-                    let first = usize::from(fp.live[usize::from(fp.runs[count - 1].0)]);
-                    if fp.index[first] == fp.index[k] {
-                        fp.runs[count - 1].1 = m as u16 + 1;
-                        continue;
-                    }
-                }
-                fp.runs[count] = (m as u16, m as u16 + 1);
-                fp.run_count += 1;
+        // Points whose four pixels cross the seam or a pole (a few columns and rows): again,
+        // with the wraps.
+        for k in 0..n {
+            if !fp.ok[k] {
+                fp.index[k] = neighbours(rows.u[k], rows.v[k], tw, th).0;
             }
         }
+        self.validate(fp, &rows.distance, depth, row, stage);
+        self.check_features(fp, stage);
+        let mut live = 0;
+        for (k, &ok) in fp.ok[..n].iter().enumerate() {
+            fp.live[live] = k as u16;
+            live += usize::from(ok);
+        }
+        fp.live_count = live;
+        if stage == Stage::Accumulate {
+            self.weigh(fp, zbuf);
+            // A run starts wherever a live point's four pixels differ from the previous one's.
+            let mut count = 0;
+            let mut previous = [u32::MAX; 4];
+            for (m, &k) in fp.live[..live].iter().enumerate() {
+                let index = fp.index[usize::from(k)];
+                fp.run_start[count] = m as u16;
+                count += usize::from(index != previous);
+                previous = index;
+            }
+            fp.run_start[count] = live as u16;
+            fp.run_count = count;
+        }
     }
 
-    /// Where tile point `k` goes (sets `fp.ok[k] = false` when it is skipped).
-    #[inline]
-    fn footprint(&self, fp: &mut Footprints, k: usize, d: f32, stage: Stage) {
-        let count = stage == Stage::Accumulate;
-        fp.ok[k] = false;
-        if !(d.is_finite() && d > 0.0) {
-            fp.stats.bad_depth += usize::from(count);
-            return;
+    /// Marks the tile's points that are splatted in `fp.ok` (a depth that is finite and positive,
+    /// a point away from the target camera) and sets their z-buffer depths; the tile is the row
+    /// segment of `depth` that starts at source pixel `row`. Without branches per point.
+    fn validate(
+        &self,
+        fp: &mut Footprints,
+        distance: &[f64],
+        depth: &[f32],
+        row: usize,
+        stage: Stage,
+    ) {
+        let n = depth.len();
+        let (mut bad_depth, mut at_camera) = (0, 0);
+        for (k, &d) in depth.iter().enumerate() {
+            fp.source[k] = (row + k) as u32;
+            let distance = distance[k];
+            // NaN fails every comparison.
+            let good_depth = d > 0.0 && d < f32::INFINITY;
+            let away = (Warp::MIN_DISTANCE..f64::INFINITY).contains(&distance);
+            bad_depth += usize::from(!good_depth);
+            at_camera += usize::from(good_depth & !away);
+            fp.ok[k] = good_depth & away;
+            fp.depth[k] = match self.options.weight_depth {
+                WeightDepth::Target => distance as f32,
+                WeightDepth::Source => d,
+            };
         }
-        let distance = fp.distance[k];
-        if !(distance >= Warp::MIN_DISTANCE && distance.is_finite()) {
-            fp.stats.at_camera += usize::from(count);
-            return;
-        }
-        fp.depth[k] = match self.options.weight_depth {
-            WeightDepth::Target => distance as f32,
-            WeightDepth::Source => d,
-        };
         if self.options.zbuffer == ZBuffer::Hard {
-            fp.index[k] = [fp.nearest[k]; 4];
-            fp.bilinear[k] = [1.0, 0.0, 0.0, 0.0];
+            for k in 0..n {
+                fp.index[k] = [fp.nearest[k]; 4];
+                fp.bilinear[k] = [1.0, 0.0, 0.0, 0.0];
+            }
         }
-        fp.ok[k] = true;
+        if stage == Stage::Accumulate {
+            fp.stats.bad_depth += bad_depth;
+            fp.stats.at_camera += at_camera;
+        }
     }
 
-    /// Drops the tile's points that have a feature outside `±MAX_FEATURE` (or NaN).
+    /// Drops the tile's points that have a feature outside `±MAX_FEATURE` (or NaN). The tile's
+    /// points are one row segment, so each channel's values are read contiguously, without
+    /// branches.
     fn check_features(&self, fp: &mut Footprints, stage: Stage) {
         let src = self.source.as_slice();
         let plane = self.source.plane_len();
         let n = fp.len;
+        let start = fp.source[0] as usize;
+        let before = fp.ok[..n].iter().filter(|&&ok| ok).count();
         for c in 0..self.source.channels() {
-            let values = &src[c * plane..][..plane];
-            for (ok, &pixel) in fp.ok[..n].iter_mut().zip(&fp.source[..n]) {
-                let x = values[pixel as usize];
-                if *ok && (x.is_nan() || x.abs() > MAX_FEATURE) {
-                    *ok = false;
-                    fp.stats.bad_feature += usize::from(stage == Stage::Accumulate);
-                }
+            let values = &src[c * plane + start..][..n];
+            for (ok, &x) in fp.ok[..n].iter_mut().zip(values) {
+                // NaN fails the comparison.
+                *ok &= x.abs() <= MAX_FEATURE;
             }
+        }
+        if stage == Stage::Accumulate {
+            fp.stats.bad_feature += before - fp.ok[..n].iter().filter(|&&ok| ok).count();
         }
     }
 
-    /// Turns the bilinear weights into the full weights `w = b·z(D)`.
+    /// Turns the bilinear weights of the live points into the full weights `w = b·z(D)`.
     fn weigh(&self, fp: &mut Footprints, zbuf: &[f32]) {
-        for m in 0..fp.live_count {
-            let k = usize::from(fp.live[m]);
-            fp.stats.splatted += 1;
-            let d = fp.depth[k];
-            // The soft weight depends on the point alone: one exponential for its four pixels.
-            let soft = match self.options.zbuffer {
-                ZBuffer::Soft { d_max } => math::expf(-d / d_max),
-                _ => 0.0,
-            };
-            for (&index, b) in fp.index[k].iter().zip(fp.bilinear[k].iter_mut()) {
-                if *b <= 0.0 {
-                    continue;
+        let live = &fp.live[..fp.live_count];
+        fp.stats.splatted += live.len();
+        // Subnormal weights have too few bits for the ratio Σw·F / Σw to stay exact; the bilinear
+        // weights are never negative, so zero ones stay zero.
+        let flush = |w: f32| if w < f32::MIN_POSITIVE { 0.0 } else { w };
+        match self.options.zbuffer {
+            ZBuffer::Soft { d_max } => {
+                // The soft weight depends on the point alone: one exponential for its four pixels.
+                for &k in live {
+                    let k = usize::from(k);
+                    let soft = math::expf(-fp.depth[k] / d_max);
+                    fp.bilinear[k] = fp.bilinear[k].map(|b| flush(b * soft));
                 }
-                *b *= match self.options.zbuffer {
-                    ZBuffer::Soft { .. } => soft,
-                    ZBuffer::Softmax { temperature } => {
-                        math::expf(-(d - zbuf[index as usize]).max(0.0) / temperature)
+            }
+            ZBuffer::Softmax { temperature } => {
+                for &k in live {
+                    let k = usize::from(k);
+                    let d = fp.depth[k];
+                    for (&index, b) in fp.index[k].iter().zip(fp.bilinear[k].iter_mut()) {
+                        if *b > 0.0 {
+                            let near = zbuf[index as usize];
+                            *b = flush(*b * math::expf(-(d - near).max(0.0) / temperature));
+                        }
                     }
-                    ZBuffer::Hard => f32::from(u8::from(d <= zbuf[index as usize])),
-                };
-                // Subnormal weights have too few bits for the ratio Σw·F / Σw to stay exact.
-                if *b < f32::MIN_POSITIVE {
-                    *b = 0.0;
+                }
+            }
+            ZBuffer::Hard => {
+                for &k in live {
+                    let k = usize::from(k);
+                    let front = fp.depth[k] <= zbuf[fp.index[k][0] as usize];
+                    fp.bilinear[k][0] = f32::from(u8::from(front));
                 }
             }
         }
     }
 
-    /// The first pass of the hard and softmax modes: the z-buffer minimum.
+    /// Takes the tile's depths into the z-buffer minimum (the first pass of the hard and softmax
+    /// modes; for the soft mode, along with the weights).
     pub(crate) fn nearest_depth(&self, fp: &Footprints, zbuf: &mut [f32]) {
         for &k in &fp.live[..fp.live_count] {
             let k = usize::from(k);
@@ -711,24 +793,13 @@ impl Pass<'_> {
         }
     }
 
-    /// Adds the tile's weights to `Σ w` (and, in the soft mode, its depths to the z-buffer).
-    pub(crate) fn accumulate_weights(
-        &self,
-        fp: &Footprints,
-        weights: &mut [f32],
-        zbuf: &mut [f32],
-    ) {
-        let soft = matches!(self.options.zbuffer, ZBuffer::Soft { .. });
+    /// Adds the tile's weights to `Σ w`.
+    pub(crate) fn accumulate_weights(&self, fp: &Footprints, weights: &mut [f32]) {
         for &k in &fp.live[..fp.live_count] {
             let k = usize::from(k);
-            if soft {
-                let z = &mut zbuf[fp.nearest[k] as usize];
-                *z = z.min(fp.depth[k]);
-            }
+            // Zero weights add nothing: `Σ w` starts at +0 and never holds −0.
             for (&index, &b) in fp.index[k].iter().zip(&fp.bilinear[k]) {
-                if b > 0.0 {
-                    weights[index as usize] += b;
-                }
+                weights[index as usize] += b;
             }
         }
     }
@@ -761,8 +832,8 @@ impl Pass<'_> {
                 x[lane] = values[usize::from(k)];
             }
         }
-        for &(a, b) in &fp.runs[..fp.run_count] {
-            let (a, b) = (usize::from(a), usize::from(b));
+        for run in fp.run_start[..=fp.run_count].windows(2) {
+            let (a, b) = (usize::from(run[0]), usize::from(run[1]));
             let mut sum = [[0.0f32; G]; 4];
             for (x, &k) in lanes[a..b].iter().zip(&live[a..b]) {
                 let w = fp.bilinear[usize::from(k)];
