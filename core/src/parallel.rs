@@ -16,7 +16,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::draw::Outline;
-use crate::splat::{self, Footprints, GROUP, Prepared, Rows, Stage, TILE};
+use crate::splat::{self, Footprints, GROUP, Prepared, Rows, Stage};
 use crate::{
     Error, FeatureMapMut, FeatureMapRef, Room, Sigma, SplatOptions, SplatOutput, SplatStats,
     draw_corners,
@@ -146,7 +146,8 @@ fn pipeline(
 }
 
 /// Adds a block of tiles to `Σ w` (and the soft mode's z-buffer, when given) and to the
-/// features: `Σ w` and each group of [`GROUP`] channels in their own task, tile after tile.
+/// features: each group of [`GROUP`] channels in its own task, tile after tile, with `Σ w` in a
+/// spare lane of the last group or in a task of its own.
 fn scatter_block(
     pass: &splat::Pass<'_>,
     block: &[Footprints],
@@ -155,33 +156,44 @@ fn scatter_block(
     target: &mut [f32],
 ) {
     let plane = weights.len();
+    let channels = target.len() / plane;
+    let (alone, along) = if splat::weights_ride_along(channels) {
+        (None, Some(weights))
+    } else {
+        (Some(weights), None)
+    };
+    let last = (channels - 1) / GROUP;
+    let (head, tail) = target.split_at_mut(last * GROUP * plane);
     rayon::join(
         || {
-            let mut zbuf = zbuf;
+            let (mut zbuf, mut alone) = (zbuf, alone);
             for fp in block {
                 if let Some(zbuf) = zbuf.as_deref_mut() {
                     pass.nearest_depth(fp, zbuf);
                 }
-                pass.accumulate_weights(fp, weights);
+                if let Some(weights) = alone.as_deref_mut() {
+                    splat::scatter_group(pass, fp, 0, &mut [], Some(weights));
+                }
             }
         },
         || {
-            target
-                .par_chunks_mut(GROUP * plane)
-                .enumerate()
-                .for_each(|(k, planes)| {
-                    if planes.len() <= 4 * plane {
-                        let mut lanes = [[0.0; 4]; TILE];
-                        for fp in block {
-                            pass.scatter(fp, k * GROUP, planes, &mut lanes);
-                        }
-                    } else {
-                        let mut lanes = [[0.0; GROUP]; TILE];
-                        for fp in block {
-                            pass.scatter(fp, k * GROUP, planes, &mut lanes);
-                        }
+            rayon::join(
+                || {
+                    head.par_chunks_mut(GROUP * plane)
+                        .enumerate()
+                        .for_each(|(k, planes)| {
+                            for fp in block {
+                                splat::scatter_group(pass, fp, k, planes, None);
+                            }
+                        });
+                },
+                || {
+                    let mut along = along;
+                    for fp in block {
+                        splat::scatter_group(pass, fp, last, tail, along.as_deref_mut());
                     }
-                });
+                },
+            );
         },
     );
 }

@@ -563,15 +563,12 @@ pub fn splat(
             pass.nearest_depth(&fp, zbuf);
         }
     }
-    let mut lanes4 = [[0.0; 4]; TILE];
-    let mut lanes8 = [[0.0; 8]; TILE];
     for tile in 0..pass.tiles() {
         pass.footprints(tile, &mut fp, &mut rows, zbuf, Stage::Accumulate);
         if !pass.needs_nearest_depth() {
             pass.nearest_depth(&fp, zbuf);
         }
-        pass.accumulate_weights(&fp, weights);
-        scatter_all(&pass, &fp, target.as_mut_slice(), &mut lanes4, &mut lanes8);
+        scatter_all(&pass, &fp, target.as_mut_slice(), weights);
         stats += fp.stats;
     }
     finish(&mut target, weights, zbuf, options.epsilon);
@@ -590,8 +587,8 @@ pub(crate) enum Stage {
 /// One splat's inputs. The source is cut into tiles — row segments of up to [`TILE`] pixels,
 /// column block by column block, top row first — and each tile's points go through
 /// [`Pass::footprints`] (where they land, with their weights: independent per tile), then
-/// [`Pass::accumulate_weights`] and [`Pass::scatter`] per channel, tile after tile: every target
-/// pixel sums its contributions in the same order however the work is shared out.
+/// [`Pass::scatter`] per group of channels (and `Σ w`), tile after tile: every target pixel sums
+/// its contributions in the same order however the work is shared out.
 pub(crate) struct Pass<'s> {
     source: FeatureMapRef<'s>,
     depth: &'s [f32],
@@ -733,11 +730,19 @@ impl Pass<'_> {
         let n = fp.len;
         let start = fp.source[0] as usize;
         let before = fp.ok[..n].iter().filter(|&&ok| ok).count();
-        for c in 0..self.source.channels() {
-            let values = &src[c * plane + start..][..n];
-            for (ok, &x) in fp.ok[..n].iter_mut().zip(values) {
+        // Eight channels at a time: their rows are read side by side (each row of a 1024-pixel
+        // tile is one memory page, and one row after another leaves the memory idle).
+        let channels = self.source.channels();
+        for first in (0..channels).step_by(8) {
+            let rows: [&[f32]; 8] = core::array::from_fn(|lane| {
+                let c = (first + lane).min(channels - 1);
+                &src[c * plane + start..][..n]
+            });
+            for (k, ok) in fp.ok[..n].iter_mut().enumerate() {
                 // NaN fails the comparison.
-                *ok &= x.abs() <= MAX_FEATURE;
+                *ok &= rows
+                    .iter()
+                    .fold(true, |good, row| good & (row[k].abs() <= MAX_FEATURE));
             }
         }
         if stage == Stage::Accumulate {
@@ -793,29 +798,20 @@ impl Pass<'_> {
         }
     }
 
-    /// Adds the tile's weights to `Σ w`.
-    pub(crate) fn accumulate_weights(&self, fp: &Footprints, weights: &mut [f32]) {
-        for &k in &fp.live[..fp.live_count] {
-            let k = usize::from(k);
-            // Zero weights add nothing: `Σ w` starts at +0 and never holds −0.
-            for (&index, &b) in fp.index[k].iter().zip(&fp.bilinear[k]) {
-                weights[index as usize] += b;
-            }
-        }
-    }
-
-    /// Scatters the channels `first..first + g` of the tile into `planes`, their `g` target planes
-    /// (`g ≤ G`), with `lanes` as scratch. The channels are gathered point by point into `G` lanes,
-    /// so each point's weighted values are summed as `G`-wide vectors. Consecutive points often
-    /// share their four target pixels (the source is usually denser than the target): such runs
-    /// are summed in registers and written once, instead of a read-modify-write chain through
-    /// memory per point. Each value is the same sum, in the same order, as one channel alone.
-    pub(crate) fn scatter<const G: usize>(
+    /// Scatters the channels `first..first + g` of the tile into `planes`, their `g` target planes,
+    /// and with `WEIGHTS` its weights into `Σ w` (`g` plus one for the weights at most `G`). Each
+    /// point's channels are gathered into `G` lanes (after `Σ w`'s lane, its value 1, if any),
+    /// so its weighted values are summed as `G`-wide vectors. Consecutive points often share
+    /// their four target pixels (the source is usually denser than the target): such runs are
+    /// summed in registers and written once, and when the next run lies one column to the right,
+    /// the two pixels they share carry over in registers too. Every value (and `Σ w`) is the same
+    /// sum, in the same order, whichever group it is scattered with.
+    pub(crate) fn scatter<const G: usize, const WEIGHTS: bool>(
         &self,
         fp: &Footprints,
         first: usize,
         planes: &mut [f32],
-        lanes: &mut [[f32; G]; TILE],
+        weights: &mut [f32],
     ) {
         let plane = self.source.plane_len();
         let target_plane = self.target_width * self.target_height;
@@ -826,51 +822,133 @@ impl Pass<'_> {
         };
         let start = fp.source[usize::from(k0)] as usize - usize::from(k0);
         let src = self.source.as_slice();
-        for lane in 0..g {
-            let values = &src[(first + lane) * plane + start..][..fp.len];
-            for (x, &k) in lanes.iter_mut().zip(live) {
-                x[lane] = values[usize::from(k)];
-            }
-        }
-        for run in fp.run_start[..=fp.run_count].windows(2) {
-            let (a, b) = (usize::from(run[0]), usize::from(run[1]));
-            let mut sum = [[0.0f32; G]; 4];
-            for (x, &k) in lanes[a..b].iter().zip(&live[a..b]) {
-                let w = fp.bilinear[usize::from(k)];
-                for (s, &w) in sum.iter_mut().zip(&w) {
-                    for (s, &x) in s.iter_mut().zip(x) {
-                        *s += w * x;
+        // With the weights, lane 0 holds their 1 and the channels follow.
+        let skip = usize::from(WEIGHTS);
+        // The tile's row of each lane's channel (lanes past the channels read channel 0 and go
+        // unused, as does lane 0's with the weights).
+        let rows: [&[f32]; G] = core::array::from_fn(|lane| {
+            let c = if (skip..skip + g).contains(&lane) {
+                first + lane - skip
+            } else {
+                0
+            };
+            &src[c * plane + start..][..fp.len]
+        });
+        let mut flush = |i: u32, sum: [f32; G]| {
+            add_pixel::<G, WEIGHTS>(planes, target_plane, weights, i as usize, sum);
+        };
+        let runs = &fp.run_start[..=fp.run_count];
+        // The sums of the previous run's right-hand pixels (above, below), when they are this
+        // run's left-hand ones (the run moved one column to the right).
+        let (mut above, mut below) = ([0.0f32; G], [0.0f32; G]);
+        for r in 0..fp.run_count {
+            let (a, b) = (usize::from(runs[r]), usize::from(runs[r + 1]));
+            let (mut s0, mut s1, mut s2, mut s3) = (above, [0.0; G], below, [0.0; G]);
+            for &k in &live[a..b] {
+                let k = usize::from(k);
+                let x: [f32; G] = core::array::from_fn(|lane| {
+                    if WEIGHTS && lane == 0 {
+                        1.0
+                    } else {
+                        rows[lane][k]
                     }
+                });
+                let [w0, w1, w2, w3] = fp.bilinear[k];
+                for lane in 0..G {
+                    s0[lane] += w0 * x[lane];
+                    s1[lane] += w1 * x[lane];
+                    s2[lane] += w2 * x[lane];
+                    s3[lane] += w3 * x[lane];
                 }
             }
-            let index = fp.index[usize::from(live[a])];
-            for (out, lane) in planes.chunks_exact_mut(target_plane).zip(0..g) {
-                for (&i, s) in index.iter().zip(&sum) {
-                    out[i as usize] += s[lane];
-                }
+            let [i0, i1, i2, i3] = fp.index[usize::from(live[a])];
+            let shifted = r + 1 < fp.run_count && {
+                let next = fp.index[usize::from(live[b])];
+                next[0] == i1 && next[2] == i3
+            };
+            flush(i0, s0);
+            flush(i2, s2);
+            if shifted {
+                (above, below) = (s1, s3);
+            } else {
+                flush(i1, s1);
+                flush(i3, s3);
+                (above, below) = ([0.0; G], [0.0; G]);
             }
         }
+    }
+}
+
+/// Adds one run's sums at target pixel `i`: to the planes, and lane 0 to `Σ w` with `WEIGHTS`.
+#[inline(always)]
+fn add_pixel<const G: usize, const WEIGHTS: bool>(
+    planes: &mut [f32],
+    target_plane: usize,
+    weights: &mut [f32],
+    i: usize,
+    sum: [f32; G],
+) {
+    let skip = usize::from(WEIGHTS);
+    for (out, s) in planes.chunks_exact_mut(target_plane).zip(&sum[skip..]) {
+        out[i] += s;
+    }
+    if WEIGHTS {
+        weights[i] += sum[0];
     }
 }
 
 /// Channels scattered together (the lanes of [`Pass::scatter`]): 8, or 4 for up to 4 channels.
 pub(crate) const GROUP: usize = 8;
 
-/// Scatters every channel of the tile into `target` (`C` planes), in groups of [`GROUP`].
+/// Whether `Σ w` rides in a spare lane of the last group of a `channels`-channel target
+/// (otherwise it is scattered on its own).
+pub(crate) fn weights_ride_along(channels: usize) -> bool {
+    let last = channels - (channels - 1) / GROUP * GROUP;
+    last != 4 && last != GROUP
+}
+
+/// Scatters one group of channels (`planes`, up to [`GROUP`] planes, or none) of the tile, and
+/// `Σ w` with it when given, in as few lanes as they fit.
+pub(crate) fn scatter_group(
+    pass: &Pass<'_>,
+    fp: &Footprints,
+    group: usize,
+    planes: &mut [f32],
+    weights: Option<&mut [f32]>,
+) {
+    let first = group * GROUP;
+    let g = planes.len() / (pass.target_width * pass.target_height);
+    match (g, weights) {
+        (0, Some(weights)) => pass.scatter::<1, true>(fp, first, planes, weights),
+        (0..=3, Some(weights)) => pass.scatter::<4, true>(fp, first, planes, weights),
+        (_, Some(weights)) => pass.scatter::<GROUP, true>(fp, first, planes, weights),
+        (0..=4, None) => pass.scatter::<4, false>(fp, first, planes, &mut []),
+        (_, None) => pass.scatter::<GROUP, false>(fp, first, planes, &mut []),
+    }
+}
+
+/// Scatters the tile into `Σ w` and every channel of `target` (`C` planes), in groups of
+/// [`GROUP`].
 pub(crate) fn scatter_all(
     pass: &Pass<'_>,
     fp: &Footprints,
     target: &mut [f32],
-    lanes4: &mut [[f32; 4]; TILE],
-    lanes8: &mut [[f32; 8]; TILE],
+    weights: &mut [f32],
 ) {
-    let target_plane = pass.target_width * pass.target_height;
-    for (k, planes) in target.chunks_mut(GROUP * target_plane).enumerate() {
-        if planes.len() <= 4 * target_plane {
-            pass.scatter(fp, k * GROUP, planes, lanes4);
+    let plane = weights.len();
+    let groups = target.len().div_ceil(GROUP * plane);
+    let ride = weights_ride_along(target.len() / plane);
+    let mut weights = Some(weights);
+    for (k, planes) in target.chunks_mut(GROUP * plane).enumerate() {
+        let with = if ride && k + 1 == groups {
+            weights.take()
         } else {
-            pass.scatter(fp, k * GROUP, planes, lanes8);
-        }
+            None
+        };
+        scatter_group(pass, fp, k, planes, with);
+    }
+    if let Some(weights) = weights {
+        scatter_group(pass, fp, 0, &mut [], Some(weights));
     }
 }
 

@@ -118,6 +118,40 @@ fn the_threaded_splat_matches_the_single_threaded_one_bit_for_bit() {
 }
 
 #[test]
+fn each_channel_and_the_weights_come_out_as_splatted_alone_for_any_channel_count() {
+    // Channels go in groups of 8 (4 for up to 4) and `Σ w` in a spare lane or on its own: none of
+    // that may change a value. 1, 3: Σ w rides with the channels; 4, 8, 12: alone; 5, 9, 17: it
+    // rides in the last group.
+    let t = DVec3::new(0.6, 0.8, 0.0);
+    let (single, depth) = source(1, 96);
+    let alone = run(None, &single, &depth, t, 48, SplatOptions::default());
+    for channels in [1, 3, 4, 5, 8, 9, 12, 17] {
+        let (src, _) = source(channels, 96);
+        let plane = src.plane_len();
+        for threads in [None, Some(2)] {
+            let (stats, features, weights, zbuf) =
+                run(threads, &src, &depth, t, 48, SplatOptions::default());
+            assert_eq!(bits(&weights), bits(&alone.2), "{channels} channels");
+            assert_eq!(bits(&zbuf), bits(&alone.3), "{channels} channels");
+            assert_eq!(stats, alone.0, "{channels} channels");
+            for c in 0..channels {
+                // Channel 0's bad value drops its pixel from every channel.
+                let mut data = src.as_slice()[c * plane..][..plane].to_vec();
+                data[7] = f32::INFINITY;
+                let one = FeatureMap::from_vec(data, 1, 96, 192).unwrap();
+                let (_, want, _, _) = run(None, &one, &depth, t, 48, SplatOptions::default());
+                let target_plane = want.len();
+                assert_eq!(
+                    bits(&features[c * target_plane..][..target_plane]),
+                    bits(&want),
+                    "channel {c} of {channels}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn the_threaded_splat_reports_the_same_errors() {
     let (src, depth) = source(3, 32);
     let mut out = FeatureMap::zeros(3, 16, 32).unwrap();

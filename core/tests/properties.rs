@@ -317,3 +317,129 @@ fn splat_across_tiles_reproduces_input() {
     assert!(worst <= 1e-5, "worst difference {worst}");
     assert!(weights.iter().all(|&x| x > 0.0));
 }
+
+/// The splat by its definition, point by point in `f64`: where each source pixel lands
+/// ([`Warp::map`]), its four neighbours with the seam and pole wraps, the z-buffer weights, then
+/// `Σ w·F / (Σ w + ε)`. Returns the features, `Σ w` and the z-buffer depths.
+fn splat_by_definition(
+    c: usize,
+    (sh, th): (usize, usize),
+    features: &[f32],
+    depth: &[f32],
+    t: DVec3,
+    zbuffer: ZBuffer,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let (sw, tw) = (2 * sh, 2 * th);
+    let src = Equirect::with_height(sh as u32).unwrap();
+    let warp = Warp::new(src, Equirect::with_height(th as u32).unwrap(), t).unwrap();
+    let hits: Vec<_> = (0..sh * sw)
+        .map(|k| {
+            let uv = src.pixel_center((k % sw) as u32, (k / sw) as u32);
+            warp.map(uv, f64::from(depth[k]))
+        })
+        .collect();
+    let nearest = |uv: DVec2| {
+        let i = (uv.x.floor() as i64).rem_euclid(tw as i64) as usize;
+        let j = (uv.y.floor() as i64).clamp(0, th as i64 - 1) as usize;
+        j * tw + i
+    };
+    let mut zbuf = vec![f64::INFINITY; th * tw];
+    for hit in hits.iter().flatten() {
+        let z = &mut zbuf[nearest(hit.uv)];
+        *z = z.min(f64::from(hit.distance as f32));
+    }
+    let (mut sum, mut total) = (vec![0.0; c * th * tw], vec![0.0; th * tw]);
+    for (k, hit) in hits.iter().enumerate() {
+        let Some(hit) = hit else { continue };
+        let d = f64::from(hit.distance as f32);
+        let (x, y) = (hit.uv.x - 0.5, hit.uv.y - 0.5);
+        let (i0, j0) = (x.floor() as i64, y.floor() as i64);
+        let (fx, fy) = (x - i0 as f64, y - j0 as f64);
+        let mut corners = vec![];
+        for (di, dj, b) in [
+            (0, 0, (1.0 - fx) * (1.0 - fy)),
+            (1, 0, fx * (1.0 - fy)),
+            (0, 1, (1.0 - fx) * fy),
+            (1, 1, fx * fy),
+        ] {
+            let (mut i, mut j) = (i0 + di, j0 + dj);
+            if j < 0 || j >= th as i64 {
+                i += tw as i64 / 2;
+                j = if j < 0 { -1 - j } else { 2 * th as i64 - 1 - j };
+            }
+            corners.push((j as usize * tw + i.rem_euclid(tw as i64) as usize, b));
+        }
+        if zbuffer == ZBuffer::Hard {
+            corners = vec![(nearest(hit.uv), 1.0)];
+        }
+        for (index, b) in corners {
+            let w = b * match zbuffer {
+                ZBuffer::Soft { d_max } => (-d / f64::from(d_max)).exp(),
+                ZBuffer::Softmax { temperature } => {
+                    (-(d - zbuf[index]).max(0.0) / f64::from(temperature)).exp()
+                }
+                _ => f64::from(u8::from(d <= zbuf[index])),
+            };
+            total[index] += w;
+            for ch in 0..c {
+                sum[ch * th * tw + index] += w * f64::from(features[ch * sh * sw + k]);
+            }
+        }
+    }
+    for (k, s) in sum.iter_mut().enumerate() {
+        *s /= total[k % (th * tw)] + 1e-8;
+    }
+    let zbuf = zbuf
+        .iter()
+        .map(|&z| if z.is_finite() { z } else { 0.0 })
+        .collect();
+    (sum, total, zbuf)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// The tiled, grouped splat (channels in lanes of 4 and 8, `Σ w` in a spare lane or alone,
+    /// runs of points summed in registers) agrees with its definition, seam and poles included.
+    #[test]
+    fn splat_matches_its_definition(
+        c in prop_oneof![Just(1usize), Just(3), Just(4), Just(5), Just(8), Just(9), Just(12)],
+        (sh, th) in prop_oneof![Just((8usize, 4usize)), Just((16, 8)), Just((24, 24)), Just((20, 31))],
+        t in (-1.0f64..1.0, -1.0f64..1.0, -0.6f64..0.6),
+        zbuffer in prop_oneof![
+            Just(ZBuffer::Soft { d_max: 10.0 }),
+            Just(ZBuffer::Softmax { temperature: 0.3 }),
+            Just(ZBuffer::Hard),
+        ],
+        seed in any::<u64>(),
+    ) {
+        let n = sh * 2 * sh;
+        let mut state = seed | 1;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        // Walls 1–4 m away with steps, so points overlap and the z-buffer decides.
+        let depth: Vec<f32> = (0..n).map(|k| 1.0 + 3.0 * next() * f32::from(u8::from(k % 7 != 0)) + 0.5).collect();
+        let features: Vec<f32> = (0..c * n).map(|_| next() * 4.0 - 2.0).collect();
+        let t = DVec3::new(t.0, t.1, t.2);
+        let options = SplatOptions { zbuffer, ..Default::default() };
+        let (out, weights, zbuf) = run_splat(c, (sh, th), &features, &depth, t, options);
+        let (want, want_weights, want_zbuf) = splat_by_definition(c, (sh, th), &features, &depth, t, zbuffer);
+        for (k, (&got, &want)) in weights.iter().zip(&want_weights).enumerate() {
+            prop_assert!((f64::from(got) - want).abs() <= 1e-5 * want.max(1.0), "Σw at {k}: {got} vs {want}");
+        }
+        for (k, (&got, &want)) in zbuf.iter().zip(&want_zbuf).enumerate() {
+            prop_assert!((f64::from(got) - want).abs() <= 1e-6 * want, "z-buffer at {k}: {got} vs {want}");
+        }
+        for (k, (&got, &want)) in out.as_slice().iter().zip(&want).enumerate() {
+            // Where the weights are tiny, the ratio amplifies their rounding.
+            let w = want_weights[k % (th * 2 * th)];
+            if w > 1e-3 {
+                prop_assert!((f64::from(got) - want).abs() <= 1e-4, "channel {} at {}: {got} vs {want}", k / (th * 2 * th), k % (th * 2 * th));
+            }
+        }
+    }
+}
