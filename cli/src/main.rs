@@ -19,6 +19,11 @@ use pnvs_formats::dataset::Axes;
 use pnvs_formats::layout;
 use pnvs_wasm::Models;
 
+/// tract allocates every intermediate tensor afresh on each network run; the system allocator
+/// maps and unmaps the large ones each time (page faults on every run), mimalloc keeps them.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// Camera height above the floor assumed when none is given, metres (a tripod at eye level).
 const DEFAULT_CAMERA_HEIGHT: f64 = 1.6;
 

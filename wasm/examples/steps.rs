@@ -5,6 +5,10 @@
 
 use std::time::Instant;
 
+// The allocator the `pnvs` binary runs with, so these are the native figures a user gets.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use pnvs_core::{CameraHeight, DVec3, Limits};
 use pnvs_wasm::{Models, Scene, SceneLayout};
 
