@@ -6,7 +6,8 @@
 //!
 //! - [`splat()`]: tiles of source pixels find their target pixels and weights in parallel, a block
 //!   of tiles at a time, while the block before is scattered: `Σ w` and each group of 8 feature
-//!   channels by their own task, tile after tile, so no two threads add into the same value.
+//!   channels by their own task, tile after tile, so no two threads add into the same value. On a
+//!   pool of one thread it is [`crate::splat()`] itself.
 //! - [`draw_boundaries`] and [`draw_layout_maps`]: one task per map plane.
 
 use std::cell::{Cell, RefCell};
@@ -70,6 +71,10 @@ pub fn splat(
     out: SplatOutput<'_>,
     options: SplatOptions,
 ) -> Result<SplatStats, Error> {
+    if rayon::current_num_threads() == 1 {
+        // Nothing to share out: the pipelined steps would only add their hand-overs.
+        return crate::splat(source, depth, translation, out, options);
+    }
     let Prepared {
         pass,
         mut target,
