@@ -23,6 +23,33 @@ fn huge_columns_wrap_exactly() {
     }
 }
 
+/// A rotated U-shaped room was refused as self-intersecting: its two arms' end walls lie on one
+/// line, where the crossing test's orientations are rounding noise of any sign.
+#[test]
+fn walls_on_one_line_do_not_cross() {
+    let p = DVec2::new;
+    let u = [
+        p(0.0, 0.0),
+        p(3.1431358855529123, -5.808660182415454),
+        p(6.1330367725125505, -4.190788852896325),
+        p(5.661566389679614, -3.3194898255340064),
+        p(3.8571202223320618, -4.295897348788369),
+        p(1.656925102445023, -0.22983522109755106),
+        p(3.461371269792575, 0.7465723021568115),
+        p(2.989900886959638, 1.6178713295191296),
+    ];
+    let camera = p(1.685186373159998, -2.0576901195249317);
+    let local: Vec<DVec2> = u.iter().map(|&q| q - camera).collect();
+    let room = Room::new(&local, -1.2, 1.2).unwrap();
+    assert_eq!(room.corners().len(), 8);
+    // Still refused: two walls that do cross.
+    let bow = [p(-1.0, -1.0), p(1.0, 1.0), p(1.0, -1.0), p(-1.0, 1.0)];
+    assert!(matches!(
+        Room::new(&bow, -1.2, 1.2),
+        Err(Error::Layout(LayoutFault::SelfIntersecting { .. }))
+    ));
+}
+
 /// Coordinates near 1e300 overflowed the area and the inside test; rooms are now bounded.
 #[test]
 fn rooms_beyond_the_extent_limit_are_refused() {

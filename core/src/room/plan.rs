@@ -46,6 +46,15 @@ pub(crate) fn cross(a: DVec2, b: DVec2) -> f64 {
 
 /// Whether closed segments `ab` and `cd` share a point.
 fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    // Segments whose boxes are apart cannot meet. Checked first: for walls on one line (the two
+    // arms' ends of a U-shaped room) the orientations below are rounding noise of any sign.
+    if a.x.max(b.x) < c.x.min(d.x)
+        || c.x.max(d.x) < a.x.min(b.x)
+        || a.y.max(b.y) < c.y.min(d.y)
+        || c.y.max(d.y) < a.y.min(b.y)
+    {
+        return false;
+    }
     let orient = |p: DVec2, q: DVec2, r: DVec2| cross(q - p, r - p);
     let on_segment = |p: DVec2, q: DVec2, r: DVec2| {
         r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
