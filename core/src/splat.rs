@@ -730,8 +730,8 @@ impl Pass<'_> {
         let n = fp.len;
         let start = fp.source[0] as usize;
         let before = fp.ok[..n].iter().filter(|&&ok| ok).count();
-        // Eight channels at a time: their rows are read side by side (each row of a 1024-pixel
-        // tile is one memory page, and one row after another leaves the memory idle).
+        // Eight channels at a time, their rows read side by side, every test evaluated (no
+        // early exit), so the loop vectorizes.
         let channels = self.source.channels();
         for first in (0..channels).step_by(8) {
             let rows: [&[f32]; 8] = core::array::from_fn(|lane| {
