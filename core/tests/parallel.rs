@@ -81,7 +81,7 @@ fn bits(x: &[f32]) -> Vec<u32> {
 
 #[test]
 fn the_threaded_splat_matches_the_single_threaded_one_bit_for_bit() {
-    // 640×1280: two column blocks of tiles (1024 + 256), 640 rows (20 blocks of 32 tiles).
+    // 640×1280: two column blocks of tiles (1024 + 256), 640 rows: 1280 tiles, 20 blocks of 64.
     let (src, depth) = source(5, 640);
     let options = [
         SplatOptions::default(),
