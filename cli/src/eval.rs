@@ -414,13 +414,7 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
             let depth = if method == Method::DepthFill {
                 pnvs_wasm::resize::fit_depth(&source.depth, grid.height() as usize)?
             } else {
-                let mut depth =
-                    FeatureMap::zeros(1, grid.height() as usize, grid.width() as usize)?;
-                match &source.room {
-                    Some(room) => room.layout_depth(depth.view_mut())?,
-                    None => depth.as_mut_slice().fill(pnvs_wasm::pipeline::FLAT_PRIOR_M),
-                }
-                depth
+                pnvs_wasm::pipeline::prior_depth(source.room.as_ref(), grid.height() as usize)?
             };
             method.run(&sample, t, &spec.settings, Some(&depth))?
         } else {

@@ -324,10 +324,7 @@ impl core::ops::AddAssign for SplatStats {
 /// index that is never read (points that are not splatted).
 #[inline(always)]
 fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
-    let x = u - 0.5;
-    let y = v - 0.5;
-    let (i0, j0) = (floor_i32(x), floor_i32(y));
-    let (fx, fy) = ((x - f64::from(i0)) as f32, (y - f64::from(j0)) as f32);
+    let (i0, j0, weights) = corner(u, v);
     let (wi, hi) = (w as i32, h as i32);
     let at = |i: i32, j: i32| -> u32 {
         let (above, below) = (j < 0, j >= hi);
@@ -359,23 +356,32 @@ fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
             at(i0, j0.wrapping_add(1)),
             at(i0.wrapping_add(1), j0.wrapping_add(1)),
         ],
-        [
-            (1.0 - fx) * (1.0 - fy),
-            fx * (1.0 - fy),
-            (1.0 - fx) * fy,
-            fx * fy,
-        ],
+        weights,
     )
+}
+
+/// The upper-left of the four target pixels around continuous position `(u, v)` (column and row,
+/// before any wrap) and their bilinear weights.
+#[inline(always)]
+fn corner(u: f64, v: f64) -> (i32, i32, [f32; 4]) {
+    let x = u - 0.5;
+    let y = v - 0.5;
+    let (i0, j0) = (floor_i32(x), floor_i32(y));
+    let (fx, fy) = ((x - f64::from(i0)) as f32, (y - f64::from(j0)) as f32);
+    let weights = [
+        (1.0 - fx) * (1.0 - fy),
+        fx * (1.0 - fy),
+        (1.0 - fx) * fy,
+        fx * fy,
+    ];
+    (i0, j0, weights)
 }
 
 /// [`neighbours`] for a position whose four pixels lie inside the grid, and whether they do:
 /// the same pixels and weights when they do, without the wraps.
 #[inline(always)]
 fn inner_neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4], bool) {
-    let x = u - 0.5;
-    let y = v - 0.5;
-    let (i0, j0) = (floor_i32(x), floor_i32(y));
-    let (fx, fy) = ((x - f64::from(i0)) as f32, (y - f64::from(j0)) as f32);
+    let (i0, j0, weights) = corner(u, v);
     let (i0, j0) = (i0 as u32, j0 as u32);
     let (w, h) = (w as u32, h as u32);
     // Negative columns and rows are large as unsigned numbers.
@@ -388,12 +394,7 @@ fn inner_neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4], 
             first.wrapping_add(w),
             first.wrapping_add(w + 1),
         ],
-        [
-            (1.0 - fx) * (1.0 - fy),
-            fx * (1.0 - fy),
-            (1.0 - fx) * fy,
-            fx * fy,
-        ],
+        weights,
         inner,
     )
 }

@@ -224,6 +224,28 @@ pub enum LayoutInput<'a> {
 /// The distance prior G_D refines when no room is known, metres.
 pub const FLAT_PRIOR_M: f32 = 2.5;
 
+/// The layout depth of `room` on the `2h × h` grid, or a flat [`FLAT_PRIOR_M`] without a room:
+/// G_D's prior at the networks' size ([`Models::layout_depth`]), and the depth of the layout-only
+/// baseline at any size.
+///
+/// # Errors
+/// [`PipelineError::Geometry`] when the room cannot be drawn, an empty grid.
+///
+/// # Examples
+/// ```
+/// let flat = pnvs_wasm::pipeline::prior_depth(None, 4).unwrap();
+/// assert_eq!((flat.height(), flat.width()), (4, 8));
+/// assert!(flat.as_slice().iter().all(|&d| d == pnvs_wasm::pipeline::FLAT_PRIOR_M));
+/// ```
+pub fn prior_depth(room: Option<&Room>, h: usize) -> Result<FeatureMap, PipelineError> {
+    let mut prior = FeatureMap::zeros(1, h, 2 * h)?;
+    match room {
+        Some(room) => room.layout_depth(prior.view_mut())?,
+        None => prior.as_mut_slice().fill(FLAT_PRIOR_M),
+    }
+    Ok(prior)
+}
+
 /// The encoder's outputs on the network grid (what does not depend on the room), with its
 /// input, which G_D reads again whenever the room changes.
 #[derive(Clone, Debug)]
@@ -595,13 +617,7 @@ impl Models {
     /// # Errors
     /// [`PipelineError::Geometry`] when the room cannot be drawn.
     pub fn layout_depth(&self, room: Option<&Room>) -> Result<FeatureMap, PipelineError> {
-        let h = self.info.height;
-        let mut prior = FeatureMap::zeros(1, h, 2 * h)?;
-        match room {
-            Some(room) => room.layout_depth(prior.view_mut())?,
-            None => prior.as_mut_slice().fill(FLAT_PRIOR_M),
-        }
-        Ok(prior)
+        prior_depth(room, self.info.height)
     }
 
     /// Runs `depth.onnx` (G_D): the source's distance map on the network grid, metres, refined
