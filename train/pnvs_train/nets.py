@@ -76,6 +76,7 @@ class Decoder(nn.Module):
     def __init__(self, widths, extra=None):
         super().__init__()
         extra = extra or [0] * len(widths)
+        self.widths = list(widths)
         self.levels = nn.ModuleList(
             Conv(widths[i + 1] + widths[i] + extra[i], widths[i]) for i in range(len(widths) - 1)
         )

@@ -343,20 +343,24 @@ def choose_prior(batch, step):
 
 
 def init_from_onnx(models, folder, stage):
-    """Copies the initializers of the exported ONNX files in `folder` into `models` by name.
+    """Copies the initializers of the exported ONNX files in `folder` into `models` by name
+    (lowered exports are brought back to the training form first: `lowering.unlower`).
     A convolution whose input channels grew keeps the old ones and zeroes the new, one whose
     input channels shrank (G_S without the layout inputs) keeps the leading ones; G_D's head
     (its output's meaning changed from depth to a residual over the layout) is skipped."""
     import onnx
     from onnx import numpy_helper
 
+    from .lowering import unlower
+
     weights = {}
     for name in ("encoder", "upsample", "synth", "depth"):
         path = os.path.join(folder, f"{name}.onnx")
         if os.path.exists(path):
-            for t in onnx.load(path).graph.initializer:
-                key = f"{name}.{t.name}" if name in ("upsample", "depth") else t.name
-                weights[key] = torch.from_numpy(numpy_helper.to_array(t).copy())
+            file = {t.name: torch.from_numpy(numpy_helper.to_array(t).copy())
+                    for t in onnx.load(path).graph.initializer}
+            for key, w in unlower(file).items():
+                weights[f"{name}.{key}" if name in ("upsample", "depth") else key] = w
     copied = 0
     for prefix, module in models.items():
         for key, param in module.state_dict().items():

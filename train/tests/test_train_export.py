@@ -145,7 +145,8 @@ def test_init_from_onnx_copies_matching_weights(runs, tmp_path):
     train.init_from_onnx(fresh, str(tmp_path), "synthesis")
     for name in ("layout", "features", "upsample", "synthesis"):
         for key, value in models[name].state_dict().items():
-            assert torch.equal(fresh[name].state_dict()[key], value), f"{name}.{key}"
+            # Lowered exports (what export writes) come back through a least-squares solve.
+            assert torch.allclose(fresh[name].state_dict()[key], value, rtol=0, atol=1e-6), f"{name}.{key}"
     # G_D's head is left at zero: its meaning may differ from the exported model's.
     assert torch.count_nonzero(fresh["depth"].head.conv.weight) == 0
     assert torch.equal(fresh["depth"].encoder.stem.conv.weight, models["depth"].encoder.stem.conv.weight)
