@@ -153,13 +153,12 @@ impl Canvas<'_> {
         for (dj, j) in (j0..=j1).enumerate() {
             let row = &mut self.pending[(rj + dj) * BOX_W + ri..][..ni];
             let y = j as f64 + 0.5;
-            // Column centres counted in f64 (exact: small integers plus ½), so the loop
-            // vectorizes.
-            let mut x = x0;
-            for cell in row.iter_mut() {
-                let d2 = distance2(a, ab, len2, DVec2::new(x, y));
+            // Column centres from a 32-bit counter (`ni ≤ BOX_W`), whose conversion to f64 has a
+            // vector instruction, so the loop vectorizes (a running `x += 1.0` kept it scalar);
+            // the same values (small integers plus ½ are exact).
+            for (k, cell) in (0..BOX_W as i32).zip(row.iter_mut()) {
+                let d2 = distance2(a, ab, len2, DVec2::new(x0 + f64::from(k), y));
                 *cell = if d2 <= r * r { cell.min(d2) } else { *cell };
-                x += 1.0;
             }
         }
     }
