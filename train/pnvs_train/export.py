@@ -67,24 +67,21 @@ def _export(module, inputs, names, outputs, path):
                       opset_version=OPSET, dynamo=False, do_constant_folding=True)
 
 
-def export(models, out, size, lowered=True):
-    """Writes the ONNX files of `models` (from `load`) into `out`; returns their paths.
-
-    `lowered`: the networks as `lowering.lower` rewrites them (the same functions in fewer
-    operations: what the pipeline ships); otherwise as trained, with every weight under its
-    training name (what `train.init_from_onnx` reads)."""
-    form = lowering.lower if lowered else (lambda m: m)
+def export(models, out, size):
+    """Writes the ONNX files of `models` (from `load`) into `out`, the networks as
+    `lowering.lower` rewrites them (the same functions in fewer operations); returns their
+    paths."""
     os.makedirs(out, exist_ok=True)
     h, w = size
     c = models["features"].channels
     image = torch.rand(1, 3, h, w)
     paths = {}
     with torch.no_grad():
-        enc = form(nets.Encoders(models["layout"], models["features"])).eval()
+        enc = lowering.lower(nets.Encoders(models["layout"], models["features"])).eval()
         paths["encoder"] = os.path.join(out, "encoder.onnx")
         _export(enc, (image,), ["image"], ["features", "boundary", "corner"], paths["encoder"])
         paths["depth"] = os.path.join(out, "depth.onnx")
-        _export(form(models["depth"]), (image, 1.0 + 4.0 * torch.rand(1, 1, h, w)), ["image", "layout_depth"],
+        _export(lowering.lower(models["depth"]), (image, 1.0 + 4.0 * torch.rand(1, 1, h, w)), ["image", "layout_depth"],
                 ["depth"], paths["depth"])
         if not models["config"]["synthesis"]["no_upsample"]:
             paths["upsample"] = os.path.join(out, "upsample.onnx")
@@ -95,7 +92,7 @@ def export(models, out, size, lowered=True):
             _export(upsampled, (torch.rand(1, c, 2 * h, 2 * w),), ["features"], ["upsampled"],
                     paths["upsample"])
         paths["synth"] = os.path.join(out, "synth.onnx")
-        _export(form(KeepInputs(models["synthesis"])), (torch.rand(1, c, h, w), torch.rand(1, 3, h, w), torch.rand(1, 1, h, w)),
+        _export(lowering.lower(KeepInputs(models["synthesis"])), (torch.rand(1, c, h, w), torch.rand(1, 3, h, w), torch.rand(1, 1, h, w)),
                 ["features", "boundary", "corner"], ["image"], paths["synth"])
     meta = {"height": h, "width": w, "channels": c, "upsample": "upsample" in paths,
             "core_upsampling": "upsample" in paths,

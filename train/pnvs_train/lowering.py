@@ -90,23 +90,18 @@ class UpLevel(nn.Module):
         return F.leaky_relu(z, 0.2) if self.act else z
 
 
-class Decoder(nn.Module):
-    """`nets.Decoder` with every level an `UpLevel`."""
+class Decoder(nets.Decoder):
+    """`nets.Decoder` with every level an `UpLevel` (the same `forward`)."""
 
     def __init__(self, decoder):
-        super().__init__()
+        nn.Module.__init__(self)
+        self.widths = decoder.widths
         self.levels = nn.ModuleList(
             UpLevel(level, upsampled) for level, upsampled in zip(decoder.levels, decoder.widths[1:])
         )
 
-    def forward(self, skips, extras=None):
-        x = skips[-1]
-        outs = []
-        for i in reversed(range(len(self.levels))):
-            rest = skips[i] if extras is None else torch.cat((skips[i], extras[i]), dim=1)
-            x = self.levels[i](x, rest)
-            outs.append(x)
-        return x, outs[::-1]
+    def level(self, i, x, rest):
+        return self.levels[i](x, rest)
 
 
 def lower(module):
@@ -116,7 +111,7 @@ def lower(module):
 
     def visit(m):
         for name, child in m.named_children():
-            if isinstance(child, nets.Decoder):
+            if isinstance(child, nets.Decoder) and not isinstance(child, Decoder):
                 setattr(m, name, Decoder(child))
             elif isinstance(child, nets.Encoder):
                 for level in child.levels:

@@ -81,14 +81,16 @@ class Decoder(nn.Module):
             Conv(widths[i + 1] + widths[i] + extra[i], widths[i]) for i in range(len(widths) - 1)
         )
 
+    def level(self, i, x, rest):
+        """Level `i` over the coarser output `x` and the full-resolution `rest` (skip, extras)."""
+        return self.levels[i](torch.cat((up(x), rest), dim=1))
+
     def forward(self, skips, extras=None):
         x = skips[-1]
         outs = []
         for i in reversed(range(len(self.levels))):
-            parts = [up(x), skips[i]]
-            if extras is not None:
-                parts.append(extras[i])
-            x = self.levels[i](torch.cat(parts, dim=1))
+            rest = skips[i] if extras is None else torch.cat((skips[i], extras[i]), dim=1)
+            x = self.level(i, x, rest)
             outs.append(x)
         return x, outs[::-1]
 
