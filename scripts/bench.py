@@ -159,7 +159,7 @@ def main():
     bw = pnvs["bandwidth"]
     rows.append(("copy bandwidth (read + write), 1 / 2 threads", f"{bw['1'] / 1e9:.1f} / {bw['2'] / 1e9:.1f} GB/s", "", "", "", ""))
 
-    for c in (3, 64):
+    for c in (1, 3, 64):
         p = pnvs["splat"][str(c)]
         feat = features(c, SOURCE)
         ours = np.load(out / f"splat_c{c}.npy").reshape(c, -1)

@@ -4,9 +4,10 @@
 //!
 //! - **memory**: a plain copy of 256 MiB, one and two threads: the bandwidth the splat is held
 //!   against;
-//! - **splat**: a 512×1024 source with the layout depth of an L-shaped room, `C` = 3 and 64
-//!   features, into a 256×512 target moved by (0.6, 0.8, 0) m: [`pnvs_core::splat()`] and
-//!   [`pnvs_core::parallel::splat`] on one and two threads;
+//! - **splat**: a 512×1024 source with the layout depth of an L-shaped room, `C` = 1, 3 and 64
+//!   features (at one channel the time is nearly all the points' geometry), into a 256×512
+//!   target moved by (0.6, 0.8, 0) m: [`pnvs_core::splat()`] and [`pnvs_core::parallel::splat`]
+//!   on one and two threads;
 //! - **maps**: the boundary and corner maps of the moved room at 256×512;
 //! - **networks**: each shipped network run alone by tract on the real bedroom's tensors.
 //!
@@ -171,7 +172,7 @@ pub fn run(spec: &BenchSpec<'_>) -> Result<String> {
     )?;
     let t = DVec3::from_array(TRANSLATION);
     let mut splat_figures = serde_json::Map::new();
-    for channels in [3, 64] {
+    for channels in [1, 3, 64] {
         let source = features(channels, sh);
         let mut out = FeatureMap::zeros(channels, th, 2 * th)?;
         let (mut weights, mut zbuf) = (vec![0.0; 2 * th * th], vec![0.0; 2 * th * th]);
