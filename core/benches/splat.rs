@@ -1,6 +1,6 @@
-//! Splat throughput: C = 64 and C = 3 features, 512×1024 source onto a 256×512 target, against a
-//! straightforward per-pixel reference of the same formula in the same run (and, with the `rayon`
-//! feature, the threaded splat on two threads).
+//! Splat throughput: C = 1, 3 and 64 features (at one the time is nearly all per point), 512×1024
+//! source onto a 256×512 target, against a straightforward per-pixel reference of the same formula
+//! in the same run (and, with the `rayon` feature, the threaded splat on two threads).
 #![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -94,7 +94,7 @@ fn bench_splat(c: &mut Criterion) {
     let mut group = c.benchmark_group("splat_512x1024_to_256x512");
     group.sample_size(10);
     group.throughput(Throughput::Elements((SRC_H * 2 * SRC_H) as u64));
-    for channels in [3usize, 64] {
+    for channels in [1usize, 3, 64] {
         let src = features(channels);
         let mut out = FeatureMap::zeros(channels, DST_H, 2 * DST_H).unwrap();
         let mut weights = vec![0.0f32; DST_H * 2 * DST_H];
