@@ -27,7 +27,7 @@ from scipy.ndimage import gaussian_filter1d
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "train"))
 from pnvs_train.splat import splat as splat_training  # noqa: E402  (float64 geometry, scatter_add)
-# The bench scene of cli/src/bench.rs.
+# The bench scene of tools/src/bench.rs.
 ROOM = np.array([[-2.0, -1.5], [3.0, -1.5], [3.0, 0.5], [1.0, 0.5], [1.0, 2.5], [-2.0, 2.5]])
 FLOOR, CEILING = -1.6, 1.2
 T = np.array([0.6, 0.8, 0.0])

@@ -30,10 +30,10 @@ echo
 
 echo
 rm -rf "$out/batch"
-"$pnvs" synthesize --image web/examples --translation 0.5,0,0 --translation 0,0.5,0 \
+"$pnvs" synthesize --image tests/fixtures --translation 0.5,0,0 --translation 0,0.5,0 \
   --translation -0.3,-0.3,0 --full-resolution -o "$out/batch" 2>/dev/null | sed 's/^/batch, full resolution: /'
 rm -rf "$out/batch"
-"$pnvs" synthesize --image web/examples --translation 0.5,0,0 --translation 0,0.5,0 \
+"$pnvs" synthesize --image tests/fixtures --translation 0.5,0,0 --translation 0,0.5,0 \
   --translation -0.3,-0.3,0 -o "$out/batch" 2>/dev/null | sed 's/^/batch, 256×128: /'
 
 echo

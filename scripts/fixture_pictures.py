@@ -18,7 +18,7 @@ import tempfile
 from PIL import Image, ImageDraw, ImageFont
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PANORAMA = os.path.join(ROOT, "..", "shared", "fixtures", "real", "bedroom_aligned.png")
+PANORAMA = os.path.join(ROOT, "tests", "fixtures", "bedroom.png")
 MODEL_FILES = ("encoder.onnx", "depth.onnx", "upsample.onnx", "synth.onnx", "model.json")
 MOVES = (("forward", "1 m forward", "0,1,0"), ("side", "1 m to the side", "-1,0,0"))
 CAPTION_H = 20

@@ -2,7 +2,8 @@
 # Sets up what the checks need (idempotent, fast when present) and runs every check CI runs:
 # formatting, clippy -D warnings (the page's wasm bindings included), all tests and doctests,
 # docs, the core's no_std builds for a bare-metal target and wasm32, the file formats crate for
-# wasm32, PSNR/SSIM checked against scikit-image, the training package's tests (a few training
+# wasm32, the published crates (pnvs-core, pnvs-formats) built with the minimum supported Rust and
+# packaged, PSNR/SSIM checked against scikit-image, the training package's tests (a few training
 # steps, ONNX export run by tract, the splat against the core's golden files) in a Python venv it
 # creates, the web page built and tested in headless Chromium (installed from Debian when
 # missing) with its wasm bindings tested in Node, and the fuzz targets: every committed corpus
@@ -22,7 +23,6 @@ installed_components=$(rustup component list --installed)
 for component in rustfmt clippy; do
   grep -q "^$component" <<<"$installed_components" || rustup component add "$component"
 done
-[ -d ../shared/fixtures/real ] || { echo "../shared/fixtures/real is missing: clone next to shared/" >&2; exit 1; }
 rustup toolchain list | grep -q '^nightly' || { echo "the fuzz step needs a nightly toolchain (rustup toolchain install nightly)" >&2; exit 1; }
 command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz
 
@@ -56,6 +56,16 @@ cargo build -p pnvs-core --no-default-features --features alloc --target wasm32-
 
 step "file formats for the browser"
 cargo build -p pnvs-formats --target wasm32-unknown-unknown --locked
+
+step "minimum supported Rust and packaging of the published crates"
+# pnvs-core and pnvs-formats are what engines embed: they build with the rust-version the
+# workspace states, and package cleanly (docs.rs metadata, README, no warnings).
+msrv=$(awk -F'"' '/^rust-version/ { print $2; exit }' Cargo.toml)
+rustup toolchain list | grep -q "^$msrv" || rustup toolchain install "$msrv" --profile minimal
+cargo +"$msrv" build -p pnvs-core -p pnvs-formats --locked --quiet
+package_log=$(cargo package -p pnvs-core -p pnvs-formats --locked --allow-dirty 2>&1) || { echo "$package_log" >&2; exit 1; }
+if grep -q '^warning' <<<"$package_log"; then echo "$package_log" >&2; echo "cargo package warned" >&2; exit 1; fi
+echo "pnvs-core and pnvs-formats build with Rust $msrv and package without warnings"
 
 step "tests and doctests"
 cargo test --workspace --locked

@@ -39,7 +39,7 @@ if [ -x "$opt" ] && [ "${PNVS_WASM_OPT:-0}" = 1 ]; then
     "$OUT.new/pkg/pnvs_wasm_bg.wasm" -o "$OUT.new/pkg/pnvs_wasm_bg.wasm"
 fi
 cp web/index.html web/*.js web/style.css "$OUT.new/"
-cp -r web/examples "$OUT.new/examples"
+cp -r tests/fixtures "$OUT.new/examples"
 cp models/model.json models/encoder.onnx models/depth.onnx models/upsample.onnx models/synth.onnx "$OUT.new/models/"
 rm -rf "$OUT"
 mv "$OUT.new" "$OUT"

@@ -96,8 +96,8 @@ eval)
   done
   "$pnvs" eval-structure --data "$work/test/easy" --data "$work/test/hard" --downsample 4 \
     --models models
-  "$pnvs" eval-reference --image ../shared/fixtures/real/bedroom_aligned.png \
-    --layout ../shared/fixtures/real/bedroom_aligned.layout.json --camera-height 1.6
+  "$pnvs" eval-reference --image tests/fixtures/bedroom.png \
+    --layout tests/fixtures/bedroom.layout.json --camera-height 1.6
   ;;
 fitted)
   # The layout depth of the room fitted to the shipped G_L's maps of every training source

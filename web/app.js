@@ -1,6 +1,7 @@
 // The page: panorama input, the layout editor, the floor plan, the new view and the 360° viewer.
 // All inference runs in worker.js; this thread only draws.
 
+import initBindings, { cameraClear, cameraClearance } from './pkg/pnvs_wasm.js';
 import { inspectImage } from './imagesize.js';
 import { FloorPlan } from './floorplan.js';
 import { PanoViewer } from './viewer.js';
@@ -84,7 +85,11 @@ window.pnvs = state; // for the page's tests and benchmark
 
 const busy = (on) => { document.body.dataset.state = on ? 'busy' : 'ready'; };
 
-const plan = new FloorPlan($('plan'), (t, final) => onMove(t, final));
+// The bindings on this thread too, for the rules the page asks synchronously while a person drags
+// (where the camera may stand); the networks stay in the worker.
+const bindings = initBindings({ module_or_path: 'pkg/pnvs_wasm_bg.wasm' });
+bindings.catch((e) => showError(`Cannot load the WebAssembly module: ${e.message ?? e}`));
+const plan = new FloorPlan($('plan'), (t, final) => onMove(t, final), cameraClear);
 let viewer = null;
 try {
   viewer = new PanoViewer($('viewer'), {
@@ -113,6 +118,7 @@ async function openPanorama(bytes, layoutBytes, name, cameraHeight) {
       layout: layoutBytes,
       cameraHeight,
     });
+    await bindings;
     state.timings.encoder.push(info.ms);
     state.name = name;
     state.layoutBytes = layoutBytes;
@@ -141,8 +147,9 @@ function setInfo(info) {
   state.info = info;
   plan.setRoom(info.plan, info.floorZ, info.ceilingZ);
   const slider = $('height-slider');
-  slider.min = (info.floorZ + 0.2).toFixed(2);
-  slider.max = (info.ceilingZ - 0.2).toFixed(2);
+  const [, floorMargin, ceilingMargin] = cameraClearance();
+  slider.min = (info.floorZ + floorMargin).toFixed(2);
+  slider.max = (info.ceilingZ - ceilingMargin).toFixed(2);
   const source = $('source');
   source.width = info.width;
   source.height = info.height;

@@ -2,39 +2,20 @@
 // (0.25 m) and hard (1–2 m) distances, and the moved camera as a dot to drag. The camera frame is
 // the panorama's: X right, Y forward (up on the screen), Z up.
 
-/** Closest the camera may come to a wall, metres. */
-export const WALL_MARGIN = 0.15;
-/** Closest the camera may come to the floor or the ceiling, metres. */
-export const HEIGHT_MARGIN = 0.2;
-
-function inside(polygon, x, y) {
-  let odd = false;
-  for (let i = 0, j = polygon.length - 1; i < polygon.length; j = i++) {
-    const [xi, yi] = polygon[i];
-    const [xj, yj] = polygon[j];
-    if ((yi > y) !== (yj > y) && x < ((xj - xi) * (y - yi)) / (yj - yi) + xi) odd = !odd;
-  }
-  return odd;
-}
-
-function wallDistance(polygon, x, y) {
-  let best = Infinity;
-  for (let i = 0, j = polygon.length - 1; i < polygon.length; j = i++) {
-    const [ax, ay] = polygon[j];
-    const [bx, by] = polygon[i];
-    const dx = bx - ax;
-    const dy = by - ay;
-    const s = Math.max(0, Math.min(1, ((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy)));
-    best = Math.min(best, Math.hypot(x - ax - s * dx, y - ay - s * dy));
-  }
-  return best;
-}
+// Where the camera may stand is the core's rule (`Room::is_clear` with `Clearance::VIEWER`), asked
+// through the bindings: the page holds no second copy of it.
 
 export class FloorPlan {
-  constructor(canvas, onMove) {
+  /**
+   * `clear(plan, floorZ, ceilingZ, x, y, z)` says whether the camera may stand at (x, y, z):
+   * the bindings' `cameraClear`.
+   */
+  constructor(canvas, onMove, clear) {
     this.canvas = canvas;
     this.onMove = onMove;
+    this.clear = clear;
     this.polygon = [];
+    this.plan = new Float64Array();
     this.floorZ = -1.6;
     this.ceilingZ = 1.2;
     this.t = [0, 0, 0];
@@ -43,6 +24,7 @@ export class FloorPlan {
   }
 
   setRoom(plan, floorZ, ceilingZ) {
+    this.plan = Float64Array.from(plan);
     this.polygon = [];
     for (let k = 0; k < plan.length; k += 2) this.polygon.push([plan[k], plan[k + 1]]);
     this.floorZ = floorZ;
@@ -53,13 +35,7 @@ export class FloorPlan {
 
   /** Whether the camera may stand at t: inside the room, away from walls, floor and ceiling. */
   allowed([x, y, z]) {
-    return (
-      [x, y, z].every(Number.isFinite) &&
-      inside(this.polygon, x, y) &&
-      wallDistance(this.polygon, x, y) >= WALL_MARGIN &&
-      z > this.floorZ + HEIGHT_MARGIN &&
-      z < this.ceilingZ - HEIGHT_MARGIN
-    );
+    return [x, y, z].every(Number.isFinite) && this.clear(this.plan, this.floorZ, this.ceilingZ, x, y, z);
   }
 
   /** The position nearest `wanted` along the way from the current one that is allowed. */

@@ -6,7 +6,7 @@ use std::process::{Command, Output};
 
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/fixtures/real")
+        .join("../tests/fixtures")
         .join(name)
 }
 
@@ -85,8 +85,8 @@ fn warps_the_real_bedroom() {
     let dir = scratch("bedroom");
     let out = dir.join("forward.png");
     let result = warp(
-        &fixture("bedroom_aligned.png"),
-        &fixture("bedroom_aligned.layout.json"),
+        &fixture("bedroom.png"),
+        &fixture("bedroom.layout.json"),
         &["--move", "0,1.5,0"],
         &out,
     );
@@ -127,8 +127,8 @@ fn hard_and_softmax_zbuffers_and_source_depth_run() {
         args.extend_from_slice(extra);
         let out = dir.join(format!("mode{k}.png"));
         let result = warp(
-            &fixture("bedroom_aligned.png"),
-            &fixture("bedroom_aligned.layout.json"),
+            &fixture("bedroom.png"),
+            &fixture("bedroom.layout.json"),
             &args,
             &out,
         );
@@ -143,11 +143,11 @@ fn hard_and_softmax_zbuffers_and_source_depth_run() {
 #[test]
 fn bad_images_are_reported() {
     let dir = scratch("bad_images");
-    let layout = fixture("bedroom_aligned.layout.json");
+    let layout = fixture("bedroom.layout.json");
     let out = dir.join("out.png");
 
     let corrupt = dir.join("corrupt.png");
-    let mut bytes = std::fs::read(fixture("bedroom_aligned.png")).unwrap();
+    let mut bytes = std::fs::read(fixture("bedroom.png")).unwrap();
     bytes.truncate(bytes.len() / 3);
     std::fs::write(&corrupt, &bytes).unwrap();
     assert_clean_failure(
@@ -183,8 +183,8 @@ fn bad_images_are_reported() {
 #[test]
 fn bad_layouts_and_moves_are_reported() {
     let dir = scratch("bad_layouts");
-    let image = fixture("bedroom_aligned.png");
-    let layout = fixture("bedroom_aligned.layout.json");
+    let image = fixture("bedroom.png");
+    let layout = fixture("bedroom.layout.json");
     let out = dir.join("out.png");
     let write = |name: &str, text: &str| {
         let path = dir.join(name);
@@ -462,7 +462,7 @@ fn layout_fits_maps_of_the_bedroom() {
     };
     let dir = scratch("layout");
     let grid = Equirect::new(1024, 512).unwrap();
-    let given = pnvs_cli::files::read_layout(&fixture("bedroom_aligned.layout.json"), grid)
+    let given = pnvs_tools::files::read_layout(&fixture("bedroom.layout.json"), grid)
         .unwrap()
         .points;
     let room = Room::from_corners(
@@ -479,7 +479,7 @@ fn layout_fits_maps_of_the_bedroom() {
     draw_boundaries(&room, b.view_mut(), Sigma::default()).unwrap();
     draw_corners(&room, c.view_mut(), Sigma::default()).unwrap();
     // 8-bit maps, as a network's output would be saved.
-    pnvs_cli::image_io::to_rgb8(b.view())
+    pnvs_tools::image_io::to_rgb8(b.view())
         .unwrap()
         .save(dir.join("b.png"))
         .unwrap();
@@ -514,7 +514,7 @@ fn layout_fits_maps_of_the_bedroom() {
             "{}",
             String::from_utf8_lossy(&result.stdout)
         );
-        let points = pnvs_cli::files::read_layout(&out, grid).unwrap().points;
+        let points = pnvs_tools::files::read_layout(&out, grid).unwrap().points;
         assert_eq!(points.len(), given.len());
         // Same corners as the given layout (polygon order may start elsewhere).
         for p in &given {

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn fixture() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/fixtures/real/bedroom_aligned.png")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/bedroom.png")
 }
 
 /// A scratch folder without a `models/` in it.
@@ -264,7 +264,7 @@ fn a_given_depth_map_replaces_the_estimate() {
     let out = run(&["--depth", fixture().to_str().unwrap()], "bad.png");
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("bedroom_aligned.png"), "{stderr}");
+    assert!(stderr.contains("bedroom.png"), "{stderr}");
     let out = run(
         &["--depth", depth.to_str().unwrap(), "--cycle"],
         "cycle.png",

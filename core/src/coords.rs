@@ -1,7 +1,7 @@
 //! Equirectangular coordinates: pixels ↔ angles ↔ directions ↔ camera-frame points, and the
 //! source → target pixel map of the paper's Eq. (1).
 //!
-//! Conventions (DESIGN.md, as in HorizonNet / py360convert, axes as in Structured3D):
+//! Conventions (docs/architecture.md, as in HorizonNet / py360convert, axes as in Structured3D):
 //! - a `W × H` image with `W = 2H`; pixel `(i, j)` covers `[i, i+1) × [j, j+1)` in continuous
 //!   image coordinates `(u, v)`, its centre is `(i + ½, j + ½)`;
 //! - longitude `φ = (u/W − ½)·2π ∈ [−π, π)`, latitude `θ = (½ − v/H)·π ∈ [−π/2, π/2]`, up positive;

@@ -183,6 +183,8 @@ pub enum Param {
     Resolution,
     /// The relative depth tolerance of [`crate::splat::seen_by_source`].
     SeenTolerance,
+    /// A camera's [`crate::Clearance`] from walls, floor or ceiling, metres.
+    Clearance,
 }
 
 impl Param {
@@ -210,6 +212,7 @@ impl Param {
             Self::Factor => "a whole number ≥ 1 that divides the size, at most 16 for depth",
             Self::Resolution => "within [8, 4096]",
             Self::SeenTolerance => "within [0, 1)",
+            Self::Clearance => "within [0, 10] metres",
         }
     }
 
@@ -244,6 +247,7 @@ impl Param {
             Self::Factor => "downsampling factor",
             Self::Resolution => "IoU resolution",
             Self::SeenTolerance => "visibility tolerance",
+            Self::Clearance => "camera clearance",
         }
     }
 }

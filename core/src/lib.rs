@@ -16,8 +16,8 @@
 //! - [`limits`](mod@limits): [`Limits`] on sizes taken from untrusted input;
 //! - with `alloc`: [`postprocess`] (layout maps → room) and [`layout_metrics`] (IoU, corner errors).
 //!
-//! Conventions (pixel centres, angles, axes, units, layout order) are those of the project's
-//! DESIGN.md and are restated where they matter. Every public function is total: bad input gives an
+//! Conventions (pixel centres, angles, axes, units, layout order) are those of the repository's
+//! `docs/architecture.md` and are restated where they matter. Every public function is total: bad input gives an
 //! [`Error`], never a panic. Features: `alloc` (the owned [`FeatureMap`]), `std` (implies `alloc`;
 //! default), `rayon` (implies `std`: [`parallel`], the splat and the layout maps on threads). All math goes through `libm`, so results are bit-identical on every target.
 //!
@@ -73,8 +73,13 @@ pub use limits::Limits;
 pub use postprocess::{FitOptions, FittedLayout, fit_layout};
 pub use resample::{downsample_area, downsample_depth};
 pub use room::{
-    CameraHeight, ColumnLayout, CornerOptions, FloorPlan, MAX_CORNERS, MAX_EXTENT, ProjectedCorner,
-    Room, VisibleSpan, WallHit,
+    CameraHeight, Clearance, ColumnLayout, CornerOptions, FloorPlan, MAX_CORNERS, MAX_EXTENT,
+    ProjectedCorner, Room, VisibleSpan, WallHit,
 };
 pub use splat::{MAX_FEATURE, SplatOptions, SplatOutput, SplatStats, WeightDepth, ZBuffer, splat};
 pub use units::{Metre, Metres};
+
+/// The crate README's example, run as a doctest so it stays true.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

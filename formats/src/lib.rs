@@ -3,6 +3,7 @@
 //! - [`layout`]: Structured3D/HorizonNet `layout.txt` and HorizonNet's JSON, read and written;
 //! - [`dataset`]: the PNVS dataset's split files (`train.txt`, `val.txt`), camera files, corner
 //!   visibility files, and the world-to-camera [`Axes`](dataset::Axes) mapping;
+//! - [`model`]: `model.json`, what the exported networks expect;
 //! - [`depth`]: the 16-bit millimetre depth encoding (over `u16` samples; PNG decoding stays with
 //!   the image codec of the caller).
 //!
@@ -14,6 +15,12 @@
 pub mod dataset;
 pub mod depth;
 pub mod layout;
+pub mod model;
+
+/// The crate README's example, run as a doctest so it stays true.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
 
 use core::fmt;
 
@@ -88,6 +95,8 @@ pub enum FormatError {
     /// A layout JSON's `z0`, `z1` are not both present with `z0 > 0 > z1` and a finite, non-zero
     /// ratio (bad input).
     BadHeights,
+    /// A `model.json` is malformed, or disagrees with the network files beside it.
+    Model(model::ModelFault),
     /// A buffer's length does not match (the caller's fault).
     Length {
         /// Length required.
@@ -159,6 +168,7 @@ impl fmt::Display for FormatError {
                 f,
                 "layout JSON: need z0 > 0 > z1 with a finite, non-zero ratio z0/−z1"
             ),
+            Self::Model(fault) => write!(f, "model.json: {fault}"),
             Self::Length { expected, actual } => {
                 write!(f, "buffer of {actual} values, expected {expected}")
             }
@@ -171,6 +181,7 @@ impl std::error::Error for FormatError {
         match self {
             Self::Json(e) => Some(e),
             Self::Limit(e) => Some(e),
+            Self::Model(e) => Some(e),
             _ => None,
         }
     }

@@ -1,7 +1,7 @@
 //! The ray caster: RGB panorama (anti-aliased), distance map and exact layout for any camera.
 //!
 //! Each pixel averages `samples × samples` stratified rays through its area; the distance map is
-//! the distance along the pixel-centre ray (DESIGN.md: Euclidean distance from the camera). Walls,
+//! the distance along the pixel-centre ray (docs/architecture.md: Euclidean distance from the camera). Walls,
 //! floor and ceiling come from pnvs-core's [`Room`] (the same exact geometry the layout maps use);
 //! furniture boxes are intersected with the slab test. Shading: ambient plus spherical lights with
 //! `1 / (1 + d²)` falloff, Lambert's cosine, soft shadows (one shadow ray per sample towards a

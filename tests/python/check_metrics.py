@@ -32,10 +32,8 @@ def pairs():
     source = sorted((sample / "source_image").glob("*.png"))[0]
     target = sorted((sample / "target_image").glob(source.stem + "_*.png"))[0]
     yield "synthetic source vs its hard target", io.imread(source) / 255.0, io.imread(target) / 255.0
-    fixture = ROOT.parent / "shared/fixtures/real/bedroom_aligned.png"
-    if fixture.exists():
-        real = io.imread(fixture)[:, :, :3] / 255.0
-        yield "real panorama vs rolled by 3 columns", real, np.roll(real, 3, axis=1)
+    real = io.imread(ROOT / "tests/fixtures/bedroom.png")[:, :, :3] / 255.0
+    yield "real panorama vs rolled by 3 columns", real, np.roll(real, 3, axis=1)
 
 
 def main():

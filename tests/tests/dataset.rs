@@ -3,12 +3,12 @@
 
 use std::path::PathBuf;
 
-use pnvs_cli::dataset::{self, DatasetSpec, Set};
-use pnvs_cli::warp::{WarpSettings, splat_view};
-use pnvs_cli::{files, image_io, samples};
 use pnvs_core::{CameraHeight, CornerOptions, DVec2, Equirect, FeatureMap, ProjectedCorner, Room};
 use pnvs_formats::dataset::Axes;
 use pnvs_synth::render;
+use pnvs_tools::dataset::{self, DatasetSpec, Set};
+use pnvs_tools::warp::{WarpSettings, splat_view};
+use pnvs_tools::{files, image_io, samples};
 
 const TWO: std::num::NonZeroU32 = std::num::NonZeroU32::new(2).unwrap();
 
@@ -25,7 +25,7 @@ fn spec(out: PathBuf, set: Set, grid: Equirect, scenes: usize) -> DatasetSpec {
         scenes,
         seed: 77,
         grid,
-        shard: (1, 1),
+        shard: pnvs_tools::shard::Shard::ALL,
         val_fraction: 0.5,
         samples: TWO,
         threads: 2,
@@ -94,7 +94,7 @@ fn layouts_transform_onto_the_rendered_targets() {
             let moved = room.moved(sample.translation(&Axes::IDENTITY)).unwrap();
             let mut points = vec![DVec2::ZERO; 2 * moved.corners().len()];
             moved.layout_points(grid, &mut points).unwrap();
-            let target = pnvs_cli::files::read_layout(
+            let target = pnvs_tools::files::read_layout(
                 &dir.join(format!("target_layout/{}.txt", sample.name)),
                 grid,
             )
@@ -194,7 +194,7 @@ fn written_files_read_back() {
         if let Some(quality) = plan.scene_data.camera.jpeg_quality {
             rgb = image_io::jpeg_round_trip(&rgb, quality).unwrap();
         }
-        let stored = pnvs_wasm::scene::panorama_from_bytes(rgb.as_raw(), 3, 128, 64).unwrap();
+        let stored = pnvs_pipeline::scene::panorama_from_bytes(rgb.as_raw(), 3, 128, 64).unwrap();
         let worst = |a: &[f32], b: &[f32]| {
             a.iter()
                 .zip(b)

@@ -1,29 +1,20 @@
-//! End to end on the real panorama in `shared/fixtures/real/` (HorizonNet's demo bedroom): the
+//! End to end on the real panorama in `tests/fixtures/` (HorizonNet's demo bedroom): the
 //! geometric warp, its layout, and cycle consistency.
 
-use std::path::PathBuf;
-
-use pnvs_cli::warp::{WarpInput, WarpSettings, warp};
-use pnvs_cli::{files, image_io};
 use pnvs_core::{CameraHeight, DVec2, DVec3, FeatureMap, ProjectedCorner};
+use pnvs_tools::warp::{WarpInput, WarpSettings, warp};
+use pnvs_tools::{files, image_io};
 
-fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/fixtures/real")
-        .join(name)
-}
+use pnvs_tests::fixture;
 
 fn load() -> (FeatureMap, Vec<DVec2>) {
-    let image = image_io::read_panorama(&fixture("bedroom_aligned.png")).unwrap();
-    let layout = files::read_layout(
-        &fixture("bedroom_aligned.layout.json"),
-        image.grid().unwrap(),
-    )
-    .unwrap();
+    let image = image_io::read_panorama(&fixture("bedroom.png")).unwrap();
+    let layout =
+        files::read_layout(&fixture("bedroom.layout.json"), image.grid().unwrap()).unwrap();
     (image, layout.points)
 }
 
-fn run(image: &FeatureMap, layout: &[DVec2], t: DVec3) -> pnvs_cli::warp::WarpOutput {
+fn run(image: &FeatureMap, layout: &[DVec2], t: DVec3) -> pnvs_tools::warp::WarpOutput {
     let input = WarpInput {
         image,
         depth: None,

@@ -48,7 +48,7 @@ fn check(name: &str, map: &FeatureMap) {
     let path = golden_dir().join(format!("{name}.png"));
     let plane = H * W;
     let data = map.as_slice();
-    if std::env::var_os("PNVS_BLESS").is_some() {
+    if pnvs_tests::bless() {
         let image: image::DynamicImage = if map.channels() == 3 {
             image::RgbImage::from_fn(W as u32, H as u32, |i, j| {
                 let k = j as usize * W + i as usize;

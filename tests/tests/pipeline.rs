@@ -3,10 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use pnvs_cli::{files, image_io, metrics, samples};
 use pnvs_core::{CameraHeight, CornerOptions, DVec2, DVec3, FeatureMap, Room};
 use pnvs_formats::dataset::Axes;
-use pnvs_wasm::{DepthInput, LayoutInput, ModelInfo, Models, PipelineError};
+use pnvs_pipeline::{DepthInput, LayoutInput, ModelInfo, Models, PipelineError};
+use pnvs_tools::{files, image_io, metrics, samples};
 
 fn models_dir() -> PathBuf {
     std::env::var_os("PNVS_MODELS").map_or_else(
@@ -59,11 +59,11 @@ fn synthesized_views_beat_the_bare_splat_on_the_sample() {
         assert!(out.image.as_slice().iter().all(|x| (0.0..=1.0).contains(x)));
         // The bare splat of the same colours: the image channels of the warped features.
         let mut bare = FeatureMap::zeros(3, s.target.height(), s.target.width()).unwrap();
-        let splatted = pnvs_cli::warp::splat_view(
+        let splatted = pnvs_tools::warp::splat_view(
             &s.source,
             &s.source_depth,
             t,
-            &pnvs_cli::warp::WarpSettings::default(),
+            &pnvs_tools::warp::WarpSettings::default(),
         )
         .unwrap();
         bare.as_mut_slice()
@@ -171,23 +171,15 @@ fn bad_inputs_are_errors() {
         models.fit_image(&FeatureMap::zeros(3, 100, 300).unwrap()),
         Err(PipelineError::Input(_))
     ));
-    let big = image_io::read_panorama(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../shared/fixtures/real/bedroom_aligned.png"),
-    )
-    .unwrap();
+    let big = image_io::read_panorama(&pnvs_tests::fixture("bedroom.png")).unwrap();
     assert_eq!(models.fit_image(&big).unwrap().height(), 128);
 }
 
 #[test]
 fn the_scene_composites_the_splat_and_the_learned_view_at_full_resolution() {
-    use pnvs_wasm::{Scene, SceneLayout, resize};
+    use pnvs_pipeline::{Scene, SceneLayout, resize};
     let models = models();
-    let bedroom = image_io::read_panorama(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../shared/fixtures/real/bedroom_aligned.png"),
-    )
-    .unwrap();
+    let bedroom = image_io::read_panorama(&pnvs_tests::fixture("bedroom.png")).unwrap();
     // 1000×500: not a multiple of the networks' size.
     let image = resize::fit(&bedroom, 500).unwrap();
     let height = CameraHeight::new(1.6).unwrap();
@@ -238,7 +230,7 @@ fn the_scene_composites_the_splat_and_the_learned_view_at_full_resolution() {
     }
     // The preview at the source position is the source itself, nearly.
     let preview = scene.preview(DVec3::ZERO).unwrap();
-    let source = resize::fit(&image, pnvs_wasm::scene::PREVIEW_HEIGHT).unwrap();
+    let source = resize::fit(&image, pnvs_pipeline::scene::PREVIEW_HEIGHT).unwrap();
     assert!(metrics::psnr(source.view(), preview.image.view()).unwrap() > 30.0);
     // A move out of the estimated room is an error with the room's extent.
     let e = scene.view(&models, DVec3::new(5.0, 0.0, 0.0)).unwrap_err();
@@ -281,7 +273,7 @@ fn the_depth_follows_the_room() {
             s.name
         );
         // Over the true room G_D is far closer to the rendered depth than over no room.
-        let truth = pnvs_wasm::resize::fit_depth(
+        let truth = pnvs_pipeline::resize::fit_depth(
             &FeatureMap::from_vec(
                 s.source_depth.clone(),
                 1,
@@ -319,7 +311,7 @@ fn the_depth_follows_the_room() {
 
 #[test]
 fn the_fills_over_estimated_depths_score_below_the_true_depth_and_differ() {
-    use pnvs_cli::eval::{self, EvalSpec, Method};
+    use pnvs_tools::eval::{self, EvalSpec, Method};
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/pnvs/hard");
     let methods = vec![Method::GeometryFill, Method::LayoutFill, Method::DepthFill];
     let spec = EvalSpec {
@@ -330,7 +322,7 @@ fn the_fills_over_estimated_depths_score_below_the_true_depth_and_differ() {
         strict: true,
         limit: None,
         downsample: 1,
-        settings: pnvs_cli::warp::WarpSettings::default(),
+        settings: pnvs_tools::warp::WarpSettings::default(),
         models: Some(std::sync::Arc::new(models())),
         tag: String::new(),
     };

@@ -3,18 +3,14 @@
 
 use std::path::PathBuf;
 
-use pnvs_cli::{files, image_io, samples};
 use pnvs_core::layout_metrics::{corner_errors, layout_iou};
 use pnvs_core::{
     CameraHeight, CornerOptions, DVec2, Equirect, FeatureMap, FitOptions, Room, Sigma,
     draw_boundaries, draw_corners, fit_layout,
 };
+use pnvs_tools::{files, image_io, samples};
 
-fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/fixtures/real")
-        .join(name)
-}
+use pnvs_tests::fixture;
 
 /// The boundary and corner maps of `room` on `grid`.
 fn draw_maps(room: &Room, grid: Equirect) -> (FeatureMap, FeatureMap) {
@@ -75,7 +71,7 @@ fn median(mut xs: Vec<f64>) -> f64 {
 #[test]
 fn bedroom_layout_survives_drawing_and_fitting() {
     let grid = Equirect::new(1024, 512).unwrap();
-    let layout = files::read_layout(&fixture("bedroom_aligned.layout.json"), grid).unwrap();
+    let layout = files::read_layout(&fixture("bedroom.layout.json"), grid).unwrap();
     let room = Room::from_corners(
         grid,
         &layout.points,

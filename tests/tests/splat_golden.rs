@@ -162,7 +162,7 @@ fn golden(bless: bool, path: &Path, shape: &[usize], data: &[f32], tolerance: f3
 
 #[test]
 fn golden_downsampling_matches_the_core() {
-    let bless = std::env::var_os("PNVS_BLESS").is_some();
+    let bless = pnvs_tests::bless();
     let dir = golden_dir();
     let (h, w) = (64, 128);
     let mut rng = Rng(77);
@@ -212,7 +212,7 @@ fn golden_downsampling_matches_the_core() {
 
 #[test]
 fn golden_splats_match_the_core() {
-    let bless = std::env::var_os("PNVS_BLESS").is_some();
+    let bless = pnvs_tests::bless();
     let dir = golden_dir();
     let mut rng = Rng(2026);
     let mut manifest = Vec::new();

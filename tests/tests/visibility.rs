@@ -4,10 +4,10 @@
 
 use std::path::PathBuf;
 
-use pnvs_cli::samples;
-use pnvs_cli::{eval::SplitError, files};
 use pnvs_core::{DVec2, FeatureMap, Warp};
 use pnvs_formats::dataset::Axes;
+use pnvs_tools::samples;
+use pnvs_tools::{eval::SplitError, files};
 
 fn hard_samples() -> Vec<samples::Sample> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/pnvs/hard");

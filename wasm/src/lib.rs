@@ -1,25 +1,384 @@
-//! pnvs inference pipeline: the ONNX networks (run by tract) around the pnvs-core geometry.
+//! pnvs in the browser: the bindings the web page calls (they run in wasm32; natively they only
+//! compile). The pipeline of [`pnvs_pipeline::scene`] behind a typed wasm-bindgen API. Every error becomes a JS `Error`
+//! carrying the pipeline's message.
 //!
-//! [`pipeline`] is the whole method of the paper for one source panorama and one camera
-//! translation: `encoder.onnx` (features, boundary and corner maps) → layout post-processing and
-//! the room from the camera height (core) → the room's layout depth (core) → `depth.onnx` (the
-//! depth, a refinement of that layout depth) → `upsample.onnx` → splat (core) → the moved
-//! layout's maps (core) → `synth.onnx`. A corrected room re-runs only `depth.onnx`. [`scene`] wraps it for one panorama seen from
-//! many positions — what does not depend on the camera computed once, a geometric preview, and
-//! the full-resolution composite. The same code runs natively (tests, the CLI) and in the browser
-//! ([`web`]: the page's bindings, which compile everywhere and run in wasm32). With the `rayon`
-//! feature (native only) the splat, the layout maps and the fill run on the rayon pool, with the
-//! same results.
+//! The page fetches the networks from its own origin and hands their bytes to [`Pipeline::new`];
+//! [`Pipeline::open`] takes a decoded panorama (RGBA bytes, any 2:1 size) and an optional layout
+//! file and returns a [`Panorama`], whose [`Panorama::preview`] and [`Panorama::view`] render
+//! the moved camera.
 
-pub mod fill;
-mod kernels;
-pub mod pipeline;
-pub mod resize;
-pub mod scene;
-pub mod web;
+use std::rc::Rc;
 
-pub use pipeline::{
-    DepthInput, Encoded, Extent, LayoutInput, ModelInfo, Models, Network, PipelineError, Prepared,
-    Synthesis,
-};
-pub use scene::{Composite, FullSource, Preview, Scene, SceneLayout, View};
+use pnvs_core::{CameraHeight, Clearance, DVec2, DVec3, Equirect, FeatureMap, Limits, Room};
+use wasm_bindgen::prelude::*;
+
+use pnvs_pipeline::{ModelInfo, Models, PipelineError, Scene, SceneLayout};
+
+/// Widest panorama [`Pipeline::open`] takes: the output is at most 2048 wide, so anything wider
+/// only costs memory (a 16384 × 8192 panorama would need 1.6 GB as floats); the page downscales
+/// larger ones when it decodes them.
+pub const MAX_OPEN_WIDTH: u32 = 8192;
+
+fn js(e: impl std::fmt::Display) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+/// The margins the page's camera keeps from the room ([`Clearance::VIEWER`]): `[wall, floor,
+/// ceiling]`, metres.
+#[wasm_bindgen(js_name = cameraClearance)]
+pub fn camera_clearance() -> Vec<f64> {
+    let c = Clearance::VIEWER;
+    vec![c.wall(), c.floor(), c.ceiling()]
+}
+
+/// Whether the camera may stand at `(x, y, z)` metres (source camera frame) in the room whose
+/// floor plan is `plan` (`x, y` pairs, metres) between `floor_z` and `ceiling_z`: the core's
+/// [`Room::is_clear`] with [`Clearance::VIEWER`], the one rule the page's floor plan and walk
+/// use. A plan that makes no room around the source camera allows nothing.
+#[wasm_bindgen(js_name = cameraClear)]
+pub fn camera_clear(plan: &[f64], floor_z: f64, ceiling_z: f64, x: f64, y: f64, z: f64) -> bool {
+    if plan.len() % 2 != 0 {
+        return false;
+    }
+    let corners: Vec<DVec2> = plan
+        .chunks_exact(2)
+        .map(|p| DVec2::new(p[0], p[1]))
+        .collect();
+    Room::new(&corners, floor_z, ceiling_z)
+        .is_ok_and(|room| room.is_clear(DVec3::new(x, y, z), Clearance::VIEWER))
+}
+
+/// The networks, loaded.
+#[wasm_bindgen]
+pub struct Pipeline {
+    models: Rc<Models>,
+}
+
+#[wasm_bindgen]
+impl Pipeline {
+    /// Loads the networks from the bytes of `model.json`, `encoder.onnx`, `depth.onnx`,
+    /// `upsample.onnx` (when the model has one) and `synth.onnx`.
+    ///
+    /// # Errors
+    /// The pipeline's message when a file is not what the model description says.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        model_json: &str,
+        encoder: &[u8],
+        depth: &[u8],
+        upsample: Option<Vec<u8>>,
+        synth: &[u8],
+    ) -> Result<Pipeline, JsError> {
+        let info = ModelInfo::parse(model_json.as_bytes(), &Limits::DEFAULT).map_err(js)?;
+        let models =
+            Models::from_bytes(info, encoder, depth, upsample.as_deref(), synth).map_err(js)?;
+        Ok(Self {
+            models: Rc::new(models),
+        })
+    }
+
+    /// The networks' input height (the width is twice it).
+    #[wasm_bindgen(getter, js_name = networkHeight)]
+    pub fn network_height(&self) -> usize {
+        self.models.info().height
+    }
+
+    /// Encodes a panorama: `rgba` holds `width × height` pixels, 4 bytes each (alpha ignored);
+    /// `layout` is a layout file (layout.txt or HorizonNet JSON) for this image, or none to
+    /// estimate it; `camera_height` is in metres.
+    ///
+    /// # Errors
+    /// An image that is not 2:1 or wider than [`MAX_OPEN_WIDTH`], a buffer of the wrong length, a
+    /// layout file that cannot be read or is not a room around the camera, no room fitting the
+    /// estimate.
+    pub fn open(
+        &self,
+        rgba: &[u8],
+        width: u32,
+        height: u32,
+        layout: Option<Vec<u8>>,
+        camera_height: f64,
+    ) -> Result<Panorama, JsError> {
+        Limits::DEFAULT.check_image(width, height).map_err(js)?;
+        if width > MAX_OPEN_WIDTH {
+            return Err(js(format!(
+                "a {width}×{height} panorama: downscale it to at most {MAX_OPEN_WIDTH} wide first"
+            )));
+        }
+        let (w, h) = (width as usize, height as usize);
+        if rgba.len() != 4 * w * h {
+            return Err(js(format!(
+                "{} bytes of pixels for a {width}×{height} RGBA image (need {})",
+                rgba.len(),
+                4 * w * h
+            )));
+        }
+        let mut image = FeatureMap::zeros(3, h, w).map_err(js)?;
+        let plane = w * h;
+        let data = image.as_mut_slice();
+        for (k, px) in rgba.chunks_exact(4).enumerate() {
+            for c in 0..3 {
+                data[c * plane + k] = f32::from(px[c]) / 255.0;
+            }
+        }
+        let height =
+            CameraHeight::new(camera_height).map_err(|e| js(format!("camera height: {e}")))?;
+        let points = match &layout {
+            Some(bytes) => {
+                let grid = image.grid().map_err(js)?;
+                let file = pnvs_formats::layout::parse(bytes, grid, &Limits::DEFAULT)
+                    .map_err(|e| js(format!("layout file: {e}")))?;
+                Some(file.points)
+            }
+            None => None,
+        };
+        let layout = points
+            .as_deref()
+            .map_or(SceneLayout::Estimated, SceneLayout::Points);
+        let scene = Scene::new(&self.models, &image, layout, height).map_err(|e| match e {
+            PipelineError::Geometry(e) => {
+                js(format!("the layout is not a room around the camera: {e}"))
+            }
+            e => js(e),
+        })?;
+        Ok(Panorama {
+            models: Rc::clone(&self.models),
+            scene,
+        })
+    }
+}
+
+/// One encoded panorama with its room, ready to be seen from moved cameras.
+#[wasm_bindgen]
+pub struct Panorama {
+    models: Rc<Models>,
+    scene: Scene,
+}
+
+fn points_flat(points: &[DVec2]) -> Vec<f64> {
+    points.iter().flat_map(|p| [p.x, p.y]).collect()
+}
+
+fn rgba(map: &FeatureMap) -> Vec<u8> {
+    let plane = map.plane_len();
+    let data = map.as_slice();
+    let quantize = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    (0..plane)
+        .flat_map(|k| {
+            [
+                quantize(data[k]),
+                quantize(data[plane + k]),
+                quantize(data[2 * plane + k]),
+                255,
+            ]
+        })
+        .collect()
+}
+
+#[wasm_bindgen]
+impl Panorama {
+    /// Width of the output grid (the source's, at most 2048).
+    #[wasm_bindgen(getter)]
+    pub fn width(&self) -> usize {
+        self.scene.source().width()
+    }
+
+    /// Height of the output grid (at most 1024).
+    #[wasm_bindgen(getter)]
+    pub fn height(&self) -> usize {
+        self.scene.source().height()
+    }
+
+    /// Whether the room is the networks' estimate (not a given or edited layout).
+    #[wasm_bindgen(getter)]
+    pub fn estimated(&self) -> bool {
+        self.scene.fitted().is_some()
+    }
+
+    /// The layout's corner points on the output grid: `u, v` pairs, ceiling then floor per
+    /// corner, in polygon order.
+    pub fn points(&self) -> Vec<f64> {
+        points_flat(self.scene.points())
+    }
+
+    /// The room's ceiling and floor boundary rows per column of the output grid, seen from the
+    /// source camera: `ceiling_v, floor_v` pairs.
+    pub fn boundary(&self) -> Result<Vec<f32>, JsError> {
+        columns(self.scene.room(), self.scene.grid().map_err(js)?)
+    }
+
+    /// The floor plan, source camera frame: `x, y` metres per corner.
+    #[wasm_bindgen(js_name = floorPlan)]
+    pub fn floor_plan(&self) -> Vec<f64> {
+        points_flat(self.scene.room().corners())
+    }
+
+    /// The floor's height relative to the camera, metres (negative).
+    #[wasm_bindgen(getter, js_name = floorZ)]
+    pub fn floor_z(&self) -> f64 {
+        self.scene.room().floor_z()
+    }
+
+    /// The ceiling's height relative to the camera, metres.
+    #[wasm_bindgen(getter, js_name = ceilingZ)]
+    pub fn ceiling_z(&self) -> f64 {
+        self.scene.room().ceiling_z()
+    }
+
+    /// Replaces the room by the one the corner points (as [`Panorama::points`]) describe and
+    /// re-estimates the depth over it (G_D only).
+    ///
+    /// # Errors
+    /// Why the points are not a room around the camera; the room is then unchanged.
+    #[wasm_bindgen(js_name = setPoints)]
+    pub fn set_points(&mut self, points: &[f64]) -> Result<(), JsError> {
+        if points.len() % 2 != 0 {
+            return Err(js("corner points come as u, v pairs"));
+        }
+        let points: Vec<DVec2> = points
+            .chunks_exact(2)
+            .map(|p| DVec2::new(p[0], p[1]))
+            .collect();
+        self.scene
+            .set_points(&self.models, &points)
+            .map_err(|e| match e {
+                PipelineError::Geometry(e) => js(format!("not a room around the camera: {e}")),
+                e => js(e),
+            })
+    }
+
+    /// The current layout as HorizonNet JSON for the output grid.
+    #[wasm_bindgen(js_name = layoutJson)]
+    pub fn layout_json(&self) -> Result<String, JsError> {
+        let grid = self.scene.grid().map_err(js)?;
+        let room = self.scene.room();
+        Ok(pnvs_formats::layout::format_json(
+            self.scene.points(),
+            grid,
+            room.ceiling_z() / -room.floor_z(),
+        ))
+    }
+
+    /// The geometric preview (512 × 256, push–pull filled) from the camera moved by
+    /// `(x, y, z)` metres (X right, Y forward, Z up).
+    ///
+    /// # Errors
+    /// A move that leaves the room.
+    pub fn preview(&self, x: f64, y: f64, z: f64) -> Result<Frame, JsError> {
+        let t = DVec3::new(x, y, z);
+        let preview = self.scene.preview(t).map_err(js)?;
+        let moved = self.scene.moved(t).map_err(js)?;
+        Frame::new(&preview.image, None, &preview.holes, None, &moved)
+    }
+
+    /// The learned full-resolution view from the camera moved by `(x, y, z)` metres.
+    ///
+    /// # Errors
+    /// A move that leaves the room, a network failure.
+    pub fn view(&self, x: f64, y: f64, z: f64) -> Result<Frame, JsError> {
+        let t = DVec3::new(x, y, z);
+        let view = self.scene.view(&self.models, t).map_err(js)?;
+        let moved = self.scene.moved(t).map_err(js)?;
+        let c = &view.composite;
+        Frame::new(
+            &c.image,
+            Some(&c.geometry),
+            &c.holes,
+            Some(&c.depth),
+            &moved,
+        )
+    }
+}
+
+/// A room's ceiling and floor boundary rows per column of `grid`: `ceiling_v, floor_v` pairs.
+fn columns(room: &Room, grid: Equirect) -> Result<Vec<f32>, JsError> {
+    let mut layout = Vec::with_capacity(2 * grid.width() as usize);
+    for i in 0..grid.width() {
+        let column = room.column(grid, i).map_err(js)?;
+        layout.extend([column.ceiling_v as f32, column.floor_v as f32]);
+    }
+    Ok(layout)
+}
+
+/// One rendered view with what the page's toggles show.
+#[wasm_bindgen]
+pub struct Frame {
+    width: usize,
+    height: usize,
+    rgba: Vec<u8>,
+    geometry: Vec<u8>,
+    holes: Vec<u8>,
+    depth: Vec<f32>,
+    layout: Vec<f32>,
+    corners: Vec<f64>,
+}
+
+impl Frame {
+    fn new(
+        image: &FeatureMap,
+        geometry: Option<&FeatureMap>,
+        holes: &[bool],
+        depth: Option<&[f32]>,
+        moved: &Room,
+    ) -> Result<Self, JsError> {
+        let grid = image.grid().map_err(js)?;
+        let layout = columns(moved, grid)?;
+        let mut corners = vec![DVec2::ZERO; 2 * moved.corners().len()];
+        moved.layout_points(grid, &mut corners).map_err(js)?;
+        Ok(Self {
+            width: image.width(),
+            height: image.height(),
+            rgba: rgba(image),
+            geometry: geometry.map(rgba).unwrap_or_default(),
+            holes: holes.iter().map(|&h| u8::from(h)).collect(),
+            depth: depth.map(<[f32]>::to_vec).unwrap_or_default(),
+            layout,
+            corners: points_flat(&corners),
+        })
+    }
+}
+
+#[wasm_bindgen]
+impl Frame {
+    /// Width in pixels.
+    #[wasm_bindgen(getter)]
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Height in pixels.
+    #[wasm_bindgen(getter)]
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The view, RGBA bytes.
+    pub fn rgba(&self) -> Vec<u8> {
+        self.rgba.clone()
+    }
+
+    /// The splat alone, holes black, RGBA bytes (empty for a preview, whose holes are filled).
+    pub fn geometry(&self) -> Vec<u8> {
+        self.geometry.clone()
+    }
+
+    /// `1` where the splat left a hole, per pixel.
+    pub fn holes(&self) -> Vec<u8> {
+        self.holes.clone()
+    }
+
+    /// The splat's z-buffer distance per pixel, metres, `0` in holes (empty for a preview).
+    pub fn depth(&self) -> Vec<f32> {
+        self.depth.clone()
+    }
+
+    /// The moved room's ceiling and floor boundary rows per column: `ceiling_v, floor_v` pairs.
+    pub fn layout(&self) -> Vec<f32> {
+        self.layout.clone()
+    }
+
+    /// The moved room's corner points: `u, v` pairs, ceiling then floor per corner.
+    pub fn corners(&self) -> Vec<f64> {
+        self.corners.clone()
+    }
+}

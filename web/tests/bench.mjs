@@ -17,8 +17,8 @@ const wasmFile = path.join(SITE, 'pkg/pnvs_wasm_bg.wasm');
 const raw = fs.statSync(wasmFile).size;
 const gzipped = zlib.gzipSync(fs.readFileSync(wasmFile), { level: 9 }).length;
 
-const native = JSON.parse(execFileSync('cargo', ['run', '--quiet', '--release', '--locked', '-p', 'pnvs-wasm',
-  '--example', 'steps', '--', 'web/examples/bedroom.png', 'web/examples/bedroom.layout.json', T.join(','), String(RUNS)],
+const native = JSON.parse(execFileSync('cargo', ['run', '--quiet', '--release', '--locked', '-p', 'pnvs-pipeline',
+  '--example', 'steps', '--', 'tests/fixtures/bedroom.png', 'tests/fixtures/bedroom.layout.json', T.join(','), String(RUNS)],
 { cwd: ROOT, encoding: 'utf8' }));
 
 const server = await serve();

@@ -82,3 +82,46 @@ test('a corrected room re-estimates the depth over its layout', () => {
   const back = panorama.view(0.2, 0.1, 0).depth();
   assert.deepEqual(Array.from(back), Array.from(before), 'the original room gives the original depth');
 });
+
+test('where the camera may stand is the core rule: inside, 0.15 m from walls, 0.2 m from floor and ceiling', () => {
+  assert.deepEqual([...wasm.cameraClearance()], [0.15, 0.2, 0.2]);
+  // An L-shaped room around the camera (metres, camera frame), floor 1.6 m below, ceiling 1.2 m above.
+  const L = [[-2, -1.5], [3, -1.5], [3, 1], [0.5, 1], [0.5, 2.5], [-2, 2.5]];
+  const plan = Float64Array.from(L.flat());
+  // The definition, written out independently: point in polygon, distance to the nearest wall.
+  const inside = (x, y) => {
+    let odd = false;
+    for (let i = 0, j = L.length - 1; i < L.length; j = i++) {
+      const [[xi, yi], [xj, yj]] = [L[i], L[j]];
+      if ((yi > y) !== (yj > y) && x < ((xj - xi) * (y - yi)) / (yj - yi) + xi) odd = !odd;
+    }
+    return odd;
+  };
+  const wall = (x, y) => Math.min(...L.map((a, k) => {
+    const b = L[(k + 1) % L.length];
+    const [dx, dy] = [b[0] - a[0], b[1] - a[1]];
+    const s = Math.max(0, Math.min(1, ((x - a[0]) * dx + (y - a[1]) * dy) / (dx * dx + dy * dy)));
+    return Math.hypot(x - a[0] - s * dx, y - a[1] - s * dy);
+  }));
+  let agree = 0;
+  let allowed = 0;
+  for (let i = 0; i <= 60; i++) {
+    for (let j = 0; j <= 50; j++) {
+      for (const z of [-1.5, -1.39, 0, 0.99, 1.1]) {
+        // Grid points a millimetre off the walls' lines, so the two floating-point paths never
+        // sit on a tie.
+        const [x, y] = [-2.5 + i * 0.1 + 0.001, -2 + j * 0.1 + 0.001];
+        const expected = inside(x, y) && wall(x, y) >= 0.15 && z > -1.6 + 0.2 && z < 1.2 - 0.2;
+        const got = wasm.cameraClear(plan, -1.6, 1.2, x, y, z);
+        assert.equal(got, expected, `(${x}, ${y}, ${z})`);
+        agree++;
+        if (got) allowed++;
+      }
+    }
+  }
+  assert.ok(allowed > 1000 && allowed < agree / 2, `${allowed} of ${agree}`);
+  // Not a room, or not finite: nowhere.
+  assert.equal(wasm.cameraClear(Float64Array.from([0, 0, 1, 0]), -1.6, 1.2, 0, 0, 0), false);
+  assert.equal(wasm.cameraClear(plan, -1.6, 1.2, NaN, 0, 0), false);
+  assert.equal(wasm.cameraClear(plan.subarray(0, 5), -1.6, 1.2, 0, 0, 0), false);
+});

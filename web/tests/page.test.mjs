@@ -17,8 +17,8 @@ import { ROOT, serve, launch, waitReady, waitView } from './harness.mjs';
 const ARTIFACTS = path.join(ROOT, 'out/web-test');
 const TARGET = process.env.CARGO_TARGET_DIR ?? path.join(os.homedir(), '.cache/pnvs/target');
 const PNVS = process.env.PNVS_BIN ?? path.join(TARGET, 'release/pnvs');
-const BEDROOM = path.join(ROOT, 'web/examples/bedroom.png');
-const BEDROOM_LAYOUT = path.join(ROOT, 'web/examples/bedroom.layout.json');
+const BEDROOM = path.join(ROOT, 'tests/fixtures/bedroom.png');
+const BEDROOM_LAYOUT = path.join(ROOT, 'tests/fixtures/bedroom.layout.json');
 const NATIVE = path.join(ARTIFACTS, 'native_bedroom_0_0.5_0.png');
 
 let server;

@@ -7,7 +7,7 @@
 //! `k` runs from corner `k` to corner `k + 1` (mod N). Moving the camera by `t` is
 //! [`Room::moved`]: the same room, re-expressed around the new camera.
 //!
-//! A layout (DESIGN.md) is the room's corners in polygon order, each a (ceiling, floor) pair of
+//! A layout (docs/architecture.md, Conventions) is the room's corners in polygon order, each a (ceiling, floor) pair of
 //! image points in one column. [`Room::from_corners`] builds the room from a layout and the camera
 //! height: a floor corner at `(φ, θ < 0)` lies at horizontal distance `ρ = h / tan(−θ)`; the
 //! ceiling height is the median over corners of `ρ·tan θ_ceiling`. Corner depths never come from a
@@ -85,6 +85,81 @@ impl CameraHeight {
     #[must_use]
     pub const fn get(self) -> f64 {
         self.0
+    }
+}
+
+/// How far a camera keeps from a room's surfaces, metres: from every wall (in plan), from the
+/// floor and from the ceiling ([`Room::is_clear`]).
+///
+/// # Examples
+/// ```
+/// use pnvs_core::Clearance;
+/// let c = Clearance::new(0.15, 0.2, 0.25).unwrap();
+/// assert_eq!((c.wall(), c.floor(), c.ceiling()), (0.15, 0.2, 0.25));
+/// assert_eq!(Clearance::VIEWER, Clearance::new(0.15, 0.2, 0.2).unwrap());
+/// assert!(Clearance::new(-0.1, 0.2, 0.2).is_err());
+/// assert!(Clearance::new(0.1, f64::NAN, 0.2).is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clearance {
+    wall: f64,
+    floor: f64,
+    ceiling: f64,
+}
+
+impl Clearance {
+    /// No margin: strictly inside the room.
+    pub const ZERO: Self = Self {
+        wall: 0.0,
+        floor: 0.0,
+        ceiling: 0.0,
+    };
+
+    /// What a person moving the camera in a viewer keeps: 0.15 m from walls (closer, the near
+    /// plane would cut into the wall), 0.2 m from floor and ceiling.
+    pub const VIEWER: Self = Self {
+        wall: 0.15,
+        floor: 0.2,
+        ceiling: 0.2,
+    };
+
+    /// Margins from walls, floor and ceiling, metres.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] or [`Error::OutOfRange`] with [`Param::Clearance`] unless each is
+    /// within `[0, 10]`.
+    pub fn new(wall: f64, floor: f64, ceiling: f64) -> Result<Self, Error> {
+        for m in [wall, floor, ceiling] {
+            if !m.is_finite() {
+                return Err(Error::NonFinite(Param::Clearance));
+            }
+            if !(0.0..=10.0).contains(&m) {
+                return Err(Error::OutOfRange(Param::Clearance));
+            }
+        }
+        Ok(Self {
+            wall,
+            floor,
+            ceiling,
+        })
+    }
+
+    /// Margin from every wall, metres.
+    #[must_use]
+    pub const fn wall(self) -> f64 {
+        self.wall
+    }
+
+    /// Margin above the floor, metres.
+    #[must_use]
+    pub const fn floor(self) -> f64 {
+        self.floor
+    }
+
+    /// Margin below the ceiling, metres.
+    #[must_use]
+    pub const fn ceiling(self) -> f64 {
+        self.ceiling
     }
 }
 
@@ -458,7 +533,8 @@ impl Room {
     }
 
     /// Whether a point (camera frame) is strictly inside the room: inside the polygon and strictly
-    /// between floor and ceiling. False for non-finite points.
+    /// between floor and ceiling. False for non-finite points. The same as
+    /// [`Room::is_clear`] with [`Clearance::ZERO`].
     ///
     /// # Examples
     /// ```
@@ -470,10 +546,34 @@ impl Room {
     /// ```
     #[must_use]
     pub fn contains(&self, p: DVec3) -> bool {
+        self.is_clear(p, Clearance::ZERO)
+    }
+
+    /// Whether a camera at `p` (this room's camera frame, metres) may stand there: strictly inside
+    /// the floor plan with at least `clearance.wall()` to every wall, and more than
+    /// `clearance.floor()` above the floor and `clearance.ceiling()` below the ceiling. False for
+    /// non-finite points. The one camera-clearance rule of the project: the page's floor plan, the
+    /// walk and the dataset's camera placement all ask it.
+    ///
+    /// # Examples
+    /// ```
+    /// # use pnvs_core::{Clearance, Room}; use glam::{DVec2, DVec3};
+    /// # let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+    /// let room = Room::new(&square, -1.5, 1.0).unwrap();
+    /// let keep = Clearance::new(0.15, 0.2, 0.2).unwrap();
+    /// assert!(room.is_clear(DVec3::new(1.8, 0.0, 0.0), keep));
+    /// assert!(!room.is_clear(DVec3::new(1.9, 0.0, 0.0), keep)); // 0.1 m from a wall
+    /// assert!(!room.is_clear(DVec3::new(0.0, 0.0, 0.85), keep)); // 0.15 m below the ceiling
+    /// assert!(room.is_clear(DVec3::new(1.9, 0.0, 0.85), Clearance::ZERO));
+    /// ```
+    #[must_use]
+    pub fn is_clear(&self, p: DVec3, clearance: Clearance) -> bool {
+        let xy = p.truncate();
         p.is_finite()
-            && p.z > self.floor_z
-            && p.z < self.ceiling_z
-            && self.plan.contains(p.truncate())
+            && p.z - self.floor_z > clearance.floor
+            && self.ceiling_z - p.z > clearance.ceiling
+            && self.plan.contains(xy)
+            && self.plan.wall_distance(xy) >= clearance.wall
     }
 
     /// The same room seen from a camera moved by `t` (the target camera `p_t = p_s + t`): every

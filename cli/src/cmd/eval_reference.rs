@@ -1,0 +1,50 @@
+//! `pnvs eval-reference`: the networks' layout and depth against a reference layout file.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use pnvs_core::CameraHeight;
+use pnvs_tools::{files, image_io, structure};
+
+use crate::common::load_models;
+
+#[derive(clap::Args)]
+pub struct EvalReferenceArgs {
+    /// Panorama (PNG/JPEG, any 2:1 size).
+    #[arg(long)]
+    pub image: PathBuf,
+    /// Its reference layout (layout.txt or HorizonNet JSON).
+    #[arg(long)]
+    pub layout: PathBuf,
+    /// Camera height above the floor, metres.
+    #[arg(long, default_value_t = 1.6)]
+    pub camera_height: f64,
+    /// Networks folder [default: the trained networks built into pnvs].
+    #[arg(long)]
+    pub models: Option<PathBuf>,
+}
+
+/// Runs `pnvs eval-reference`.
+///
+/// # Errors
+/// When a file cannot be read or the camera height is invalid.
+pub fn run(args: EvalReferenceArgs) -> Result<()> {
+    let models = load_models(args.models.as_deref())?;
+    let image = image_io::read_panorama(&args.image)?;
+    let layout = files::read_layout(&args.layout, image.grid()?)?;
+    let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
+    let s = structure::reference_scores(&models, &image, &layout.points, height)
+        .with_context(|| format!("{}", args.layout.display()))?;
+    let (w, h) = (image.width(), image.height());
+    match s.corner_error {
+        Some(e) => println!("corner error (median, {w}×{h} px): {e:.2}"),
+        None => println!("corner error: no room fits the estimated layout"),
+    }
+    println!("3D IoU: {:.4}", s.iou_3d);
+    println!(
+        "depth AbsRel against the reference layout depth (upper half): G_D over the fitted room \
+         {:.4}, G_D over the reference room {:.4}, the fitted room's layout depth {:.4}",
+        s.depth_abs_rel, s.depth_abs_rel_reference, s.prior_abs_rel
+    );
+    Ok(())
+}

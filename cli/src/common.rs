@@ -1,0 +1,120 @@
+//! What several subcommands share: argument parsers, the z-buffer options, threads, the
+//! networks.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use clap::ValueEnum;
+use pnvs_core::{DVec3, Equirect, SplatOptions, WeightDepth, ZBuffer};
+use pnvs_pipeline::Models;
+
+/// Camera height above the floor assumed when none is given, metres (a tripod at eye level).
+pub const DEFAULT_CAMERA_HEIGHT: f64 = 1.6;
+
+pub fn parse_resolution(s: &str) -> Result<Equirect, String> {
+    let (h, w) = s
+        .split_once('x')
+        .ok_or_else(|| format!("expected HxW such as 512x1024, got {s:?}"))?;
+    let (h, w) = (
+        h.trim().parse::<u32>().map_err(|e| e.to_string())?,
+        w.trim().parse::<u32>().map_err(|e| e.to_string())?,
+    );
+    Equirect::new(w, h).map_err(|e| e.to_string())
+}
+
+pub fn parse_vec3(s: &str) -> Result<DVec3, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    let [x, y, z] = parts.as_slice() else {
+        return Err(format!("expected X,Y,Z (three numbers), got {s:?}"));
+    };
+    let number = |p: &str| {
+        p.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{p:?} is not a finite number"))
+    };
+    Ok(DVec3::new(number(x)?, number(y)?, number(z)?))
+}
+
+/// Worker threads: the given count, else every core.
+pub fn threads(given: Option<usize>) -> usize {
+    given.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
+}
+
+/// Loads the networks of `dir`, naming it on failure.
+pub fn load_models(dir: Option<&Path>) -> Result<Models> {
+    match dir {
+        Some(dir) => Models::load_dir(dir)
+            .with_context(|| format!("cannot load the networks in {}", dir.display())),
+        None => Models::shipped().context("cannot load the built-in networks"),
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ZBufferArg {
+    /// exp(−D/d_max), the paper's.
+    Soft,
+    /// exp(−(D − D_near)/τ).
+    Softmax,
+    /// Nearest pixel, nearest point.
+    Hard,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum WeightDepthArg {
+    /// Distance from the target camera.
+    Target,
+    /// Source depth D_s (the paper's Eq. 4 as written).
+    Source,
+}
+
+/// How the splat resolves points landing on one target pixel.
+#[derive(clap::Args)]
+pub struct ZBufferArgs {
+    /// Z-buffer.
+    #[arg(long, value_enum, default_value = "soft")]
+    pub zbuffer: ZBufferArg,
+    /// d_max of the soft z-buffer, metres.
+    #[arg(long, default_value_t = 10.0)]
+    pub d_max: f32,
+    /// Temperature of the softmax z-buffer, metres.
+    #[arg(long, default_value_t = 0.1)]
+    pub temperature: f32,
+    /// Depth the z-buffer weighs.
+    #[arg(long, value_enum, default_value = "target")]
+    pub weight_depth: WeightDepthArg,
+}
+
+impl ZBufferArgs {
+    /// The splat options these arguments select.
+    pub fn options(&self) -> Result<SplatOptions> {
+        for (name, value) in [("--d-max", self.d_max), ("--temperature", self.temperature)] {
+            anyhow::ensure!(
+                value.is_finite() && value > 0.0,
+                "{name} must be a positive number of metres, not {value}"
+            );
+        }
+        let zbuffer = match self.zbuffer {
+            ZBufferArg::Soft => ZBuffer::Soft { d_max: self.d_max },
+            ZBufferArg::Softmax => ZBuffer::Softmax {
+                temperature: self.temperature,
+            },
+            ZBufferArg::Hard => ZBuffer::Hard,
+        };
+        Ok(SplatOptions {
+            zbuffer,
+            weight_depth: self.weight_depth.into(),
+            ..SplatOptions::default()
+        })
+    }
+}
+
+impl From<WeightDepthArg> for WeightDepth {
+    fn from(depth: WeightDepthArg) -> Self {
+        match depth {
+            WeightDepthArg::Target => Self::Target,
+            WeightDepthArg::Source => Self::Source,
+        }
+    }
+}

@@ -1,0 +1,50 @@
+//! Latency of the learned pipeline on the shipped networks (`models/`), natively, one thread:
+//! the encoder, G_D alone over a room's layout depth (what a layout edit costs), and a whole
+//! synthesis (encoder, post-processing, upsampling, splat, layout maps,
+//! synthesis network) with estimated depth and layout, on the real bedroom panorama.
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use pnvs_core::{CameraHeight, DVec3};
+use pnvs_pipeline::{DepthInput, LayoutInput, Models};
+
+fn bench(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let models = Models::load_dir(&root.join("../models")).expect("models/ loads");
+    let rgb = image::open(root.join("../tests/fixtures/bedroom.png"))
+        .expect("the real fixture")
+        .into_rgb8();
+    let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+    let pano = pnvs_pipeline::scene::panorama_from_bytes(rgb.as_raw(), 3, w, h).unwrap();
+    let image = models.fit_image(&pano).unwrap();
+    let h = models.info().height;
+    let height = CameraHeight::new(1.6).unwrap();
+    let mut group = c.benchmark_group(format!("pipeline_{}x{h}", 2 * h));
+    group.sample_size(10);
+    group.bench_function("encoder", |b| b.iter(|| models.encode(&image).unwrap()));
+    let encoded = models.encode(&image).unwrap();
+    let room = pnvs_pipeline::pipeline::fit_room(&encoded, height)
+        .expect("a room fits the bedroom")
+        .room;
+    group.bench_function("depth", |b| {
+        b.iter(|| models.estimate_depth(&encoded, Some(&room)).unwrap());
+    });
+    group.bench_function("synthesize", |b| {
+        b.iter(|| {
+            models
+                .synthesize(
+                    &image,
+                    DVec3::new(0.3, 0.2, 0.0),
+                    DepthInput::Network,
+                    LayoutInput::Network(height),
+                )
+                .unwrap()
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

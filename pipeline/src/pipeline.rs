@@ -1,0 +1,867 @@
+//! The learned view synthesis pipeline (crate docs).
+//!
+//! The networks run at the fixed size they were exported for ([`ModelInfo`]); callers bring the
+//! panorama to that size ([`Models::fit_image`]: any 2:1 size, area-averaged down or bilinear up,
+//! [`crate::resize`]).
+
+use std::fmt;
+use std::sync::Arc;
+
+use pnvs_core::{
+    CameraHeight, DVec3, FeatureMap, FeatureMapRef, FitOptions, FittedLayout, Limits, Metre,
+    Metres, Room, Sigma, SplatOptions, SplatOutput, fit_layout, upsample_nearest_2x,
+};
+use pnvs_formats::FormatError;
+use pnvs_formats::model::{ModelFault, ModelInfo};
+use tract_onnx::prelude::*;
+
+use crate::kernels::{draw_layout_maps, splat};
+
+type Plan = Arc<TypedRunnableModel>;
+
+/// What went wrong in the pipeline.
+#[derive(Clone, Debug)]
+pub enum PipelineError {
+    /// A network file could not be loaded or run.
+    Model {
+        /// Which network.
+        name: &'static str,
+        /// tract's message.
+        message: String,
+    },
+    /// The model description (`model.json`) is malformed or disagrees with the network files.
+    Info(ModelFault),
+    /// An input has the wrong size or contents.
+    Input(String),
+    /// A geometric failure of the core (an invalid room, bad buffers).
+    Geometry(pnvs_core::Error),
+    /// No room fits the layout the networks estimated.
+    NoRoom(pnvs_core::Error),
+    /// The moved camera is not strictly inside the room the pipeline uses.
+    LeavesRoom {
+        /// The translation asked for, metres, source camera frame.
+        translation: DVec3,
+        /// The room's extent around the source camera.
+        extent: Extent,
+    },
+}
+
+/// The axis-aligned extent of a room in the source camera frame, metres.
+///
+/// # Examples
+/// ```
+/// # use pnvs_core::{DVec2, Room};
+/// let square = [DVec2::new(-2.0, -1.0), DVec2::new(2.0, -1.0), DVec2::new(2.0, 3.0), DVec2::new(-2.0, 3.0)];
+/// let extent = pnvs_pipeline::Extent::of(&Room::new(&square, -1.5, 1.0).unwrap());
+/// assert_eq!(extent.to_string(), "x from -2 to 2 m, y from -1 to 3 m, z from -1.5 to 1 m");
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Extent {
+    /// Smallest x, y (the floor plan) and z (the floor).
+    pub min: DVec3,
+    /// Largest x, y and z (the ceiling).
+    pub max: DVec3,
+}
+
+impl Extent {
+    /// The extent of `room`.
+    #[must_use]
+    pub fn of(room: &Room) -> Self {
+        let (lo, hi) = room.plan().bounds();
+        Self {
+            min: lo.extend(room.floor_z()),
+            max: hi.extend(room.ceiling_z()),
+        }
+    }
+}
+
+impl fmt::Display for Extent {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (lo, hi) = (self.min.to_array(), self.max.to_array());
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            if k > 0 {
+                write!(f, ", ")?;
+            }
+            write!(f, "{axis} from {} to {} m", Metre(lo[k]), Metre(hi[k]))?;
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for PipelineError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Model { name, message } => write!(f, "{name}.onnx: {message}"),
+            Self::Info(fault) => write!(f, "model.json: {fault}"),
+            Self::Input(m) => write!(f, "{m}"),
+            Self::Geometry(e) => write!(f, "{e}"),
+            Self::NoRoom(e) => write!(
+                f,
+                "no room fits the layout the networks estimated ({e}); give the layout instead"
+            ),
+            Self::LeavesRoom {
+                translation,
+                extent,
+            } => write!(
+                f,
+                "a move by {} leaves the room: from the source camera it spans {extent}",
+                Metres(*translation)
+            ),
+        }
+    }
+}
+
+impl std::error::Error for PipelineError {}
+
+/// A `model.json` that could not be read: its fault, or the limit it broke.
+pub(crate) fn model_error(e: FormatError) -> PipelineError {
+    match e {
+        FormatError::Model(fault) => PipelineError::Info(fault),
+        e => PipelineError::Input(format!("model.json: {e}")),
+    }
+}
+
+impl From<pnvs_core::Error> for PipelineError {
+    fn from(e: pnvs_core::Error) -> Self {
+        Self::Geometry(e)
+    }
+}
+
+/// Where the source depth comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum DepthInput<'a> {
+    /// G_D's estimate over the layout depth of the source room in use (the fitted or given one;
+    /// a flat [`FLAT_PRIOR_M`] when no room fits).
+    Network,
+    /// A given distance map on the network grid, metres (e.g. ground truth).
+    Given(&'a [f32]),
+}
+
+/// Where the source layout comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum LayoutInput<'a> {
+    /// G_L's maps, post-processed with the camera height; an error when no room fits them or
+    /// the move leaves the room.
+    Network(CameraHeight),
+    /// The same, but without a layout (zero maps, [`Synthesis::layout_error`] says why) when no
+    /// room fits or the move leaves the estimated room: for scoring on data whose target camera
+    /// is known to be inside the real room, which the estimate may underestimate.
+    NetworkIfFits(CameraHeight),
+    /// A given room in the source camera frame (a layout file, the user, ground truth).
+    Room(&'a Room),
+}
+
+/// The distance prior G_D refines when no room is known, metres.
+pub const FLAT_PRIOR_M: f32 = 2.5;
+
+/// The layout depth of `room` on the `2h × h` grid, or a flat [`FLAT_PRIOR_M`] without a room:
+/// G_D's prior at the networks' size ([`Models::layout_depth`]), and the depth of the layout-only
+/// baseline at any size.
+///
+/// # Errors
+/// [`PipelineError::Geometry`] when the room cannot be drawn, an empty grid.
+///
+/// # Examples
+/// ```
+/// let flat = pnvs_pipeline::pipeline::prior_depth(None, 4).unwrap();
+/// assert_eq!((flat.height(), flat.width()), (4, 8));
+/// assert!(flat.as_slice().iter().all(|&d| d == pnvs_pipeline::pipeline::FLAT_PRIOR_M));
+/// ```
+pub fn prior_depth(room: Option<&Room>, h: usize) -> Result<FeatureMap, PipelineError> {
+    let mut prior = FeatureMap::zeros(1, h, 2 * h)?;
+    match room {
+        Some(room) => room.layout_depth(prior.view_mut())?,
+        None => prior.as_mut_slice().fill(FLAT_PRIOR_M),
+    }
+    Ok(prior)
+}
+
+/// The encoder's outputs on the network grid (what does not depend on the room), with its
+/// input, which G_D reads again whenever the room changes.
+#[derive(Clone, Debug)]
+pub struct Encoded {
+    /// The panorama on the network grid, `3 × H × W`.
+    pub image: FeatureMap,
+    /// `F_s`, `C × H × W`.
+    pub features: FeatureMap,
+    /// `B_s`, `3 × H × W`.
+    pub boundary: FeatureMap,
+    /// `C_s`, `1 × H × W`.
+    pub corner: FeatureMap,
+}
+
+/// The result of [`Models::synthesize`].
+#[derive(Clone, Debug)]
+pub struct Synthesis {
+    /// The synthesized target panorama, `3 × H × W`, values in `[0, 1]`.
+    pub image: FeatureMap,
+    /// `Σw` of the splat per target pixel (`0` in holes).
+    pub coverage: Vec<f32>,
+    /// The splat's z-buffer: distance of the nearest splatted point per target pixel, metres
+    /// (`0` in holes).
+    pub depth: Vec<f32>,
+    /// The source room used (fitted or given), source camera frame; `None` only with
+    /// [`LayoutInput::NetworkIfFits`] when the estimate was dropped (the view is then synthesized
+    /// without a layout: zero maps).
+    pub room: Option<Room>,
+    /// The same room seen from the moved camera.
+    pub moved: Option<Room>,
+    /// The post-processing result when the layout came from the network and a room fits.
+    pub fitted: Option<FittedLayout>,
+    /// Why the estimated layout was not used, when it was not ([`LayoutInput::NetworkIfFits`]).
+    pub layout_error: Option<PipelineError>,
+    /// The moved layout's boundary map `B_t`, `3 × H × W`.
+    pub boundary: FeatureMap,
+    /// The moved layout's corner map `C_t`, `1 × H × W`.
+    pub corner: FeatureMap,
+}
+
+/// The networks, loaded and optimized for their fixed input size.
+pub struct Models {
+    info: ModelInfo,
+    encoder: Plan,
+    depth: Plan,
+    upsample: Option<Plan>,
+    synth: Plan,
+}
+
+impl fmt::Debug for Models {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Models")
+            .field("info", &self.info)
+            .finish_non_exhaustive()
+    }
+}
+
+/// One of the networks of [`Models`], for running it alone ([`Models::run_network`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Network {
+    /// `encoder.onnx`: image → features, boundary map, corner map.
+    Encoder,
+    /// `depth.onnx`: image, layout depth → depth.
+    Depth,
+    /// `upsample.onnx`: features → 2× features.
+    Upsample,
+    /// `synth.onnx`: warped features, boundary map, corner map → image.
+    Synth,
+}
+
+impl Network {
+    /// Every network, in pipeline order.
+    pub const ALL: [Self; 4] = [Self::Encoder, Self::Depth, Self::Upsample, Self::Synth];
+
+    /// The network's file stem.
+    ///
+    /// # Examples
+    /// ```
+    /// assert_eq!(pnvs_pipeline::Network::Synth.name(), "synth");
+    /// ```
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Encoder => "encoder",
+            Self::Depth => "depth",
+            Self::Upsample => "upsample",
+            Self::Synth => "synth",
+        }
+    }
+}
+
+fn load(name: &'static str, bytes: &[u8], inputs: &[Vec<usize>]) -> Result<Plan, PipelineError> {
+    let err = |e: TractError| PipelineError::Model {
+        name,
+        message: format!("{e:#}"),
+    };
+    let mut model = tract_onnx::onnx()
+        .model_for_read(&mut &bytes[..])
+        .map_err(err)?;
+    let count = model.input_outlets().map_err(err)?.len();
+    if count != inputs.len() {
+        return Err(PipelineError::Model {
+            name,
+            message: format!("{count} inputs, expected {}", inputs.len()),
+        });
+    }
+    for (i, shape) in inputs.iter().enumerate() {
+        model = model
+            .with_input_fact(i, f32::fact(shape).into())
+            .map_err(err)?;
+    }
+    model
+        .into_optimized()
+        .map_err(err)?
+        .into_runnable()
+        .map_err(err)
+}
+
+/// Checks that `image` is an RGB panorama of a 2:1 size.
+///
+/// # Errors
+/// [`PipelineError::Input`] otherwise.
+pub(crate) fn check_panorama(image: &FeatureMap) -> Result<(), PipelineError> {
+    let (ih, iw) = (image.height(), image.width());
+    if image.channels() != 3 || ih == 0 || iw != 2 * ih {
+        return Err(PipelineError::Input(format!(
+            "a {iw}×{ih} image with {} channels is not an RGB panorama: an equirectangular \
+             panorama is twice as wide as it is high",
+            image.channels()
+        )));
+    }
+    Ok(())
+}
+
+fn run(
+    name: &'static str,
+    plan: &Plan,
+    inputs: TVec<TValue>,
+) -> Result<TVec<TValue>, PipelineError> {
+    plan.run(inputs).map_err(|e| PipelineError::Model {
+        name,
+        message: format!("{e:#}"),
+    })
+}
+
+fn tensor(map: FeatureMapRef<'_>) -> Result<TValue, PipelineError> {
+    Tensor::from_shape(
+        &[1, map.channels(), map.height(), map.width()],
+        map.as_slice(),
+    )
+    .map(TValue::from)
+    .map_err(|e| PipelineError::Input(format!("{e:#}")))
+}
+
+fn output(
+    name: &'static str,
+    value: &TValue,
+    channels: usize,
+    height: usize,
+    width: usize,
+) -> Result<FeatureMap, PipelineError> {
+    let view = value
+        .to_plain_array_view::<f32>()
+        .map_err(|e| PipelineError::Model {
+            name,
+            message: format!("{e:#}"),
+        })?;
+    if view.shape() != [1, channels, height, width] {
+        return Err(PipelineError::Model {
+            name,
+            message: format!(
+                "output of shape {:?}, expected [1, {channels}, {height}, {width}]",
+                view.shape()
+            ),
+        });
+    }
+    // Outputs are contiguous: one copy (iterating an IxDyn view costs several ns per value).
+    let data: Vec<f32> = match view.as_slice() {
+        Some(values) => values.to_vec(),
+        None => view.iter().copied().collect(),
+    };
+    if let Some(x) = data.iter().find(|x| !x.is_finite()) {
+        return Err(PipelineError::Model {
+            name,
+            message: format!("non-finite output {x}"),
+        });
+    }
+    Ok(FeatureMap::from_vec(data, channels, height, width)?)
+}
+
+impl Models {
+    /// Loads the networks from their ONNX bytes (`encoder.onnx`: G_F and G_L, `depth.onnx`:
+    /// G_D, `upsample.onnx`, `synth.onnx`: G_S); `upsample` must be given exactly when
+    /// `info.upsample`.
+    ///
+    /// # Errors
+    /// [`PipelineError::Model`] when a file is not a network tract can run at this size,
+    /// [`PipelineError::Info`] when `upsample` disagrees with `info`.
+    pub fn from_bytes(
+        info: ModelInfo,
+        encoder: &[u8],
+        depth: &[u8],
+        upsample: Option<&[u8]>,
+        synth: &[u8],
+    ) -> Result<Self, PipelineError> {
+        let (h, c) = (info.height, info.channels);
+        let w = 2 * h;
+        if upsample.is_some() != info.upsample {
+            return Err(PipelineError::Info(ModelFault::UpsampleFile {
+                expected: info.upsample,
+            }));
+        }
+        Ok(Self {
+            info,
+            encoder: load("encoder", encoder, &[vec![1, 3, h, w]])?,
+            depth: load("depth", depth, &[vec![1, 3, h, w], vec![1, 1, h, w]])?,
+            upsample: upsample
+                .map(|bytes| {
+                    let shape = if info.core_upsampling {
+                        vec![1, c, 2 * h, 2 * w]
+                    } else {
+                        vec![1, c, h, w]
+                    };
+                    load("upsample", bytes, &[shape])
+                })
+                .transpose()?,
+            synth: load(
+                "synth",
+                synth,
+                &[vec![1, c, h, w], vec![1, 3, h, w], vec![1, 1, h, w]],
+            )?,
+        })
+    }
+
+    /// Loads `encoder.onnx`, `depth.onnx`, `upsample.onnx` (when the model has one),
+    /// `synth.onnx` and `model.json` from a folder.
+    ///
+    /// # Errors
+    /// A file that is missing or unreadable, or any error of [`Models::from_bytes`].
+    pub fn load_dir(dir: &std::path::Path) -> Result<Self, PipelineError> {
+        let read = |name: &str| {
+            let path = dir.join(name);
+            let failed = |e: &dyn std::fmt::Display| {
+                PipelineError::Input(format!("{}: {e}", path.display()))
+            };
+            let bytes = std::fs::metadata(&path).map_err(|e| failed(&e))?.len();
+            Limits::DEFAULT.check_model(bytes).map_err(|e| failed(&e))?;
+            std::fs::read(&path).map_err(|e| failed(&e))
+        };
+        let info = ModelInfo::parse(&read("model.json")?, &Limits::DEFAULT).map_err(model_error)?;
+        let upsample = if info.upsample {
+            Some(read("upsample.onnx")?)
+        } else {
+            None
+        };
+        Self::from_bytes(
+            info,
+            &read("encoder.onnx")?,
+            &read("depth.onnx")?,
+            upsample.as_deref(),
+            &read("synth.onnx")?,
+        )
+    }
+
+    /// The trained networks of the repository's `models/` folder, compiled into the binary
+    /// (feature `shipped-models`), so a program finds them wherever it runs.
+    ///
+    /// # Errors
+    /// As [`Models::from_bytes`] (never for the shipped files, which the tests load).
+    #[cfg(feature = "shipped-models")]
+    pub fn shipped() -> Result<Self, PipelineError> {
+        let info = ModelInfo::parse(include_bytes!("../../models/model.json"), &Limits::DEFAULT)
+            .map_err(model_error)?;
+        Self::from_bytes(
+            info,
+            include_bytes!("../../models/encoder.onnx"),
+            include_bytes!("../../models/depth.onnx"),
+            Some(include_bytes!("../../models/upsample.onnx")),
+            include_bytes!("../../models/synth.onnx"),
+        )
+    }
+
+    /// Runs one network alone on `inputs` (each `C × H × W` as the network was exported for, in
+    /// its input order) and returns its outputs: what the pipeline runs, for benchmarks and for
+    /// checking the networks against another runtime.
+    ///
+    /// # Errors
+    /// [`PipelineError::Model`] when the model has no such network (a model without
+    /// upsampling), the inputs do not fit it, or an output is not a finite `1 × C × H × W`
+    /// tensor.
+    pub fn run_network(
+        &self,
+        network: Network,
+        inputs: &[FeatureMapRef<'_>],
+    ) -> Result<Vec<FeatureMap>, PipelineError> {
+        let name = network.name();
+        let plan = match network {
+            Network::Encoder => &self.encoder,
+            Network::Depth => &self.depth,
+            Network::Upsample => self.upsample.as_ref().ok_or(PipelineError::Model {
+                name,
+                message: "this model has no upsampling network".into(),
+            })?,
+            Network::Synth => &self.synth,
+        };
+        let tensors = inputs
+            .iter()
+            .map(|&m| tensor(m))
+            .collect::<Result<_, _>>()?;
+        run(name, plan, tensors)?
+            .iter()
+            .map(|value| match *value.shape() {
+                [1, c, h, w] => output(name, value, c, h, w),
+                ref shape => Err(PipelineError::Model {
+                    name,
+                    message: format!("output of shape {shape:?}, expected [1, C, H, W]"),
+                }),
+            })
+            .collect()
+    }
+
+    /// What the networks expect.
+    #[must_use]
+    pub fn info(&self) -> ModelInfo {
+        self.info
+    }
+
+    /// Brings a `3 × H' × W'` panorama of any 2:1 size (`W' = 2H'`) to the network grid: area
+    /// averages when larger (the block mean for whole factors), bilinear when smaller.
+    ///
+    /// # Errors
+    /// [`PipelineError::Input`] for another channel count or a panorama that is not 2:1.
+    pub fn fit_image(&self, image: &FeatureMap) -> Result<FeatureMap, PipelineError> {
+        check_panorama(image)?;
+        crate::resize::fit(image, self.info.height)
+    }
+
+    /// Runs `encoder.onnx` (G_F, G_L) on a panorama on the network grid.
+    ///
+    /// # Errors
+    /// [`PipelineError::Input`] for an image of another size, [`PipelineError::Model`] when
+    /// tract fails or the outputs are not finite.
+    pub fn encode(&self, image: &FeatureMap) -> Result<Encoded, PipelineError> {
+        let (h, c) = (self.info.height, self.info.channels);
+        let w = 2 * h;
+        self.check(image, 3, "the panorama")?;
+        let out = run("encoder", &self.encoder, tvec![tensor(image.view())?])?;
+        if out.len() != 3 {
+            return Err(PipelineError::Model {
+                name: "encoder",
+                message: format!("{} outputs, expected 3", out.len()),
+            });
+        }
+        Ok(Encoded {
+            image: image.clone(),
+            features: output("encoder", &out[0], c, h, w)?,
+            boundary: output("encoder", &out[1], 3, h, w)?,
+            corner: output("encoder", &out[2], 1, h, w)?,
+        })
+    }
+
+    /// The layout depth of `room` on the network grid — G_D's prior — or a flat
+    /// [`FLAT_PRIOR_M`] without a room.
+    ///
+    /// # Errors
+    /// [`PipelineError::Geometry`] when the room cannot be drawn.
+    pub fn layout_depth(&self, room: Option<&Room>) -> Result<FeatureMap, PipelineError> {
+        prior_depth(room, self.info.height)
+    }
+
+    /// Runs `depth.onnx` (G_D): the source's distance map on the network grid, metres, refined
+    /// from the layout depth of `room` ([`Models::layout_depth`]). Cheap next to the encoder, so
+    /// a corrected room only re-runs this.
+    ///
+    /// # Errors
+    /// [`PipelineError::Model`] when tract fails or the output is not finite.
+    pub fn estimate_depth(
+        &self,
+        encoded: &Encoded,
+        room: Option<&Room>,
+    ) -> Result<FeatureMap, PipelineError> {
+        let h = self.info.height;
+        self.check(&encoded.image, 3, "the panorama")?;
+        let prior = self.layout_depth(room)?;
+        let out = run(
+            "depth",
+            &self.depth,
+            tvec![tensor(encoded.image.view())?, tensor(prior.view())?],
+        )?;
+        let first = out.first().ok_or(PipelineError::Model {
+            name: "depth",
+            message: "no output".into(),
+        })?;
+        output("depth", first, 1, h, 2 * h)
+    }
+
+    fn check(&self, map: &FeatureMap, channels: usize, what: &str) -> Result<(), PipelineError> {
+        let h = self.info.height;
+        if map.channels() != channels || map.height() != h || map.width() != 2 * h {
+            return Err(PipelineError::Input(format!(
+                "{what} is {}×{}×{}, the networks take {channels}×{h}×{}",
+                map.channels(),
+                map.height(),
+                map.width(),
+                2 * h
+            )));
+        }
+        Ok(())
+    }
+
+    /// Synthesizes the view from the camera moved by `translation` (metres, source camera frame:
+    /// X right, Y forward, Z up) from a panorama on the network grid.
+    ///
+    /// # Errors
+    /// Bad inputs, a network failure, [`PipelineError::NoRoom`] when no room fits an estimated
+    /// layout and [`PipelineError::LeavesRoom`] when the translation leaves the room used
+    /// (estimated or given; [`LayoutInput::NetworkIfFits`] drops the estimate instead).
+    pub fn synthesize(
+        &self,
+        image: &FeatureMap,
+        translation: DVec3,
+        depth: DepthInput<'_>,
+        layout: LayoutInput<'_>,
+    ) -> Result<Synthesis, PipelineError> {
+        let encoded = self.encode(image)?;
+        self.synthesize_encoded(&encoded, translation, depth, layout)
+    }
+
+    /// [`Models::synthesize`] from the encoder's outputs (so one source serves many targets).
+    ///
+    /// # Errors
+    /// As [`Models::synthesize`].
+    pub fn synthesize_encoded(
+        &self,
+        encoded: &Encoded,
+        translation: DVec3,
+        depth: DepthInput<'_>,
+        layout: LayoutInput<'_>,
+    ) -> Result<Synthesis, PipelineError> {
+        let source = Self::source_layout(encoded, layout)?;
+        let estimated;
+        let depth = match depth {
+            DepthInput::Network => {
+                estimated = self.estimate_depth(encoded, source.room.as_ref())?;
+                estimated.as_slice()
+            }
+            DepthInput::Given(d) => d,
+        };
+        let prepared = self.prepare(encoded, depth)?;
+        self.synthesize_with(&prepared, translation, source)
+    }
+
+    /// What `upsample.onnx` takes for the features `F_s`: their nearest 2× upsampling when the
+    /// file expects the core to do it ([`ModelInfo::core_upsampling`]), else `F_s` itself.
+    ///
+    /// # Errors
+    /// Features too large to upsample.
+    pub fn upsample_input<'a>(
+        &self,
+        features: &'a FeatureMap,
+    ) -> Result<std::borrow::Cow<'a, FeatureMap>, PipelineError> {
+        if !self.info.core_upsampling {
+            return Ok(std::borrow::Cow::Borrowed(features));
+        }
+        let (c, h, w) = (features.channels(), features.height(), features.width());
+        let mut up = FeatureMap::zeros(c, 2 * h, 2 * w)?;
+        upsample_nearest_2x(features.view(), up.view_mut())?;
+        Ok(std::borrow::Cow::Owned(up))
+    }
+
+    /// What the splat takes from one source whatever the camera: the features and the depth
+    /// (`H × W` metres on the network grid), both 2× upsampled when the model has
+    /// `upsample.onnx`.
+    ///
+    /// # Errors
+    /// A depth map of the wrong size, or a network failure.
+    pub fn prepare(&self, encoded: &Encoded, depth: &[f32]) -> Result<Prepared, PipelineError> {
+        let (h, c) = (self.info.height, self.info.channels);
+        let w = 2 * h;
+        if depth.len() != h * w {
+            return Err(PipelineError::Input(format!(
+                "the depth map has {} values, the networks take {h}×{w}",
+                depth.len()
+            )));
+        }
+        let (features, depth) = match &self.upsample {
+            Some(plan) => {
+                let input = self.upsample_input(&encoded.features)?;
+                let out = run("upsample", plan, tvec![tensor(input.view())?])?;
+                let first = out.first().ok_or(PipelineError::Model {
+                    name: "upsample",
+                    message: "no output".into(),
+                })?;
+                let up = output("upsample", first, c, 2 * h, 2 * w)?;
+                let mut d2 = FeatureMap::zeros(1, 2 * h, 2 * w)?;
+                upsample_nearest_2x(FeatureMapRef::from_slice(depth, 1, h, w)?, d2.view_mut())?;
+                (up, d2.into_vec())
+            }
+            None => (encoded.features.clone(), depth.to_vec()),
+        };
+        Ok(Prepared { features, depth })
+    }
+
+    /// The source room a layout input gives (fitted with the camera height, or given).
+    fn source_layout(
+        encoded: &Encoded,
+        layout: LayoutInput<'_>,
+    ) -> Result<SourceLayout, PipelineError> {
+        Ok(match layout {
+            LayoutInput::Network(height) => {
+                let fitted = fit_room(encoded, height)?;
+                SourceLayout {
+                    room: Some(fitted.room.clone()),
+                    fitted: Some(fitted),
+                    error: None,
+                    strict: true,
+                }
+            }
+            LayoutInput::NetworkIfFits(height) => match fit_room(encoded, height) {
+                Ok(fitted) => SourceLayout {
+                    room: Some(fitted.room.clone()),
+                    fitted: Some(fitted),
+                    error: None,
+                    strict: false,
+                },
+                Err(e) => SourceLayout {
+                    room: None,
+                    fitted: None,
+                    error: Some(e),
+                    strict: false,
+                },
+            },
+            LayoutInput::Room(room) => SourceLayout {
+                room: Some(room.clone()),
+                fitted: None,
+                error: None,
+                strict: true,
+            },
+        })
+    }
+
+    /// [`Models::synthesize_encoded`] from [`Models::prepare`]'s result.
+    ///
+    /// # Errors
+    /// As [`Models::synthesize`].
+    pub fn synthesize_prepared(
+        &self,
+        encoded: &Encoded,
+        prepared: &Prepared,
+        translation: DVec3,
+        layout: LayoutInput<'_>,
+    ) -> Result<Synthesis, PipelineError> {
+        let source = Self::source_layout(encoded, layout)?;
+        self.synthesize_with(prepared, translation, source)
+    }
+
+    fn synthesize_with(
+        &self,
+        prepared: &Prepared,
+        translation: DVec3,
+        source: SourceLayout,
+    ) -> Result<Synthesis, PipelineError> {
+        let (h, c) = (self.info.height, self.info.channels);
+        let w = 2 * h;
+        let SourceLayout {
+            mut room,
+            mut fitted,
+            error: mut layout_error,
+            strict,
+        } = source;
+        let moved = match room.as_ref().map(|r| move_in(r, translation)) {
+            Some(Ok(moved)) => Some(moved),
+            Some(Err(e)) if strict => return Err(e),
+            Some(Err(e)) => {
+                // The estimate is too small for a move known to stay in the real room.
+                room = None;
+                fitted = None;
+                layout_error = Some(e);
+                None
+            }
+            None => None,
+        };
+        let mut boundary = FeatureMap::zeros(3, h, w)?;
+        let mut corner = FeatureMap::zeros(1, h, w)?;
+        if let Some(moved) = &moved {
+            draw_layout_maps(
+                moved,
+                boundary.view_mut(),
+                corner.view_mut(),
+                Sigma::default(),
+            )?;
+        }
+        let mut warped = FeatureMap::zeros(c, h, w)?;
+        let (mut coverage, mut zbuf) = (vec![0.0; h * w], vec![0.0; h * w]);
+        splat(
+            prepared.features.view(),
+            &prepared.depth,
+            translation,
+            SplatOutput {
+                features: warped.view_mut(),
+                weights: &mut coverage,
+                depth: &mut zbuf,
+            },
+            SplatOptions::default(),
+        )?;
+        let out = run(
+            "synth",
+            &self.synth,
+            tvec![
+                tensor(warped.view())?,
+                tensor(boundary.view())?,
+                tensor(corner.view())?
+            ],
+        )?;
+        let first = out.first().ok_or(PipelineError::Model {
+            name: "synth",
+            message: "no output".into(),
+        })?;
+        let image = output("synth", first, 3, h, w)?;
+        Ok(Synthesis {
+            image,
+            coverage,
+            depth: zbuf,
+            room,
+            moved,
+            fitted,
+            layout_error,
+            boundary,
+            corner,
+        })
+    }
+}
+
+/// The same room seen from the camera moved by `translation`.
+///
+/// # Errors
+/// [`PipelineError::LeavesRoom`] (with the room's extent) unless the moved camera is strictly
+/// inside the room, [`PipelineError::Geometry`] for a non-finite translation.
+///
+/// # Examples
+/// ```
+/// # use pnvs_core::{DVec2, DVec3, Room};
+/// let square = [DVec2::new(-2.0, -2.0), DVec2::new(2.0, -2.0), DVec2::new(2.0, 2.0), DVec2::new(-2.0, 2.0)];
+/// let room = Room::new(&square, -1.5, 1.0).unwrap();
+/// assert!(pnvs_pipeline::pipeline::move_in(&room, DVec3::new(1.0, 0.0, 0.0)).is_ok());
+/// let e = pnvs_pipeline::pipeline::move_in(&room, DVec3::new(3.0, 0.0, 0.0)).unwrap_err();
+/// assert!(e.to_string().starts_with("a move by (3, 0, 0) m leaves the room"));
+/// ```
+pub fn move_in(room: &Room, translation: DVec3) -> Result<Room, PipelineError> {
+    room.moved(translation).map_err(|e| match e {
+        pnvs_core::Error::CameraOutsideRoom => PipelineError::LeavesRoom {
+            translation,
+            extent: Extent::of(room),
+        },
+        e => PipelineError::Geometry(e),
+    })
+}
+
+/// The room post-processing fits to the encoder's boundary and corner maps.
+///
+/// # Errors
+/// [`PipelineError::NoRoom`] with the core's reason when none fits.
+pub fn fit_room(encoded: &Encoded, height: CameraHeight) -> Result<FittedLayout, PipelineError> {
+    fit_layout(
+        encoded.boundary.view(),
+        encoded.corner.view(),
+        height,
+        FitOptions::default(),
+    )
+    .map_err(PipelineError::NoRoom)
+}
+
+/// [`Models::prepare`]'s result: what the splat of one source needs whatever the camera.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// `F_s`, 2× upsampled when the model has `upsample.onnx`.
+    pub features: FeatureMap,
+    /// `D_s` on the grid of `features`, metres.
+    pub depth: Vec<f32>,
+}
+
+/// The source room of a [`LayoutInput`], before any move.
+struct SourceLayout {
+    room: Option<Room>,
+    fitted: Option<FittedLayout>,
+    error: Option<PipelineError>,
+    /// A move out of the room is an error (otherwise the layout is dropped).
+    strict: bool,
+}

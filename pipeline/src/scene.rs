@@ -1,0 +1,631 @@
+//! One source panorama and its views from moved cameras: what the web page and
+//! `pnvs synthesize` run.
+//!
+//! Once per panorama ([`Scene::new`]): fit it to the networks' grid, run the encoder, fit the
+//! layout (or take the given one), estimate the depth over the room's layout depth, and cache
+//! everything that does not depend on the camera — the 2× upsampled features and depth of the
+//! splat, the source at the output and preview sizes with their depth. A corrected room
+//! ([`Scene::set_points`]) re-runs only the depth network and what follows from the depth. Per
+//! camera position:
+//!
+//! - [`Scene::preview`]: the geometric splat at [`PREVIEW_HEIGHT`] (the source at that size, one
+//!   point per pixel) with push–pull filling, fast enough to follow a drag;
+//! - [`Scene::learned`]: the learned view on the networks' grid;
+//! - [`Scene::view`]: the learned view composited at full resolution (below).
+//!
+//! **The full-resolution composite.** The output has the source's resolution, at most
+//! [`MAX_OUTPUT_HEIGHT`] rows. The source, 2× upsampled as in the paper, is splatted into it with
+//! the estimated depth (edge-aware upsampled, [`crate::resize::upsample_depth`]), or with a given
+//! one through the sharper z-buffer of [`composite_zbuffer`]; where that splat covers the target
+//! (`Σw >` [`HOLE_WEIGHT`]) it is used, elsewhere the learned view, bilinearly upsampled. The
+//! weight of the splat, `α`, falls smoothly to zero at the holes' edges:
+//! `α = s(clamp(2·box_r(covered) − 1, 0, 1))` inside the covered area and `0` in holes, with `box_r`
+//! a box filter of radius `r = max(2, W/256)` px that wraps around the seam (and clamps at the
+//! poles) and `s` the smoothstep — a ramp `r` px wide on the covered side of each hole edge, so no
+//! rim of the splat's frayed border survives. `out = α·splat + (1 − α)·learned`.
+
+use pnvs_core::{
+    CameraHeight, CornerOptions, DVec2, DVec3, Equirect, FeatureMap, FittedLayout, Room,
+    SplatOptions, SplatOutput, ZBuffer, upsample_nearest_2x,
+};
+
+use crate::kernels::{push_pull, splat};
+use crate::pipeline::{check_panorama, fit_room, move_in};
+use crate::resize::{fit, fit_depth, upsample_bilinear};
+use crate::{Encoded, LayoutInput, Models, PipelineError, Prepared, Synthesis};
+
+/// Largest output height of [`Scene::view`] (2048 × 1024).
+pub const MAX_OUTPUT_HEIGHT: usize = 1024;
+
+/// Height of [`Scene::preview`] (512 × 256).
+pub const PREVIEW_HEIGHT: usize = 256;
+
+/// Target pixels whose splat weight `Σw` is at most this are holes (as `pnvs warp`).
+pub const HOLE_WEIGHT: f32 = 0.01;
+
+/// The z-buffer of the full-resolution composite's splat for a depth map that was given (measured
+/// or rendered, [`Scene::from_encoded`]): softmax splatting relative to the surface that owns each
+/// pixel, temperature 0.1 m. The paper's soft z-buffer (`exp(−D/10 m)`, what the networks were
+/// trained with and still get) weighs a point 1 m behind another at 0.9 of it, so at full
+/// resolution the background shows through the edges of everything in front of it; this one
+/// gives it `e^−10`. With the true depth of the held-out rooms it lifts the composite by 0.8 dB
+/// (hard) and 1.0 dB (easy), flat between 0.05 and 0.2 m. With G_D's estimate, whose edges are not
+/// where the image's are, it gains nothing (−0.02 dB) and costs a second pass over the source
+/// (+50 % for the view), so estimated depth keeps the paper's: [`composite_zbuffer`].
+pub const GIVEN_DEPTH_ZBUFFER: ZBuffer = ZBuffer::Softmax { temperature: 0.1 };
+
+/// The composite's z-buffer: [`GIVEN_DEPTH_ZBUFFER`] for a given depth map, the paper's soft one
+/// for the networks' estimate.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::ZBuffer;
+/// assert_eq!(pnvs_pipeline::scene::composite_zbuffer(true), ZBuffer::Softmax { temperature: 0.1 });
+/// assert_eq!(pnvs_pipeline::scene::composite_zbuffer(false), ZBuffer::Soft { d_max: 10.0 });
+/// ```
+#[must_use]
+pub fn composite_zbuffer(depth_given: bool) -> ZBuffer {
+    if depth_given {
+        GIVEN_DEPTH_ZBUFFER
+    } else {
+        SplatOptions::default().zbuffer
+    }
+}
+
+/// The source's layout.
+#[derive(Clone, Copy, Debug)]
+pub enum SceneLayout<'a> {
+    /// Estimated by the networks and post-processed with the camera height.
+    Estimated,
+    /// Corner points in the file order (ceiling, floor per corner) on the grid of the image
+    /// given to [`Scene::new`] — a layout file, or corners the user placed.
+    Points(&'a [DVec2]),
+}
+
+/// One source panorama, encoded, with its room (module docs).
+#[derive(Clone, Debug)]
+pub struct Scene {
+    height: CameraHeight,
+    full: FeatureMap,
+    full_source: FullSource,
+    preview_source: FeatureMap,
+    preview_depth: Vec<f32>,
+    encoded: Encoded,
+    prepared: Prepared,
+    room: Room,
+    points: Vec<DVec2>,
+    fitted: Option<FittedLayout>,
+    /// The source's distance map, metres (given, or G_D's on the network grid).
+    depth: FeatureMap,
+    /// Whether `depth` was given (it then does not change with the room).
+    depth_given: bool,
+}
+
+/// [`Scene::preview`]'s result, `PREVIEW_HEIGHT × 2·PREVIEW_HEIGHT`.
+#[derive(Clone, Debug)]
+pub struct Preview {
+    /// The splat with its holes filled by push–pull, `3 × H × W` in `[0, 1]`.
+    pub image: FeatureMap,
+    /// `true` where the splat left a hole.
+    pub holes: Vec<bool>,
+}
+
+/// [`Scene::view`]'s result: the learned view and its full-resolution composite.
+#[derive(Clone, Debug)]
+pub struct View {
+    /// The learned view on the networks' grid, with the maps it was made from.
+    pub learned: Synthesis,
+    /// The composite at full resolution.
+    pub composite: Composite,
+}
+
+/// The full-resolution composite of a learned view (module docs): [`FullSource::composite`].
+#[derive(Clone, Debug)]
+pub struct Composite {
+    /// The composite, `3 × H × W` in `[0, 1]`.
+    pub image: FeatureMap,
+    /// The splat of the source, holes black.
+    pub geometry: FeatureMap,
+    /// `true` where the splat left a hole.
+    pub holes: Vec<bool>,
+    /// The weight `α` of the splat in the composite.
+    pub alpha: Vec<f32>,
+    /// The splat's z-buffer: distance of the nearest point per pixel, metres (`0` in holes).
+    pub depth: Vec<f32>,
+}
+
+/// What the full-resolution composite splats: the source at the output size, 2× upsampled, with
+/// its depth.
+#[derive(Clone, Debug)]
+pub struct FullSource {
+    height: usize,
+    source2: FeatureMap,
+    depth2: Vec<f32>,
+    zbuffer: ZBuffer,
+}
+
+impl FullSource {
+    /// From a panorama at the output size (`3 × H × W`) and a distance map of any 2:1 size
+    /// (metres; resampled with [`fit_depth`]), splatted through `zbuffer`
+    /// ([`composite_zbuffer`]).
+    ///
+    /// # Errors
+    /// [`PipelineError::Input`] for maps that are not 2:1 panoramas.
+    pub fn new(
+        source: &FeatureMap,
+        depth: &FeatureMap,
+        zbuffer: ZBuffer,
+    ) -> Result<Self, PipelineError> {
+        check_panorama(source)?;
+        let height = source.height();
+        Ok(Self {
+            height,
+            source2: upsampled_2x(source)?,
+            depth2: fit_depth(depth, 2 * height)?.into_vec(),
+            zbuffer,
+        })
+    }
+
+    /// The output grid's height.
+    #[must_use]
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Composites `learned` (any 2:1 size, upsampled bilinearly) with the splat of the source
+    /// into the camera moved by `translation` (module docs).
+    ///
+    /// # Errors
+    /// [`PipelineError::Input`] for a learned view that is not 2:1 RGB or larger than the output,
+    /// [`PipelineError::Geometry`] for a translation the splat refuses.
+    pub fn composite(
+        &self,
+        learned: &FeatureMap,
+        translation: DVec3,
+    ) -> Result<Composite, PipelineError> {
+        check_panorama(learned)?;
+        let (h, w) = (self.height, 2 * self.height);
+        let (geometry, holes, depth) =
+            splat_into(&self.source2, &self.depth2, translation, h, self.zbuffer)?;
+        let mut image = FeatureMap::zeros(3, h, w)?;
+        upsample_bilinear(learned.view(), image.view_mut())?;
+        let alpha = feather(&holes, h, w, (w / 256).max(2))?;
+        let plane = h * w;
+        for (c, out) in image.as_mut_slice().chunks_exact_mut(plane).enumerate() {
+            let geo = &geometry.as_slice()[c * plane..(c + 1) * plane];
+            for ((o, &g), &a) in out.iter_mut().zip(geo).zip(&alpha) {
+                *o = (a * g + (1.0 - a) * *o).clamp(0.0, 1.0);
+            }
+        }
+        Ok(Composite {
+            image,
+            geometry,
+            holes,
+            alpha,
+            depth,
+        })
+    }
+}
+
+/// An RGB panorama `3 × H × W` in `[0, 1]` from interleaved 8-bit pixels of `stride` bytes each
+/// (3: RGB, 4: RGBA, the alpha ignored), row by row.
+///
+/// # Errors
+/// [`PipelineError::Input`] for a stride below 3 or a buffer that is not `width · height · stride`
+/// bytes long.
+///
+/// # Examples
+/// ```
+/// let map = pnvs_pipeline::scene::panorama_from_bytes(&[255, 0, 51, 9, 0, 255, 0, 9], 4, 2, 1).unwrap();
+/// assert_eq!(map.as_slice(), &[1.0, 0.0, 0.0, 1.0, 0.2, 0.0]);
+/// assert!(pnvs_pipeline::scene::panorama_from_bytes(&[0; 7], 4, 2, 1).is_err());
+/// ```
+pub fn panorama_from_bytes(
+    bytes: &[u8],
+    stride: usize,
+    width: usize,
+    height: usize,
+) -> Result<FeatureMap, PipelineError> {
+    let plane = width * height;
+    if stride < 3 || Some(bytes.len()) != plane.checked_mul(stride) {
+        return Err(PipelineError::Input(format!(
+            "{} bytes of pixels for a {width}×{height} image of {stride} bytes a pixel (need {})",
+            bytes.len(),
+            plane.saturating_mul(stride)
+        )));
+    }
+    let mut map = FeatureMap::zeros(3, height, width)?;
+    let data = map.as_mut_slice();
+    for (k, px) in bytes.chunks_exact(stride).enumerate() {
+        for c in 0..3 {
+            data[c * plane + k] = f32::from(px[c]) / 255.0;
+        }
+    }
+    Ok(map)
+}
+
+fn upsampled_2x(map: &FeatureMap) -> Result<FeatureMap, PipelineError> {
+    let mut out = FeatureMap::zeros(map.channels(), 2 * map.height(), 2 * map.width())?;
+    upsample_nearest_2x(map.view(), out.view_mut())?;
+    Ok(out)
+}
+
+/// Splats `source` (with `depth` on its grid) into a `3 × height × 2·height` target through
+/// `zbuffer`.
+fn splat_into(
+    source: &FeatureMap,
+    depth: &[f32],
+    translation: DVec3,
+    height: usize,
+    zbuffer: ZBuffer,
+) -> Result<(FeatureMap, Vec<bool>, Vec<f32>), PipelineError> {
+    let mut image = FeatureMap::zeros(source.channels(), height, 2 * height)?;
+    let n = image.plane_len();
+    let (mut weights, mut zbuf) = (vec![0.0; n], vec![0.0; n]);
+    splat(
+        source.view(),
+        depth,
+        translation,
+        SplatOutput {
+            features: image.view_mut(),
+            weights: &mut weights,
+            depth: &mut zbuf,
+        },
+        SplatOptions {
+            zbuffer,
+            ..SplatOptions::default()
+        },
+    )?;
+    let holes = weights.iter().map(|&w| w <= HOLE_WEIGHT).collect();
+    Ok((image, holes, zbuf))
+}
+
+/// The splat's weight `α` in the composite (module docs): `0` in holes, rising over `radius`
+/// pixels inside the covered area, `1` further in.
+///
+/// # Errors
+/// [`PipelineError::Input`] unless `holes` has `height · width` entries.
+///
+/// # Examples
+/// ```
+/// // One row of 16 pixels, holes at 0..4: α is 0 there, then rises to 1.
+/// let holes: Vec<bool> = (0..16).map(|i| i < 4).collect();
+/// let alpha = pnvs_pipeline::scene::feather(&holes, 1, 16, 2).unwrap();
+/// assert!(alpha[..4].iter().all(|&a| a == 0.0));
+/// assert!(alpha[4] < alpha[5] && alpha[5] < alpha[6] && alpha[9] == 1.0);
+/// ```
+pub fn feather(
+    holes: &[bool],
+    height: usize,
+    width: usize,
+    radius: usize,
+) -> Result<Vec<f32>, PipelineError> {
+    if holes.len() != height * width {
+        return Err(PipelineError::Input(format!(
+            "a hole mask of {} entries for a {width}×{height} image",
+            holes.len()
+        )));
+    }
+    let covered: Vec<f32> = holes.iter().map(|&h| if h { 0.0 } else { 1.0 }).collect();
+    let span = (2 * radius + 1) as f32;
+    // Horizontal box filter, wrapping across the seam: a running sum over the window.
+    let mut rows = vec![0.0f32; covered.len()];
+    for (src, dst) in covered
+        .chunks_exact(width)
+        .zip(rows.chunks_exact_mut(width))
+    {
+        let at = |i: isize| src[i.rem_euclid(width as isize) as usize];
+        let r = radius as isize;
+        let mut sum: f32 = (-r..=r).map(at).sum();
+        for (i, d) in dst.iter_mut().enumerate() {
+            *d = sum / span;
+            let i = i as isize;
+            sum += at(i + r + 1) - at(i - r);
+        }
+    }
+    // Vertical box filter, clamped at the poles.
+    let mut alpha = vec![0.0f32; covered.len()];
+    for i in 0..width {
+        let at = |j: isize| rows[j.clamp(0, height as isize - 1) as usize * width + i];
+        let r = radius as isize;
+        let mut sum: f32 = (-r..=r).map(at).sum();
+        for j in 0..height {
+            let b = sum / span;
+            let k = j * width + i;
+            alpha[k] = if holes[k] {
+                0.0
+            } else {
+                let x = (2.0 * b - 1.0).clamp(0.0, 1.0);
+                x * x * (3.0 - 2.0 * x)
+            };
+            let j = j as isize;
+            sum += at(j + r + 1) - at(j - r);
+        }
+    }
+    Ok(alpha)
+}
+
+impl Scene {
+    /// Encodes a panorama (`3 × H × W`, `W = 2H`, values in `[0, 1]`) and fits its room.
+    ///
+    /// # Errors
+    /// An image that is not a 2:1 RGB panorama, a layout that is not a room around the camera,
+    /// [`PipelineError::NoRoom`] when the networks' layout fits no room, a network failure.
+    pub fn new(
+        models: &Models,
+        image: &FeatureMap,
+        layout: SceneLayout<'_>,
+        height: CameraHeight,
+    ) -> Result<Self, PipelineError> {
+        let network = models.fit_image(image)?;
+        let encoded = models.encode(&network)?;
+        Self::from_encoded(models, image, encoded, None, layout, height)
+    }
+
+    /// [`Scene::new`] from the encoder's outputs for `image`, and optionally a given distance
+    /// map (metres, any 2:1 size: ground truth) in place of the network's.
+    ///
+    /// # Errors
+    /// As [`Scene::new`].
+    pub fn from_encoded(
+        models: &Models,
+        image: &FeatureMap,
+        encoded: Encoded,
+        depth: Option<&FeatureMap>,
+        layout: SceneLayout<'_>,
+        height: CameraHeight,
+    ) -> Result<Self, PipelineError> {
+        check_panorama(image)?;
+        let full = fit(image, image.height().min(MAX_OUTPUT_HEIGHT))?;
+        let out_h = full.height();
+        let (room, points, fitted) = match layout {
+            SceneLayout::Points(given) => {
+                let scale = out_h as f64 / image.height() as f64;
+                let points: Vec<DVec2> = given.iter().map(|&p| p * scale).collect();
+                let room = room_from(full.grid()?, &points, height)?;
+                (room, points, None)
+            }
+            SceneLayout::Estimated => {
+                let fitted = fit_room(&encoded, height)?;
+                let room = fitted.room.clone();
+                (
+                    room.clone(),
+                    layout_points(&room, full.grid()?)?,
+                    Some(fitted),
+                )
+            }
+        };
+        let (depth, depth_given) = match depth {
+            Some(d) => (d.clone(), true),
+            None => (models.estimate_depth(&encoded, Some(&room))?, false),
+        };
+        let net_depth = fit_depth(&depth, models.info().height)?;
+        let prepared = models.prepare(&encoded, net_depth.as_slice())?;
+        // The preview splats the source at its own size, one point per pixel (a quarter of the
+        // full view's 2× upsampled points): push–pull closes the cracks that leaves.
+        let preview_source = fit(&full, PREVIEW_HEIGHT)?;
+        let preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
+        Ok(Self {
+            height,
+            full_source: FullSource::new(&full, &depth, composite_zbuffer(depth_given))?,
+            full,
+            preview_source,
+            preview_depth,
+            encoded,
+            prepared,
+            room,
+            points,
+            fitted,
+            depth,
+            depth_given,
+        })
+    }
+
+    /// Re-runs G_D over the current room's layout depth (the encoder's outputs stay) and
+    /// everything the splats take from the depth.
+    fn refresh_depth(&mut self, models: &Models) -> Result<(), PipelineError> {
+        if self.depth_given {
+            return Ok(());
+        }
+        let depth = models.estimate_depth(&self.encoded, Some(&self.room))?;
+        self.prepared = models.prepare(&self.encoded, depth.as_slice())?;
+        self.preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
+        self.full_source = FullSource::new(&self.full, &depth, composite_zbuffer(false))?;
+        self.depth = depth;
+        Ok(())
+    }
+
+    /// The source's distance map, metres: the given one, or G_D's on the network grid over the
+    /// current room.
+    #[must_use]
+    pub fn depth(&self) -> &FeatureMap {
+        &self.depth
+    }
+
+    /// The output grid (the source's resolution, at most [`MAX_OUTPUT_HEIGHT`] rows).
+    ///
+    /// # Errors
+    /// Never for a scene [`Scene::new`] made.
+    pub fn grid(&self) -> Result<Equirect, PipelineError> {
+        Ok(self.full.grid()?)
+    }
+
+    /// The source at the output grid, `3 × H × W`.
+    #[must_use]
+    pub fn source(&self) -> &FeatureMap {
+        &self.full
+    }
+
+    /// The encoder's outputs.
+    #[must_use]
+    pub fn encoded(&self) -> &Encoded {
+        &self.encoded
+    }
+
+    /// The room the views use, source camera frame.
+    #[must_use]
+    pub fn room(&self) -> &Room {
+        &self.room
+    }
+
+    /// The room's corner points on the output grid, file order (ceiling, floor per corner).
+    #[must_use]
+    pub fn points(&self) -> &[DVec2] {
+        &self.points
+    }
+
+    /// The post-processing result when the layout was estimated and not edited since.
+    #[must_use]
+    pub fn fitted(&self) -> Option<&FittedLayout> {
+        self.fitted.as_ref()
+    }
+
+    /// The camera height the room was built with.
+    #[must_use]
+    pub fn camera_height(&self) -> CameraHeight {
+        self.height
+    }
+
+    /// Replaces the room with the one `points` (on the output grid, file order) describe — a
+    /// corrected layout — and re-estimates the depth over it (G_D only: the encoder's outputs
+    /// do not depend on the room); the scene is unchanged when they describe none.
+    ///
+    /// # Errors
+    /// [`PipelineError::Geometry`] with the core's reason when the points are not a room around
+    /// the camera; a network failure.
+    pub fn set_points(&mut self, models: &Models, points: &[DVec2]) -> Result<(), PipelineError> {
+        let room = room_from(self.grid()?, points, self.height)?;
+        let previous = std::mem::replace(&mut self.room, room);
+        if let Err(e) = self.refresh_depth(models) {
+            self.room = previous;
+            return Err(e);
+        }
+        self.points = points.to_vec();
+        self.fitted = None;
+        Ok(())
+    }
+
+    /// The room seen from the camera moved by `translation`.
+    ///
+    /// # Errors
+    /// [`PipelineError::LeavesRoom`] unless the moved camera is strictly inside the room.
+    pub fn moved(&self, translation: DVec3) -> Result<Room, PipelineError> {
+        move_in(&self.room, translation)
+    }
+
+    /// The geometric preview from the camera moved by `translation` (module docs).
+    ///
+    /// # Errors
+    /// [`PipelineError::LeavesRoom`] for a move out of the room.
+    pub fn preview(&self, translation: DVec3) -> Result<Preview, PipelineError> {
+        self.moved(translation)?;
+        let (mut image, holes, _) = splat_into(
+            &self.preview_source,
+            &self.preview_depth,
+            translation,
+            PREVIEW_HEIGHT,
+            SplatOptions::default().zbuffer,
+        )?;
+        push_pull(&mut image, &holes)?;
+        Ok(Preview { image, holes })
+    }
+
+    /// The learned view from the camera moved by `translation`, on the networks' grid.
+    ///
+    /// # Errors
+    /// [`PipelineError::LeavesRoom`] for a move out of the room, a network failure.
+    pub fn learned(&self, models: &Models, translation: DVec3) -> Result<Synthesis, PipelineError> {
+        models.synthesize_prepared(
+            &self.encoded,
+            &self.prepared,
+            translation,
+            LayoutInput::Room(&self.room),
+        )
+    }
+
+    /// The learned view and its full-resolution composite (module docs).
+    ///
+    /// # Errors
+    /// As [`Scene::learned`].
+    pub fn view(&self, models: &Models, translation: DVec3) -> Result<View, PipelineError> {
+        let learned = self.learned(models, translation)?;
+        let composite = self.full_source.composite(&learned.image, translation)?;
+        Ok(View { learned, composite })
+    }
+}
+
+fn room_from(
+    grid: Equirect,
+    points: &[DVec2],
+    height: CameraHeight,
+) -> Result<Room, PipelineError> {
+    Ok(Room::from_corners(
+        grid,
+        points,
+        height,
+        CornerOptions::default(),
+    )?)
+}
+
+fn layout_points(room: &Room, grid: Equirect) -> Result<Vec<DVec2>, PipelineError> {
+    let mut points = vec![DVec2::ZERO; 2 * room.corners().len()];
+    room.layout_points(grid, &mut points)?;
+    Ok(points)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn feather_wraps_across_the_seam() {
+        // Holes in the last two columns: the first columns are near them across the seam.
+        let (h, w) = (4, 32);
+        let holes: Vec<bool> = (0..h * w).map(|k| k % w >= w - 2).collect();
+        let alpha = feather(&holes, h, w, 3).unwrap();
+        assert!(
+            alpha[0] < 0.5,
+            "column 0 is next to the hole across the seam"
+        );
+        assert!(alpha[w / 2] == 1.0);
+    }
+
+    #[test]
+    fn the_composite_keeps_the_background_behind_what_is_in_front() {
+        // A red pillar 1 m away (columns 28..36) in front of blue walls 3 m away; moved sideways,
+        // the pillar passes over walls that the source saw beside it, and both land on the
+        // same pixels.
+        let (h, w) = (32, 64);
+        let plane = h * w;
+        let pillar = |k: usize| (28..36).contains(&(k % w)) && (10..22).contains(&(k / w));
+        let mut source = FeatureMap::zeros(3, h, w).unwrap();
+        let mut depth = FeatureMap::zeros(1, h, w).unwrap();
+        for k in 0..plane {
+            let near = pillar(k);
+            source.as_mut_slice()[k] = if near { 1.0 } else { 0.0 };
+            source.as_mut_slice()[2 * plane + k] = if near { 0.0 } else { 1.0 };
+            depth.as_mut_slice()[k] = if near { 1.0 } else { 3.0 };
+        }
+        let learned = FeatureMap::from_vec(vec![0.5; 3 * plane], 3, h, w).unwrap();
+        // The blue of the walls where the pillar owns the pixel.
+        let wall_through_pillar = |given: bool| {
+            let out = FullSource::new(&source, &depth, composite_zbuffer(given))
+                .unwrap()
+                .composite(&learned, DVec3::new(0.3, 0.0, 0.0))
+                .unwrap();
+            let owned: Vec<usize> = (0..plane)
+                .filter(|&k| out.alpha[k] == 1.0 && out.depth[k] > 0.0 && out.depth[k] < 2.0)
+                .collect();
+            assert!(owned.len() > 20, "the pillar covers {} pixels", owned.len());
+            owned
+                .iter()
+                .map(|&k| out.image.as_slice()[2 * plane + k])
+                .fold(0.0f32, f32::max)
+        };
+        let worst = wall_through_pillar(true);
+        // The paper's exp(−D/10 m), kept for the networks' estimate, mixes the walls in.
+        let paper = wall_through_pillar(false);
+        assert!(paper > 0.3, "the soft z-buffer mixed in only {paper}");
+        assert!(worst < 0.01, "the wall shows through the pillar at {worst}");
+    }
+}

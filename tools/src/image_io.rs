@@ -1,0 +1,171 @@
+//! Image files for the command line: panoramas (PNG/JPEG), 16-bit depth PNGs, masks, with limits.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail, ensure};
+use image::{ImageDecoder, ImageReader};
+use pnvs_core::{Equirect, FeatureMap, FeatureMapRef, Limits};
+
+/// Opens and decodes an image with [`Limits::DEFAULT`]: the file size and the pixel count from
+/// the header are checked before anything is decoded, and the decoder may allocate at most
+/// 16 bytes per allowed pixel.
+fn open(path: &Path) -> Result<image::DynamicImage> {
+    let limits = Limits::DEFAULT;
+    crate::files::check_size(path, |bytes| limits.check_image_file(bytes))?;
+    let mut decoder = ImageReader::open(path)
+        .with_context(|| format!("cannot open {}", path.display()))?
+        .with_guessed_format()
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .into_decoder()
+        .with_context(|| format!("cannot decode {} (corrupt or unsupported)", path.display()))?;
+    let (w, h) = decoder.dimensions();
+    limits
+        .check_image(w, h)
+        .with_context(|| format!("{} is {w}×{h}", path.display()))?;
+    let mut decoder_limits = image::Limits::default();
+    decoder_limits.max_alloc = Some(16 * limits.image_pixels);
+    decoder
+        .set_limits(decoder_limits)
+        .with_context(|| format!("{}", path.display()))?;
+    image::DynamicImage::from_decoder(decoder)
+        .with_context(|| format!("cannot decode {} (corrupt or truncated)", path.display()))
+}
+
+fn grid_of(path: &Path, width: u32, height: u32) -> Result<Equirect> {
+    Equirect::new(width, height).with_context(|| {
+        format!(
+            "{} is {width}×{height}: an equirectangular panorama must be 2:1",
+            path.display()
+        )
+    })
+}
+
+/// Reads an RGB panorama as a `3 × H × W` map with values in `[0, 1]`.
+///
+/// # Errors
+/// When the file cannot be read or decoded, exceeds the limits, or is not 2:1.
+pub fn read_panorama(path: &Path) -> Result<FeatureMap> {
+    let rgb = open(path)?.into_rgb8();
+    let (w, h) = rgb.dimensions();
+    grid_of(path, w, h)?;
+    Ok(pnvs_pipeline::scene::panorama_from_bytes(
+        rgb.as_raw(),
+        3,
+        w as usize,
+        h as usize,
+    )?)
+}
+
+/// Reads an image (8- or 16-bit) as a `channels × H × W` map in `[0, 1]`: 3 channels as RGB, 1 as
+/// luminance.
+///
+/// # Errors
+/// When the file cannot be read or decoded, exceeds the limits, or is not 2:1.
+pub fn read_map(path: &Path, channels: usize) -> Result<FeatureMap> {
+    let image = open(path)?;
+    let (w, h) = (image.width(), image.height());
+    grid_of(path, w, h)?;
+    let plane = (w * h) as usize;
+    let mut map = FeatureMap::zeros(channels, h as usize, w as usize)?;
+    let data = map.as_mut_slice();
+    if channels == 3 {
+        for (k, px) in image.into_rgb32f().pixels().enumerate() {
+            for c in 0..3 {
+                data[c * plane + k] = px[c];
+            }
+        }
+    } else {
+        ensure!(channels == 1, "maps have 1 or 3 channels");
+        for (k, px) in image.to_luma32f().pixels().enumerate() {
+            data[k] = px[0];
+        }
+    }
+    Ok(map)
+}
+
+/// Reads a 16-bit depth PNG in millimetres (0 = no reading) as metres; it must be `width × height`.
+///
+/// # Errors
+/// When the file cannot be read, is not single-channel 16-bit, or has another size.
+pub fn read_depth_mm(path: &Path, width: usize, height: usize) -> Result<Vec<f32>> {
+    let image = open(path)?;
+    let image::DynamicImage::ImageLuma16(depth) = image else {
+        bail!(
+            "{} is not a single-channel 16-bit PNG (depth in millimetres)",
+            path.display()
+        );
+    };
+    ensure!(
+        depth.width() as usize == width && depth.height() as usize == height,
+        "{} is {}×{}, the panorama is {width}×{height}",
+        path.display(),
+        depth.width(),
+        depth.height()
+    );
+    let mut metres = vec![0.0; width * height];
+    pnvs_formats::depth::decode_mm(depth.as_raw(), &mut metres)?;
+    Ok(metres)
+}
+
+/// Writes a distance map in metres as a 16-bit millimetre PNG ([`pnvs_formats::depth`]).
+///
+/// # Errors
+/// When `depth` is not `grid`-sized or the file cannot be written.
+pub fn save_depth_mm(depth: &[f32], grid: Equirect, path: &Path) -> Result<()> {
+    let mut mm = vec![0u16; depth.len()];
+    pnvs_formats::depth::encode_mm(depth, &mut mm)?;
+    let image =
+        image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_raw(grid.width(), grid.height(), mm)
+            .with_context(|| format!("{}: the depth map is not {grid:?}", path.display()))?;
+    save(&image.into(), path)
+}
+
+/// Converts a 3-channel map in `[0, 1]` to an 8-bit RGB image (values clamped, rounded).
+///
+/// # Errors
+/// When the map does not have 3 channels.
+pub fn to_rgb8(map: FeatureMapRef<'_>) -> Result<image::RgbImage> {
+    ensure!(
+        map.channels() == 3,
+        "an RGB image needs 3 channels, the map has {}",
+        map.channels()
+    );
+    let (w, h, plane) = (map.width(), map.height(), map.plane_len());
+    let data = map.as_slice();
+    let quantize = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    Ok(image::RgbImage::from_fn(w as u32, h as u32, |i, j| {
+        let k = j as usize * w + i as usize;
+        image::Rgb([
+            quantize(data[k]),
+            quantize(data[plane + k]),
+            quantize(data[2 * plane + k]),
+        ])
+    }))
+}
+
+/// The image after a JPEG round trip at `quality` (1–100): the blocking and ringing a camera's
+/// or a website's compression leaves.
+///
+/// # Errors
+/// When the encoder or decoder fails.
+pub fn jpeg_round_trip(image: &image::RgbImage, quality: u8) -> Result<image::RgbImage> {
+    let mut bytes = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, quality.clamp(1, 100))
+        .encode_image(image)
+        .context("cannot encode JPEG")?;
+    Ok(
+        image::load_from_memory_with_format(&bytes, image::ImageFormat::Jpeg)
+            .context("cannot decode JPEG")?
+            .to_rgb8(),
+    )
+}
+
+/// Writes an image, naming the path on failure.
+///
+/// # Errors
+/// When the file cannot be written.
+pub fn save(image: &image::DynamicImage, path: &Path) -> Result<()> {
+    image
+        .save(path)
+        .with_context(|| format!("cannot write {}", path.display()))
+}
