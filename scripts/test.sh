@@ -61,7 +61,7 @@ step "minimum supported Rust and packaging of the published crates"
 # pnvs-core and pnvs-formats are what engines embed: they build with the rust-version the
 # workspace states, and package cleanly (docs.rs metadata, README, no warnings).
 msrv=$(awk -F'"' '/^rust-version/ { print $2; exit }' Cargo.toml)
-rustup toolchain list | grep -q "^$msrv" || rustup toolchain install "$msrv" --profile minimal
+rustup run "$msrv" rustc --version >/dev/null 2>&1 || rustup toolchain install "$msrv" --profile minimal
 cargo +"$msrv" build -p pnvs-core -p pnvs-formats --locked --quiet
 package_log=$(cargo package -p pnvs-core -p pnvs-formats --locked --allow-dirty 2>&1) || { echo "$package_log" >&2; exit 1; }
 if grep -q '^warning' <<<"$package_log"; then echo "$package_log" >&2; echo "cargo package warned" >&2; exit 1; fi

@@ -1,9 +1,7 @@
 // What a panorama file is, read from its header before anything is decoded or allocated for it.
 
-/** Largest image the page accepts (the pipeline's limit, 16384 × 8192). */
-export const MAX_PIXELS = 16384 * 8192;
-/** Panoramas wider than this are downscaled before processing (the output is at most 2048 wide). */
-export const MAX_PROCESS_WIDTH = 4096;
+// The limits come from the bindings (`maxPixels`, `maxOpenWidth`), so the page and the pipeline
+// cannot disagree.
 
 function ascii(bytes, start, length) {
   return String.fromCharCode(...bytes.subarray(start, start + length));
@@ -51,9 +49,9 @@ function jpegSize(bytes) {
 
 /**
  * The type and size of a PNG or JPEG panorama, or an Error whose message says why the file is
- * refused: not PNG/JPEG, damaged, truncated, not 2:1, or larger than MAX_PIXELS.
+ * refused: not PNG/JPEG, damaged, truncated, not 2:1, or more than `maxPixels` pixels.
  */
-export function inspectImage(bytes) {
+export function inspectImage(bytes, { maxPixels }) {
   let info;
   if (bytes.length >= 8 && bytes[0] === 0x89 && ascii(bytes, 1, 3) === 'PNG') {
     info = pngSize(bytes);
@@ -64,8 +62,9 @@ export function inspectImage(bytes) {
   }
   const { width, height } = info;
   if (width === 0 || height === 0) throw new Error(`the image claims a size of ${width}×${height}`);
-  if (width * height > MAX_PIXELS) {
-    throw new Error(`the image is ${width}×${height}: this page accepts panoramas up to 16384×8192`);
+  if (width * height > maxPixels) {
+    const h = Math.floor(Math.sqrt(maxPixels / 2));
+    throw new Error(`the image is ${width}×${height}: this page accepts panoramas up to ${2 * h}×${h}`);
   }
   if (width !== 2 * height) {
     const ratio = (width / height).toFixed(2);

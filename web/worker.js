@@ -1,13 +1,26 @@
 // The pipeline in a Web Worker: the page never blocks on the networks. Requests are
-// { id, type, ...args }; every reply is { id, ok, result } or { id, ok: false, error }, and
-// { type: 'progress', phase, loaded, total } reports downloads and long steps.
+// { id, type, generation, ...args }; every reply is { id, ok, result } or
+// { id, ok: false, error, superseded }, and { type: 'progress', phase, loaded, total } reports
+// downloads and long steps.
+//
+// `generation` is the page's count of panoramas and rooms chosen: an `open` whose decoding
+// finishes after a newer one was asked for is dropped (the last panorama chosen wins, whatever
+// order the decodes finish in), and a request made for another panorama or room than the open one
+// is answered `superseded` instead of being run on the wrong one.
 
-import init, { Pipeline } from './pkg/pnvs_wasm.js';
-import { inspectImage, MAX_PROCESS_WIDTH } from './imagesize.js';
+import init, { Pipeline, maxOpenWidth, maxPixels } from './pkg/pnvs_wasm.js';
+import { inspectImage } from './imagesize.js';
 
 let pipeline = null;
 let panorama = null;
 let source = null; // the decoded panorama the current one was opened from
+let latest = 0; // the newest generation any request carried
+let installed = 0; // the generation of the open panorama and room
+
+class Superseded extends Error {}
+const current = (generation) => {
+  if (generation !== installed) throw new Superseded('superseded by a newer panorama or room');
+};
 
 const progress = (phase, loaded, total) => self.postMessage({ type: 'progress', phase, loaded, total });
 
@@ -38,9 +51,9 @@ async function fetchAll(urls, phase) {
   }));
 }
 
-/** Decodes a panorama file into RGBA pixels, downscaled to MAX_PROCESS_WIDTH when wider. */
+/** Decodes a panorama file into RGBA pixels, downscaled to the bindings' `maxOpenWidth` when wider. */
 async function decode(bytes) {
-  const info = inspectImage(bytes);
+  const info = inspectImage(bytes, { maxPixels: maxPixels() });
   let bitmap;
   try {
     bitmap = await createImageBitmap(new Blob([bytes], { type: info.type }), {
@@ -51,11 +64,12 @@ async function decode(bytes) {
     throw new Error(`the browser cannot decode this ${info.type === 'image/png' ? 'PNG' : 'JPEG'} file (${e.message})`);
   }
   let { width, height } = bitmap;
-  const downscaled = width > MAX_PROCESS_WIDTH;
+  const widest = maxOpenWidth();
+  const downscaled = width > widest;
   if (downscaled) {
     bitmap.close();
-    width = MAX_PROCESS_WIDTH;
-    height = MAX_PROCESS_WIDTH / 2;
+    width = widest;
+    height = widest / 2;
     bitmap = await createImageBitmap(new Blob([bytes], { type: info.type }), {
       colorSpaceConversion: 'none', premultiplyAlpha: 'none',
       resizeWidth: width, resizeHeight: height, resizeQuality: 'high',
@@ -94,12 +108,13 @@ function frame(f, ms, full) {
   return { value: out, transfer };
 }
 
-function open(layout, cameraHeight) {
+function open(layout, cameraHeight, generation) {
   progress('encoder', 0, 1);
   const started = performance.now();
   const next = pipeline.open(source.rgba, source.width, source.height, layout, cameraHeight);
   if (panorama) panorama.free();
   panorama = next;
+  installed = generation;
   progress('encoder', 1, 1);
   return { ...describe(), ms: performance.now() - started };
 }
@@ -122,13 +137,14 @@ const handlers = {
       },
     };
   },
-  async open({ bytes, layout, cameraHeight }) {
+  async open({ bytes, layout, cameraHeight, generation }) {
     if (!pipeline) throw new Error('the networks are not loaded yet');
     const decoded = await decode(new Uint8Array(bytes));
+    if (generation !== latest) throw new Superseded('a newer panorama was chosen');
     const previous = source;
     source = decoded;
     try {
-      const info = open(layout ? new Uint8Array(layout) : undefined, cameraHeight);
+      const info = open(layout ? new Uint8Array(layout) : undefined, cameraHeight, generation);
       return {
         value: {
           ...info,
@@ -142,25 +158,31 @@ const handlers = {
       throw e;
     }
   },
-  async reopen({ layout, cameraHeight }) {
+  async reopen({ layout, cameraHeight, generation }) {
     if (!source) throw new Error('no panorama is open');
-    return { value: open(layout ? new Uint8Array(layout) : undefined, cameraHeight) };
+    if (generation !== latest) throw new Superseded('a newer panorama was chosen');
+    return { value: open(layout ? new Uint8Array(layout) : undefined, cameraHeight, generation) };
   },
-  async setPoints({ points }) {
+  async setPoints({ points, generation, base }) {
     // The room changed: only the depth network runs again, over the new room's layout depth.
+    current(base);
     const started = performance.now();
     panorama.setPoints(new Float64Array(points));
+    installed = generation;
     return { value: { ...describe(), depthMs: performance.now() - started } };
   },
-  async layoutJson() {
+  async layoutJson({ generation }) {
+    current(generation);
     return { value: panorama.layoutJson() };
   },
-  async preview({ t }) {
+  async preview({ t, generation }) {
+    current(generation);
     const started = performance.now();
     const f = panorama.preview(t[0], t[1], t[2]);
     return frame(f, performance.now() - started, false);
   },
-  async view({ t }) {
+  async view({ t, generation }) {
+    current(generation);
     const started = performance.now();
     const f = panorama.view(t[0], t[1], t[2]);
     return frame(f, performance.now() - started, true);
@@ -168,13 +190,14 @@ const handlers = {
 };
 
 self.onmessage = async (event) => {
-  const { id, type } = event.data;
+  const { id, type, generation } = event.data;
+  if (generation > latest) latest = generation;
   try {
     const handler = handlers[type];
     if (!handler) throw new Error(`unknown request ${type}`);
     const { value, transfer = [] } = await handler(event.data);
     self.postMessage({ id, ok: true, result: value }, transfer);
   } catch (e) {
-    self.postMessage({ id, ok: false, error: e instanceof Error ? e.message : String(e) });
+    self.postMessage({ id, ok: false, error: e instanceof Error ? e.message : String(e), superseded: e instanceof Superseded });
   }
 };

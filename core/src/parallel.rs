@@ -25,8 +25,8 @@ use crate::{
 
 /// Tiles (source row segments of up to 1024 pixels) whose footprints are found in one parallel
 /// step: two blocks of 64 take about 6 MB of scratch (kept per thread between calls). Fewer
-/// tiles per block mean more steps, and each step wakes the threads (the C = 3 benchmark splat
-/// on two threads: 8 tiles per block 13.5 ms, 32 tiles 10.8–11.1 ms, 64 tiles 9.9–10.2 ms).
+/// tiles per block mean more steps, and each step wakes the threads; `docs/benchmarks.md`
+/// ("Threaded splat: tiles per block") has the measured trade-off.
 const BLOCK: usize = 64;
 
 std::thread_local! {

@@ -11,14 +11,16 @@
 //! feature (native only) the splat, the layout maps and the fill run on the rayon pool, with the
 //! same results. `docs/architecture.md` shows where this crate sits.
 
+mod error;
 pub mod fill;
 mod kernels;
+mod networks;
 pub mod pipeline;
 pub mod resize;
 pub mod scene;
 
-pub use pipeline::{
-    DepthInput, Encoded, Extent, LayoutInput, Models, Network, PipelineError, Prepared, Synthesis,
-};
+pub use error::{Extent, PipelineError};
+pub use networks::{Models, Network};
+pub use pipeline::{DepthInput, Encoded, Estimate, LayoutInput, Prepared, Synthesis};
 pub use pnvs_formats::model::ModelInfo;
 pub use scene::{Composite, FullSource, Preview, Scene, SceneLayout, View};

@@ -4,128 +4,15 @@
 //! panorama to that size ([`Models::fit_image`]: any 2:1 size, area-averaged down or bilinear up,
 //! [`crate::resize`]).
 
-use std::fmt;
-use std::sync::Arc;
-
 use pnvs_core::{
-    CameraHeight, DVec3, FeatureMap, FeatureMapRef, FitOptions, FittedLayout, Limits, Metre,
-    Metres, Room, Sigma, SplatOptions, SplatOutput, fit_layout, upsample_nearest_2x,
+    CameraHeight, DVec3, FeatureMap, FeatureMapRef, FitOptions, FittedLayout, Room, Sigma,
+    SplatOptions, SplatOutput, fit_layout, upsample_nearest_2x,
 };
-use pnvs_formats::FormatError;
-use pnvs_formats::model::{ModelFault, ModelInfo};
 use tract_onnx::prelude::*;
 
 use crate::kernels::{draw_layout_maps, splat};
-
-type Plan = Arc<TypedRunnableModel>;
-
-/// What went wrong in the pipeline.
-#[derive(Clone, Debug)]
-pub enum PipelineError {
-    /// A network file could not be loaded or run.
-    Model {
-        /// Which network.
-        name: &'static str,
-        /// tract's message.
-        message: String,
-    },
-    /// The model description (`model.json`) is malformed or disagrees with the network files.
-    Info(ModelFault),
-    /// An input has the wrong size or contents.
-    Input(String),
-    /// A geometric failure of the core (an invalid room, bad buffers).
-    Geometry(pnvs_core::Error),
-    /// No room fits the layout the networks estimated.
-    NoRoom(pnvs_core::Error),
-    /// The moved camera is not strictly inside the room the pipeline uses.
-    LeavesRoom {
-        /// The translation asked for, metres, source camera frame.
-        translation: DVec3,
-        /// The room's extent around the source camera.
-        extent: Extent,
-    },
-}
-
-/// The axis-aligned extent of a room in the source camera frame, metres.
-///
-/// # Examples
-/// ```
-/// # use pnvs_core::{DVec2, Room};
-/// let square = [DVec2::new(-2.0, -1.0), DVec2::new(2.0, -1.0), DVec2::new(2.0, 3.0), DVec2::new(-2.0, 3.0)];
-/// let extent = pnvs_pipeline::Extent::of(&Room::new(&square, -1.5, 1.0).unwrap());
-/// assert_eq!(extent.to_string(), "x from -2 to 2 m, y from -1 to 3 m, z from -1.5 to 1 m");
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Extent {
-    /// Smallest x, y (the floor plan) and z (the floor).
-    pub min: DVec3,
-    /// Largest x, y and z (the ceiling).
-    pub max: DVec3,
-}
-
-impl Extent {
-    /// The extent of `room`.
-    #[must_use]
-    pub fn of(room: &Room) -> Self {
-        let (lo, hi) = room.plan().bounds();
-        Self {
-            min: lo.extend(room.floor_z()),
-            max: hi.extend(room.ceiling_z()),
-        }
-    }
-}
-
-impl fmt::Display for Extent {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let (lo, hi) = (self.min.to_array(), self.max.to_array());
-        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-            if k > 0 {
-                write!(f, ", ")?;
-            }
-            write!(f, "{axis} from {} to {} m", Metre(lo[k]), Metre(hi[k]))?;
-        }
-        Ok(())
-    }
-}
-
-impl fmt::Display for PipelineError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Model { name, message } => write!(f, "{name}.onnx: {message}"),
-            Self::Info(fault) => write!(f, "model.json: {fault}"),
-            Self::Input(m) => write!(f, "{m}"),
-            Self::Geometry(e) => write!(f, "{e}"),
-            Self::NoRoom(e) => write!(
-                f,
-                "no room fits the layout the networks estimated ({e}); give the layout instead"
-            ),
-            Self::LeavesRoom {
-                translation,
-                extent,
-            } => write!(
-                f,
-                "a move by {} leaves the room: from the source camera it spans {extent}",
-                Metres(*translation)
-            ),
-        }
-    }
-}
-
-impl std::error::Error for PipelineError {}
-
-/// A `model.json` that could not be read: its fault, or the limit it broke.
-pub(crate) fn model_error(e: FormatError) -> PipelineError {
-    match e {
-        FormatError::Model(fault) => PipelineError::Info(fault),
-        e => PipelineError::Input(format!("model.json: {e}")),
-    }
-}
-
-impl From<pnvs_core::Error> for PipelineError {
-    fn from(e: pnvs_core::Error) -> Self {
-        Self::Geometry(e)
-    }
-}
+use crate::networks::{check_panorama, output, run, tensor};
+use crate::{Extent, Models, PipelineError};
 
 /// Where the source depth comes from.
 #[derive(Clone, Copy, Debug)]
@@ -216,293 +103,7 @@ pub struct Synthesis {
     pub corner: FeatureMap,
 }
 
-/// The networks, loaded and optimized for their fixed input size.
-pub struct Models {
-    info: ModelInfo,
-    encoder: Plan,
-    depth: Plan,
-    upsample: Option<Plan>,
-    synth: Plan,
-}
-
-impl fmt::Debug for Models {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Models")
-            .field("info", &self.info)
-            .finish_non_exhaustive()
-    }
-}
-
-/// One of the networks of [`Models`], for running it alone ([`Models::run_network`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Network {
-    /// `encoder.onnx`: image → features, boundary map, corner map.
-    Encoder,
-    /// `depth.onnx`: image, layout depth → depth.
-    Depth,
-    /// `upsample.onnx`: features → 2× features.
-    Upsample,
-    /// `synth.onnx`: warped features, boundary map, corner map → image.
-    Synth,
-}
-
-impl Network {
-    /// Every network, in pipeline order.
-    pub const ALL: [Self; 4] = [Self::Encoder, Self::Depth, Self::Upsample, Self::Synth];
-
-    /// The network's file stem.
-    ///
-    /// # Examples
-    /// ```
-    /// assert_eq!(pnvs_pipeline::Network::Synth.name(), "synth");
-    /// ```
-    #[must_use]
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::Encoder => "encoder",
-            Self::Depth => "depth",
-            Self::Upsample => "upsample",
-            Self::Synth => "synth",
-        }
-    }
-}
-
-fn load(name: &'static str, bytes: &[u8], inputs: &[Vec<usize>]) -> Result<Plan, PipelineError> {
-    let err = |e: TractError| PipelineError::Model {
-        name,
-        message: format!("{e:#}"),
-    };
-    let mut model = tract_onnx::onnx()
-        .model_for_read(&mut &bytes[..])
-        .map_err(err)?;
-    let count = model.input_outlets().map_err(err)?.len();
-    if count != inputs.len() {
-        return Err(PipelineError::Model {
-            name,
-            message: format!("{count} inputs, expected {}", inputs.len()),
-        });
-    }
-    for (i, shape) in inputs.iter().enumerate() {
-        model = model
-            .with_input_fact(i, f32::fact(shape).into())
-            .map_err(err)?;
-    }
-    model
-        .into_optimized()
-        .map_err(err)?
-        .into_runnable()
-        .map_err(err)
-}
-
-/// Checks that `image` is an RGB panorama of a 2:1 size.
-///
-/// # Errors
-/// [`PipelineError::Input`] otherwise.
-pub(crate) fn check_panorama(image: &FeatureMap) -> Result<(), PipelineError> {
-    let (ih, iw) = (image.height(), image.width());
-    if image.channels() != 3 || ih == 0 || iw != 2 * ih {
-        return Err(PipelineError::Input(format!(
-            "a {iw}×{ih} image with {} channels is not an RGB panorama: an equirectangular \
-             panorama is twice as wide as it is high",
-            image.channels()
-        )));
-    }
-    Ok(())
-}
-
-fn run(
-    name: &'static str,
-    plan: &Plan,
-    inputs: TVec<TValue>,
-) -> Result<TVec<TValue>, PipelineError> {
-    plan.run(inputs).map_err(|e| PipelineError::Model {
-        name,
-        message: format!("{e:#}"),
-    })
-}
-
-fn tensor(map: FeatureMapRef<'_>) -> Result<TValue, PipelineError> {
-    Tensor::from_shape(
-        &[1, map.channels(), map.height(), map.width()],
-        map.as_slice(),
-    )
-    .map(TValue::from)
-    .map_err(|e| PipelineError::Input(format!("{e:#}")))
-}
-
-fn output(
-    name: &'static str,
-    value: &TValue,
-    channels: usize,
-    height: usize,
-    width: usize,
-) -> Result<FeatureMap, PipelineError> {
-    let view = value
-        .to_plain_array_view::<f32>()
-        .map_err(|e| PipelineError::Model {
-            name,
-            message: format!("{e:#}"),
-        })?;
-    if view.shape() != [1, channels, height, width] {
-        return Err(PipelineError::Model {
-            name,
-            message: format!(
-                "output of shape {:?}, expected [1, {channels}, {height}, {width}]",
-                view.shape()
-            ),
-        });
-    }
-    // Outputs are contiguous: one copy (iterating an IxDyn view costs several ns per value).
-    let data: Vec<f32> = match view.as_slice() {
-        Some(values) => values.to_vec(),
-        None => view.iter().copied().collect(),
-    };
-    if let Some(x) = data.iter().find(|x| !x.is_finite()) {
-        return Err(PipelineError::Model {
-            name,
-            message: format!("non-finite output {x}"),
-        });
-    }
-    Ok(FeatureMap::from_vec(data, channels, height, width)?)
-}
-
 impl Models {
-    /// Loads the networks from their ONNX bytes (`encoder.onnx`: G_F and G_L, `depth.onnx`:
-    /// G_D, `upsample.onnx`, `synth.onnx`: G_S); `upsample` must be given exactly when
-    /// `info.upsample`.
-    ///
-    /// # Errors
-    /// [`PipelineError::Model`] when a file is not a network tract can run at this size,
-    /// [`PipelineError::Info`] when `upsample` disagrees with `info`.
-    pub fn from_bytes(
-        info: ModelInfo,
-        encoder: &[u8],
-        depth: &[u8],
-        upsample: Option<&[u8]>,
-        synth: &[u8],
-    ) -> Result<Self, PipelineError> {
-        let (h, c) = (info.height, info.channels);
-        let w = 2 * h;
-        if upsample.is_some() != info.upsample {
-            return Err(PipelineError::Info(ModelFault::UpsampleFile {
-                expected: info.upsample,
-            }));
-        }
-        Ok(Self {
-            info,
-            encoder: load("encoder", encoder, &[vec![1, 3, h, w]])?,
-            depth: load("depth", depth, &[vec![1, 3, h, w], vec![1, 1, h, w]])?,
-            upsample: upsample
-                .map(|bytes| {
-                    let shape = if info.core_upsampling {
-                        vec![1, c, 2 * h, 2 * w]
-                    } else {
-                        vec![1, c, h, w]
-                    };
-                    load("upsample", bytes, &[shape])
-                })
-                .transpose()?,
-            synth: load(
-                "synth",
-                synth,
-                &[vec![1, c, h, w], vec![1, 3, h, w], vec![1, 1, h, w]],
-            )?,
-        })
-    }
-
-    /// Loads `encoder.onnx`, `depth.onnx`, `upsample.onnx` (when the model has one),
-    /// `synth.onnx` and `model.json` from a folder.
-    ///
-    /// # Errors
-    /// A file that is missing or unreadable, or any error of [`Models::from_bytes`].
-    pub fn load_dir(dir: &std::path::Path) -> Result<Self, PipelineError> {
-        let read = |name: &str| {
-            let path = dir.join(name);
-            let failed = |e: &dyn std::fmt::Display| {
-                PipelineError::Input(format!("{}: {e}", path.display()))
-            };
-            let bytes = std::fs::metadata(&path).map_err(|e| failed(&e))?.len();
-            Limits::DEFAULT.check_model(bytes).map_err(|e| failed(&e))?;
-            std::fs::read(&path).map_err(|e| failed(&e))
-        };
-        let info = ModelInfo::parse(&read("model.json")?, &Limits::DEFAULT).map_err(model_error)?;
-        let upsample = if info.upsample {
-            Some(read("upsample.onnx")?)
-        } else {
-            None
-        };
-        Self::from_bytes(
-            info,
-            &read("encoder.onnx")?,
-            &read("depth.onnx")?,
-            upsample.as_deref(),
-            &read("synth.onnx")?,
-        )
-    }
-
-    /// The trained networks of the repository's `models/` folder, compiled into the binary
-    /// (feature `shipped-models`), so a program finds them wherever it runs.
-    ///
-    /// # Errors
-    /// As [`Models::from_bytes`] (never for the shipped files, which the tests load).
-    #[cfg(feature = "shipped-models")]
-    pub fn shipped() -> Result<Self, PipelineError> {
-        let info = ModelInfo::parse(include_bytes!("../../models/model.json"), &Limits::DEFAULT)
-            .map_err(model_error)?;
-        Self::from_bytes(
-            info,
-            include_bytes!("../../models/encoder.onnx"),
-            include_bytes!("../../models/depth.onnx"),
-            Some(include_bytes!("../../models/upsample.onnx")),
-            include_bytes!("../../models/synth.onnx"),
-        )
-    }
-
-    /// Runs one network alone on `inputs` (each `C × H × W` as the network was exported for, in
-    /// its input order) and returns its outputs: what the pipeline runs, for benchmarks and for
-    /// checking the networks against another runtime.
-    ///
-    /// # Errors
-    /// [`PipelineError::Model`] when the model has no such network (a model without
-    /// upsampling), the inputs do not fit it, or an output is not a finite `1 × C × H × W`
-    /// tensor.
-    pub fn run_network(
-        &self,
-        network: Network,
-        inputs: &[FeatureMapRef<'_>],
-    ) -> Result<Vec<FeatureMap>, PipelineError> {
-        let name = network.name();
-        let plan = match network {
-            Network::Encoder => &self.encoder,
-            Network::Depth => &self.depth,
-            Network::Upsample => self.upsample.as_ref().ok_or(PipelineError::Model {
-                name,
-                message: "this model has no upsampling network".into(),
-            })?,
-            Network::Synth => &self.synth,
-        };
-        let tensors = inputs
-            .iter()
-            .map(|&m| tensor(m))
-            .collect::<Result<_, _>>()?;
-        run(name, plan, tensors)?
-            .iter()
-            .map(|value| match *value.shape() {
-                [1, c, h, w] => output(name, value, c, h, w),
-                ref shape => Err(PipelineError::Model {
-                    name,
-                    message: format!("output of shape {shape:?}, expected [1, C, H, W]"),
-                }),
-            })
-            .collect()
-    }
-
-    /// What the networks expect.
-    #[must_use]
-    pub fn info(&self) -> ModelInfo {
-        self.info
-    }
-
     /// Brings a `3 × H' × W'` panorama of any 2:1 size (`W' = 2H'`) to the network grid: area
     /// averages when larger (the block mean for whole factors), bilinear when smaller.
     ///
@@ -846,6 +447,64 @@ pub fn fit_room(encoded: &Encoded, height: CameraHeight) -> Result<FittedLayout,
         FitOptions::default(),
     )
     .map_err(PipelineError::NoRoom)
+}
+
+/// What the networks make of one panorama on their grid, whatever the camera: the encoder's
+/// outputs, the room post-processing fits to G_L's maps with the camera height (or why none
+/// fits), and G_D's depth over that room's layout depth (over the flat [`FLAT_PRIOR_M`] without
+/// one). The one way the evaluation tools open a panorama; [`crate::Scene`] adds the
+/// full-resolution caches and needs a room.
+#[derive(Clone, Debug)]
+pub struct Estimate {
+    /// The encoder's outputs.
+    pub encoded: Encoded,
+    /// The fitted room, or [`PipelineError::NoRoom`].
+    pub fitted: Result<FittedLayout, PipelineError>,
+    /// G_D's depth on the network grid, metres.
+    pub depth: FeatureMap,
+}
+
+impl Estimate {
+    /// The fitted room, if one fits.
+    #[must_use]
+    pub fn room(&self) -> Option<&Room> {
+        self.fitted.as_ref().ok().map(|f| &f.room)
+    }
+}
+
+impl Models {
+    /// The encoder's outputs for `image` (any 2:1 size, fitted to the network grid) and the room
+    /// post-processing fits to them with the camera `height` (or why none fits).
+    ///
+    /// # Errors
+    /// As [`Models::fit_image`] and [`Models::encode`]; no fitting room is not an error here.
+    pub fn encode_and_fit(
+        &self,
+        image: &FeatureMap,
+        height: CameraHeight,
+    ) -> Result<(Encoded, Result<FittedLayout, PipelineError>), PipelineError> {
+        let encoded = self.encode(&self.fit_image(image)?)?;
+        let fitted = fit_room(&encoded, height);
+        Ok((encoded, fitted))
+    }
+
+    /// [`Models::encode_and_fit`], then G_D over the fitted room: the [`Estimate`] of `image`.
+    ///
+    /// # Errors
+    /// As [`Models::encode_and_fit`] and [`Models::estimate_depth`].
+    pub fn estimate(
+        &self,
+        image: &FeatureMap,
+        height: CameraHeight,
+    ) -> Result<Estimate, PipelineError> {
+        let (encoded, fitted) = self.encode_and_fit(image, height)?;
+        let depth = self.estimate_depth(&encoded, fitted.as_ref().ok().map(|f| &f.room))?;
+        Ok(Estimate {
+            encoded,
+            fitted,
+            depth,
+        })
+    }
 }
 
 /// [`Models::prepare`]'s result: what the splat of one source needs whatever the camera.

@@ -30,7 +30,8 @@ use pnvs_core::{
 };
 
 use crate::kernels::{push_pull, splat};
-use crate::pipeline::{check_panorama, fit_room, move_in};
+use crate::networks::check_panorama;
+use crate::pipeline::{fit_room, move_in};
 use crate::resize::{fit, fit_depth, upsample_bilinear};
 use crate::{Encoded, LayoutInput, Models, PipelineError, Prepared, Synthesis};
 
@@ -40,18 +41,17 @@ pub const MAX_OUTPUT_HEIGHT: usize = 1024;
 /// Height of [`Scene::preview`] (512 × 256).
 pub const PREVIEW_HEIGHT: usize = 256;
 
-/// Target pixels whose splat weight `Σw` is at most this are holes (as `pnvs warp`).
-pub const HOLE_WEIGHT: f32 = 0.01;
+pub use pnvs_core::splat::HOLE_WEIGHT;
 
 /// The z-buffer of the full-resolution composite's splat for a depth map that was given (measured
 /// or rendered, [`Scene::from_encoded`]): softmax splatting relative to the surface that owns each
 /// pixel, temperature 0.1 m. The paper's soft z-buffer (`exp(−D/10 m)`, what the networks were
 /// trained with and still get) weighs a point 1 m behind another at 0.9 of it, so at full
 /// resolution the background shows through the edges of everything in front of it; this one
-/// gives it `e^−10`. With the true depth of the held-out rooms it lifts the composite by 0.8 dB
-/// (hard) and 1.0 dB (easy), flat between 0.05 and 0.2 m. With G_D's estimate, whose edges are not
-/// where the image's are, it gains nothing (−0.02 dB) and costs a second pass over the source
-/// (+50 % for the view), so estimated depth keeps the paper's: [`composite_zbuffer`].
+/// gives it `e^−10`. With the true depth it lifts the composite; with G_D's estimate, whose edges
+/// are not where the image's are, it gains nothing and costs a second pass over the source, so
+/// estimated depth keeps the paper's ([`composite_zbuffer`]; the figures are in
+/// `models/MODEL_CARD.md`, the evaluation of `GIVEN_DEPTH_ZBUFFER`).
 pub const GIVEN_DEPTH_ZBUFFER: ZBuffer = ZBuffer::Softmax { temperature: 0.1 };
 
 /// The composite's z-buffer: [`GIVEN_DEPTH_ZBUFFER`] for a given depth map, the paper's soft one

@@ -262,9 +262,9 @@ pub fn run(spec: &BenchSpec<'_>) -> Result<String> {
     // The networks, on the real panorama's tensors.
     let models = spec.models;
     let full = crate::image_io::read_panorama(&spec.panorama)?;
-    let image = models.fit_image(&full)?;
-    let encoded = models.encode(&image)?;
-    let fitted = pnvs_pipeline::pipeline::fit_room(&encoded, CameraHeight::new(1.6)?).ok();
+    let (encoded, fitted) = models.encode_and_fit(&full, CameraHeight::new(1.6)?)?;
+    let fitted = fitted.ok();
+    let image = &encoded.image;
     let prior = models.layout_depth(fitted.as_ref().map(|f| &f.room))?;
     let upsampled = models.upsample_input(&encoded.features)?;
     let inputs: [(Network, Vec<&FeatureMap>); 4] = [

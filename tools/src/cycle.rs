@@ -3,6 +3,7 @@
 //! moves see.
 
 use anyhow::Result;
+use pnvs_core::splat::HOLE_WEIGHT;
 use pnvs_core::{DVec3, FeatureMap, FeatureMapRef, SplatOptions, SplatOutput, splat};
 use pnvs_pipeline::{DepthInput, LayoutInput, Models, Scene, Synthesis};
 
@@ -79,7 +80,7 @@ pub fn cycle(
     let covered: Vec<f32> = there
         .coverage
         .iter()
-        .map(|&c| f32::from(u8::from(c > 0.01)))
+        .map(|&c| f32::from(u8::from(c > HOLE_WEIGHT)))
         .collect();
     let mut carried = FeatureMap::zeros(1, h, w)?;
     let (mut weights, mut zbuf) = (vec![0.0; h * w], vec![0.0; h * w]);
@@ -98,7 +99,7 @@ pub fn cycle(
         .as_slice()
         .iter()
         .zip(&weights)
-        .map(|(&c, &w)| c > 0.99 && w > 0.01)
+        .map(|(&c, &w)| c > 0.99 && w > HOLE_WEIGHT)
         .collect();
     let plane = h * w;
     let (a, b) = (image.as_slice(), back.image.as_slice());

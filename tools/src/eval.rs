@@ -8,10 +8,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::{Context, Result};
 use pnvs_core::{CameraHeight, CornerOptions, DVec3, FeatureMap, Room};
 use pnvs_formats::dataset::Axes;
-use pnvs_pipeline::{DepthInput, Encoded, FullSource, LayoutInput, Models};
+use pnvs_pipeline::{DepthInput, Estimate, FullSource, LayoutInput, Models};
 use rayon::prelude::*;
 
-use crate::files;
 use crate::metrics::{psnr, ssim};
 use crate::samples::{self, BadSample, Sample};
 use crate::warp::{WarpSettings, splat_view};
@@ -102,7 +101,7 @@ impl Method {
     pub fn run_learned(
         self,
         models: &Models,
-        source: &Source,
+        source: &Estimate,
         sample: &Sample,
         t: DVec3,
         hole_threshold: f32,
@@ -291,43 +290,21 @@ impl EvalSpec {
     }
 }
 
-/// What the networks make of one source, once for all its targets and methods.
-#[derive(Clone, Debug)]
-pub struct Source {
-    /// The encoder's outputs.
-    pub encoded: Encoded,
-    /// The room fitted to G_L's maps with the true camera height, if one fits.
-    pub room: Option<Room>,
-    /// G_D's depth over that room's layout depth (a flat prior without one), network grid.
-    pub depth: FeatureMap,
-}
-
-impl Source {
-    /// Encodes `sample`'s source, fits its room and estimates its depth.
-    ///
-    /// # Errors
-    /// When a network fails.
-    pub fn of(models: &Models, sample: &Sample) -> Result<Self> {
-        let image = models.fit_image(&sample.source)?;
-        let encoded = models.encode(&image)?;
-        let height = CameraHeight::new(sample.camera_height()).context("camera height")?;
-        let room = pnvs_pipeline::pipeline::fit_room(&encoded, height)
-            .ok()
-            .map(|f| f.room);
-        let depth = models.estimate_depth(&encoded, room.as_ref())?;
-        Ok(Self {
-            encoded,
-            room,
-            depth,
-        })
-    }
+/// What the networks make of one source, once for all its targets and methods: encoded, its
+/// room fitted with the true camera height, and G_D's depth over it.
+///
+/// # Errors
+/// When a network fails or the camera height is invalid.
+pub fn estimate(models: &Models, sample: &Sample) -> Result<Estimate> {
+    let height = CameraHeight::new(sample.camera_height()).context("camera height")?;
+    Ok(models.estimate(&sample.source, height)?)
 }
 
 /// The learned view of `method` (its name without `-full`) for `sample`, at the networks' size.
 fn learned_view(
     spec: &EvalSpec,
     method: Method,
-    cache: &mut Option<Source>,
+    cache: &mut Option<Estimate>,
     sample: &Sample,
     t: DVec3,
 ) -> Result<(FeatureMap, f64)> {
@@ -336,7 +313,7 @@ fn learned_view(
         .as_deref()
         .context("the learned methods need --models")?;
     if cache.is_none() {
-        *cache = Some(Source::of(models, sample)?);
+        *cache = Some(estimate(models, sample)?);
     }
     let encoded = cache.as_ref().context("the encoder ran")?;
     let base = match method {
@@ -407,14 +384,14 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
                 .as_deref()
                 .with_context(|| format!("{} needs --models", method.name()))?;
             if cache.is_none() {
-                cache = Some(Source::of(models, &sample)?);
+                cache = Some(estimate(models, &sample)?);
             }
             let source = cache.as_ref().context("the encoder ran")?;
             let grid = sample.source.grid()?;
             let depth = if method == Method::DepthFill {
                 pnvs_pipeline::resize::fit_depth(&source.depth, grid.height() as usize)?
             } else {
-                pnvs_pipeline::pipeline::prior_depth(source.room.as_ref(), grid.height() as usize)?
+                pnvs_pipeline::pipeline::prior_depth(source.room(), grid.height() as usize)?
             };
             method.run(&sample, t, &spec.settings, Some(&depth))?
         } else {
@@ -451,10 +428,7 @@ pub fn run(spec: &EvalSpec, threads: usize) -> Result<(Vec<Score>, Vec<BadSample
     let mut bad = Vec::new();
     for dir in &spec.data {
         let set = samples::set_label(dir);
-        let mut entries = files::read_split(dir, &spec.split)?;
-        if let Some(limit) = spec.limit {
-            entries.truncate(limit);
-        }
+        let entries = samples::entries(dir, &spec.split, samples::Per::Target, spec.limit)?;
         // With --strict the first failure stops the samples not started yet; the scores come
         // back in split order however the pool shares the work.
         let stop = AtomicBool::new(false);

@@ -27,6 +27,7 @@ use pnvs_core::{
 };
 
 use pnvs_formats::dataset::Axes;
+use pnvs_pipeline::pipeline::prior_depth;
 use pnvs_synth::Rng;
 
 use crate::{files, image_io};
@@ -64,16 +65,6 @@ pub fn draw(room: &Room, grid: Equirect, sigma: Sigma) -> Result<LayoutMaps> {
     draw_boundaries(room, boundary.view_mut(), sigma)?;
     draw_corners(room, corner.view_mut(), sigma)?;
     Ok(LayoutMaps { boundary, corner })
-}
-
-/// The layout depth of `room` on `grid`, metres.
-///
-/// # Errors
-/// Only for a grid the map cannot be allocated for.
-pub fn layout_depth(room: &Room, grid: Equirect) -> Result<FeatureMap> {
-    let mut depth = FeatureMap::zeros(1, grid.height() as usize, grid.width() as usize)?;
-    room.layout_depth(depth.view_mut())?;
-    Ok(depth)
 }
 
 /// `room` as a layout estimate might have it: every wall shifted along its normal by up to
@@ -210,13 +201,13 @@ pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
             &path("source", "corner", source),
         )?;
         image_io::save_depth_mm(
-            layout_depth(&room, spec.grid)?.as_slice(),
+            prior_depth(Some(&room), spec.grid.height() as usize)?.as_slice(),
             spec.grid,
             &path("source", "layout_depth", source),
         )?;
         let off = perturbed(&room, &mut name_rng(source), 0.15);
         image_io::save_depth_mm(
-            layout_depth(&off, spec.grid)?.as_slice(),
+            prior_depth(Some(&off), spec.grid.height() as usize)?.as_slice(),
             spec.grid,
             &path("source", "perturbed_depth", source),
         )?;
@@ -271,11 +262,10 @@ pub fn write_fitted(
     for source in sources.keys() {
         let mut run = || -> Result<FeatureMap> {
             let image = image_io::read_panorama(&dir.join(format!("source_image/{source}.png")))?;
-            let encoded = models.encode(&models.fit_image(&image)?)?;
             let camera = files::read_camera(&dir.join(format!("source_camera/{source}.txt")))?;
             let height = CameraHeight::new(camera.z)
                 .with_context(|| format!("camera height {} m", camera.z))?;
-            let fit = pnvs_pipeline::pipeline::fit_room(&encoded, height).ok();
+            let fit = models.encode_and_fit(&image, height)?.1.ok();
             unfitted += usize::from(fit.is_none());
             Ok(models.layout_depth(fit.as_ref().map(|f| &f.room))?)
         };

@@ -5,12 +5,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use pnvs_core::{CameraHeight, CornerOptions, DVec3, Room};
+use pnvs_core::{CameraHeight, Clearance, CornerOptions, Room};
 use pnvs_synth::Rng;
 
 use crate::dataset::random_direction;
+use crate::samples;
 use crate::warp::{WarpSettings, splat_view};
-use crate::{files, samples};
 
 /// What to measure.
 #[derive(Clone, Debug)]
@@ -46,16 +46,13 @@ pub struct MissingRate {
 const CLEARANCE: f64 = 0.3;
 
 /// Measures the missing rate: per source, `directions` random moves per distance whose end
-/// point stays `CLEARANCE` inside the true room ([`random_direction`], the dataset's).
+/// point keeps `CLEARANCE` from the true room's walls (`Room::is_clear`; [`random_direction`], the
+/// dataset's).
 ///
 /// # Errors
 /// When the split or a sample cannot be read, or its layout is not a room.
 pub fn measure(spec: &MissingRateSpec<'_>) -> Result<Vec<MissingRate>> {
-    let mut entries = files::read_split(spec.dir, spec.split)?;
-    entries.dedup_by(|a, b| (&a.scene, &a.room) == (&b.scene, &b.room));
-    if let Some(limit) = spec.limit {
-        entries.truncate(limit);
-    }
+    let entries = samples::entries(spec.dir, spec.split, samples::Per::Source, spec.limit)?;
     let mut rates: Vec<MissingRate> = spec
         .distances
         .iter()
@@ -66,6 +63,7 @@ pub fn measure(spec: &MissingRateSpec<'_>) -> Result<Vec<MissingRate>> {
             count: 0,
         })
         .collect();
+    let margins = Clearance::new(CLEARANCE, 0.0, 0.0)?;
     let bar = crate::progress::bar(entries.len(), "sources", "missing rate");
     for (n, entry) in entries.iter().enumerate() {
         let source = entry.source();
@@ -86,10 +84,7 @@ pub fn measure(spec: &MissingRateSpec<'_>) -> Result<Vec<MissingRate>> {
                     break;
                 }
                 let t = random_direction(&mut rng) * rate.distance;
-                let clear = [DVec3::ZERO, DVec3::X, -DVec3::X, DVec3::Y, -DVec3::Y]
-                    .iter()
-                    .all(|&o| room.contains(t + o * CLEARANCE));
-                if !clear {
+                if !room.is_clear(t, margins) {
                     continue;
                 }
                 found += 1;

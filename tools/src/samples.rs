@@ -17,7 +17,7 @@ use std::path::Path;
 use anyhow::{Result, bail, ensure};
 use pnvs_core::splat::{SEEN_TOLERANCE, seen_by_source};
 use pnvs_core::{DVec2, DVec3, FeatureMap, FeatureMapRef, downsample_area, downsample_depth};
-use pnvs_formats::dataset::Axes;
+use pnvs_formats::dataset::{Axes, SplitEntry};
 
 use crate::{files, image_io};
 
@@ -141,6 +141,33 @@ pub struct BadSample {
     pub name: String,
     /// Why.
     pub error: anyhow::Error,
+}
+
+/// Which entries of a split to go through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Per {
+    /// Every target (what view synthesis is scored on).
+    Target,
+    /// One entry per source, its first target in the split (what depth and layout are scored
+    /// on: they do not depend on the target).
+    Source,
+}
+
+/// The entries of `split` in `dir` that an evaluation goes through, in split order: every
+/// target or one per source, at most `limit`. The one way `eval`, `eval-structure` and
+/// `missing-rate` walk a split.
+///
+/// # Errors
+/// When the split file cannot be read.
+pub fn entries(dir: &Path, split: &str, per: Per, limit: Option<usize>) -> Result<Vec<SplitEntry>> {
+    let mut entries = files::read_split(dir, split)?;
+    if per == Per::Source {
+        entries.dedup_by(|a, b| (&a.scene, &a.room) == (&b.scene, &b.room));
+    }
+    if let Some(limit) = limit {
+        entries.truncate(limit);
+    }
+    Ok(entries)
 }
 
 /// Reads one sample.

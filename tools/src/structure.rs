@@ -10,7 +10,7 @@ use anyhow::{Context, Result};
 use pnvs_core::{CameraHeight, CornerOptions, Room, layout_metrics};
 use pnvs_pipeline::Models;
 
-use crate::{files, samples};
+use crate::samples;
 
 /// Depth and layout quality of one source view.
 #[derive(Clone, Debug)]
@@ -47,21 +47,17 @@ pub fn structure_scores(
     factor: usize,
     limit: Option<usize>,
 ) -> Result<Vec<StructureScore>> {
-    let mut sources = files::read_split(dir, split)?;
-    sources.dedup_by(|a, b| (&a.scene, &a.room) == (&b.scene, &b.room));
-    if let Some(limit) = limit {
-        sources.truncate(limit);
-    }
+    let sources = samples::entries(dir, split, samples::Per::Source, limit)?;
     let mut out = Vec::new();
     let bar = crate::progress::bar(sources.len(), "sources", dir.display().to_string());
     for entry in &sources {
         let source = &entry.source();
         let mut sample = samples::read_sample(dir, source, entry.index)?;
         sample.downsample(factor)?;
-        let image = models.fit_image(&sample.source)?;
-        let encoded = models.encode(&image)?;
         let height = CameraHeight::new(sample.camera_height())?;
-        let grid = image.grid()?;
+        let estimate = models.estimate(&sample.source, height)?;
+        let encoded = &estimate.encoded;
+        let grid = encoded.image.grid()?;
         let truth = Room::from_corners(
             grid,
             &sample.source_layout,
@@ -69,24 +65,16 @@ pub fn structure_scores(
             CornerOptions::default(),
         )
         .with_context(|| format!("{source}: the true layout is not a room"))?;
-        let fit = pnvs_core::fit_layout(
-            encoded.boundary.view(),
-            encoded.corner.view(),
-            height,
-            pnvs_core::FitOptions::default(),
-        );
-        let fitted_room = fit.as_ref().ok().map(|f| &f.room);
+        let fit = &estimate.fitted;
+        let fitted_room = estimate.room();
         let gt = &sample.source_depth;
-        let depth = models.estimate_depth(&encoded, fitted_room)?;
-        let (abs_rel, rmse) = depth_errors(depth.as_slice(), gt);
-        let (abs_rel_true_layout, _) = depth_errors(
-            models.estimate_depth(&encoded, Some(&truth))?.as_slice(),
-            gt,
-        );
+        let (abs_rel, rmse) = depth_errors(estimate.depth.as_slice(), gt);
+        let (abs_rel_true_layout, _) =
+            depth_errors(models.estimate_depth(encoded, Some(&truth))?.as_slice(), gt);
         let (prior_abs_rel, _) = depth_errors(models.layout_depth(fitted_room)?.as_slice(), gt);
         let (true_prior_abs_rel, _) =
             depth_errors(models.layout_depth(Some(&truth))?.as_slice(), gt);
-        let (corner_error, iou_3d, cuboid_fallback) = match &fit {
+        let (corner_error, iou_3d, cuboid_fallback) = match fit {
             Ok(fit) => {
                 let mut errors = layout_metrics::corner_errors(&truth, &fit.room, grid)?;
                 errors.sort_by(f64::total_cmp);
@@ -147,15 +135,8 @@ pub fn reference_scores(
 ) -> Result<ReferenceScore> {
     let truth_full = Room::from_corners(image.grid()?, points, height, CornerOptions::default())
         .context("the reference layout is not a room around the camera")?;
-    let network = models.fit_image(image)?;
-    let encoded = models.encode(&network)?;
-    let fit = pnvs_core::fit_layout(
-        encoded.boundary.view(),
-        encoded.corner.view(),
-        height,
-        pnvs_core::FitOptions::default(),
-    );
-    let fitted = fit.as_ref().ok().map(|f| &f.room);
+    let estimate = models.estimate(image, height)?;
+    let fitted = estimate.room();
     let (corner_error, iou_3d) = match fitted {
         Some(room) => {
             let mut errors = layout_metrics::corner_errors(&truth_full, room, image.grid()?)?;
@@ -175,8 +156,10 @@ pub fn reference_scores(
     Ok(ReferenceScore {
         corner_error,
         iou_3d,
-        depth_abs_rel: score(&models.estimate_depth(&encoded, fitted)?),
-        depth_abs_rel_reference: score(&models.estimate_depth(&encoded, Some(&truth_full))?),
+        depth_abs_rel: score(&estimate.depth),
+        depth_abs_rel_reference: score(
+            &models.estimate_depth(&estimate.encoded, Some(&truth_full))?,
+        ),
         prior_abs_rel: score(&models.layout_depth(fitted)?),
     })
 }

@@ -43,7 +43,7 @@ impl Default for WarpSettings {
             upsample: true,
             splat: SplatOptions::default(),
             sigma: Sigma::default(),
-            hole_threshold: 0.01,
+            hole_threshold: pnvs_core::splat::HOLE_WEIGHT,
         }
     }
 }
@@ -89,12 +89,11 @@ pub fn warp(input: WarpInput<'_>, settings: &WarpSettings) -> Result<WarpOutput>
     .context("the layout does not describe a room around the camera")?;
     let moved = pnvs_pipeline::pipeline::move_in(&room, input.translation)?;
 
-    let mut layout_depth;
+    let layout_depth;
     let depth = match input.depth {
         Some(d) => d,
         None => {
-            layout_depth = FeatureMap::zeros(1, image.height(), image.width())?;
-            room.layout_depth(layout_depth.view_mut())?;
+            layout_depth = pnvs_pipeline::pipeline::prior_depth(Some(&room), image.height())?;
             layout_depth.as_slice()
         }
     };

@@ -12,12 +12,26 @@ use std::rc::Rc;
 use pnvs_core::{CameraHeight, Clearance, DVec2, DVec3, Equirect, FeatureMap, Limits, Room};
 use wasm_bindgen::prelude::*;
 
+use pnvs_pipeline::scene::panorama_from_bytes;
 use pnvs_pipeline::{ModelInfo, Models, PipelineError, Scene, SceneLayout};
 
-/// Widest panorama [`Pipeline::open`] takes: the output is at most 2048 wide, so anything wider
-/// only costs memory (a 16384 × 8192 panorama would need 1.6 GB as floats); the page downscales
-/// larger ones when it decodes them.
-pub const MAX_OPEN_WIDTH: u32 = 8192;
+/// Widest panorama [`Pipeline::open`] takes: the output is at most 2048 wide and its splat source
+/// twice that, so anything wider only costs memory (a 16384 × 8192 panorama would need 1.6 GB as
+/// floats); the page downscales wider ones to this when it decodes them ([`max_open_width`]).
+pub const MAX_OPEN_WIDTH: u32 = 4096;
+
+/// [`MAX_OPEN_WIDTH`], for the page's decoder.
+#[wasm_bindgen(js_name = maxOpenWidth)]
+pub fn max_open_width() -> u32 {
+    MAX_OPEN_WIDTH
+}
+
+/// The most pixels a panorama file may claim ([`Limits::DEFAULT`]): the page refuses larger
+/// files from their header, before decoding them.
+#[wasm_bindgen(js_name = maxPixels)]
+pub fn max_pixels() -> f64 {
+    Limits::DEFAULT.image_pixels as f64
+}
 
 fn js(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
@@ -105,22 +119,7 @@ impl Pipeline {
                 "a {width}×{height} panorama: downscale it to at most {MAX_OPEN_WIDTH} wide first"
             )));
         }
-        let (w, h) = (width as usize, height as usize);
-        if rgba.len() != 4 * w * h {
-            return Err(js(format!(
-                "{} bytes of pixels for a {width}×{height} RGBA image (need {})",
-                rgba.len(),
-                4 * w * h
-            )));
-        }
-        let mut image = FeatureMap::zeros(3, h, w).map_err(js)?;
-        let plane = w * h;
-        let data = image.as_mut_slice();
-        for (k, px) in rgba.chunks_exact(4).enumerate() {
-            for c in 0..3 {
-                data[c * plane + k] = f32::from(px[c]) / 255.0;
-            }
-        }
+        let image = panorama_from_bytes(rgba, 4, width as usize, height as usize).map_err(js)?;
         let height =
             CameraHeight::new(camera_height).map_err(|e| js(format!("camera height: {e}")))?;
         let points = match &layout {

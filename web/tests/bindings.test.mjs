@@ -37,7 +37,7 @@ test('the networks and their description are checked', () => {
 test('panoramas that are not 2:1, too large or the wrong length are refused', () => {
   throwsWith(() => pipeline.open(new Uint8Array(300 * 100 * 4), 300, 100, undefined, 1.6), /300×100.*twice as wide/);
   throwsWith(() => pipeline.open(new Uint8Array(16), 20000, 10000, undefined, 1.6), /image|pixels|limit/i);
-  throwsWith(() => pipeline.open(new Uint8Array(16), 10000, 5000, undefined, 1.6), /downscale it to at most 8192 wide/);
+  throwsWith(() => pipeline.open(new Uint8Array(16), 10000, 5000, undefined, 1.6), /downscale it to at most 4096 wide/);
   throwsWith(() => pipeline.open(new Uint8Array(10), 64, 32, undefined, 1.6), /10 bytes of pixels for a 64×32/);
   throwsWith(() => pipeline.open(new Uint8Array(64 * 32 * 4), 64, 32, undefined, -1), /camera height/);
 });

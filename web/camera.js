@@ -1,0 +1,104 @@
+// The camera: the floor plan (where the camera may stand is the core's rule, through the
+// bindings), the x/y/z fields, the height slider, and the preview and learned view each position
+// asks for.
+
+import { cameraClear, cameraClearance } from './pkg/pnvs_wasm.js';
+import { FloorPlan } from './floorplan.js';
+import { $, call, setProgress, showError, state, superseded } from './state.js';
+import { drawSource } from './editor.js';
+import { drawResult, showLook } from './views.js';
+
+export const plan = new FloorPlan($('plan'), (t, final) => onMove(t, final), cameraClear);
+
+/** Shows the room of `info` (what the worker says of the open panorama). */
+export function showRoom(info) {
+  state.info = info;
+  plan.setRoom(info.plan, info.floorZ, info.ceilingZ);
+  const slider = $('height-slider');
+  const [, floorMargin, ceilingMargin] = cameraClearance();
+  slider.min = (info.floorZ + floorMargin).toFixed(2);
+  slider.max = (info.ceilingZ - ceilingMargin).toFixed(2);
+  const source = $('source');
+  source.width = info.width;
+  source.height = info.height;
+  drawSource();
+}
+
+export const fields = ['tx', 'ty', 'tz'].map($);
+// The fields always show the camera, except the one a person is typing in (until it changes).
+function onMove(t, final) {
+  state.t = t;
+  fields.forEach((f, i) => { if (!f.dataset.editing) f.value = t[i].toFixed(2); });
+  if (document.activeElement !== $('height-slider')) $('height-slider').value = String(t[2]);
+  if (!state.info) return;
+  requestPreview(t);
+  clearTimeout(state.viewTimer);
+  state.viewGeneration++;
+  if (final) state.viewTimer = setTimeout(() => requestView(t), 150);
+}
+fields.forEach((f) => f.addEventListener('input', () => { f.dataset.editing = '1'; }));
+fields.forEach((f) => f.addEventListener('blur', () => {
+  delete f.dataset.editing;
+  f.value = state.t[fields.indexOf(f)].toFixed(2);
+}));
+fields.forEach((f, i) => f.addEventListener('change', () => {
+  delete f.dataset.editing;
+  // Only the coordinate typed changes: the others are the camera's, whatever their fields hold.
+  const wanted = plan.t.slice();
+  wanted[i] = Number(f.value);
+  if (!wanted.every(Number.isFinite)) { showError('x, y and z must be numbers (metres).'); f.value = state.t[i].toFixed(2); return; }
+  if (!plan.allowed(wanted)) {
+    showError(`(${wanted.map((v) => +v.toFixed(3)).join(', ')}) m is outside the room or too close to a wall, the floor or the ceiling; the camera stays inside.`);
+  }
+  plan.move(plan.allowed(wanted) ? wanted : plan.clamp(wanted), true);
+}));
+$('height-slider').addEventListener('input', (e) => plan.move([plan.t[0], plan.t[1], Number(e.target.value)], false));
+$('height-slider').addEventListener('change', (e) => plan.move([plan.t[0], plan.t[1], Number(e.target.value)], true));
+
+async function requestPreview(t) {
+  if (state.previewBusy) { state.previewWanted = t; return; }
+  state.previewBusy = true;
+  try {
+    const frame = await call('preview', { t });
+    state.timings.preview.push(frame.ms);
+    state.preview = frame;
+    if (state.shown !== 'view' || state.view?.t !== t) {
+      state.shown = 'preview';
+      drawResult();
+      $('view-label').textContent = `geometry preview ${frame.width}×${frame.height}, ${frame.ms.toFixed(0)} ms — the learned view follows when the camera stops`;
+    }
+  } catch (e) {
+    if (!superseded(e)) showError(e.message);
+  } finally {
+    state.previewBusy = false;
+    const wanted = state.previewWanted;
+    state.previewWanted = null;
+    if (wanted) requestPreview(wanted);
+  }
+}
+
+async function requestView(t) {
+  const generation = state.viewGeneration;
+  document.body.dataset.view = 'pending';
+  setProgress(0.5, 'Synthesizing the learned view…', { busy: true });
+  try {
+    const frame = await call('view', { t });
+    state.timings.view.push(frame.ms);
+    if (generation !== state.viewGeneration) return; // the camera moved on
+    frame.t = t;
+    state.view = frame;
+    state.shown = 'view';
+    drawResult();
+    $('download').disabled = false;
+    $('view-label').textContent = `learned view ${frame.width}×${frame.height} at (${t.map((v) => +v.toFixed(3)).join(', ')}) m, ${frame.ms.toFixed(0)} ms`;
+    document.body.dataset.view = 'learned';
+    showLook();
+  } catch (e) {
+    if (superseded(e)) return;
+    showError(e.message);
+    document.body.dataset.view = 'failed';
+  } finally {
+    setProgress(1, 'Ready', { done: true });
+  }
+}
+

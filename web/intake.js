@@ -1,0 +1,161 @@
+// Opening panoramas: the drop zone and the file picker (also from the keyboard), the examples,
+// and reopening the open one with another layout or camera height.
+
+import { inspectImage } from './imagesize.js';
+import { maxPixels } from './pkg/pnvs_wasm.js';
+import { $, bindings, busy, call, setProgress, showError, state, superseded } from './state.js';
+import { fields, plan, showRoom } from './camera.js';
+import { baseName, download, showLook } from './views.js';
+
+export async function openPanorama(bytes, layoutBytes, name, cameraHeight) {
+  try {
+    await bindings;
+    inspectImage(bytes, { maxPixels: maxPixels() }); // refuse at once what the worker would refuse
+  } catch (e) {
+    showError(`${name}: ${e.message}`);
+    return;
+  }
+  const generation = ++state.generation;
+  // Nothing asked for the panorama shown so far may land after this one: the pending learned
+  // view and the queued preview go.
+  clearTimeout(state.viewTimer);
+  state.previewWanted = null;
+  busy(true);
+  const previousLabel = $('progress').querySelector('.label').textContent;
+  try {
+    const info = await call('open', {
+      bytes: bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength),
+      layout: layoutBytes,
+      cameraHeight,
+      generation,
+    });
+    await bindings;
+    if (generation < state.shownGeneration) return;
+    state.shownGeneration = generation;
+    state.timings.encoder.push(info.ms);
+    state.name = name;
+    state.layoutBytes = layoutBytes;
+    if (state.sourceBitmap) state.sourceBitmap.close();
+    state.sourceBitmap = await createImageBitmap(new Blob([bytes]), { colorSpaceConversion: 'none' });
+    showRoom(info);
+    const notes = [];
+    if (info.downscaled) notes.push(`downscaled from ${info.originalWidth}×${info.originalHeight} to ${info.width * 2}×${info.height * 2} for processing`);
+    notes.push(info.estimated ? 'layout estimated by the networks' : 'layout from the file');
+    $('source-info').textContent = `${name}: ${info.originalWidth}×${info.originalHeight}, output ${info.width}×${info.height}; ${notes.join('; ')}. Encoded in ${info.ms.toFixed(0)} ms. Drag a corner to correct the layout.`;
+    setProgress(1, 'Ready', { done: true });
+    for (const id of ['tx', 'ty', 'tz', 'height-slider', 'download-layout', 'estimate']) $(id).disabled = false;
+    state.t = [0, 0, 0];
+    plan.t = [0, 0, 0];
+    for (const f of fields) delete f.dataset.editing;
+    plan.move([0, 0.5, 0], true);
+    showLook();
+  } catch (e) {
+    if (superseded(e)) return;
+    showError(`${name}: ${e.message}`);
+    setProgress(1, previousLabel, { done: true });
+  } finally {
+    if (generation === state.generation) busy(false);
+  }
+}
+async function readFiles(files) {
+  const list = [...files];
+  const bytesOf = async (f) => new Uint8Array(await f.arrayBuffer());
+  const isLayout = (f) => /\.(txt|json)$/i.test(f.name);
+  const images = list.filter((f) => !isLayout(f));
+  const layouts = list.filter(isLayout);
+  if (images.length !== 1) {
+    showError(images.length ? 'Drop one panorama at a time (with at most one layout file).' : 'A layout file needs its panorama: drop both together.');
+    return;
+  }
+  const layout = layouts.length ? await bytesOf(layouts[0]) : null;
+  await openPanorama(await bytesOf(images[0]), layout, images[0].name, Number($('camera-height').value));
+}
+
+const drop = $('drop');
+drop.addEventListener('dragover', (e) => { e.preventDefault(); drop.classList.add('over'); });
+drop.addEventListener('dragleave', () => drop.classList.remove('over'));
+drop.addEventListener('drop', (e) => {
+  e.preventDefault();
+  drop.classList.remove('over');
+  readFiles(e.dataTransfer.files);
+});
+$('files').addEventListener('change', (e) => { readFiles(e.target.files); e.target.value = ''; });
+// From the keyboard: Enter or Space on the drop zone opens the file picker (the picker itself is
+// reachable with Tab too).
+drop.addEventListener('keydown', (e) => {
+  if (e.target !== drop || (e.key !== 'Enter' && e.key !== ' ')) return;
+  e.preventDefault();
+  if (!$('files').disabled) $('files').click();
+});
+
+// The examples are fetched once, right after the networks, so they open offline too.
+const fetched = new Map();
+export function fetchBytes(url) {
+  if (!fetched.has(url)) {
+    const bytes = fetch(url).then(async (response) => {
+      if (!response.ok) throw new Error(`cannot load ${url}: HTTP ${response.status}`);
+      return new Uint8Array(await response.arrayBuffer());
+    });
+    bytes.catch(() => fetched.delete(url));
+    fetched.set(url, bytes);
+  }
+  return fetched.get(url).then((b) => b.slice());
+}
+
+export let examples = [];
+export async function loadExamples() {
+  examples = await (await fetch('examples/examples.json')).json();
+  for (const ex of examples) {
+    const button = document.createElement('button');
+    button.type = 'button';
+    button.textContent = ex.name;
+    button.dataset.example = ex.id;
+    button.disabled = true;
+    button.onclick = async () => {
+      try {
+        const [image, layout] = await Promise.all([fetchBytes(ex.image), ex.layout ? fetchBytes(ex.layout) : null]);
+        $('camera-height').value = String(ex.cameraHeight);
+        $('credit').textContent = `Example: ${ex.credit}.`;
+        await openPanorama(image, layout, ex.name, ex.cameraHeight);
+      } catch (e) {
+        showError(`${ex.name}: ${e.message}`);
+      }
+    };
+    $('examples').append(button);
+  }
+}
+
+async function reopen(layoutBytes) {
+  const generation = ++state.generation;
+  clearTimeout(state.viewTimer);
+  busy(true);
+  try {
+    const info = await call('reopen', { layout: layoutBytes, cameraHeight: Number($('camera-height').value), generation });
+    if (generation < state.shownGeneration) return;
+    state.shownGeneration = generation;
+    state.layoutBytes = layoutBytes;
+    showRoom(info);
+    plan.move(plan.t, true);
+  } catch (e) {
+    if (!superseded(e)) showError(e.message);
+  } finally {
+    if (generation === state.generation) busy(false);
+  }
+}
+
+$('camera-height').addEventListener('change', async () => {
+  if (!state.info) return;
+  // Keep the layout the page shows (a file or the user's corrections) at the new scale.
+  const layout = state.info.estimated ? null : new TextEncoder().encode(await call('layoutJson'));
+  reopen(layout);
+});
+$('estimate').addEventListener('click', () => reopen(null));
+$('download-layout').addEventListener('click', async () => {
+  try {
+    const json = await call('layoutJson');
+    download(new Blob([json], { type: 'application/json' }), `${baseName()}.layout.json`);
+  } catch (e) {
+    if (!superseded(e)) showError(e.message);
+  }
+});
+
