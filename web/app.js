@@ -21,7 +21,9 @@ async function start() {
     $('files').disabled = false;
     $('camera-height').disabled = false;
     document.querySelectorAll('[data-example]').forEach((b) => { b.disabled = false; });
-    for (const ex of examples) for (const url of [ex.image, ex.layout]) if (url) fetchBytes(url).catch(() => {});
+    // The examples' files, so they open offline too; `examplesFetched` says when they are in.
+    const files = examples.flatMap((ex) => [ex.image, ex.layout]).filter(Boolean);
+    Promise.allSettled(files.map((url) => fetchBytes(url))).then(() => { state.examplesFetched = true; });
   } catch (e) {
     showError(`The page cannot start: ${e.message}`);
     setProgress(0, 'Failed to start');

@@ -98,6 +98,7 @@ export const state = {
   generation: 0, // the newest chosen
   shownGeneration: 0, // the one state.info describes
   inFlight: 0, // requests the worker has not answered yet
+  examplesFetched: false, // the example files are cached (they open offline)
   timings: { encoder: [], depth: [], preview: [], view: [] },
 };
 window.pnvs = state; // for the page's tests and benchmark

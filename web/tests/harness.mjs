@@ -47,7 +47,15 @@ export async function launch(url) {
     executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
     args: CHROMIUM_ARGS,
   });
-  const context = await browser.newContext({ viewport: { width: 1400, height: 1800 }, acceptDownloads: true });
+  return { browser, ...(await openPage(browser, url)) };
+}
+
+/**
+ * A page of its own (a fresh browser context: no cache, no state from other tests) at `url`,
+ * recording console errors and requests.
+ */
+export async function openPage(browser, url, viewport = { width: 1400, height: 1800 }) {
+  const context = await browser.newContext({ viewport, acceptDownloads: true });
   const page = await context.newPage();
   const consoleErrors = [];
   const requests = [];
@@ -55,7 +63,7 @@ export async function launch(url) {
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
   context.on('request', (r) => requests.push(r.url()));
   await page.goto(url);
-  return { browser, page, consoleErrors, requests };
+  return { context, page, consoleErrors, requests };
 }
 
 /** Waits until the page's models are loaded. */

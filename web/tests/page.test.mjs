@@ -1,7 +1,9 @@
 // The page in headless Chromium (WebGL through swiftshader): models load, the real bedroom's
 // learned view equals the native pipeline's, the camera and the layout can be dragged, bad files
 // are refused with a message and the page goes on working; no console error and no request
-// beyond the page's origin. Screenshots of each step go to out/web-test/.
+// beyond the page's origin, on every page. Each test opens a page of its own (a fresh browser
+// context) and sets up what it needs, so it passes alone as well as after the others.
+// Screenshots of each step go to out/web-test/.
 //
 // Needs the built page (scripts/web.sh --build-only) and the release CLI (PNVS_BIN, default
 // $CARGO_TARGET_DIR/release/pnvs).
@@ -12,7 +14,7 @@ import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { ROOT, serve, launch, waitReady, waitView } from './harness.mjs';
+import { ROOT, serve, launch, openPage, waitReady, waitView } from './harness.mjs';
 
 const ARTIFACTS = path.join(ROOT, 'out/web-test');
 const TARGET = process.env.CARGO_TARGET_DIR ?? path.join(os.homedir(), '.cache/pnvs/target');
@@ -22,9 +24,28 @@ const BEDROOM_LAYOUT = path.join(ROOT, 'tests/fixtures/bedroom.layout.json');
 const NATIVE = path.join(ARTIFACTS, 'native_bedroom_0_0.5_0.png');
 
 let server;
-let session;
-const shot = (name) => session.page.screenshot({ path: path.join(ARTIFACTS, `${name}.png`), fullPage: true });
-const errorCount = () => session.page.locator('#errors li').count();
+let browser;
+const shot = (page, name) => page.screenshot({ path: path.join(ARTIFACTS, `${name}.png`), fullPage: true });
+const errorCount = (page) => page.locator('#errors li').count();
+
+/**
+ * A fresh page with the networks loaded and, if given, an example open with its learned view;
+ * after `body` it checks that the page logged no console error and asked nothing beyond its own
+ * origin, and closes it.
+ */
+async function withPage({ example, query = '', viewport } = {}, body) {
+  const session = await openPage(browser, `${server.url}${query}`, viewport);
+  try {
+    await waitReady(session.page);
+    if (example) await waitView(session.page, () => session.page.click(`[data-example="${example}"]`));
+    await body(session.page);
+    assert.deepEqual(session.consoleErrors, []);
+    const foreign = session.requests.filter((u) => !u.startsWith(server.url) && !u.startsWith('blob:') && !u.startsWith('data:'));
+    assert.deepEqual(foreign, []);
+  } finally {
+    await session.context.close();
+  }
+}
 
 before(async () => {
   fs.mkdirSync(ARTIFACTS, { recursive: true });
@@ -32,24 +53,21 @@ before(async () => {
   execFileSync(PNVS, ['synthesize', '--image', BEDROOM, '--layout', BEDROOM_LAYOUT,
     '--translation', '0,0.5,0', '--full-resolution', '-o', NATIVE], { stdio: 'inherit' });
   server = await serve({ '/__native.png': NATIVE });
-  session = await launch(server.url);
+  ({ browser } = await launch('about:blank'));
 });
 
 after(async () => {
-  await session?.browser.close();
+  await browser?.close();
   server?.close();
 });
 
-test('the networks load and the progress bar reaches 100 %', async () => {
-  await waitReady(session.page);
-  assert.equal(await session.page.getAttribute('#progress', 'aria-valuenow'), '100');
-  await shot('1-ready');
-});
+test('the networks load and the progress bar reaches 100 %', () => withPage({}, async (page) => {
+  assert.equal(await page.getAttribute('#progress', 'aria-valuenow'), '100');
+  await shot(page, '1-ready');
+}));
 
-test('the real bedroom: the learned view equals the native pipeline (PSNR ≥ 40 dB)', async () => {
-  const { page } = session;
-  await waitView(page, () => page.click('[data-example="bedroom"]'));
-  await shot('2-bedroom');
+test('the real bedroom: the learned view equals the native pipeline (PSNR ≥ 40 dB)', () => withPage({ example: 'bedroom' }, async (page) => {
+  await shot(page, '2-bedroom');
   const result = await page.evaluate(async () => {
     const t = window.pnvs.view.t;
     const canvas = document.getElementById('result');
@@ -83,7 +101,7 @@ test('the real bedroom: the learned view equals the native pipeline (PSNR ≥ 40
   assert.deepEqual(result.size, [1024, 512, 1024, 512]);
   assert.ok(result.mean > 20 && result.spread > 10, `the view is not blank (mean ${result.mean}, spread ${result.spread})`);
   assert.ok(result.psnr >= 40, `PSNR ${result.psnr} dB`);
-});
+}));
 
 async function resultHash(page) {
   return page.evaluate(() => {
@@ -95,8 +113,7 @@ async function resultHash(page) {
   });
 }
 
-test('dragging the camera on the floor plan changes the preview, then the learned view', async () => {
-  const { page } = session;
+test('dragging the camera on the floor plan changes the preview, then the learned view', () => withPage({ example: 'bedroom' }, async (page) => {
   const before = await resultHash(page);
   const previews = await page.evaluate(() => window.pnvs.timings.preview.length);
   const [from, to] = await page.evaluate(() => {
@@ -116,17 +133,16 @@ test('dragging the camera on the floor plan changes the preview, then the learne
       await page.waitForTimeout(60);
     }
     await page.waitForFunction((n) => window.pnvs.timings.preview.length > n, previews);
-    await shot('3-dragging');
+    await shot(page, '3-dragging');
     await page.mouse.up();
   });
   const t = await page.evaluate(() => window.pnvs.t);
   assert.ok(Math.abs(t[0] - 0.4) < 0.05 && Math.abs(t[1] - 0.8) < 0.05, `camera at ${t}`);
   assert.notEqual(await resultHash(page), before);
-  await shot('4-moved');
-});
+  await shot(page, '4-moved');
+}));
 
-test('dragging a layout corner changes the room and the view follows', async () => {
-  const { page } = session;
+test('dragging a layout corner changes the room and the view follows', () => withPage({ example: 'bedroom' }, async (page) => {
   const info = await page.evaluate(() => window.pnvs.info);
   const views = await page.evaluate(() => window.pnvs.timings.view.length);
   const [x, y, scale] = await page.evaluate(() => {
@@ -149,9 +165,9 @@ test('dragging a layout corner changes the room and the view follows', async () 
   const depthRuns = await page.evaluate(() => window.pnvs.timings.depth.length);
   assert.ok(depthRuns >= 1, 'the depth was re-estimated');
   assert.match(await page.textContent('#source-info'), /depth network re-ran over the new room in \d+ ms/);
-  assert.equal(await errorCount(), 0);
-  await shot('5-corner');
-});
+  assert.equal(await errorCount(page), 0);
+  await shot(page, '5-corner');
+}));
 
 function pngHeader(width, height) {
   const ihdr = Buffer.alloc(25);
@@ -164,8 +180,7 @@ function pngHeader(width, height) {
   return Buffer.concat([Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]), ihdr, iend]);
 }
 
-test('bad files get a message each and the page still works', async () => {
-  const { page } = session;
+test('bad files get a message each and the page still works', () => withPage({ example: 'bedroom' }, async (page) => {
   const made = await page.evaluate(async () => {
     const c = new OffscreenCanvas(300, 100);
     const g = c.getContext('2d');
@@ -185,16 +200,16 @@ test('bad files get a message each and the page still works', async () => {
     ['huge.png', 'image/png', pngHeader(20000, 10000), /20000×10000.*up to 16384×8192/],
   ];
   for (const [name, mimeType, buffer, expected] of cases) {
-    const before = await errorCount();
+    const before = await errorCount(page);
     await page.setInputFiles('#files', { name, mimeType, buffer });
     await page.waitForFunction((n) => document.querySelectorAll('#errors li').length > n, before);
     const message = await page.locator('#errors li').last().textContent();
     assert.match(message, expected, `${name}: ${message}`);
     assert.ok(message.startsWith(name), message);
-    await shot(`6-refused-${name.replace('.', '-')}`);
+    await shot(page, `6-refused-${name.replace('.', '-')}`);
   }
   // A move out of the room typed into the fields is refused with a message, the camera stays in.
-  const before = await errorCount();
+  const before = await errorCount(page);
   await page.fill('#tx', '25');
   await page.press('#tx', 'Enter');
   await page.waitForFunction((n) => document.querySelectorAll('#errors li').length > n, before);
@@ -203,11 +218,10 @@ test('bad files get a message each and the page still works', async () => {
   // Still working: a synthetic room opens and its view appears.
   await waitView(page, () => page.click('[data-example="synthetic-1"]'));
   assert.equal(await page.evaluate(() => window.pnvs.name), 'Synthetic room 1');
-  await shot('7-still-working');
-});
+  await shot(page, '7-still-working');
+}));
 
-test('the 360° viewer shows the result and the source', async () => {
-  const { page } = session;
+test('the 360° viewer shows the result and the source', () => withPage({ example: 'bedroom' }, async (page) => {
   const status = await page.textContent('#viewer-status');
   assert.match(status, /^\d+×\d+/);
   await page.check('input[name="look"][value="source"]');
@@ -225,11 +239,11 @@ test('the 360° viewer shows the result and the source', async () => {
     return spread / (d.length / 4);
   });
   assert.ok(lit > 5, `the viewer is not blank (${lit})`);
-  await shot('8-viewer');
-});
+  await shot(page, '8-viewer');
+}));
 
-test('once loaded, the page works offline: the examples open without the network', async () => {
-  const { page } = session;
+test('once loaded, the page works offline: the examples open without the network', () => withPage({}, async (page) => {
+  await page.waitForFunction(() => window.pnvs.examplesFetched, null, { timeout: 120000 });
   await page.context().setOffline(true);
   try {
     await waitView(page, () => page.click('[data-example="synthetic-2"]'));
@@ -237,26 +251,11 @@ test('once loaded, the page works offline: the examples open without the network
   } finally {
     await page.context().setOffline(false);
   }
-});
+}));
 
-test('no console error and no request beyond the page origin', () => {
-  assert.deepEqual(session.consoleErrors, []);
-  const foreign = session.requests.filter((u) => !u.startsWith(server.url) && !u.startsWith('blob:') && !u.startsWith('data:'));
-  assert.deepEqual(foreign, []);
-});
 
-test('panoramas wider than the GPU texture limit are split into tiles', async () => {
-  const { browser } = session;
-  const page = await browser.newPage({ viewport: { width: 1200, height: 1400 } });
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto(`${server.url}?maxTexture=256`);
-  await waitReady(page);
-  await waitView(page, () => page.click('[data-example="bedroom"]'));
+test('panoramas wider than the GPU texture limit are split into tiles', () => withPage({ query: '?maxTexture=256', viewport: { width: 1200, height: 1400 }, example: 'bedroom' }, async (page) => {
   const status = await page.textContent('#viewer-status');
   assert.match(status, /1024×512 shown as 4×2 textures/);
   await page.screenshot({ path: path.join(ARTIFACTS, '9-tiled-viewer.png'), fullPage: true });
-  assert.deepEqual(errors, []);
-  await page.close();
-});
+}));

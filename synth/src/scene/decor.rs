@@ -143,7 +143,6 @@ impl Scene {
         self.materials.push(material::leaves(rng));
         let metal = self.materials.len();
         self.materials.push(material::furniture(rng, palette));
-        let n = self.polygon.len();
         let v = DVec3::new;
         for _ in 0..rng.below(4) {
             for _attempt in 0..12 {
@@ -171,14 +170,9 @@ impl Scene {
                     ]
                 };
                 let size = piece.iter().fold(DVec2::ZERO, |m, b| m.max(b.1.truncate()));
-                let k = rng.below(n);
-                let (a, b) = self.wall_ends(k);
-                let len = (b - a).length();
-                if len < size.x + 0.1 {
+                let Some((a, along, inward, len)) = self.random_wall(rng, size.x + 0.1) else {
                     continue;
-                }
-                let along = (b - a) / len;
-                let inward = DVec2::new(-along.y, along.x);
+                };
                 // Corners first: plants and lamps stand there.
                 let s = if rng.chance(0.6) {
                     [0.05, len - size.x - 0.05][rng.below(2)]

@@ -222,7 +222,6 @@ impl Scene {
         let cushions = self.materials.len();
         self.materials.push(material::cloth(rng, palette));
         let first = self.boxes.len();
-        let n = self.polygon.len();
         let against_wall = 2 + rng.below(5);
         for _ in 0..against_wall {
             for _attempt in 0..12 {
@@ -233,14 +232,9 @@ impl Scene {
                     3 | 4 => shelves(rng, wood),
                     _ => table(rng, wood),
                 };
-                let k = rng.below(n);
-                let (a, b) = self.wall_ends(k);
-                let len = (b - a).length();
-                if len < size.x + 0.1 {
+                let Some((a, along, inward, len)) = self.random_wall(rng, size.x + 0.1) else {
                     continue;
-                }
-                let along = (b - a) / len;
-                let inward = DVec2::new(-along.y, along.x);
+                };
                 let origin = a + along * rng.range(0.05, len - size.x - 0.05) + inward * 0.01;
                 if self.place(&piece, origin, along, inward) {
                     break;

@@ -96,6 +96,22 @@ pub(super) fn manhattan_polygon(rng: &mut Rng, w: f64, d: f64) -> (Vec<DVec2>, S
 }
 
 impl Scene {
+    /// A wall drawn at random, if it is at least `length` long: its start, the unit direction
+    /// along it, the inward normal, and its length.
+    pub(super) fn random_wall(
+        &self,
+        rng: &mut Rng,
+        length: f64,
+    ) -> Option<(DVec2, DVec2, DVec2, f64)> {
+        let (a, b) = self.wall_ends(rng.below(self.polygon.len()));
+        let len = (b - a).length();
+        if len < length {
+            return None;
+        }
+        let along = (b - a) / len;
+        Some((a, along, DVec2::new(-along.y, along.x), len))
+    }
+
     pub(super) fn wall_ends(&self, k: usize) -> (DVec2, DVec2) {
         (self.polygon[k], self.polygon[(k + 1) % self.polygon.len()])
     }
