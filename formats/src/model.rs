@@ -81,7 +81,7 @@ impl ModelInfo {
     /// # Errors
     /// [`FormatError::Model`] for text that is not UTF-8 or JSON, missing fields or sizes out of
     /// range (the height at most [`Limits::network_height`], which keeps every buffer well inside
-    /// wasm32's memory); [`FormatError::Limit`] for a file over [`Limits::max_text_bytes`].
+    /// wasm32's memory); [`FormatError::Limit`] for a file over [`Limits::text_bytes`].
     ///
     /// # Examples
     /// ```

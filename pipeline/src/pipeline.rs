@@ -1,6 +1,6 @@
 //! The learned view synthesis pipeline (crate docs).
 //!
-//! The networks run at the fixed size they were exported for ([`ModelInfo`]); callers bring the
+//! The networks run at the fixed size they were exported for ([`crate::ModelInfo`]); callers bring the
 //! panorama to that size ([`Models::fit_image`]: any 2:1 size, area-averaged down or bilinear up,
 //! [`crate::resize`]).
 
@@ -230,7 +230,7 @@ impl Models {
     }
 
     /// What `upsample.onnx` takes for the features `F_s`: their nearest 2× upsampling when the
-    /// file expects the core to do it ([`ModelInfo::core_upsampling`]), else `F_s` itself.
+    /// file expects the core to do it ([`crate::ModelInfo::core_upsampling`]), else `F_s` itself.
     ///
     /// # Errors
     /// Features too large to upsample.
