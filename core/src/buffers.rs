@@ -490,61 +490,10 @@ impl FeatureMap {
     shape_accessors!();
 }
 
-/// Nearest-neighbour 2× upsampling: `dst(c, j, i) = src(c, ⌊j/2⌋, ⌊i/2⌋)`.
-///
-/// The paper upsamples the source features (and depth) 2× before splatting so each source pixel
-/// becomes four splatted points and the target has fewer holes.
-///
-/// # Errors
-/// [`Error::Channels`] unless `dst` has the channels of `src`, [`Error::Size`] unless it has
-/// exactly twice its height and width.
-///
-/// # Examples
-/// ```
-/// use pnvs_core::{upsample_nearest_2x, FeatureMapMut, FeatureMapRef};
-/// let src = [1.0f32, 2.0];
-/// let mut dst = [0.0f32; 8];
-/// upsample_nearest_2x(
-///     FeatureMapRef::from_slice(&src, 1, 1, 2).unwrap(),
-///     FeatureMapMut::from_slice(&mut dst, 1, 2, 4).unwrap(),
-/// )
-/// .unwrap();
-/// assert_eq!(dst, [1.0, 1.0, 2.0, 2.0, 1.0, 1.0, 2.0, 2.0]);
-/// ```
-pub fn upsample_nearest_2x(src: FeatureMapRef<'_>, dst: FeatureMapMut<'_>) -> Result<(), Error> {
-    error::channels(Buffer::Upsampled, dst.channels, src.channels)?;
-    let expected = [2 * src.height, 2 * src.width];
-    if [dst.height, dst.width] != expected {
-        return Err(Error::Size {
-            buffer: Buffer::Upsampled,
-            expected,
-            actual: [dst.height, dst.width],
-        });
-    }
-    let (w, dw) = (src.width, dst.width);
-    for (src_plane, dst_plane) in src
-        .data
-        .chunks_exact(src.plane_len())
-        .zip(dst.data.chunks_exact_mut(4 * src.plane_len()))
-    {
-        for (src_row, dst_rows) in src_plane
-            .chunks_exact(w)
-            .zip(dst_plane.chunks_exact_mut(2 * dw))
-        {
-            let (top, bottom) = dst_rows.split_at_mut(dw);
-            for (pair, &x) in top.chunks_exact_mut(2).zip(src_row) {
-                pair[0] = x;
-                pair[1] = x;
-            }
-            bottom.copy_from_slice(top);
-        }
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::upsample_nearest_2x;
 
     #[test]
     fn channel_index_overflow_is_none() {

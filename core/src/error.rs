@@ -124,6 +124,8 @@ pub enum Buffer {
     TargetDepth,
     /// The output of [`crate::splat::seen_by_source`] (one flag per target pixel).
     Visibility,
+    /// The hole mask of [`crate::fill::push_pull`].
+    HoleMask,
 }
 
 /// The argument an [`Error::NonFinite`] or [`Error::OutOfRange`] is about. Each has one rule,
@@ -413,6 +415,7 @@ impl fmt::Display for Buffer {
             Self::VisibleSpans => "visible spans",
             Self::TargetDepth => "target depth",
             Self::Visibility => "visibility mask",
+            Self::HoleMask => "hole mask",
         })
     }
 }

@@ -10,11 +10,13 @@
 //!   visibility, exact per-column layout and layout depth;
 //! - [`draw`]: the boundary map B and corner map C of a room from any viewpoint;
 //! - [`splat`](mod@splat): forward splatting with the paper's soft z-buffer (Eq. 4) and its variants;
-//! - [`buffers`]: `C × H × W` feature maps over caller memory, nearest 2× upsampling;
-//! - [`resample`]: the one area downsampling of colour and the one depth reduction every part of
-//!   the project uses (the training code is held to them by golden files);
+//! - [`buffers`]: `C × H × W` feature maps over caller memory;
+//! - [`resample`]: every change of size — the one area downsampling of colour and the one depth
+//!   reduction every part of the project uses (the training code is held to them by golden
+//!   files), nearest 2×, and (with `alloc`) bilinear and edge-aware depth upsampling;
 //! - [`limits`](mod@limits): [`Limits`] on sizes taken from untrusted input;
-//! - with `alloc`: [`postprocess`] (layout maps → room) and [`layout_metrics`] (IoU, corner errors).
+//! - with `alloc`: [`postprocess`] (layout maps → room), [`layout_metrics`] (IoU, corner errors)
+//!   and [`fill`] (push–pull hole filling).
 //!
 //! Conventions (pixel centres, angles, axes, units, layout order) are those of the repository's
 //! `docs/architecture.md` and are restated where they matter. Every public function is total: bad input gives an
@@ -49,6 +51,8 @@ pub mod coords;
 pub mod draw;
 mod error;
 #[cfg(feature = "alloc")]
+pub mod fill;
+#[cfg(feature = "alloc")]
 pub mod layout_metrics;
 pub mod limits;
 mod math;
@@ -63,7 +67,7 @@ pub mod units;
 
 #[cfg(feature = "alloc")]
 pub use buffers::FeatureMap;
-pub use buffers::{FeatureMapMut, FeatureMapRef, upsample_nearest_2x};
+pub use buffers::{FeatureMapMut, FeatureMapRef};
 pub use coords::{Equirect, LonLat, Warp, Warped};
 pub use draw::{Sigma, draw_boundaries, draw_corners};
 pub use error::{Buffer, Error, FitFault, LayoutFault, LimitExceeded, Param};
@@ -71,7 +75,7 @@ pub use glam::{DVec2, DVec3};
 pub use limits::Limits;
 #[cfg(feature = "alloc")]
 pub use postprocess::{FitOptions, FittedLayout, fit_layout};
-pub use resample::{downsample_area, downsample_depth};
+pub use resample::{downsample_area, downsample_depth, upsample_nearest_2x};
 pub use room::{
     CameraHeight, Clearance, ColumnLayout, CornerOptions, FloorPlan, MAX_CORNERS, MAX_EXTENT,
     ProjectedCorner, Room, VisibleSpan, WallHit,

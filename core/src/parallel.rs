@@ -259,3 +259,24 @@ pub fn draw_layout_maps(
     );
     b.and(c)
 }
+
+/// [`crate::fill::push_pull`] with the channels of each pyramid level on the current rayon pool: the same
+/// result, bit for bit.
+///
+/// # Errors
+/// As [`crate::fill::push_pull`].
+///
+/// # Examples
+/// ```
+/// use pnvs_core::FeatureMap;
+/// let data: Vec<f32> = (0..3 * 16 * 32).map(|k| (k % 11) as f32 / 11.0).collect();
+/// let holes: Vec<bool> = (0..16 * 32).map(|k| k % 7 < 3).collect();
+/// let mut a = FeatureMap::from_vec(data.clone(), 3, 16, 32).unwrap();
+/// let mut b = FeatureMap::from_vec(data, 3, 16, 32).unwrap();
+/// pnvs_core::fill::push_pull(&mut a, &holes).unwrap();
+/// pnvs_core::parallel::push_pull(&mut b, &holes).unwrap();
+/// assert_eq!(a.as_slice(), b.as_slice());
+/// ```
+pub fn push_pull(image: &mut crate::FeatureMap, holes: &[bool]) -> Result<(), Error> {
+    crate::fill::fill(image, holes, true)
+}

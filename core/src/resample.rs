@@ -1,5 +1,7 @@
-//! Downsampling: one rule per kind of data, used by the pipeline, the evaluation, the dataset
-//! tools and (held to it by golden files) the training code.
+//! Resampling panoramas: the one home of every change of size, used by the pipeline, the
+//! evaluation, the dataset tools and (held to it by golden files) the training code.
+//!
+//! Down, one rule per kind of data:
 //!
 //! - **Colour, features, maps** — [`downsample_area`]: each target pixel is the mean of the source
 //!   over the target pixel's footprint, source pixels weighted by the area they share with it
@@ -17,8 +19,25 @@
 //!   curvature. The lower median (the `⌈n/2⌉`-th smallest of `n`) keeps it an actual reading for
 //!   even counts.
 
+//!
+//! Up (with `alloc` where noted):
+//!
+//! - [`upsample_nearest_2x`]: each pixel becomes a 2 × 2 block (the paper's upsampling of the
+//!   features and depth before the splat), allocation-free.
+//! - Colour, with `alloc`: [`upsample_bilinear`], bilinear between pixel centres, wrapping across
+//!   the seam and clamped at the poles.
+//! - Depth, with `alloc`: [`upsample_depth`], the same bilinear where the four readings lie on one
+//!   surface, the nearest reading across a depth edge: interpolating across an object's
+//!   silhouette would invent points floating between the object and the wall behind it, which
+//!   splat as a smeared fringe.
+//! - [`fit`] and [`fit_depth`] (`alloc`) bring a map to any `2h × h` size with these rules.
+
 use crate::error::{self, Buffer, Error, Param};
+#[cfg(feature = "alloc")]
+use crate::{Equirect, FeatureMap, math};
 use crate::{FeatureMapMut, FeatureMapRef};
+#[cfg(feature = "alloc")]
+use alloc::vec::Vec;
 
 /// Largest whole factor [`downsample_depth`] accepts (a block's readings are sorted on the stack).
 pub const MAX_DEPTH_FACTOR: usize = 16;
@@ -161,6 +180,282 @@ pub fn downsample_depth(src: FeatureMapRef<'_>, mut dst: FeatureMapMut<'_>) -> R
         }
     }
     Ok(())
+}
+
+/// Nearest-neighbour 2× upsampling: `dst(c, j, i) = src(c, ⌊j/2⌋, ⌊i/2⌋)`.
+///
+/// The paper upsamples the source features (and depth) 2× before splatting so each source pixel
+/// becomes four splatted points and the target has fewer holes.
+///
+/// # Errors
+/// [`Error::Channels`] unless `dst` has the channels of `src`, [`Error::Size`] unless it has
+/// exactly twice its height and width.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{upsample_nearest_2x, FeatureMapMut, FeatureMapRef};
+/// let src = [1.0f32, 2.0];
+/// let mut dst = [0.0f32; 8];
+/// upsample_nearest_2x(
+///     FeatureMapRef::from_slice(&src, 1, 1, 2).unwrap(),
+///     FeatureMapMut::from_slice(&mut dst, 1, 2, 4).unwrap(),
+/// )
+/// .unwrap();
+/// assert_eq!(dst, [1.0, 1.0, 2.0, 2.0, 1.0, 1.0, 2.0, 2.0]);
+/// ```
+pub fn upsample_nearest_2x(src: FeatureMapRef<'_>, dst: FeatureMapMut<'_>) -> Result<(), Error> {
+    error::channels(Buffer::Upsampled, dst.channels(), src.channels())?;
+    let expected = [2 * src.height(), 2 * src.width()];
+    if [dst.height(), dst.width()] != expected {
+        return Err(Error::Size {
+            buffer: Buffer::Upsampled,
+            expected,
+            actual: [dst.height(), dst.width()],
+        });
+    }
+    let (w, dw) = (src.width(), dst.width());
+    let plane = src.plane_len();
+    let mut dst = dst;
+    for (src_plane, dst_plane) in src
+        .as_slice()
+        .chunks_exact(plane)
+        .zip(dst.as_mut_slice().chunks_exact_mut(4 * plane))
+    {
+        for (src_row, dst_rows) in src_plane
+            .chunks_exact(w)
+            .zip(dst_plane.chunks_exact_mut(2 * dw))
+        {
+            let (top, bottom) = dst_rows.split_at_mut(dw);
+            for (pair, &x) in top.chunks_exact_mut(2).zip(src_row) {
+                pair[0] = x;
+                pair[1] = x;
+            }
+            bottom.copy_from_slice(top);
+        }
+    }
+    Ok(())
+}
+
+#[cfg(feature = "alloc")]
+/// Relative spread of four depth readings above which [`upsample_depth`] takes the nearest one.
+pub const DEPTH_EDGE: f32 = 0.05;
+
+#[cfg(feature = "alloc")]
+/// Source coordinate of a destination pixel centre: `(i + ½)·s/d − ½`.
+fn centre(i: usize, scale: f64) -> f64 {
+    (i as f64 + 0.5) * scale - 0.5
+}
+
+#[cfg(feature = "alloc")]
+/// The two source columns (wrapped) and the weight of the second, per destination column.
+fn columns(src_w: usize, dst_w: usize) -> Vec<(usize, usize, f32)> {
+    let scale = src_w as f64 / dst_w as f64;
+    (0..dst_w)
+        .map(|i| {
+            let x = centre(i, scale);
+            let x0 = math::floor(x);
+            let left = (x0 as i64).rem_euclid(src_w as i64) as usize;
+            ((left), (left + 1) % src_w, (x - x0) as f32)
+        })
+        .collect()
+}
+
+#[cfg(feature = "alloc")]
+/// The two source rows (clamped) and the weight of the second, per destination row.
+fn rows(src_h: usize, dst_h: usize) -> Vec<(usize, usize, f32)> {
+    let scale = src_h as f64 / dst_h as f64;
+    (0..dst_h)
+        .map(|j| {
+            let y = centre(j, scale).clamp(0.0, (src_h - 1) as f64);
+            let y0 = math::floor(y);
+            let top = y0 as usize;
+            (top, (top + 1).min(src_h - 1), (y - y0) as f32)
+        })
+        .collect()
+}
+
+#[cfg(feature = "alloc")]
+fn check_up(src: &FeatureMapRef<'_>, dst: &FeatureMapMut<'_>) -> Result<(), Error> {
+    if src.channels() != dst.channels() {
+        return Err(Error::Channels {
+            buffer: Buffer::Upsampled,
+            expected: src.channels(),
+            actual: dst.channels(),
+        });
+    }
+    if src.height() == 0 || src.width() == 0 {
+        return Err(Error::OutOfRange(Param::Factor));
+    }
+    if dst.height() < src.height() || dst.width() < src.width() {
+        return Err(Error::Size {
+            buffer: Buffer::Upsampled,
+            expected: [src.height(), src.width()],
+            actual: [dst.height(), dst.width()],
+        });
+    }
+    Ok(())
+}
+
+#[cfg(feature = "alloc")]
+fn bilinear(taps: [f32; 4], fx: f32, fy: f32) -> f32 {
+    let t = taps[0] + fx * (taps[1] - taps[0]);
+    let b = taps[2] + fx * (taps[3] - taps[2]);
+    t + fy * (b - t)
+}
+
+#[cfg(feature = "alloc")]
+/// Writes `f(taps, fx, fy)` for every pixel of the larger `dst` plane: the four `src` readings
+/// around its centre (top-left, top-right, bottom-left, bottom-right; columns wrap, rows clamp)
+/// and the bilinear weights of the right and bottom ones.
+fn upsample_plane(
+    src: &[f32],
+    (sh, sw): (usize, usize),
+    dst: &mut [f32],
+    (dh, dw): (usize, usize),
+    f: impl Fn([f32; 4], f32, f32) -> f32,
+) {
+    let cols = columns(sw, dw);
+    for (&(r0, r1, fy), out) in rows(sh, dh).iter().zip(dst.chunks_exact_mut(dw)) {
+        let (top, bottom) = (&src[r0 * sw..(r0 + 1) * sw], &src[r1 * sw..(r1 + 1) * sw]);
+        for (&(c0, c1, fx), o) in cols.iter().zip(out) {
+            *o = f([top[c0], top[c1], bottom[c0], bottom[c1]], fx, fy);
+        }
+    }
+}
+
+#[cfg(feature = "alloc")]
+/// Bilinear upsampling of an equirectangular map (module docs).
+///
+/// # Errors
+/// [`Error::Channels`] when the channels differ, [`Error::OutOfRange`] for an empty `src`,
+/// [`Error::Size`] when `dst` is smaller.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{FeatureMap, FeatureMapRef};
+/// let src = [0.0f32, 1.0];
+/// let mut dst = FeatureMap::zeros(1, 2, 4).unwrap();
+/// pnvs_core::resample::upsample_bilinear(FeatureMapRef::from_slice(&src, 1, 1, 2).unwrap(), dst.view_mut()).unwrap();
+/// // Centres at 0.25 and 0.75 of a source pixel; the seam wraps column 0 onto column 1.
+/// assert_eq!(&dst.as_slice()[..4], &[0.25, 0.25, 0.75, 0.75]);
+/// ```
+pub fn upsample_bilinear(src: FeatureMapRef<'_>, mut dst: FeatureMapMut<'_>) -> Result<(), Error> {
+    check_up(&src, &dst)?;
+    let (from, to) = ((src.height(), src.width()), (dst.height(), dst.width()));
+    let (src_plane, dst_plane) = (src.plane_len(), dst.plane_len());
+    for (s, d) in src
+        .as_slice()
+        .chunks_exact(src_plane)
+        .zip(dst.as_mut_slice().chunks_exact_mut(dst_plane))
+    {
+        upsample_plane(s, from, d, to, bilinear);
+    }
+    Ok(())
+}
+
+#[cfg(feature = "alloc")]
+/// Edge-aware upsampling of a distance map (module docs): bilinear where the four readings are
+/// within [`DEPTH_EDGE`] of each other, else the nearest of them.
+///
+/// # Errors
+/// As [`upsample_bilinear`], and for more than one channel.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{FeatureMap, FeatureMapRef};
+/// // A wall at 3 m behind an object at 1 m: no reading in between is invented.
+/// let src = [1.0f32, 3.0, 1.0, 3.0];
+/// let mut dst = FeatureMap::zeros(1, 4, 8).unwrap();
+/// pnvs_core::resample::upsample_depth(FeatureMapRef::from_slice(&src, 1, 2, 2).unwrap(), dst.view_mut()).unwrap();
+/// assert!(dst.as_slice().iter().all(|&d| d == 1.0 || d == 3.0));
+/// let smooth = [2.0f32, 2.04, 2.0, 2.04];
+/// pnvs_core::resample::upsample_depth(FeatureMapRef::from_slice(&smooth, 1, 2, 2).unwrap(), dst.view_mut()).unwrap();
+/// assert!(dst.as_slice().iter().any(|&d| d > 2.0 && d < 2.04));
+/// ```
+pub fn upsample_depth(src: FeatureMapRef<'_>, mut dst: FeatureMapMut<'_>) -> Result<(), Error> {
+    check_up(&src, &dst)?;
+    if src.channels() != 1 {
+        return Err(Error::Channels {
+            buffer: Buffer::Depth,
+            expected: 1,
+            actual: src.channels(),
+        });
+    }
+    let (from, to) = ((src.height(), src.width()), (dst.height(), dst.width()));
+    upsample_plane(
+        src.as_slice(),
+        from,
+        dst.as_mut_slice(),
+        to,
+        |taps, fx, fy| {
+            let (lo, hi) = taps
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &d| {
+                    (lo.min(d), hi.max(d))
+                });
+            if hi - lo <= DEPTH_EDGE * lo {
+                bilinear(taps, fx, fy)
+            } else {
+                taps[usize::from(fx >= 0.5) + 2 * usize::from(fy >= 0.5)]
+            }
+        },
+    );
+    Ok(())
+}
+
+#[cfg(feature = "alloc")]
+/// A `C × height × 2·height` copy of a map: area averages when smaller, bilinear when larger,
+/// a copy when equal.
+///
+/// # Errors
+/// The [`Equirect`] error for a map that is not 2:1 (or empty), or a zero height.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::FeatureMap;
+/// let map = FeatureMap::from_vec((0..32).map(|x| x as f32).collect(), 1, 4, 8).unwrap();
+/// assert_eq!(pnvs_core::resample::fit(&map, 2).unwrap().height(), 2);
+/// assert_eq!(pnvs_core::resample::fit(&map, 8).unwrap().width(), 16);
+/// assert!(pnvs_core::resample::fit(&map, 0).is_err());
+/// ```
+pub fn fit(map: &FeatureMap, height: usize) -> Result<FeatureMap, Error> {
+    let (h, w) = (map.height(), map.width());
+    let size = |n: usize| u32::try_from(n).map_err(|_| Error::OutOfRange(Param::Resolution));
+    Equirect::new(size(w)?, size(h)?)?;
+    Equirect::new(size(height)?.saturating_mul(2), size(height)?)?;
+    if height == h {
+        return Ok(map.clone());
+    }
+    let mut out = FeatureMap::zeros(map.channels(), height, 2 * height)?;
+    if height < h {
+        downsample_area(map.view(), out.view_mut())?;
+    } else {
+        upsample_bilinear(map.view(), out.view_mut())?;
+    }
+    Ok(out)
+}
+
+#[cfg(feature = "alloc")]
+/// A distance map at `height × 2·height`: the lower median of valid readings when smaller
+/// ([`downsample_depth`], whole factors) or area averages otherwise, [`upsample_depth`]
+/// when larger.
+///
+/// # Errors
+/// As [`fit`].
+pub fn fit_depth(map: &FeatureMap, height: usize) -> Result<FeatureMap, Error> {
+    let h = map.height();
+    if height > h && h > 0 && map.width() == 2 * h {
+        let mut out = FeatureMap::zeros(1, height, 2 * height)?;
+        upsample_depth(map.view(), out.view_mut())?;
+        return Ok(out);
+    }
+    if height > 0 && height < h && h % height == 0 {
+        let mut out = FeatureMap::zeros(1, height, 2 * height)?;
+        if downsample_depth(map.view(), out.view_mut()).is_ok() {
+            return Ok(out);
+        }
+    }
+    fit(map, height)
 }
 
 #[cfg(test)]

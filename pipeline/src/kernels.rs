@@ -35,10 +35,10 @@ pub(crate) fn draw_layout_maps(
         .and(pnvs_core::draw_corners(room, corner, sigma))
 }
 
-/// [`crate::fill::push_pull`].
+/// [`pnvs_core::fill::push_pull`].
 pub(crate) fn push_pull(image: &mut FeatureMap, holes: &[bool]) -> Result<(), PipelineError> {
     #[cfg(feature = "rayon")]
-    return crate::fill::push_pull_parallel(image, holes);
+    return Ok(pnvs_core::parallel::push_pull(image, holes)?);
     #[cfg(not(feature = "rayon"))]
-    crate::fill::push_pull(image, holes)
+    Ok(pnvs_core::fill::push_pull(image, holes)?)
 }

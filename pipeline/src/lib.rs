@@ -12,11 +12,9 @@
 //! same results. `docs/architecture.md` shows where this crate sits.
 
 mod error;
-pub mod fill;
 mod kernels;
 mod networks;
 pub mod pipeline;
-pub mod resize;
 pub mod scene;
 
 pub use error::{Extent, PipelineError};

@@ -2,7 +2,7 @@
 //!
 //! The networks run at the fixed size they were exported for ([`crate::ModelInfo`]); callers bring the
 //! panorama to that size ([`Models::fit_image`]: any 2:1 size, area-averaged down or bilinear up,
-//! [`crate::resize`]).
+//! [`pnvs_core::resample`]).
 
 use pnvs_core::{
     CameraHeight, DVec3, FeatureMap, FeatureMapRef, FitOptions, FittedLayout, Room, Sigma,
@@ -111,7 +111,7 @@ impl Models {
     /// [`PipelineError::Input`] for another channel count or a panorama that is not 2:1.
     pub fn fit_image(&self, image: &FeatureMap) -> Result<FeatureMap, PipelineError> {
         check_panorama(image)?;
-        crate::resize::fit(image, self.info.height)
+        Ok(pnvs_core::resample::fit(image, self.info.height)?)
     }
 
     /// Runs `encoder.onnx` (G_F, G_L) on a panorama on the network grid.

@@ -15,7 +15,7 @@
 //!
 //! **The full-resolution composite.** The output has the source's resolution, at most
 //! [`MAX_OUTPUT_HEIGHT`] rows. The source, 2× upsampled as in the paper, is splatted into it with
-//! the estimated depth (edge-aware upsampled, [`crate::resize::upsample_depth`]), or with a given
+//! the estimated depth (edge-aware upsampled, [`pnvs_core::resample::upsample_depth`]), or with a given
 //! one through the sharper z-buffer of [`composite_zbuffer`]; where that splat covers the target
 //! (`Σw >` [`HOLE_WEIGHT`]) it is used, elsewhere the learned view, bilinearly upsampled. The
 //! weight of the splat, `α`, falls smoothly to zero at the holes' edges:
@@ -32,8 +32,8 @@ use pnvs_core::{
 use crate::kernels::{push_pull, splat};
 use crate::networks::check_panorama;
 use crate::pipeline::{fit_room, move_in};
-use crate::resize::{fit, fit_depth, upsample_bilinear};
 use crate::{Encoded, LayoutInput, Models, PipelineError, Prepared, Synthesis};
+use pnvs_core::resample::{fit, fit_depth, upsample_bilinear};
 
 /// Largest output height of [`Scene::view`] (2048 × 1024).
 pub const MAX_OUTPUT_HEIGHT: usize = 1024;

@@ -177,7 +177,8 @@ fn bad_inputs_are_errors() {
 
 #[test]
 fn the_scene_composites_the_splat_and_the_learned_view_at_full_resolution() {
-    use pnvs_pipeline::{Scene, SceneLayout, resize};
+    use pnvs_core::resample as resize;
+    use pnvs_pipeline::{Scene, SceneLayout};
     let models = models();
     let bedroom = image_io::read_panorama(&pnvs_tests::fixture("bedroom.png")).unwrap();
     // 1000×500: not a multiple of the networks' size.
@@ -273,7 +274,7 @@ fn the_depth_follows_the_room() {
             s.name
         );
         // Over the true room G_D is far closer to the rendered depth than over no room.
-        let truth = pnvs_pipeline::resize::fit_depth(
+        let truth = pnvs_core::resample::fit_depth(
             &FeatureMap::from_vec(
                 s.source_depth.clone(),
                 1,

@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use crate::metrics::{psnr, ssim};
 use crate::samples::{self, BadSample, Sample};
 use crate::warp::{WarpSettings, splat_view};
-use pnvs_pipeline::fill::push_pull;
+use pnvs_core::fill::push_pull;
 use pnvs_pipeline::scene::composite_zbuffer;
 
 /// A view synthesis method (`pnvs eval --methods` takes their names).
@@ -108,7 +108,7 @@ impl Method {
     ) -> Result<(FeatureMap, f64)> {
         let height = CameraHeight::new(sample.camera_height()).context("camera height")?;
         // The ground-truth depth on the networks' grid (the lower median of whole blocks).
-        let gt_depth = pnvs_pipeline::resize::fit_depth(
+        let gt_depth = pnvs_core::resample::fit_depth(
             &FeatureMap::from_vec(
                 sample.source_depth.clone(),
                 1,
@@ -329,7 +329,7 @@ fn to_size(image: FeatureMap, height: usize) -> Result<FeatureMap> {
     Ok(if image.height() == height {
         image
     } else {
-        pnvs_pipeline::resize::fit(&image, height)?
+        pnvs_core::resample::fit(&image, height)?
     })
 }
 
@@ -389,7 +389,7 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
             let source = cache.as_ref().context("the encoder ran")?;
             let grid = sample.source.grid()?;
             let depth = if method == Method::DepthFill {
-                pnvs_pipeline::resize::fit_depth(&source.depth, grid.height() as usize)?
+                pnvs_core::resample::fit_depth(&source.depth, grid.height() as usize)?
             } else {
                 pnvs_pipeline::pipeline::prior_depth(source.room(), grid.height() as usize)?
             };

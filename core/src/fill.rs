@@ -6,9 +6,11 @@
 //! coarser level, interpolated bilinearly with horizontal wrap-around, so filled colour flows across
 //! the seam as it does across any other column.
 
-use pnvs_core::FeatureMap;
+use alloc::vec;
+use alloc::vec::Vec;
 
-use crate::PipelineError;
+use crate::error::{self, Buffer, Error};
+use crate::{FeatureMap, math};
 
 struct Level {
     w: usize,
@@ -122,7 +124,7 @@ fn pull(fine: &mut Level, coarse: &Level, parallel: bool) {
             }
             let x = (i as f64 + 0.5) / 2.0 - 0.5;
             let y = ((j as f64 + 0.5) / 2.0 - 0.5).clamp(0.0, (coarse.h - 1) as f64);
-            let (x0, y0) = (x.floor(), y.floor());
+            let (x0, y0) = (math::floor(x), math::floor(y));
             let (fx, fy) = (x - x0, y - y0);
             let (r0, r1) = (y0 as usize, (y0 as usize + 1).min(coarse.h - 1));
             let (c0, c1) = (
@@ -179,51 +181,24 @@ fn pull(fine: &mut Level, coarse: &Level, parallel: bool) {
 /// known pixel is left at zero.
 ///
 /// # Errors
-/// [`PipelineError::Input`] unless `holes` has `H·W` entries.
+/// [`Error::BufferLength`] unless `holes` has `H·W` entries.
 ///
 /// # Examples
 /// ```
 /// use pnvs_core::FeatureMap;
 /// let mut image = FeatureMap::from_vec(vec![1.0, 0.0, 3.0, 3.0], 1, 1, 4).unwrap();
-/// pnvs_pipeline::fill::push_pull(&mut image, &[false, true, false, false]).unwrap();
+/// pnvs_core::fill::push_pull(&mut image, &[false, true, false, false]).unwrap();
 /// assert!(image.as_slice()[1] > 1.0 && image.as_slice()[1] < 3.0);
-/// assert!(pnvs_pipeline::fill::push_pull(&mut image, &[false]).is_err());
+/// assert!(pnvs_core::fill::push_pull(&mut image, &[false]).is_err());
 /// ```
-pub fn push_pull(image: &mut FeatureMap, holes: &[bool]) -> Result<(), PipelineError> {
+pub fn push_pull(image: &mut FeatureMap, holes: &[bool]) -> Result<(), Error> {
     fill(image, holes, false)
 }
 
-/// [`push_pull`] with the channels of each pyramid level on the current rayon pool: the same
-/// result, bit for bit.
-///
-/// # Errors
-/// As [`push_pull`].
-///
-/// # Examples
-/// ```
-/// use pnvs_core::FeatureMap;
-/// let data: Vec<f32> = (0..3 * 16 * 32).map(|k| (k % 11) as f32 / 11.0).collect();
-/// let holes: Vec<bool> = (0..16 * 32).map(|k| k % 7 < 3).collect();
-/// let mut a = FeatureMap::from_vec(data.clone(), 3, 16, 32).unwrap();
-/// let mut b = FeatureMap::from_vec(data, 3, 16, 32).unwrap();
-/// pnvs_pipeline::fill::push_pull(&mut a, &holes).unwrap();
-/// pnvs_pipeline::fill::push_pull_parallel(&mut b, &holes).unwrap();
-/// assert_eq!(a.as_slice(), b.as_slice());
-/// ```
-#[cfg(feature = "rayon")]
-pub fn push_pull_parallel(image: &mut FeatureMap, holes: &[bool]) -> Result<(), PipelineError> {
-    fill(image, holes, true)
-}
-
-fn fill(image: &mut FeatureMap, holes: &[bool], parallel: bool) -> Result<(), PipelineError> {
+pub(crate) fn fill(image: &mut FeatureMap, holes: &[bool], parallel: bool) -> Result<(), Error> {
     let (channels, h, w) = (image.channels(), image.height(), image.width());
     let plane = h * w;
-    if holes.len() != plane {
-        return Err(PipelineError::Input(format!(
-            "the hole mask has {} entries, the image {w}×{h} pixels",
-            holes.len()
-        )));
-    }
+    error::length(Buffer::HoleMask, holes.len(), plane)?;
     if !holes.contains(&true) {
         return Ok(());
     }
