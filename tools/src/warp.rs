@@ -270,3 +270,50 @@ pub fn save(result: &WarpOutput, out: &std::path::Path) -> Result<WarpFiles> {
     )?;
     Ok(files)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn save_writes_the_view_its_hole_mask_and_the_overlay_into_a_new_folder() {
+        // A 4 m square room seen from its centre, moved 1 m forward.
+        let image = FeatureMap::from_vec(
+            (0..3 * 64 * 128).map(|k| (k % 7) as f32 / 7.0).collect(),
+            3,
+            64,
+            128,
+        )
+        .unwrap();
+        let layout: Vec<DVec2> = [16.0, 48.0, 80.0, 112.0]
+            .iter()
+            .flat_map(|&u| [DVec2::new(u, 16.0), DVec2::new(u, 48.0)])
+            .collect();
+        let input = WarpInput {
+            image: &image,
+            depth: None,
+            layout: &layout,
+            camera_height: CameraHeight::new(1.5).unwrap(),
+            translation: DVec3::new(0.0, 1.0, 0.0),
+        };
+        let result = warp(input, &WarpSettings::default()).unwrap();
+        let dir = std::env::temp_dir().join(format!("pnvs-warp-save-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let files = save(&result, &dir.join("new/view.png")).unwrap();
+        assert_eq!(files.mask, dir.join("new/view_mask.png"));
+        assert_eq!(files.overlay, dir.join("new/view_layout.png"));
+        let mask = image::open(&files.mask).unwrap().into_luma8();
+        assert_eq!(mask.dimensions(), (128, 64));
+        for (pixel, &hole) in mask.pixels().zip(&result.holes) {
+            assert_eq!(pixel.0[0], if hole { 255 } else { 0 });
+        }
+        assert!(result.holes.iter().any(|&h| h) && result.holes.iter().any(|&h| !h));
+        for path in [&files.image, &files.overlay] {
+            assert_eq!(
+                image::open(path).unwrap().into_rgb8().dimensions(),
+                (128, 64)
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
