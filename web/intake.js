@@ -59,6 +59,7 @@ export async function openPanorama(bytes, layoutBytes, name, cameraHeight) {
 }
 async function readFiles(files) {
   const list = [...files];
+  if (!list.length) return; // the picker was cancelled
   const bytesOf = async (f) => new Uint8Array(await f.arrayBuffer());
   const isLayout = (f) => /\.(txt|json)$/i.test(f.name);
   const images = list.filter((f) => !isLayout(f));

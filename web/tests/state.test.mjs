@@ -120,21 +120,28 @@ test('the camera fields always show the camera, and an edit changes only its coo
 
 test('a keyboard alone reaches the file picker and opens it', async () => {
   await withPage('keyboard', async (page) => {
+    // The chooser listener is in place before any key is pressed: Playwright starts intercepting
+    // file choosers when the first listener is added, and a chooser opened before that is missed.
+    const choosers = [];
+    page.on('filechooser', (c) => choosers.push(c));
     const reached = new Set();
     for (let k = 0; k < 60 && !(reached.has('drop') && reached.has('files')); k++) {
       await page.keyboard.press('Tab');
       reached.add(await page.evaluate(() => document.activeElement?.id ?? ''));
     }
     assert.ok(reached.has('drop') && reached.has('files'), [...reached].join(', '));
-    await page.focus('#drop');
-    for (const key of ['Enter', ' ']) {
-      const [chooser] = await Promise.all([page.waitForEvent('filechooser', { timeout: 30000 }), page.keyboard.press(key)]);
+    // Each key opens the chooser; picking through it opens the panorama (and closes the
+    // chooser, so the next key can open it again).
+    for (const [key, file] of [['Enter', 'synthetic_90001_053730.png'], [' ', 'synthetic_90002_995688.png']]) {
+      await page.focus('#drop');
+      const before = choosers.length;
+      await page.keyboard.press(key);
+      for (let k = 0; k < 300 && choosers.length === before; k++) await settle(page, 100);
+      assert.equal(choosers.length, before + 1, `${key} opens the file chooser`);
+      const chooser = choosers[before];
       assert.ok(chooser.isMultiple());
-      // Picking through the chooser opens the panorama.
-      if (key === ' ') {
-        await waitView(page, () => chooser.setFiles(path.join(ROOT, 'tests/fixtures/synthetic_90002_995688.png')));
-        assert.equal(await page.evaluate(() => window.pnvs.name), 'synthetic_90002_995688.png');
-      }
+      await waitView(page, () => chooser.setFiles(path.join(ROOT, 'tests/fixtures', file)));
+      assert.equal(await page.evaluate(() => window.pnvs.name), file);
     }
   });
 });
