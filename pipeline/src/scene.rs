@@ -32,7 +32,7 @@ use pnvs_core::{
 use crate::kernels::{push_pull, splat};
 use crate::networks::check_panorama;
 use crate::pipeline::{fit_room, move_in};
-use crate::{Encoded, LayoutInput, Models, PipelineError, Prepared, Synthesis};
+use crate::{Encoded, Estimate, LayoutInput, Models, PipelineError, Prepared, Synthesis};
 use pnvs_core::resample::{fit, fit_depth, upsample_bilinear};
 
 /// Largest output height of [`Scene::view`] (2048 × 1024).
@@ -357,9 +357,43 @@ impl Scene {
         layout: SceneLayout<'_>,
         height: CameraHeight,
     ) -> Result<Self, PipelineError> {
-        let network = models.fit_image(image)?;
-        let encoded = models.encode(&network)?;
-        Self::from_encoded(models, image, encoded, None, layout, height)
+        match layout {
+            SceneLayout::Estimated => {
+                Self::from_estimate(models, image, models.estimate(image, height)?, height)
+            }
+            SceneLayout::Points(_) => {
+                let encoded = models.encode(&models.fit_image(image)?)?;
+                Self::from_encoded(models, image, encoded, None, layout, height)
+            }
+        }
+    }
+
+    /// [`Scene::new`] with the estimated layout, from the networks' [`Estimate`] of `image`
+    /// (the one way a panorama is opened on the network grid): its room and G_D's depth over it.
+    ///
+    /// # Errors
+    /// [`PipelineError::NoRoom`] when no room fits the estimate; as [`Scene::new`] otherwise.
+    pub fn from_estimate(
+        models: &Models,
+        image: &FeatureMap,
+        estimate: Estimate,
+        height: CameraHeight,
+    ) -> Result<Self, PipelineError> {
+        let Estimate {
+            encoded,
+            fitted,
+            depth,
+        } = estimate;
+        Self::build(
+            models,
+            image,
+            encoded,
+            Some(fitted?),
+            Some(depth),
+            false,
+            SceneLayout::Estimated,
+            height,
+        )
     }
 
     /// [`Scene::new`] from the encoder's outputs for `image`, and optionally a given distance
@@ -376,28 +410,60 @@ impl Scene {
         height: CameraHeight,
     ) -> Result<Self, PipelineError> {
         check_panorama(image)?;
+        let fitted = match layout {
+            SceneLayout::Estimated => Some(fit_room(&encoded, height)?),
+            SceneLayout::Points(_) => None,
+        };
+        Self::build(
+            models,
+            image,
+            encoded,
+            fitted,
+            depth.cloned(),
+            depth.is_some(),
+            layout,
+            height,
+        )
+    }
+
+    /// The scene of `image` from the encoder's outputs, the fitted room (for
+    /// [`SceneLayout::Estimated`]) and a depth (G_D's over the fitted room, or a given map when
+    /// `depth_given`; `None` to run G_D over the given layout's room).
+    #[allow(clippy::too_many_arguments)]
+    fn build(
+        models: &Models,
+        image: &FeatureMap,
+        encoded: Encoded,
+        fitted: Option<FittedLayout>,
+        depth: Option<FeatureMap>,
+        depth_given: bool,
+        layout: SceneLayout<'_>,
+        height: CameraHeight,
+    ) -> Result<Self, PipelineError> {
+        check_panorama(image)?;
         let full = fit(image, image.height().min(MAX_OUTPUT_HEIGHT))?;
         let out_h = full.height();
-        let (room, points, fitted) = match layout {
-            SceneLayout::Points(given) => {
+        let (room, points) = match (layout, &fitted) {
+            (SceneLayout::Points(given), _) => {
                 let scale = out_h as f64 / image.height() as f64;
                 let points: Vec<DVec2> = given.iter().map(|&p| p * scale).collect();
                 let room = room_from(full.grid()?, &points, height)?;
-                (room, points, None)
+                (room, points)
             }
-            SceneLayout::Estimated => {
-                let fitted = fit_room(&encoded, height)?;
+            (SceneLayout::Estimated, Some(fitted)) => {
                 let room = fitted.room.clone();
-                (
-                    room.clone(),
-                    layout_points(&room, full.grid()?)?,
-                    Some(fitted),
-                )
+                let points = layout_points(&room, full.grid()?)?;
+                (room, points)
+            }
+            (SceneLayout::Estimated, None) => {
+                return Err(PipelineError::Input(
+                    "an estimated layout needs its fit".into(),
+                ));
             }
         };
-        let (depth, depth_given) = match depth {
-            Some(d) => (d.clone(), true),
-            None => (models.estimate_depth(&encoded, Some(&room))?, false),
+        let depth = match depth {
+            Some(d) => d,
+            None => models.estimate_depth(&encoded, Some(&room))?,
         };
         let net_depth = fit_depth(&depth, models.info().height)?;
         let prepared = models.prepare(&encoded, net_depth.as_slice())?;
