@@ -345,6 +345,22 @@ pub fn feather(
     Ok(alpha)
 }
 
+/// Where a scene's room comes from.
+enum RoomFrom<'a> {
+    /// The room post-processing fitted to the networks' layout.
+    Fitted(Box<FittedLayout>),
+    /// Layout corner points on the input's grid (a file, the user).
+    Points(&'a [DVec2]),
+}
+
+/// Where a scene's depth comes from.
+enum DepthFrom {
+    /// G_D over the scene's room: already estimated, or (`None`) to estimate.
+    Network(Option<FeatureMap>),
+    /// A given distance map (metres, any 2:1 size), splatted with [`GIVEN_DEPTH_ZBUFFER`].
+    Given(FeatureMap),
+}
+
 impl Scene {
     /// Encodes a panorama (`3 × H × W`, `W = 2H`, values in `[0, 1]`) and fits its room.
     ///
@@ -388,10 +404,8 @@ impl Scene {
             models,
             image,
             encoded,
-            Some(fitted?),
-            Some(depth),
-            false,
-            SceneLayout::Estimated,
+            RoomFrom::Fitted(Box::new(fitted?)),
+            DepthFrom::Network(Some(depth)),
             height,
         )
     }
@@ -410,60 +424,43 @@ impl Scene {
         height: CameraHeight,
     ) -> Result<Self, PipelineError> {
         check_panorama(image)?;
-        let fitted = match layout {
-            SceneLayout::Estimated => Some(fit_room(&encoded, height)?),
-            SceneLayout::Points(_) => None,
+        let room = match layout {
+            SceneLayout::Estimated => RoomFrom::Fitted(Box::new(fit_room(&encoded, height)?)),
+            SceneLayout::Points(points) => RoomFrom::Points(points),
         };
-        Self::build(
-            models,
-            image,
-            encoded,
-            fitted,
-            depth.cloned(),
-            depth.is_some(),
-            layout,
-            height,
-        )
+        let depth = depth.map_or(DepthFrom::Network(None), |d| DepthFrom::Given(d.clone()));
+        Self::build(models, image, encoded, room, depth, height)
     }
 
-    /// The scene of `image` from the encoder's outputs, the fitted room (for
-    /// [`SceneLayout::Estimated`]) and a depth (G_D's over the fitted room, or a given map when
-    /// `depth_given`; `None` to run G_D over the given layout's room).
-    #[allow(clippy::too_many_arguments)]
+    /// The scene of `image` from the encoder's outputs, its room and its depth.
     fn build(
         models: &Models,
         image: &FeatureMap,
         encoded: Encoded,
-        fitted: Option<FittedLayout>,
-        depth: Option<FeatureMap>,
-        depth_given: bool,
-        layout: SceneLayout<'_>,
+        room: RoomFrom<'_>,
+        depth: DepthFrom,
         height: CameraHeight,
     ) -> Result<Self, PipelineError> {
         check_panorama(image)?;
         let full = fit(image, image.height().min(MAX_OUTPUT_HEIGHT))?;
         let out_h = full.height();
-        let (room, points) = match (layout, &fitted) {
-            (SceneLayout::Points(given), _) => {
+        let (room, points, fitted) = match room {
+            RoomFrom::Points(given) => {
                 let scale = out_h as f64 / image.height() as f64;
                 let points: Vec<DVec2> = given.iter().map(|&p| p * scale).collect();
                 let room = room_from(full.grid()?, &points, height)?;
-                (room, points)
+                (room, points, None)
             }
-            (SceneLayout::Estimated, Some(fitted)) => {
+            RoomFrom::Fitted(fitted) => {
                 let room = fitted.room.clone();
                 let points = layout_points(&room, full.grid()?)?;
-                (room, points)
-            }
-            (SceneLayout::Estimated, None) => {
-                return Err(PipelineError::Input(
-                    "an estimated layout needs its fit".into(),
-                ));
+                (room, points, Some(*fitted))
             }
         };
-        let depth = match depth {
-            Some(d) => d,
-            None => models.estimate_depth(&encoded, Some(&room))?,
+        let (depth, depth_given) = match depth {
+            DepthFrom::Network(Some(d)) => (d, false),
+            DepthFrom::Network(None) => (models.estimate_depth(&encoded, Some(&room))?, false),
+            DepthFrom::Given(d) => (d, true),
         };
         let net_depth = fit_depth(&depth, models.info().height)?;
         let prepared = models.prepare(&encoded, net_depth.as_slice())?;
