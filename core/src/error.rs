@@ -175,6 +175,8 @@ pub enum Param {
     Epsilon,
     /// The layout fit's merge distance, metres.
     MergeDistance,
+    /// The layout fit's cost of a corner, a fraction of the columns.
+    CornerCost,
     /// The layout fit's peak thresholds.
     FitThreshold,
     /// The layout fit's non-maximum suppression radius, columns.
@@ -205,9 +207,11 @@ impl Param {
             Self::Direction => "finite and non-zero",
             Self::ImageRow => "within [0, H]",
             Self::Column => "below the grid width",
-            Self::Distance | Self::ColumnTolerance | Self::Epsilon | Self::MergeDistance => {
-                "non-negative"
-            }
+            Self::Distance
+            | Self::ColumnTolerance
+            | Self::Epsilon
+            | Self::MergeDistance
+            | Self::CornerCost => "non-negative",
             Self::CameraHeight | Self::DMax | Self::Temperature => "positive",
             Self::Sigma => "within (0, 64] pixels",
             Self::NmsRadius => "at least 1 column",
@@ -244,6 +248,7 @@ impl Param {
             Self::Temperature => "temperature",
             Self::Epsilon => "epsilon",
             Self::MergeDistance => "merge distance",
+            Self::CornerCost => "corner cost",
             Self::FitThreshold => "fit threshold",
             Self::NmsRadius => "non-maximum suppression radius",
             Self::Factor => "downsampling factor",

@@ -7,23 +7,39 @@
 //!    floor–wall row the maximum of channel 2 over the lower half, refined to sub-pixel by a
 //!    parabola through the peak and its neighbours. Columns whose floor peak is below
 //!    `min_boundary` (default 0.1) are ignored.
-//! 2. Wall–wall columns are peaks of `max_v C + max_v B₀` (corner map plus the wall–wall channel),
-//!    found with circular non-maximum suppression over `nms_radius` (default W/64, at least 2) columns and
-//!    a threshold `min_corner` (default 0.5), refined to sub-pixel.
+//! 2. Wall–wall candidates are peaks of `max_v C + max_v B₀` (corner map plus the wall–wall
+//!    channel), found with circular non-maximum suppression over `nms_radius` (default W/64, at
+//!    least 2) columns down to `min_candidate` (default 0.2), refined to sub-pixel.
 //! 3. Every column's floor point is placed on the floor plane with the camera height `h`
-//!    (a required input: without it the layout is only known up to scale; the command line assumes 1.6 m): `ρ = h / tan(−θ)`.
-//! 4. The Manhattan frame's rotation is the median, over wall segments, of their principal
-//!    direction modulo 90°. Each wall segment (columns between consecutive wall–wall peaks, minus
-//!    `margin` (default 2) columns at each end) votes for an axis-aligned line: the orientation with the
-//!    smaller median absolute deviation, at the median offset.
+//!    (a required input: without it the layout is only known up to scale; the command line
+//!    assumes 1.6 m): `ρ = h / tan(−θ_floor)`. The ceiling height is the median of
+//!    `ρ·tan θ_ceiling` over the columns that show both boundaries (when none does, the ceiling is
+//!    as far above the camera as the floor is below it), and with it every column's ceiling
+//!    point `ρ = z_c / tan θ_ceiling`. [`WallsFrom`] says which points place the walls: by
+//!    default the ceiling's where it is seen, because furniture against a wall hides its floor
+//!    line far more often than anything hides its ceiling line (HorizonNet places its walls from
+//!    the ceiling boundary for the same reason).
+//! 4. For a set of wall–wall columns: the Manhattan frame's rotation is the median, over wall
+//!    segments, of their principal direction modulo 90°. Each wall segment (columns between
+//!    consecutive wall–wall columns, minus `margin` (default 2) columns at each end) votes for an
+//!    axis-aligned line: the orientation with the smaller median absolute deviation, at the
+//!    median offset.
 //! 5. Consecutive walls must alternate orientation: two parallel neighbours with offsets closer than
 //!    `merge_distance` (default 0.15 m) merge; otherwise a perpendicular wall is inserted through the
-//!    nearer wall's end on the boundary ray (the occluded connection).
-//! 6. Adjacent walls intersect into corners; the ceiling height is the median of `ρ·tan θ_ceiling`
-//!    over the columns (when no column shows the ceiling boundary, the ceiling is as far above the
-//!    camera as the floor is below it). If the polygon is not a valid simple room around the
-//!    camera, a cuboid is fitted instead (the median offsets of the columns facing ±X and ±Y),
-//!    and [`FittedLayout::cuboid_fallback`] says so.
+//!    nearer wall's end on the boundary ray (the occluded connection). Adjacent walls intersect
+//!    into corners.
+//! 6. Model selection: the simplest room that explains the boundaries. A room costs its misfit —
+//!    over every column and both boundaries, the peak strength times the squared row error in
+//!    units of 2 rows at 128 (H/64), capped at 1 — plus `corner_cost · W` (default 0.01 · W)
+//!    per corner, less half a candidate's peak strength for each candidate it uses: a corner
+//!    without a peak pays in full, so a wall split or a notch must explain enough columns to
+//!    pay for itself. Starting from the candidates at or above `min_corner` (default 0.5), the
+//!    candidate whose toggle lowers the cost most is toggled until none does. If no set gives
+//!    a valid simple room around the camera, a cuboid is fitted instead (the median offsets of
+//!    the columns facing ±X and ±Y), and [`FittedLayout::cuboid_fallback`] says so.
+//!
+//! Measured on the held-out synthetic rooms at 128×256 and on the real bedroom fixture
+//! (`models/MODEL_CARD.md`): the ceiling placement and the selection halve the corner error.
 //!
 //! Layout quality measures (IoU, corner errors) are in [`crate::layout_metrics`].
 
@@ -37,12 +53,20 @@ use crate::{CameraHeight, Equirect, Error, FeatureMapRef, MAX_CORNERS, Room, mat
 /// Fewest columns that must show the floor boundary for a fit.
 const MIN_FLOOR_COLUMNS: usize = 16;
 
+/// Most wall–wall candidates the model selection considers (the strongest).
+const MAX_CANDIDATES: usize = 32;
+
+/// A boundary row off by this fraction of the map's height (2 rows at 128) counts as fully
+/// unexplained in the model selection; nearer, quadratically less.
+const MISFIT_ROWS: f64 = 2.0 / 128.0;
+
 /// Parameters of [`fit_layout`] (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FitOptions {
     /// Columns whose floor-boundary peak is below this are ignored.
     pub min_boundary: f32,
-    /// Smallest wall–wall peak (corner map plus wall–wall channel, so in `[0, 2]`).
+    /// Smallest wall–wall peak (corner map plus wall–wall channel, so in `[0, 2]`) that starts
+    /// the model selection as a corner.
     pub min_corner: f32,
     /// Non-maximum suppression radius, columns; `None` (the default) means `max(W/64, 2)`.
     pub nms_radius: Option<core::num::NonZeroUsize>,
@@ -50,6 +74,29 @@ pub struct FitOptions {
     pub margin: usize,
     /// Parallel neighbouring walls closer than this (metres at the camera height) are one wall.
     pub merge_distance: f64,
+    /// Which boundary places the walls.
+    pub walls_from: WallsFrom,
+    /// Smallest wall–wall peak that the model selection may add as a corner.
+    pub min_candidate: f32,
+    /// Cost of one corner of the room in the model selection, as a fraction of the columns
+    /// (a corner must explain this share of badly fitted columns to be kept); `0` turns the
+    /// selection off and keeps the peaks at or above `min_corner` as they are.
+    pub corner_cost: f64,
+}
+
+/// The boundary whose per-column points the walls are fitted to.
+///
+/// The floor–wall boundary gives the distance from the camera height alone, but furniture
+/// standing against a wall hides it; the ceiling–wall boundary is rarely hidden and gives the
+/// distance once the ceiling height is known (from the columns where both are seen).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WallsFrom {
+    /// The floor–wall boundary.
+    Floor,
+    /// The ceiling–wall boundary where it is seen, the floor–wall boundary elsewhere.
+    Ceiling,
+    /// Both: every column votes with each boundary it shows.
+    Both,
 }
 
 impl Default for FitOptions {
@@ -60,6 +107,9 @@ impl Default for FitOptions {
             nms_radius: None,
             margin: 2,
             merge_distance: 0.15,
+            walls_from: WallsFrom::Ceiling,
+            min_candidate: 0.2,
+            corner_cost: 0.01,
         }
     }
 }
@@ -154,7 +204,13 @@ pub fn fit_layout(
     if finite(options.merge_distance, Param::MergeDistance)? < 0.0 {
         return Err(Error::OutOfRange(Param::MergeDistance));
     }
-    if !(options.min_boundary.is_finite() && options.min_corner.is_finite()) {
+    if finite(options.corner_cost, Param::CornerCost)? < 0.0 {
+        return Err(Error::OutOfRange(Param::CornerCost));
+    }
+    if !(options.min_boundary.is_finite()
+        && options.min_corner.is_finite()
+        && options.min_candidate.is_finite())
+    {
         return Err(Error::NonFinite(Param::FitThreshold));
     }
     let (w, h) = (grid.width() as usize, grid.height() as usize);
@@ -195,8 +251,8 @@ pub fn fit_layout(
     for i in 0..w {
         let (vf, sf) = peak(floor_map, i, half.max(1)..h);
         let (vc, sc) = peak(ceiling_map, i, 0..half.max(1));
-        floor_v.push((sf >= options.min_boundary && vf > 0.5 * h as f64).then_some(vf));
-        ceiling_v.push((sc >= options.min_boundary && vc < 0.5 * h as f64).then_some(vc));
+        floor_v.push((sf >= options.min_boundary && vf > 0.5 * h as f64).then_some((vf, sf)));
+        ceiling_v.push((sc >= options.min_boundary && vc < 0.5 * h as f64).then_some((vc, sc)));
         strength += f64::from(sf.max(0.0) + sc.max(0.0)) * 0.5;
     }
     let usable = floor_v.iter().filter(|v| v.is_some()).count();
@@ -208,23 +264,14 @@ pub fn fit_layout(
         .into());
     }
 
-    // 3. Floor points per column.
-    let lon = |u: f64| grid.lon_of_u(u);
-    let point = |i: usize| -> Option<DVec2> {
-        let v = floor_v[i]?;
-        let theta = -grid.lat_of_v(v);
-        let rho = hc / math::tan(theta);
-        let (s, c) = math::sin_cos(lon(i as f64 + 0.5));
-        Some(DVec2::new(rho * s, rho * c))
-    };
-    let points: Vec<Option<DVec2>> = (0..w).map(point).collect();
-
-    // Ceiling height: median of ρ tan θ_c.
+    // 3. Horizontal distances per column: the floor boundary's from the camera height, the
+    // ceiling boundary's from the ceiling height, the median of ρ tan θ_c where both are seen.
+    let floor_rho: Vec<Option<f64>> = floor_v
+        .iter()
+        .map(|v| Some(hc / math::tan(-grid.lat_of_v((*v)?.0))))
+        .collect();
     let mut heights: Vec<f64> = (0..w)
-        .filter_map(|i| {
-            let (p, vc) = (points[i]?, ceiling_v[i]?);
-            Some(p.length() * math::tan(grid.lat_of_v(vc)))
-        })
+        .filter_map(|i| Some(floor_rho[i]? * math::tan(grid.lat_of_v(ceiling_v[i]?.0))))
         .filter(|z| z.is_finite() && *z > 0.0)
         .collect();
     let ceiling_z = if heights.is_empty() {
@@ -232,8 +279,21 @@ pub fn fit_layout(
     } else {
         median(&mut heights)
     };
+    let points: Vec<[Option<DVec2>; 2]> = (0..w)
+        .map(|i| {
+            let (s, c) = math::sin_cos(grid.lon_of_u(i as f64 + 0.5));
+            let at = |rho: Option<f64>| rho.filter(|r| r.is_finite()).map(|r| DVec2::new(s, c) * r);
+            let floor = at(floor_rho[i]);
+            let ceiling = at(ceiling_v[i].map(|(v, _)| ceiling_z / math::tan(grid.lat_of_v(v))));
+            match options.walls_from {
+                WallsFrom::Floor => [floor, None],
+                WallsFrom::Ceiling => [ceiling.or(floor), None],
+                WallsFrom::Both => [floor, ceiling],
+            }
+        })
+        .collect();
 
-    // 2. Wall–wall columns.
+    // 2. Wall–wall candidates: peaks of the corner map plus the wall–wall channel.
     let signal: Vec<f32> = (0..w)
         .map(|i| {
             (0..h)
@@ -247,11 +307,15 @@ pub fn fit_layout(
     let radius = options
         .nms_radius
         .map_or((w / 64).max(2), core::num::NonZeroUsize::get);
-    let mut peaks: Vec<f64> = Vec::new();
-    let mut corner_strength = 0.0;
+    let threshold = if options.corner_cost > 0.0 {
+        options.min_candidate.min(options.min_corner)
+    } else {
+        options.min_corner
+    };
+    let mut candidates: Vec<(f64, f32)> = Vec::new();
     for i in 0..w {
         let x = signal[i];
-        if x < options.min_corner {
+        if x < threshold {
             continue;
         }
         let is_max = (1..=radius.min(w / 2)).all(|d| {
@@ -260,22 +324,85 @@ pub fn fit_layout(
         });
         if is_max {
             let (l, r) = (signal[(i + w - 1) % w], signal[(i + 1) % w]);
-            peaks.push(i as f64 + 0.5 + parabola(l, x, r));
-            corner_strength += f64::from(x) * 0.5;
+            candidates.push((i as f64 + 0.5 + parabola(l, x, r), x));
         }
     }
-    let confidence = (strength / w as f64
-        + if peaks.is_empty() {
-            0.0
-        } else {
-            corner_strength / peaks.len() as f64
-        })
-        * 0.5;
+    // The strongest candidates only, in column order.
+    if candidates.len() > MAX_CANDIDATES {
+        candidates.sort_unstable_by(|a, b| b.1.total_cmp(&a.1));
+        candidates.truncate(MAX_CANDIDATES);
+        candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    }
 
-    let general = fit_walls(&points, &peaks, w, options)
-        .and_then(|corners2d| Room::new(&corners2d, -hc, ceiling_z).ok());
-    let (room, cuboid_fallback) = match general {
-        Some(room) => (room, false),
+    // 4–6 for a set of chosen candidates, scored by how well the room explains both boundaries
+    // plus what its corners cost: a corner without a peak pays in full, a peak's strength pays
+    // part of its corner back.
+    let evaluate = |chosen: &[bool]| -> Option<(f64, Room)> {
+        let peaks: Vec<f64> = candidates
+            .iter()
+            .zip(chosen)
+            .filter_map(|(c, &on)| on.then_some(c.0))
+            .collect();
+        let corners2d = fit_walls(&points, &peaks, w, options)?;
+        let room = Room::new(&corners2d, -hc, ceiling_z).ok()?;
+        let mut misfit = 0.0;
+        for (i, (f, c)) in floor_v.iter().zip(&ceiling_v).enumerate() {
+            let column = room.column(grid, i as u32).ok()?;
+            for (seen, predicted) in [(f, column.floor_v), (c, column.ceiling_v)] {
+                if let Some((v, s)) = *seen {
+                    let r = (predicted - v) / (MISFIT_ROWS * h as f64);
+                    misfit += f64::from(s) * (r * r).min(1.0);
+                }
+            }
+        }
+        let evidence: f64 = candidates
+            .iter()
+            .zip(chosen)
+            .filter_map(|(c, &on)| on.then_some(f64::from(c.1)))
+            .sum();
+        let corners = room.corners().len() as f64 - 0.5 * evidence;
+        Some((misfit + options.corner_cost * w as f64 * corners, room))
+    };
+    let mut chosen: Vec<bool> = candidates
+        .iter()
+        .map(|c| c.1 >= options.min_corner)
+        .collect();
+    let mut best = evaluate(&chosen);
+    if options.corner_cost > 0.0 {
+        // Greedy: toggle the candidate that lowers the cost most, until none does. Each step
+        // lowers the cost, so the loop ends; it is bounded anyway.
+        for _ in 0..2 * candidates.len() {
+            let mut step: Option<(f64, Room, usize)> = None;
+            for k in 0..candidates.len() {
+                chosen[k] = !chosen[k];
+                if let Some((cost, room)) = evaluate(&chosen) {
+                    let better = best.as_ref().is_none_or(|b| cost < b.0)
+                        && step.as_ref().is_none_or(|s| cost < s.0);
+                    if better {
+                        step = Some((cost, room, k));
+                    }
+                }
+                chosen[k] = !chosen[k];
+            }
+            let Some((cost, room, k)) = step else { break };
+            chosen[k] = !chosen[k];
+            best = Some((cost, room));
+        }
+    }
+    let used: Vec<f32> = candidates
+        .iter()
+        .zip(&chosen)
+        .filter_map(|(c, &on)| on.then_some(c.1))
+        .collect();
+    let corner_strength = if used.is_empty() {
+        0.0
+    } else {
+        used.iter().map(|&x| f64::from(x) * 0.5).sum::<f64>() / used.len() as f64
+    };
+    let confidence = (strength / w as f64 + corner_strength) * 0.5;
+
+    let (room, cuboid_fallback) = match best {
+        Some((_, room)) => (room, false),
         None => (cuboid(&points, hc, ceiling_z, grid)?, true),
     };
     Ok(FittedLayout {
@@ -287,7 +414,7 @@ pub fn fit_layout(
 
 /// Steps 4–6: Manhattan lines per wall segment, alternation, corners (camera frame).
 fn fit_walls(
-    points: &[Option<DVec2>],
+    points: &[[Option<DVec2>; 2]],
     peaks: &[f64],
     w: usize,
     options: FitOptions,
@@ -307,7 +434,7 @@ fn fit_walls(
                 math::floor(b - options.margin as f64) as usize,
             );
             (start..end.max(start))
-                .filter_map(|i| points[i % w])
+                .flat_map(|i| points[i % w].into_iter().flatten())
                 .collect()
         })
         .collect();
@@ -439,15 +566,21 @@ fn connector(a: Line, b: Line, u: f64, w: usize, to_frame: DVec2) -> Line {
 }
 
 /// The cuboid fallback: median offsets of the columns looking mostly along ±X and ±Y.
-fn cuboid(points: &[Option<DVec2>], h: f64, ceiling_z: f64, grid: Equirect) -> Result<Room, Error> {
+fn cuboid(
+    points: &[[Option<DVec2>; 2]],
+    h: f64,
+    ceiling_z: f64,
+    grid: Equirect,
+) -> Result<Room, Error> {
     let mut sides: [Vec<f64>; 4] = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
-    for (i, p) in points.iter().enumerate() {
-        let Some(p) = p else { continue };
-        let (s, c) = math::sin_cos(grid.lon_of_u(i as f64 + 0.5));
-        if math::abs(s) > math::abs(c) {
-            sides[if s > 0.0 { 0 } else { 1 }].push(p.x);
-        } else {
-            sides[if c > 0.0 { 2 } else { 3 }].push(p.y);
+    for (i, column) in points.iter().enumerate() {
+        for p in column.iter().flatten() {
+            let (s, c) = math::sin_cos(grid.lon_of_u(i as f64 + 0.5));
+            if math::abs(s) > math::abs(c) {
+                sides[if s > 0.0 { 0 } else { 1 }].push(p.x);
+            } else {
+                sides[if c > 0.0 { 2 } else { 3 }].push(p.y);
+            }
         }
     }
     if sides.iter().any(Vec::is_empty) {

@@ -4,7 +4,7 @@ mod common;
 
 use pnvs_core::layout_metrics::{corner_errors, layout_iou};
 use pnvs_core::{
-    CameraHeight, DVec2, Equirect, FeatureMap, FitOptions, Room, Sigma, draw_boundaries,
+    CameraHeight, DVec2, Equirect, FeatureMap, FitOptions, Room, Sigma, WallsFrom, draw_boundaries,
     draw_corners, fit_layout,
 };
 use proptest::strategy::{Strategy, ValueTree};
@@ -40,12 +40,55 @@ enum Degradation {
     Noise,
     Blur,
     Occluders,
+    /// Furniture against the walls: over a few spans of columns the floor–wall boundary is
+    /// drawn where an object 0.4–0.9 m in front of the wall meets the floor, as a network that
+    /// follows the furniture draws it.
+    Furniture,
+    /// False wall–wall peaks (0.3–1.0) in a few columns.
+    FalseCorners,
 }
 
-fn degrade(map: &mut FeatureMap, kind: Degradation, rng: &mut Lcg) {
+fn degrade(map: &mut FeatureMap, kind: Degradation, rng: &mut Lcg, room: &Room) {
     let (c, h, w) = (map.channels(), map.height(), map.width());
+    let grid = Equirect::new(w as u32, h as u32).unwrap();
     match kind {
         Degradation::Clean => {}
+        Degradation::Furniture if c == 3 => {
+            let floor = 2 * h * w;
+            for _ in 0..3 {
+                let (start, span, gap) = (
+                    (rng.next() * w as f32) as usize,
+                    w / 16 + (rng.next() * (w / 8) as f32) as usize,
+                    0.4 + 0.5 * f64::from(rng.next()),
+                );
+                for k in start..start + span {
+                    let i = k % w;
+                    let column = room.column(grid, i as u32).unwrap();
+                    let rho = (column.hit.distance - gap).max(0.3);
+                    let moved =
+                        (0.5 - (room.floor_z() / rho).atan() / std::f64::consts::PI) * h as f64;
+                    for j in 0..h {
+                        let old = (j as f64 + 0.5 - column.floor_v) / 1.5;
+                        let new = (j as f64 + 0.5 - moved) / 1.5;
+                        let x = &mut map.as_mut_slice()[floor + j * w + i];
+                        *x = (*x - (-0.5 * old * old).exp() as f32).max(0.0)
+                            + (-0.5 * new * new).exp() as f32;
+                    }
+                }
+            }
+        }
+        Degradation::FalseCorners if c == 1 => {
+            for _ in 0..3 {
+                let (i, peak) = ((rng.next() * w as f32) as usize, 0.3 + 0.7 * rng.next());
+                for j in h / 4..3 * h / 4 {
+                    for d in 0..3 {
+                        let x = &mut map.as_mut_slice()[j * w + (i + d) % w];
+                        *x = x.max(peak * [0.6, 1.0, 0.6][d]);
+                    }
+                }
+            }
+        }
+        Degradation::Furniture | Degradation::FalseCorners => {}
         Degradation::Noise => {
             for x in map.as_mut_slice() {
                 *x = (*x + 0.15 * (rng.next() - 0.5) * 2.0).clamp(0.0, 1.0);
@@ -102,6 +145,15 @@ fn median(mut xs: Vec<f64>) -> f64 {
 /// Runs the fit on `cases` generated scenes; returns (median corner error px, median 3D IoU,
 /// fraction of fits that succeeded).
 fn run(kind: Degradation, cases: usize, shift_seam: bool) -> (f64, f64, f64, f64) {
+    run_with(kind, cases, shift_seam, FitOptions::default())
+}
+
+fn run_with(
+    kind: Degradation,
+    cases: usize,
+    shift_seam: bool,
+    options: FitOptions,
+) -> (f64, f64, f64, f64) {
     let (mut fallbacks, mut mean_iou) = (0usize, 0.0f64);
     let grid = Equirect::new(W as u32, H as u32).unwrap();
     let mut runner = TestRunner::deterministic();
@@ -119,13 +171,13 @@ fn run(kind: Degradation, cases: usize, shift_seam: bool) -> (f64, f64, f64, f64
             room = Room::new(&rotated, room.floor_z(), room.ceiling_z()).unwrap();
         }
         let (mut b, mut c) = maps(&room);
-        degrade(&mut b, kind, &mut rng);
-        degrade(&mut c, kind, &mut rng);
+        degrade(&mut b, kind, &mut rng, &room);
+        degrade(&mut c, kind, &mut rng, &room);
         let Ok(fit) = fit_layout(
             b.view(),
             c.view(),
             CameraHeight::new(scene.camera.z).unwrap(),
-            FitOptions::default(),
+            options,
         ) else {
             continue;
         };
@@ -198,4 +250,34 @@ fn degraded_maps_still_fit() {
         );
         assert!(ok >= 0.9 && iou3 >= 0.8, "{kind:?}: {error} {iou3} {ok}");
     }
+}
+
+#[test]
+fn walls_come_from_the_ceiling_where_furniture_hides_the_floor_line() {
+    let floor = FitOptions {
+        walls_from: WallsFrom::Floor,
+        ..FitOptions::default()
+    };
+    let (_, from_floor, _, _) = run_with(Degradation::Furniture, 60, false, floor);
+    let (error, iou3, _, ok) = run(Degradation::Furniture, 60, false);
+    eprintln!(
+        "furniture: median 3D IoU {iou3:.4} ({from_floor:.4} from the floor line), median corner \
+         error {error:.3} px, {:.0}% fitted",
+        100.0 * ok
+    );
+    assert!(ok >= 0.95 && iou3 >= 0.95, "{error} {iou3} {ok}");
+    assert!(iou3 > from_floor + 0.01, "{iou3} against {from_floor}");
+}
+
+#[test]
+fn false_corners_do_not_bend_walls() {
+    let (error, iou3, _, ok) = run(Degradation::FalseCorners, 60, false);
+    eprintln!(
+        "false corners: median 3D IoU {iou3:.4}, median corner error {error:.3} px, {:.0}% fitted",
+        100.0 * ok
+    );
+    assert!(
+        ok >= 0.95 && iou3 >= 0.95 && error <= 1.0,
+        "{error} {iou3} {ok}"
+    );
 }

@@ -5,7 +5,7 @@
 use arbitrary::{Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use pnvs_core::{
-    CameraHeight, FeatureMap, FitOptions, Sigma, draw_boundaries, draw_corners, fit_layout,
+    CameraHeight, FeatureMap, FitOptions, Sigma, WallsFrom, draw_boundaries, draw_corners, fit_layout,
 };
 use pnvs_fuzz::{float, grid, room};
 
@@ -41,6 +41,9 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
         nms_radius: std::num::NonZeroUsize::new(u.int_in_range(0usize..=8)?),
         margin: u.int_in_range(0usize..=4)?,
         merge_distance: float(u, 0.3)?,
+        walls_from: *u.choose(&[WallsFrom::Floor, WallsFrom::Ceiling, WallsFrom::Both])?,
+        min_candidate: float(u, 1.0)? as f32,
+        corner_cost: float(u, 0.05)?,
     };
     if let Ok(fit) = fit_layout(b.view(), c.view(), height, options) {
         assert!((0.0..=1.0).contains(&fit.confidence), "{}", fit.confidence);

@@ -120,6 +120,8 @@ pub struct ReferenceScore {
     pub depth_abs_rel_reference: f64,
     /// AbsRel of the fitted room's bare layout depth, upper half.
     pub prior_abs_rel: f64,
+    /// The fitted room, if one fits.
+    pub room: Option<Room>,
 }
 
 /// Scores G_L (through the post-processing) and G_D on `image` against the reference layout
@@ -161,6 +163,7 @@ pub fn reference_scores(
             &models.estimate_depth(&estimate.encoded, Some(&truth_full))?,
         ),
         prior_abs_rel: score(&models.layout_depth(fitted)?),
+        room: fitted.cloned(),
     })
 }
 

@@ -194,6 +194,26 @@ pub fn splat_view(
 /// # Errors
 /// When the image is not a 3-channel 2:1 map.
 pub fn overlay_layout(room: &Room, image: FeatureMapRef<'_>, sigma: Sigma) -> Result<FeatureMap> {
+    let colours = [
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.4, 1.0],
+        [1.0, 1.0, 0.0],
+    ];
+    overlay_layout_in(room, image, sigma, colours)
+}
+
+/// [`overlay_layout`] in the given colours (RGB in `[0, 1]`): wall–wall, ceiling–wall,
+/// floor–wall, corners.
+///
+/// # Errors
+/// When the image is not a 3-channel 2:1 map.
+pub fn overlay_layout_in(
+    room: &Room,
+    image: FeatureMapRef<'_>,
+    sigma: Sigma,
+    colours: [[f32; 3]; 4],
+) -> Result<FeatureMap> {
     ensure!(image.channels() == 3, "the image must have 3 channels");
     let (h, w) = (image.height(), image.width());
     let mut boundary = FeatureMap::zeros(3, h, w)?;
@@ -202,12 +222,6 @@ pub fn overlay_layout(room: &Room, image: FeatureMapRef<'_>, sigma: Sigma) -> Re
     draw_corners(room, corners.view_mut(), sigma)?;
     let mut out = FeatureMap::from_vec(image.as_slice().to_vec(), 3, h, w)?;
     let plane = h * w;
-    let colours = [
-        [1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, 0.4, 1.0],
-        [1.0, 1.0, 0.0],
-    ];
     let b = boundary.as_slice();
     let data = out.as_mut_slice();
     for k in 0..plane {

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use pnvs_core::CameraHeight;
-use pnvs_tools::{files, image_io, structure};
+use pnvs_core::{CameraHeight, CornerOptions, Room, Sigma};
+use pnvs_tools::{files, image_io, structure, warp};
 
 use crate::common::load_models;
 
@@ -22,6 +22,10 @@ pub struct EvalReferenceArgs {
     /// Networks folder [default: the trained networks built into pnvs].
     #[arg(long)]
     pub models: Option<PathBuf>,
+    /// Also write the panorama with the reference room drawn over it in white and the fitted
+    /// room in colour (wall–wall red, ceiling–wall green, floor–wall blue, corners yellow).
+    #[arg(long)]
+    pub draw: Option<PathBuf>,
 }
 
 /// Runs `pnvs eval-reference`.
@@ -35,6 +39,23 @@ pub fn run(args: EvalReferenceArgs) -> Result<()> {
     let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
     let s = structure::reference_scores(&models, &image, &layout.points, height)
         .with_context(|| format!("{}", args.layout.display()))?;
+    if let Some(path) = &args.draw {
+        let reference = Room::from_corners(
+            image.grid()?,
+            &layout.points,
+            height,
+            CornerOptions::default(),
+        )?;
+        let mut drawn =
+            warp::overlay_layout_in(&reference, image.view(), Sigma::default(), [[1.0; 3]; 4])?;
+        if let Some(room) = &s.room {
+            drawn = warp::overlay_layout(room, drawn.view(), Sigma::default())?;
+        }
+        image_io::save(
+            &image::DynamicImage::ImageRgb8(image_io::to_rgb8(drawn.view())?),
+            path,
+        )?;
+    }
     let (w, h) = (image.width(), image.height());
     match s.corner_error {
         Some(e) => println!("corner error (median, {w}×{h} px): {e:.2}"),

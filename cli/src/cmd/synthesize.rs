@@ -4,11 +4,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use pnvs_core::{CameraHeight, DVec3, FeatureMap, Metres};
+use pnvs_core::{CameraHeight, DVec3, FeatureMap, Metres, Sigma};
 use pnvs_pipeline::SceneLayout;
 use pnvs_tools::batch::{self, BatchSpec};
 use pnvs_tools::shard::Shard;
-use pnvs_tools::{cycle, files, image_io};
+use pnvs_tools::{cycle, files, image_io, warp};
 
 use crate::common::{DEFAULT_CAMERA_HEIGHT, load_models, parse_vec3, threads};
 
@@ -51,6 +51,11 @@ pub struct SynthesizeArgs {
     /// the pixels visible both ways.
     #[arg(long)]
     pub cycle: bool,
+    /// Also write the source panorama with the room the view was made in drawn over it
+    /// (wall–wall red, ceiling–wall green, floor–wall blue, corners yellow): the estimated
+    /// layout, or the file's.
+    #[arg(long)]
+    pub draw_layout: Option<PathBuf>,
     /// Batch: synthesize only shard K of M (panoramas i, in name order, with i mod M = K − 1),
     /// e.g. 2/4 — for array jobs of a batch scheduler.
     #[arg(long, default_value = "1/1")]
@@ -111,6 +116,10 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
             path,
         )
     };
+    if let Some(path) = &args.draw_layout {
+        let drawn = warp::overlay_layout(scene.room(), full.view(), Sigma::default())?;
+        save(&drawn, path)?;
+    }
     let t = args.translation[0];
     if args.cycle {
         let c = cycle::of_scene(&models, &full, &scene, t)?;
@@ -147,9 +156,9 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
 
 fn run_batch(args: SynthesizeArgs) -> Result<()> {
     anyhow::ensure!(
-        args.layout.is_none() && !args.cycle,
-        "--layout and --cycle take one panorama and one translation; a batch estimates each \
-         panorama's layout"
+        args.layout.is_none() && !args.cycle && args.draw_layout.is_none(),
+        "--layout, --cycle and --draw-layout take one panorama and one translation; a batch \
+         estimates each panorama's layout"
     );
     if let Some(depth) = &args.depth {
         anyhow::ensure!(
