@@ -37,7 +37,7 @@ use crate::error::{self, Buffer, Error, Param};
 use crate::{Equirect, FeatureMap, math};
 use crate::{FeatureMapMut, FeatureMapRef};
 #[cfg(feature = "alloc")]
-use alloc::vec::Vec;
+use alloc::{vec, vec::Vec};
 
 /// Largest whole factor [`downsample_depth`] accepts (a block's readings are sorted on the stack).
 pub const MAX_DEPTH_FACTOR: usize = 16;
@@ -400,6 +400,186 @@ pub fn upsample_depth(src: FeatureMapRef<'_>, mut dst: FeatureMapMut<'_>) -> Res
             }
         },
     );
+    Ok(())
+}
+
+#[cfg(feature = "alloc")]
+/// Edge-aware upsampling of a distance map guided by an image (module docs): bilinear where the
+/// four readings are within [`DEPTH_EDGE`] of each other, else the reading whose pixel of
+/// `guide_src` (the image at `src`'s size) is nearest in colour to `guide`'s pixel at the
+/// destination (the image at `dst`'s size; squared distance over its channels, ties to the
+/// spatially nearest): a depth edge follows the image's edge at the destination's resolution
+/// instead of the staircase of the source grid.
+///
+/// # Errors
+/// As [`upsample_depth`], and [`Error::Size`] / [`Error::Channels`] when a guide's size is not
+/// its map's or the guides' channels differ.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{FeatureMap, FeatureMapRef};
+/// // An object at 1 m (left, red) before a wall at 3 m (right, blue), 2 × 1 readings; at 4 × 2
+/// // the image shows the object over three of the four columns.
+/// let depth = [1.0f32, 3.0];
+/// let small = [1.0f32, 0.0, /* green */ 0.0, 0.0, /* blue */ 0.0, 1.0];
+/// let mut big = FeatureMap::zeros(3, 2, 4).unwrap();
+/// for j in 0..2 {
+///     for i in 0..4 {
+///         let red = i < 3;
+///         big.as_mut_slice()[j * 4 + i] = f32::from(u8::from(red));
+///         big.as_mut_slice()[16 + j * 4 + i] = f32::from(u8::from(!red));
+///     }
+/// }
+/// let mut out = FeatureMap::zeros(1, 2, 4).unwrap();
+/// pnvs_core::resample::upsample_depth_guided(
+///     FeatureMapRef::from_slice(&depth, 1, 1, 2).unwrap(),
+///     FeatureMapRef::from_slice(&small, 3, 1, 2).unwrap(),
+///     big.view(),
+///     out.view_mut(),
+/// ).unwrap();
+/// assert_eq!(&out.as_slice()[..4], &[1.0, 1.0, 1.0, 3.0]);
+/// ```
+pub fn upsample_depth_guided(
+    src: FeatureMapRef<'_>,
+    guide_src: FeatureMapRef<'_>,
+    guide: FeatureMapRef<'_>,
+    mut dst: FeatureMapMut<'_>,
+) -> Result<(), Error> {
+    check_up(&src, &dst)?;
+    if src.channels() != 1 {
+        return Err(Error::Channels {
+            buffer: Buffer::Depth,
+            expected: 1,
+            actual: src.channels(),
+        });
+    }
+    if guide.channels() != guide_src.channels() {
+        return Err(Error::Channels {
+            buffer: Buffer::Upsampled,
+            expected: guide_src.channels(),
+            actual: guide.channels(),
+        });
+    }
+    for (map, size) in [(&guide_src, &src), (&guide, &dst.as_ref())] {
+        if [map.height(), map.width()] != [size.height(), size.width()] {
+            return Err(Error::Size {
+                buffer: Buffer::Upsampled,
+                expected: [size.height(), size.width()],
+                actual: [map.height(), map.width()],
+            });
+        }
+    }
+    let (sh, sw) = (src.height(), src.width());
+    let (dh, dw) = (dst.height(), dst.width());
+    let (src_plane, plane) = (sh * sw, dh * dw);
+    let (depth, small, big) = (src.as_slice(), guide_src.as_slice(), guide.as_slice());
+    let cols = columns(sw, dw);
+    for (j, &(r0, r1, fy)) in rows(sh, dh).iter().enumerate() {
+        for (i, &(c0, c1, fx)) in cols.iter().enumerate() {
+            let at = [r0 * sw + c0, r0 * sw + c1, r1 * sw + c0, r1 * sw + c1];
+            let taps = at.map(|k| depth[k]);
+            let (lo, hi) = taps
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &d| {
+                    (lo.min(d), hi.max(d))
+                });
+            let out = &mut dst.as_mut_slice()[j * dw + i];
+            if hi - lo <= DEPTH_EDGE * lo {
+                *out = bilinear(taps, fx, fy);
+                continue;
+            }
+            let nearest = usize::from(fx >= 0.5) + 2 * usize::from(fy >= 0.5);
+            let distance = |t: usize| -> f32 {
+                (0..guide.channels())
+                    .map(|c| {
+                        let d = big[c * plane + j * dw + i] - small[c * src_plane + at[t]];
+                        d * d
+                    })
+                    .sum()
+            };
+            let mut best = (nearest, distance(nearest));
+            for t in 0..4 {
+                let d = distance(t);
+                if d < best.1 {
+                    best = (t, d);
+                }
+            }
+            *out = taps[best.0];
+        }
+    }
+    Ok(())
+}
+
+#[cfg(feature = "alloc")]
+/// Splits the soft ramps of an estimated distance map at its edges, in place: a pixel whose
+/// `(2r + 1)²` neighbourhood (columns wrap, rows clamp) spans more than [`DEPTH_EDGE`] takes the
+/// neighbourhood's nearest or farthest reading, whichever is closer to its own in log distance.
+///
+/// A network's depth is smooth across an object's silhouette; the readings on the ramp are
+/// points on neither surface, and splatted from a moved camera they float in the gap between
+/// the object and the wall behind it as a streak of the edge's colours. Snapped, each goes to
+/// the side it belongs to and the gap opens as a hole for the fill. Readings that are not
+/// finite and positive are left alone and ignored.
+///
+/// # Errors
+/// [`Error::Channels`] for more than one channel.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::FeatureMap;
+/// // A ramp from an object at 1 m to a wall at 3 m over four columns of eight.
+/// let row = [1.0f32, 1.0, 1.2, 1.8, 2.6, 3.0, 3.0, 3.0];
+/// let mut depth = FeatureMap::from_vec(row.repeat(4), 1, 4, 8).unwrap();
+/// pnvs_core::resample::snap_depth_edges(depth.view_mut(), 2).unwrap();
+/// assert_eq!(&depth.as_slice()[..8], &[1.0, 1.0, 1.0, 1.0, 3.0, 3.0, 3.0, 3.0]);
+/// ```
+pub fn snap_depth_edges(mut depth: FeatureMapMut<'_>, radius: usize) -> Result<(), Error> {
+    if depth.channels() != 1 {
+        return Err(Error::Channels {
+            buffer: Buffer::Depth,
+            expected: 1,
+            actual: depth.channels(),
+        });
+    }
+    let (h, w) = (depth.height(), depth.width());
+    if h == 0 || w == 0 {
+        return Ok(());
+    }
+    let valid = |d: f32| d.is_finite() && d > 0.0;
+    let src = depth.as_slice().to_vec();
+    // Separable extremes: over the row window first, then over the column window.
+    let r = radius.min(w / 2);
+    let mut lo_row = vec![f32::INFINITY; h * w];
+    let mut hi_row = vec![f32::NEG_INFINITY; h * w];
+    for j in 0..h {
+        for i in 0..w {
+            for d in 0..=2 * r {
+                let x = src[j * w + (i + w + d - r) % w];
+                if valid(x) {
+                    lo_row[j * w + i] = lo_row[j * w + i].min(x);
+                    hi_row[j * w + i] = hi_row[j * w + i].max(x);
+                }
+            }
+        }
+    }
+    let out = depth.as_mut_slice();
+    for j in 0..h {
+        for i in 0..w {
+            let x = src[j * w + i];
+            if !valid(x) {
+                continue;
+            }
+            let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+            for jj in j.saturating_sub(radius)..(j + radius + 1).min(h) {
+                lo = lo.min(lo_row[jj * w + i]);
+                hi = hi.max(hi_row[jj * w + i]);
+            }
+            if hi - lo > DEPTH_EDGE * lo {
+                // Closer in log distance: compare x² with lo·hi.
+                out[j * w + i] = if x * x < lo * hi { lo } else { hi };
+            }
+        }
+    }
     Ok(())
 }
 

@@ -395,7 +395,8 @@ impl Models {
             name: "synth",
             message: "no output".into(),
         })?;
-        let image = output("synth", first, 3, h, w)?;
+        let mut image = output("synth", first, 3, h, w)?;
+        keep_base_in_holes(&mut image, &warped)?;
         Ok(Synthesis {
             image,
             coverage,
@@ -433,6 +434,41 @@ pub fn move_in(room: &Room, translation: DVec3) -> Result<Room, PipelineError> {
         },
         e => PipelineError::Geometry(e),
     })
+}
+
+/// Where the splat leaves holes, replaces G_S's view by the push–pull fill of the warped
+/// colours, blended as G_S's own base is (`a = clamp(2·coverage, 0, 1)`, `image = a·image +
+/// (1 − a)·fill`; the coverage is channel 3 of the warped features).
+///
+/// G_S predicts a correction of a push–pull base; measured on the held-out hard rooms, that
+/// correction makes the pixels the source does not see 2.5 dB worse than the base alone
+/// (`models/MODEL_CARD.md`), so it is kept only where the source sees.
+fn keep_base_in_holes(image: &mut FeatureMap, warped: &FeatureMap) -> Result<(), PipelineError> {
+    let plane = image.plane_len();
+    let (colours, rest) = warped.as_slice().split_at(3 * plane);
+    let coverage = &rest[..plane];
+    let holes: Vec<bool> = coverage.iter().map(|&c| c < 0.5).collect();
+    if !holes.contains(&true) {
+        return Ok(());
+    }
+    // The splat's colours are premultiplied by the coverage (F = Σw·F_s / (Σw + ε)).
+    let unpremultiplied: Vec<f32> = colours
+        .chunks_exact(plane)
+        .flat_map(|ch| ch.iter().zip(coverage).map(|(&x, &c)| x / c.max(1e-6)))
+        .collect();
+    let mut base = FeatureMap::from_vec(unpremultiplied, 3, image.height(), image.width())?;
+    pnvs_core::fill::push_pull(&mut base, &holes)?;
+    for (out, fill) in image
+        .as_mut_slice()
+        .chunks_exact_mut(plane)
+        .zip(base.as_slice().chunks_exact(plane))
+    {
+        for ((o, &f), &c) in out.iter_mut().zip(fill).zip(coverage) {
+            let a = (2.0 * c).clamp(0.0, 1.0);
+            *o = a * *o + (1.0 - a) * f.clamp(0.0, 1.0);
+        }
+    }
+    Ok(())
 }
 
 /// The room post-processing fits to the encoder's boundary and corner maps.
@@ -523,4 +559,39 @@ struct SourceLayout {
     error: Option<PipelineError>,
     /// A move out of the room is an error (otherwise the layout is dropped).
     strict: bool,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_learned_view_keeps_the_push_pull_base_in_the_holes() {
+        let (h, w) = (8, 16);
+        let plane = h * w;
+        // A grey-blue splat with a hole over columns 6..10; G_S's view is red everywhere.
+        let mut warped = FeatureMap::zeros(4, h, w).unwrap();
+        for k in 0..plane {
+            let covered = !(6..10).contains(&(k % w));
+            let c = if covered { 0.8 } else { 0.0 };
+            warped.as_mut_slice()[k] = 0.2 * c;
+            warped.as_mut_slice()[plane + k] = 0.4 * c;
+            warped.as_mut_slice()[2 * plane + k] = 0.6 * c;
+            warped.as_mut_slice()[3 * plane + k] = c;
+        }
+        let mut image = FeatureMap::zeros(3, h, w).unwrap();
+        image.as_mut_slice()[..plane].fill(1.0);
+        keep_base_in_holes(&mut image, &warped).unwrap();
+        for k in 0..plane {
+            let px: Vec<f32> = (0..3).map(|c| image.as_slice()[c * plane + k]).collect();
+            if (6..10).contains(&(k % w)) {
+                // The fill of a uniform colour is that colour.
+                for (x, want) in px.iter().zip([0.2, 0.4, 0.6]) {
+                    assert!((x - want).abs() < 1e-5, "{k}: {px:?}");
+                }
+            } else {
+                assert_eq!(px, [1.0, 0.0, 0.0], "{k}");
+            }
+        }
+    }
 }

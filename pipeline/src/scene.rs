@@ -33,7 +33,9 @@ use crate::kernels::{push_pull, splat};
 use crate::networks::check_panorama;
 use crate::pipeline::{fit_room, move_in};
 use crate::{Encoded, Estimate, LayoutInput, Models, PipelineError, Prepared, Synthesis};
-use pnvs_core::resample::{fit, fit_depth, upsample_bilinear};
+use pnvs_core::resample::{
+    fit, fit_depth, snap_depth_edges, upsample_bilinear, upsample_depth_guided,
+};
 
 /// Largest output height of [`Scene::view`] (2048 × 1024).
 pub const MAX_OUTPUT_HEIGHT: usize = 1024;
@@ -166,6 +168,34 @@ impl FullSource {
         })
     }
 
+    /// From a panorama at the output size (`3 × H × W`) and the networks' distance estimate on
+    /// their grid, with the room it was refined from and the panorama on that grid, splatted
+    /// through the paper's soft z-buffer. The estimate's edges are sharpened before it is
+    /// upsampled ([`sharpen_estimate`]), so no point floats between an object and the wall
+    /// behind it, and the edges follow the panorama's at the output size.
+    ///
+    /// # Errors
+    /// [`PipelineError::Input`] for maps that are not 2:1 panoramas or a `guide` whose size is
+    /// not the estimate's.
+    pub fn estimated(
+        source: &FeatureMap,
+        depth: &FeatureMap,
+        room: Option<&Room>,
+        guide: &FeatureMap,
+    ) -> Result<Self, PipelineError> {
+        check_panorama(source)?;
+        let height = source.height();
+        let full = sharpen_estimate(depth, room, guide, source)?;
+        let mut depth2 = FeatureMap::zeros(1, 2 * height, 4 * height)?;
+        upsample_nearest_2x(full.view(), depth2.view_mut())?;
+        Ok(Self {
+            height,
+            source2: upsampled_2x(source)?,
+            depth2: depth2.into_vec(),
+            zbuffer: composite_zbuffer(false),
+        })
+    }
+
     /// The output grid's height.
     #[must_use]
     pub fn height(&self) -> usize {
@@ -205,6 +235,52 @@ impl FullSource {
             depth,
         })
     }
+}
+
+/// Radius of the neighbourhood in which [`sharpen_estimate`] looks for an edge's two sides,
+/// pixels of the network grid: a network's depth ramps over 2–4 of them at a silhouette.
+pub const EDGE_RADIUS: usize = 2;
+
+/// The networks' distance estimate (on their grid) brought to the size of `image`, its edges
+/// sharpened: snapped to their sides relative to the room's layout depth
+/// ([`pnvs_core::resample::snap_depth_edges`] of `depth / layout depth`, so a floor or a wall
+/// seen at a grazing angle, steep but smooth, is left as it is), then upsampled guided by
+/// `image` ([`pnvs_core::resample::upsample_depth_guided`], `guide` being the panorama on the
+/// estimate's grid). Without a room the estimate is snapped as it is.
+///
+/// # Errors
+/// [`PipelineError::Input`] for maps that are not 2:1 or a `guide` whose size is not the
+/// estimate's.
+pub fn sharpen_estimate(
+    depth: &FeatureMap,
+    room: Option<&Room>,
+    guide: &FeatureMap,
+    image: &FeatureMap,
+) -> Result<FeatureMap, PipelineError> {
+    check_panorama(image)?;
+    let (h, w) = (depth.height(), depth.width());
+    // Snap the ratio to the layout depth, whose slopes are the room's, then undo it.
+    let layout = crate::pipeline::prior_depth(room, h)?;
+    let ratio: Vec<f32> = depth
+        .as_slice()
+        .iter()
+        .zip(layout.as_slice())
+        .map(|(&d, &l)| if l > 0.0 { d / l } else { d })
+        .collect();
+    let mut snapped = FeatureMap::from_vec(ratio, 1, h, w)?;
+    snap_depth_edges(snapped.view_mut(), EDGE_RADIUS)?;
+    for (r, &l) in snapped.as_mut_slice().iter_mut().zip(layout.as_slice()) {
+        if l > 0.0 {
+            *r *= l;
+        }
+    }
+    let out_h = image.height();
+    if out_h <= h {
+        return Ok(fit_depth(&snapped, out_h)?);
+    }
+    let mut out = FeatureMap::zeros(1, out_h, 2 * out_h)?;
+    upsample_depth_guided(snapped.view(), guide.view(), image.view(), out.view_mut())?;
+    Ok(out)
 }
 
 /// An RGB panorama `3 × H × W` in `[0, 1]` from interleaved 8-bit pixels of `stride` bytes each
@@ -470,7 +546,11 @@ impl Scene {
         let preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
         Ok(Self {
             height,
-            full_source: FullSource::new(&full, &depth, composite_zbuffer(depth_given))?,
+            full_source: if depth_given {
+                FullSource::new(&full, &depth, composite_zbuffer(true))?
+            } else {
+                FullSource::estimated(&full, &depth, Some(&room), &encoded.image)?
+            },
             full,
             preview_source,
             preview_depth,
@@ -493,7 +573,8 @@ impl Scene {
         let depth = models.estimate_depth(&self.encoded, Some(&self.room))?;
         self.prepared = models.prepare(&self.encoded, depth.as_slice())?;
         self.preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
-        self.full_source = FullSource::new(&self.full, &depth, composite_zbuffer(false))?;
+        self.full_source =
+            FullSource::estimated(&self.full, &depth, Some(&self.room), &self.encoded.image)?;
         self.depth = depth;
         Ok(())
     }
@@ -690,5 +771,48 @@ mod tests {
         let paper = wall_through_pillar(false);
         assert!(paper > 0.3, "the soft z-buffer mixed in only {paper}");
         assert!(worst < 0.01, "the wall shows through the pillar at {worst}");
+    }
+
+    #[test]
+    fn sharpened_estimates_have_no_readings_between_an_object_and_its_wall() {
+        let (h, w) = (32, 64);
+        let square = [
+            DVec2::new(-2.0, -2.0),
+            DVec2::new(2.0, -2.0),
+            DVec2::new(2.0, 2.0),
+            DVec2::new(-2.0, 2.0),
+        ];
+        let room = Room::new(&square, -1.5, 1.0).unwrap();
+        let layout = crate::pipeline::prior_depth(Some(&room), h).unwrap();
+        // An object at 0.6 of the wall's distance over columns 24..40, its edges ramping over
+        // three columns as a network's do; the rest is the room itself (floor and ceiling
+        // steep near the horizon).
+        let ramp = |i: usize| -> f32 {
+            let d = |a: f32, b: f32| ((i as f32 - a) / (b - a)).clamp(0.0, 1.0);
+            1.0 - 0.4 * d(21.0, 24.0) * (1.0 - d(40.0, 43.0))
+        };
+        let mut depth = layout.clone();
+        for (k, d) in depth.as_mut_slice().iter_mut().enumerate() {
+            *d *= ramp(k % w);
+        }
+        let mut guide = FeatureMap::zeros(3, h, w).unwrap();
+        guide.as_mut_slice()[..h * w].fill(0.5);
+        let image = fit(&guide, 2 * h).unwrap();
+        let out = sharpen_estimate(&depth, Some(&room), &guide, &image).unwrap();
+        let big_layout = crate::pipeline::prior_depth(Some(&room), 2 * h).unwrap();
+        let mut object = 0;
+        for (&d, &l) in out.as_slice().iter().zip(big_layout.as_slice()) {
+            let r = d / l;
+            // Away from the edges the bilinear layout of the network grid is within a few per
+            // cent of the exact one; no reading lies in the gap.
+            assert!(
+                !(0.66..=0.94).contains(&r),
+                "a reading at {r} of the wall's distance"
+            );
+            object += usize::from(r < 0.8);
+        }
+        // The object keeps about its width (16 of 64 columns, and the ramps split between the sides).
+        let share = object as f64 / (4 * h * w) as f64;
+        assert!((share - 0.3).abs() < 0.06, "{share}");
     }
 }

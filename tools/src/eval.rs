@@ -369,9 +369,18 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
                     original.source.width(),
                 )?
             };
-            let given = method == Method::PnvsGtDepthFull;
-            let composite = FullSource::new(&original.source, &depth, composite_zbuffer(given))?
-                .composite(&learned, t)?;
+            let full = if method == Method::PnvsFull {
+                let estimate = cache.as_ref().context("the encoder ran")?;
+                FullSource::estimated(
+                    &original.source,
+                    &depth,
+                    estimate.room(),
+                    &estimate.encoded.image,
+                )?
+            } else {
+                FullSource::new(&original.source, &depth, composite_zbuffer(true))?
+            };
+            let composite = full.composite(&learned, t)?;
             let missing = composite.holes.iter().filter(|&&h| h).count() as f64
                 / composite.holes.len() as f64;
             (to_size(composite.image, size)?, missing)
