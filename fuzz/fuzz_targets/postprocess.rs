@@ -5,7 +5,8 @@
 use arbitrary::{Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use pnvs_core::{
-    CameraHeight, FeatureMap, FitOptions, Sigma, WallsFrom, draw_boundaries, draw_corners, fit_layout,
+    CameraHeight, FeatureMap, FitOptions, Sigma, WallsFrom, draw_boundaries, draw_corners,
+    fit_layout,
 };
 use pnvs_fuzz::{float, grid, room};
 
