@@ -27,9 +27,18 @@ QUALITY = 82
 
 
 def synthesize(pnvs, image, height, translation, out, extra=()):
-    subprocess.run([pnvs, "synthesize", "--image", image, "--translation", translation,
-                    "--camera-height", str(height), "--full-resolution", "--out", out, *extra],
-                   check=True, capture_output=True)
+    """Writes the view to `out`, or, when pnvs refuses the move, a grey panel of the source's
+    size that says why."""
+    done = subprocess.run([pnvs, "synthesize", "--image", image, "--translation", translation,
+                           "--camera-height", str(height), "--full-resolution", "--out", out,
+                           *extra], capture_output=True, text=True)
+    if done.returncode != 0:
+        size = Image.open(image).size
+        panel = Image.new("RGB", size, (128, 128, 128))
+        # The error's first line (a backtrace, when RUST_BACKTRACE is set, follows it).
+        message = (done.stderr.strip().splitlines() or ["failed"])[0]
+        ImageDraw.Draw(panel).text((12, 12), message[:160], fill="white")
+        panel.save(out)
 
 
 def captioned(path, caption):

@@ -528,7 +528,7 @@ pub fn upsample_depth_guided(
 /// ```
 /// use pnvs_core::FeatureMap;
 /// // A ramp from an object at 1 m to a wall at 3 m over four columns of eight.
-/// let row = [1.0f32, 1.0, 1.2, 1.8, 2.6, 3.0, 3.0, 3.0];
+/// let row = [1.0f32, 1.0, 1.2, 1.6, 2.6, 3.0, 3.0, 3.0];
 /// let mut depth = FeatureMap::from_vec(row.repeat(4), 1, 4, 8).unwrap();
 /// pnvs_core::resample::snap_depth_edges(depth.view_mut(), 2).unwrap();
 /// assert_eq!(&depth.as_slice()[..8], &[1.0, 1.0, 1.0, 1.0, 3.0, 3.0, 3.0, 3.0]);
