@@ -24,9 +24,10 @@ data)
   for set in easy hard; do
     # Training data at the networks' size; held-out test data at 512x1024 (evaluated at 256x512).
     "$pnvs" dataset --out "$work/train/$set" --set "$set" --scenes 600 --seed 100 \
-      --resolution 128x256 --val-fraction 0.02
+      --resolution 128x256 --val-fraction 0.02 --furnishing living
     "$pnvs" layout-maps "$work/train/$set" --resolution 128x256
-    "$pnvs" dataset --out "$work/test/$set" --set "$set" --scenes 30 --seed 9000 --val-fraction 1
+    "$pnvs" dataset --out "$work/test/$set" --set "$set" --scenes 30 --seed 9000 --val-fraction 1 \
+      --furnishing living
   done
   ;;
 init)
@@ -127,6 +128,30 @@ continue-structure)
     --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$PWD/../models")
   cp "$work/runs/structure/mixed.pt" models/checkpoints/structure.pt
   ;;
+data-kitchens)
+  # Rooms with kitchen runs, wall units, wardrobes and bar stools against the walls (the same
+  # seeds and rooms as `data`, furnished anew), their layout maps and the rooms the shipped G_L
+  # fits to them.
+  cargo build --release --locked -p pnvs-cli
+  for set in easy hard; do
+    "$pnvs" dataset --out "$work/train-kitchens/$set" --set "$set" --scenes "${SCENES:-400}" \
+      --seed 100 --resolution 128x256 --val-fraction 0.02 --furnishing with-kitchens
+    "$pnvs" layout-maps "$work/train-kitchens/$set" --resolution 128x256
+    "$pnvs" layout-maps "$work/train-kitchens/$set" --resolution 128x256 --fitted models
+  done
+  ;;
+kitchens)
+  # Stage 1 continued on those rooms from its committed checkpoint, to MINUTES of step time in
+  # all (the checkpoint holds 76), lr back at 3e-4 and dropped at 85 %; exported with the
+  # committed synthesis checkpoint into $work/models/kitchens for `pnvs eval-structure`.
+  mkdir -p "$work/runs/kitchens"
+  [ -f "$work/runs/kitchens/last.pt" ] || cp models/checkpoints/structure.pt "$work/runs/kitchens/last.pt"
+  train structure --data "$work/train-kitchens/easy" "$work/train-kitchens/hard" \
+    --out "$work/runs/kitchens" --minutes "${MINUTES:-111}" --lr 3e-4 --drop 0.85 \
+    --threads "$threads" --save-every 100 --resume ${BF16:+--bf16}
+  (cd train && "$py" -m pnvs_train.export --structure "$work/runs/kitchens/last.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/kitchens")
+  ;;
 continue)
   # Continues the shipped runs from the checkpoints committed in models/checkpoints (they resume
   # exactly: weights, optimizer state, step, step time, loss history): stage 2 to MINUTES of step
@@ -143,7 +168,7 @@ continue)
   cp "$work/runs/full/last.pt" models/checkpoints/synthesis.pt
   ;;
 *)
-  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval|fitted|continue-structure|continue" >&2
+  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval|fitted|continue-structure|continue|data-kitchens|kitchens" >&2
   exit 2
   ;;
 esac

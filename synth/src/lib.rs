@@ -13,4 +13,4 @@ pub mod scene;
 
 pub use render::{View, render};
 pub use rng::Rng;
-pub use scene::{Scene, ShapeKind};
+pub use scene::{Furnishing, Scene, ShapeKind};

@@ -30,6 +30,7 @@ fn spec(out: PathBuf, set: Set, grid: Equirect, scenes: usize) -> DatasetSpec {
         samples: TWO,
         threads: 2,
         first_scene: 0,
+        furnishing: pnvs_synth::Furnishing::WithKitchens,
     }
 }
 

@@ -20,6 +20,7 @@ use anyhow::{Context, Result, bail};
 use pnvs_core::{DVec3, Equirect};
 use pnvs_formats::dataset::{SplitEntry, format_camera, format_split, format_visibility};
 use pnvs_formats::layout::format_txt;
+pub use pnvs_synth::Furnishing;
 use pnvs_synth::{Rng, Scene, render};
 
 use crate::shard::Shard;
@@ -68,6 +69,8 @@ pub struct DatasetSpec {
     pub threads: usize,
     /// First scene index (so disjoint datasets can share a seed).
     pub first_scene: usize,
+    /// The furniture the rooms hold.
+    pub furnishing: Furnishing,
 }
 
 /// Targets per source view, as in PNVS.
@@ -100,7 +103,7 @@ pub struct Plan {
 /// When no valid cameras are found in the scene (it is then skipped).
 pub fn plan(spec: &DatasetSpec, index: usize) -> Result<Plan> {
     let scene_seed = Rng::stream(spec.seed, index as u64).next_u64();
-    let scene = Scene::generate(scene_seed);
+    let scene = Scene::generate_with(scene_seed, spec.furnishing);
     let mut rng = Rng::stream(scene_seed, 1 + spec.set as u64);
     let room = format!("{:06}", Rng::stream(scene_seed, 99).next_u64() % 1_000_000);
     let val = Rng::stream(scene_seed, 7).unit() < spec.val_fraction;

@@ -27,6 +27,12 @@ pub struct StructureScore {
     pub prior_abs_rel: f64,
     /// AbsRel of the true room's bare layout depth.
     pub true_prior_abs_rel: f64,
+    /// AbsRel of G_D over the fitted room on the object pixels: where the true depth is at
+    /// least [`OBJECT_MARGIN`] in front of the true room's layout depth (furniture, clutter);
+    /// `None` when the view has none.
+    pub object_abs_rel: Option<f64>,
+    /// The fitted room's bare layout depth on the same pixels.
+    pub object_prior_abs_rel: Option<f64>,
     /// Median corner error of the fitted room's visible corners, pixels of the network grid;
     /// `None` when no room fits.
     pub corner_error: Option<f64>,
@@ -35,6 +41,10 @@ pub struct StructureScore {
     /// Whether the post-processing fell back to a cuboid.
     pub cuboid_fallback: bool,
 }
+
+/// How far in front of the true room's layout depth a true reading must be to count as an
+/// object pixel (a fraction of the layout depth).
+pub const OBJECT_MARGIN: f64 = 0.05;
 
 /// Scores G_D and G_L (through the post-processing) on the sources of a split.
 ///
@@ -72,8 +82,27 @@ pub fn structure_scores(
         let (abs_rel_true_layout, _) =
             depth_errors(models.estimate_depth(encoded, Some(&truth))?.as_slice(), gt);
         let (prior_abs_rel, _) = depth_errors(models.layout_depth(fitted_room)?.as_slice(), gt);
-        let (true_prior_abs_rel, _) =
-            depth_errors(models.layout_depth(Some(&truth))?.as_slice(), gt);
+        let true_layout = models.layout_depth(Some(&truth))?;
+        let (true_prior_abs_rel, _) = depth_errors(true_layout.as_slice(), gt);
+        let objects: Vec<f32> = gt
+            .iter()
+            .zip(true_layout.as_slice())
+            .map(|(&g, &l)| {
+                if f64::from(g) < (1.0 - OBJECT_MARGIN) * f64::from(l) {
+                    g
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let on_objects = |depth: &[f32]| {
+            objects
+                .iter()
+                .any(|&g| g > 0.0)
+                .then(|| depth_errors(depth, &objects).0)
+        };
+        let object_abs_rel = on_objects(estimate.depth.as_slice());
+        let object_prior_abs_rel = on_objects(models.layout_depth(fitted_room)?.as_slice());
         let (corner_error, iou_3d, cuboid_fallback) = match fit {
             Ok(fit) => {
                 let mut errors = layout_metrics::corner_errors(&truth, &fit.room, grid)?;
@@ -94,6 +123,8 @@ pub fn structure_scores(
             abs_rel_true_layout,
             prior_abs_rel,
             true_prior_abs_rel,
+            object_abs_rel,
+            object_prior_abs_rel,
             corner_error,
             iou_3d,
             cuboid_fallback,
@@ -197,6 +228,10 @@ pub struct StructureSummary {
     pub prior_abs_rel: f64,
     /// Mean AbsRel of the true room's layout depth.
     pub true_prior_abs_rel: f64,
+    /// Mean over the sources with object pixels of G_D's AbsRel on them.
+    pub object_abs_rel: f64,
+    /// The same for the fitted room's bare layout depth.
+    pub object_prior_abs_rel: f64,
     /// Median over sources of the per-source median corner error, pixels (`NaN` when no room
     /// fitted anywhere).
     pub corner_error: f64,
@@ -208,6 +243,14 @@ pub struct StructureSummary {
     pub no_fit: usize,
     /// Sources where the cuboid fallback was used.
     pub cuboid: usize,
+}
+
+/// The mean of the values that exist (`NaN` for none).
+fn mean_some(values: impl Iterator<Item = Option<f64>>) -> f64 {
+    let (sum, n) = values
+        .flatten()
+        .fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    if n == 0 { f64::NAN } else { sum / n as f64 }
 }
 
 /// The upper median of `values` (`NaN` for none).
@@ -229,6 +272,8 @@ impl StructureSummary {
             abs_rel_true_layout: mean(|s| s.abs_rel_true_layout),
             prior_abs_rel: mean(|s| s.prior_abs_rel),
             true_prior_abs_rel: mean(|s| s.true_prior_abs_rel),
+            object_abs_rel: mean_some(scores.iter().map(|s| s.object_abs_rel)),
+            object_prior_abs_rel: mean_some(scores.iter().map(|s| s.object_prior_abs_rel)),
             corner_error: median(scores.iter().filter_map(|s| s.corner_error).collect()),
             iou_mean: mean(|s| s.iou_3d),
             iou_median: median(scores.iter().map(|s| s.iou_3d).collect()),
@@ -242,18 +287,20 @@ impl StructureSummary {
 #[must_use]
 pub fn table(rows: &[(String, StructureSummary)]) -> String {
     let mut out = String::from(
-        "| set | sources | depth AbsRel | depth RMSE (m) | AbsRel, true room | layout depth AbsRel | true layout depth AbsRel | corner error median (px) | 3D IoU mean | 3D IoU median | no fit | cuboid |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| set | sources | depth AbsRel | depth RMSE (m) | AbsRel, true room | layout depth AbsRel | true layout depth AbsRel | object AbsRel (layout depth) | corner error median (px) | 3D IoU mean | 3D IoU median | no fit | cuboid |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for (set, s) in rows {
         let _ = writeln!(
             out,
-            "| {set} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.2} | {:.4} | {:.4} | {} | {} |",
+            "| {set} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} ({:.4}) | {:.2} | {:.4} | {:.4} | {} | {} |",
             s.sources,
             s.abs_rel,
             s.rmse,
             s.abs_rel_true_layout,
             s.prior_abs_rel,
             s.true_prior_abs_rel,
+            s.object_abs_rel,
+            s.object_prior_abs_rel,
             s.corner_error,
             s.iou_mean,
             s.iou_median,
@@ -276,6 +323,8 @@ mod tests {
             abs_rel_true_layout: abs_rel / 2.0,
             prior_abs_rel: abs_rel * 2.0,
             true_prior_abs_rel: abs_rel,
+            object_abs_rel: corner_error.map(|_| abs_rel * 3.0),
+            object_prior_abs_rel: Some(abs_rel * 4.0),
             corner_error,
             iou_3d,
             cuboid_fallback: corner_error.is_some_and(|e| e > 5.0),
@@ -294,18 +343,17 @@ mod tests {
         // Corner errors of the sources that fitted: [1, 9], upper median 9.
         assert_eq!(s.corner_error, 9.0);
         assert!((s.iou_mean - 0.5).abs() < 1e-12);
+        // Object AbsRel over the two sources that have one: 3 × (0.1 + 0.3) / 2.
+        assert!((s.object_abs_rel - 0.6).abs() < 1e-12);
+        assert!((s.object_prior_abs_rel - 0.8).abs() < 1e-12);
         assert_eq!(
             (s.iou_median, s.no_fit, s.cuboid, s.sources),
             (0.6, 1, 1, 3)
         );
         let table = table(&[("hard".into(), s)]);
-        assert!(
-            table
-                .lines()
-                .nth(2)
-                .unwrap()
-                .starts_with("| hard | 3 | 0.2000 | 0.4000 | 0.1000 | 0.4000 | 0.2000 | 9.00 |")
-        );
+        assert!(table.lines().nth(2).unwrap().starts_with(
+            "| hard | 3 | 0.2000 | 0.4000 | 0.1000 | 0.4000 | 0.2000 | 0.6000 (0.8000) | 9.00 |"
+        ));
         assert!(StructureSummary::of(&[]).corner_error.is_nan());
     }
 }

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use pnvs_core::Equirect;
-use pnvs_tools::dataset::{self, DatasetSpec, Set};
+
+use pnvs_tools::dataset::{self, DatasetSpec, Furnishing, Set};
 use pnvs_tools::shard::Shard;
 
 use crate::common::{parse_resolution, threads};
@@ -42,6 +43,20 @@ pub struct DatasetArgs {
     /// Render threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
+    /// The furniture the rooms hold: with-kitchens adds kitchen runs with wall units,
+    /// wardrobes and bar stools to living (beds, sofas, cabinets, shelves, tables, chairs; the
+    /// shipped networks' training data).
+    #[arg(long, value_enum, default_value_t = FurnishingArg::WithKitchens)]
+    pub furnishing: FurnishingArg,
+}
+
+/// `--furnishing` values.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum FurnishingArg {
+    /// Beds, sofas, cabinets, shelves, tables and chairs.
+    Living,
+    /// Those, kitchen runs, wardrobes and bar stools.
+    WithKitchens,
 }
 
 /// Runs `pnvs dataset`.
@@ -60,6 +75,10 @@ pub fn run(args: DatasetArgs) -> Result<()> {
         samples: args.samples,
         threads: threads(args.threads),
         first_scene: args.first_scene,
+        furnishing: match args.furnishing {
+            FurnishingArg::Living => Furnishing::Living,
+            FurnishingArg::WithKitchens => Furnishing::WithKitchens,
+        },
     };
     let (panoramas, seconds) = dataset::write(&spec)?;
     println!(

@@ -1,5 +1,6 @@
-//! The furniture catalogue (beds, tables, sofas, cabinets, shelves, chairs, built from boxes) and
-//! where pieces stand: against the walls, clear of each other and of the openings.
+//! The furniture catalogue (beds, tables, sofas, cabinets, shelves, chairs; kitchen runs,
+//! wardrobes and stools with [`super::Furnishing::WithKitchens`], built from boxes) and where
+//! pieces stand: against the walls, clear of each other and of the openings.
 
 use pnvs_core::{DVec2, DVec3};
 
@@ -137,6 +138,123 @@ fn chair(rng: &mut Rng, wood: usize) -> (Piece, DVec2) {
         piece.push((v(x, y, 0.0), v(x + leg, y + leg, h), wood));
     }
     (piece, DVec2::new(w, w))
+}
+
+/// A kitchen run against a wall: a recessed plinth, base units, a worktop with a small
+/// overhang and, in most, wall units above. The run hides the floor–wall line along its whole
+/// length, as kitchens do in real panoramas.
+fn kitchen(rng: &mut Rng, body: usize, top: usize, ceiling: f64) -> (Piece, DVec2) {
+    let (w, d) = (rng.range(1.2, 3.2), rng.range(0.58, 0.65));
+    let v = DVec3::new;
+    let mut piece = vec![
+        (v(0.0, 0.0, 0.0), v(w, d - 0.07, 0.1), body),
+        (v(0.0, 0.0, 0.1), v(w, d, 0.87), body),
+        (v(0.0, 0.0, 0.87), v(w, d + 0.03, 0.91), top),
+    ];
+    if rng.chance(0.7) {
+        let bottom = rng.range(1.42, 1.56);
+        let high = (ceiling - rng.range(0.25, 0.5)).min(2.25);
+        if high > bottom + 0.4 {
+            piece.push((v(0.0, 0.0, bottom), v(w, rng.range(0.3, 0.37), high), body));
+        }
+    }
+    (piece, DVec2::new(w, d + 0.03))
+}
+
+/// A wardrobe against a wall, its two doors split by a dark gap.
+fn wardrobe(rng: &mut Rng, wood: usize, gap: usize, ceiling: f64) -> (Piece, DVec2) {
+    let (w, d) = (rng.range(0.9, 2.0), rng.range(0.55, 0.65));
+    let h = rng.range(1.9, 2.3).min(ceiling - 0.1);
+    let v = DVec3::new;
+    (
+        vec![
+            (v(0.0, 0.0, 0.0), v(w, d, h), wood),
+            (
+                v(0.5 * w - 0.006, d, 0.05),
+                v(0.5 * w + 0.006, d + 0.004, h - 0.05),
+                gap,
+            ),
+        ],
+        DVec2::new(w, d + 0.004),
+    )
+}
+
+/// A bar stool: a seat on four thin legs with a footrest.
+fn stool(rng: &mut Rng, wood: usize) -> (Piece, DVec2) {
+    let (w, h) = (rng.range(0.32, 0.4), rng.range(0.6, 0.78));
+    let v = DVec3::new;
+    let leg = 0.03;
+    let mut piece = vec![
+        (v(0.0, 0.0, h), v(w, w, h + 0.05), wood),
+        (v(0.0, 0.0, 0.3), v(w, leg, 0.33), wood),
+        (v(0.0, w - leg, 0.3), v(w, w, 0.33), wood),
+    ];
+    for (x, y) in [
+        (0.0, 0.0),
+        (w - leg, 0.0),
+        (0.0, w - leg),
+        (w - leg, w - leg),
+    ] {
+        piece.push((v(x, y, 0.0), v(x + leg, y + leg, h), wood));
+    }
+    (piece, DVec2::new(w, w))
+}
+
+impl Scene {
+    /// Kitchen runs, wardrobes and bar stools ([`super::Furnishing::WithKitchens`]): the pieces
+    /// that hide the floor–wall line in real rooms, labelled, as all furniture is, with the
+    /// true boundary behind them. Placed before the other furniture; returns the surfaces
+    /// clutter can stand on.
+    pub(super) fn add_kitchen(&mut self, rng: &mut Rng, palette: &Palette) -> Vec<Surface> {
+        let first = self.boxes.len();
+        let body = self.materials.len();
+        self.materials.push(material::furniture(rng, palette));
+        let top = self.materials.len();
+        self.materials.push(material::furniture(rng, palette));
+        let gap = self.materials.len();
+        self.materials.push(material::furniture(rng, palette));
+        let ceiling = self.height;
+        let pieces = [
+            (0.6, kitchen(rng, body, top, ceiling)),
+            (0.5, wardrobe(rng, top, gap, ceiling)),
+        ];
+        let mut run = None;
+        for (chance, (piece, size)) in pieces {
+            if !rng.chance(chance) {
+                continue;
+            }
+            for _attempt in 0..12 {
+                let Some((a, along, inward, len)) = self.random_wall(rng, size.x + 0.1) else {
+                    continue;
+                };
+                let origin = a + along * rng.range(0.05, len - size.x - 0.05) + inward * 0.01;
+                if self.place(&piece, origin, along, inward) {
+                    run = run.or(Some((origin, along, inward, size)));
+                    break;
+                }
+            }
+        }
+        // Stools in front of the first piece placed (the kitchen run when there is one), or in
+        // the open.
+        let (lo, hi) = self.bounds();
+        for _ in 0..rng.below(4) {
+            for _attempt in 0..12 {
+                let (piece, size) = stool(rng, top);
+                let origin = match run {
+                    Some((o, along, inward, s)) => {
+                        o + along * rng.range(0.0, (s.x - size.x).max(0.0))
+                            + inward * (s.y + rng.range(0.15, 0.5))
+                    }
+                    None => DVec2::new(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y)),
+                };
+                let turn = [DVec2::X, DVec2::Y, -DVec2::X, -DVec2::Y][rng.below(4)];
+                if self.place(&piece, origin, turn, DVec2::new(-turn.y, turn.x)) {
+                    break;
+                }
+            }
+        }
+        self.surfaces(first)
+    }
 }
 
 impl Scene {

@@ -149,10 +149,45 @@ pub struct Scene {
     pub camera: Camera,
 }
 
+/// Which furniture a scene holds.
+///
+/// # Examples
+/// ```
+/// use pnvs_synth::scene::{Furnishing, Scene};
+/// let worktop = |s: &Scene| s.boxes.iter().any(|b| b.min.z == 0.87 && b.max.z == 0.91);
+/// let (mut living, mut kitchens) = (0, 0);
+/// for seed in 0..20 {
+///     let (a, b) = (Scene::generate(seed), Scene::generate_with(seed, Furnishing::WithKitchens));
+///     assert_eq!(a.polygon, b.polygon);
+///     (living, kitchens) = (living + usize::from(worktop(&a)), kitchens + usize::from(worktop(&b)));
+/// }
+/// assert_eq!(living, 0);
+/// assert!(kitchens >= 6, "{kitchens} of 20 rooms have a kitchen run");
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Furnishing {
+    /// Beds, sofas, cabinets, shelves, tables and chairs (the shipped networks' data).
+    Living,
+    /// Those, and kitchen runs with wall units, wardrobes and bar stools: the furniture that
+    /// hides the floor–wall line of real rooms.
+    #[default]
+    WithKitchens,
+}
+
 impl Scene {
-    /// The scene of `seed`.
+    /// The scene of `seed`, furnished as the shipped networks' training data was
+    /// ([`Furnishing::Living`]).
     #[must_use]
     pub fn generate(seed: u64) -> Self {
+        Self::generate_with(seed, Furnishing::Living)
+    }
+
+    /// The scene of `seed` with `furnishing`. The same seed gives the same room, openings,
+    /// lights and camera with either furnishing; [`Furnishing::WithKitchens`] adds its pieces
+    /// from a stream of their own before the rest of the furniture, which then stands where
+    /// they leave room.
+    #[must_use]
+    pub fn generate_with(seed: u64, furnishing: Furnishing) -> Self {
         let mut rng = Rng::stream(seed, 0);
         let (w, d) = (rng.range(2.5, 8.0), rng.range(2.5, 8.0));
         let (polygon, shape) = manhattan_polygon(&mut rng, w, d);
@@ -216,7 +251,11 @@ impl Scene {
         let daylight = rng.range(1.5, 6.0);
         scene.add_openings(&mut rng, daylight);
         scene.add_curtains(&mut rng, &palette);
-        let surfaces = scene.add_furniture(&mut rng, &palette);
+        let mut surfaces = match furnishing {
+            Furnishing::Living => Vec::new(),
+            Furnishing::WithKitchens => scene.add_kitchen(&mut Rng::stream(seed, 50), &palette),
+        };
+        surfaces.extend(scene.add_furniture(&mut rng, &palette));
         scene.add_floor_objects(&mut rng, &palette);
         scene.add_clutter(&mut rng, &surfaces);
         scene.add_rugs(&mut rng);
