@@ -374,13 +374,7 @@ pub fn upsample_bilinear(src: FeatureMapRef<'_>, mut dst: FeatureMapMut<'_>) -> 
 /// ```
 pub fn upsample_depth(src: FeatureMapRef<'_>, mut dst: FeatureMapMut<'_>) -> Result<(), Error> {
     check_up(&src, &dst)?;
-    if src.channels() != 1 {
-        return Err(Error::Channels {
-            buffer: Buffer::Depth,
-            expected: 1,
-            actual: src.channels(),
-        });
-    }
+    error::channels(Buffer::Depth, src.channels(), 1)?;
     let (from, to) = ((src.height(), src.width()), (dst.height(), dst.width()));
     upsample_plane(
         src.as_slice(),
@@ -446,13 +440,7 @@ pub fn upsample_depth_guided(
     mut dst: FeatureMapMut<'_>,
 ) -> Result<(), Error> {
     check_up(&src, &dst)?;
-    if src.channels() != 1 {
-        return Err(Error::Channels {
-            buffer: Buffer::Depth,
-            expected: 1,
-            actual: src.channels(),
-        });
-    }
+    error::channels(Buffer::Depth, src.channels(), 1)?;
     if guide.channels() != guide_src.channels() {
         return Err(Error::Channels {
             buffer: Buffer::Upsampled,
@@ -534,13 +522,7 @@ pub fn upsample_depth_guided(
 /// assert_eq!(&depth.as_slice()[..8], &[1.0, 1.0, 1.0, 1.0, 3.0, 3.0, 3.0, 3.0]);
 /// ```
 pub fn snap_depth_edges(mut depth: FeatureMapMut<'_>, radius: usize) -> Result<(), Error> {
-    if depth.channels() != 1 {
-        return Err(Error::Channels {
-            buffer: Buffer::Depth,
-            expected: 1,
-            actual: depth.channels(),
-        });
-    }
+    error::channels(Buffer::Depth, depth.channels(), 1)?;
     let (h, w) = (depth.height(), depth.width());
     if h == 0 || w == 0 {
         return Ok(());

@@ -457,7 +457,7 @@ fn keep_base_in_holes(image: &mut FeatureMap, warped: &FeatureMap) -> Result<(),
         .flat_map(|ch| ch.iter().zip(coverage).map(|(&x, &c)| x / c.max(1e-6)))
         .collect();
     let mut base = FeatureMap::from_vec(unpremultiplied, 3, image.height(), image.width())?;
-    pnvs_core::fill::push_pull(&mut base, &holes)?;
+    crate::kernels::push_pull(&mut base, &holes)?;
     for (out, fill) in image
         .as_mut_slice()
         .chunks_exact_mut(plane)

@@ -29,6 +29,26 @@ pub(super) struct Surface {
 /// A piece of furniture in its local frame: x along the wall, y away from it, z up.
 pub(super) type Piece = Vec<(DVec3, DVec3, usize)>;
 
+/// Four square legs of side `leg` and height `h`, `inset` from the corners of a `w × d`
+/// footprint.
+fn legs(w: f64, d: f64, inset: f64, leg: f64, h: f64, material: usize) -> Piece {
+    [
+        (inset, inset),
+        (w - inset - leg, inset),
+        (inset, d - inset - leg),
+        (w - inset - leg, d - inset - leg),
+    ]
+    .into_iter()
+    .map(|(x, y)| {
+        (
+            DVec3::new(x, y, 0.0),
+            DVec3::new(x + leg, y + leg, h),
+            material,
+        )
+    })
+    .collect()
+}
+
 fn bed(rng: &mut Rng, fabric: usize, wood: usize, blanket: usize) -> (Piece, DVec2) {
     let (w, d, h) = (
         rng.range(1.2, 1.8),
@@ -57,14 +77,7 @@ fn table(rng: &mut Rng, wood: usize) -> (Piece, DVec2) {
     let v = DVec3::new;
     let leg = 0.05;
     let mut piece = vec![(v(0.0, 0.0, h - 0.04), v(w, d, h), wood)];
-    for (x, y) in [
-        (0.03, 0.03),
-        (w - 0.03 - leg, 0.03),
-        (0.03, d - 0.03 - leg),
-        (w - 0.03 - leg, d - 0.03 - leg),
-    ] {
-        piece.push((v(x, y, 0.0), v(x + leg, y + leg, h - 0.04), wood));
-    }
+    piece.extend(legs(w, d, 0.03, leg, h - 0.04, wood));
     (piece, DVec2::new(w, d))
 }
 
@@ -129,14 +142,7 @@ fn chair(rng: &mut Rng, wood: usize) -> (Piece, DVec2) {
         (v(0.0, 0.0, h), v(w, w, h + 0.04), wood),
         (v(0.0, 0.0, h + 0.04), v(w, 0.04, h + 0.5), wood),
     ];
-    for (x, y) in [
-        (0.0, 0.0),
-        (w - leg, 0.0),
-        (0.0, w - leg),
-        (w - leg, w - leg),
-    ] {
-        piece.push((v(x, y, 0.0), v(x + leg, y + leg, h), wood));
-    }
+    piece.extend(legs(w, w, 0.0, leg, h, wood));
     (piece, DVec2::new(w, w))
 }
 
@@ -189,14 +195,7 @@ fn stool(rng: &mut Rng, wood: usize) -> (Piece, DVec2) {
         (v(0.0, 0.0, 0.3), v(w, leg, 0.33), wood),
         (v(0.0, w - leg, 0.3), v(w, w, 0.33), wood),
     ];
-    for (x, y) in [
-        (0.0, 0.0),
-        (w - leg, 0.0),
-        (0.0, w - leg),
-        (w - leg, w - leg),
-    ] {
-        piece.push((v(x, y, 0.0), v(x + leg, y + leg, h), wood));
-    }
+    piece.extend(legs(w, w, 0.0, leg, h, wood));
     (piece, DVec2::new(w, w))
 }
 
