@@ -126,6 +126,10 @@ pub enum Buffer {
     Visibility,
     /// The hole mask of [`crate::fill::push_pull`].
     HoleMask,
+    /// A free-floor mask ([`crate::free_floor`]).
+    FreeFloorMask,
+    /// Per-column free-floor rows ([`crate::free_floor`]).
+    FreeFloorRows,
 }
 
 /// The argument an [`Error::NonFinite`] or [`Error::OutOfRange`] is about. Each has one rule,
@@ -421,6 +425,8 @@ impl fmt::Display for Buffer {
             Self::TargetDepth => "target depth",
             Self::Visibility => "visibility mask",
             Self::HoleMask => "hole mask",
+            Self::FreeFloorMask => "free-floor mask",
+            Self::FreeFloorRows => "free-floor rows",
         })
     }
 }

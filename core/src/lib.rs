@@ -14,6 +14,8 @@
 //! - [`resample`]: every change of size — the one area downsampling of colour and the one depth
 //!   reduction every part of the project uses (the training code is held to them by golden
 //!   files), nearest 2×, and (with `alloc`) bilinear and edge-aware depth upsampling;
+//! - [`free_floor`]: where each column's visible floor ends and the depth prior of upright
+//!   furniture standing there;
 //! - [`limits`](mod@limits): [`Limits`] on sizes taken from untrusted input;
 //! - with `alloc`: [`postprocess`] (layout maps → room), [`layout_metrics`] (IoU, corner errors)
 //!   and [`fill`] (push–pull hole filling).
@@ -52,6 +54,7 @@ pub mod draw;
 mod error;
 #[cfg(feature = "alloc")]
 pub mod fill;
+pub mod free_floor;
 #[cfg(feature = "alloc")]
 pub mod layout_metrics;
 pub mod limits;

@@ -20,6 +20,9 @@ pub struct ModelInfo {
     /// core: exact, and several times faster than the ONNX `Resize`), as the current export
     /// writes it (`"core_upsampling": true`); older files upsample inside the network.
     pub core_upsampling: bool,
+    /// Whether the encoder also outputs a free-floor mask and `depth.onnx` also takes the
+    /// free-floor depth (`pnvs_core::free_floor`; `"free_floor": true`); absent in older files.
+    pub free_floor: bool,
 }
 
 /// What is wrong with a `model.json`, or with the files beside it.
@@ -91,7 +94,10 @@ impl ModelInfo {
     /// let info = parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true}"#).unwrap();
     /// assert_eq!((info.height, info.channels, info.upsample, info.core_upsampling), (128, 16, true, false));
     /// let info = parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "core_upsampling": true}"#).unwrap();
-    /// assert!(info.core_upsampling);
+    /// assert!(info.core_upsampling && !info.free_floor);
+    /// let info = parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "free_floor": true}"#).unwrap();
+    /// assert!(info.free_floor);
+    /// assert!(parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "free_floor": "yes"}"#).is_err());
     /// assert!(parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "core_upsampling": 1}"#).is_err());
     /// assert!(parse(r#"{"height": 128, "width": 200, "channels": 16, "upsample": true}"#).is_err());
     /// ```
@@ -127,11 +133,13 @@ impl ModelInfo {
         let core_upsampling = flag("core_upsampling")
             .unwrap_or(Ok(false))
             .map_err(fault)?;
+        let free_floor = flag("free_floor").unwrap_or(Ok(false)).map_err(fault)?;
         Ok(Self {
             height,
             channels,
             upsample,
             core_upsampling: upsample && core_upsampling,
+            free_floor,
         })
     }
 

@@ -33,9 +33,9 @@ impl fmt::Debug for Models {
 /// One of the networks of [`Models`], for running it alone ([`Models::run_network`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Network {
-    /// `encoder.onnx`: image → features, boundary map, corner map.
+    /// `encoder.onnx`: image → features, boundary map, corner map (and the free-floor mask).
     Encoder,
-    /// `depth.onnx`: image, layout depth → depth.
+    /// `depth.onnx`: image, layout depth (and the free-floor depth) → depth.
     Depth,
     /// `upsample.onnx`: features → 2× features.
     Upsample,
@@ -62,6 +62,16 @@ impl Network {
             Self::Synth => "synth",
         }
     }
+}
+
+/// The input shapes of `depth.onnx`: the image and the layout depth, and the free-floor depth
+/// for a free-floor model.
+fn depth_inputs(free_floor: bool, h: usize) -> Vec<Vec<usize>> {
+    let mut shapes = vec![vec![1, 3, h, 2 * h], vec![1, 1, h, 2 * h]];
+    if free_floor {
+        shapes.push(vec![1, 1, h, 2 * h]);
+    }
+    shapes
 }
 
 pub(crate) fn load(
@@ -192,7 +202,7 @@ impl Models {
         Ok(Self {
             info,
             encoder: load("encoder", encoder, &[vec![1, 3, h, w]])?,
-            depth: load("depth", depth, &[vec![1, 3, h, w], vec![1, 1, h, w]])?,
+            depth: load("depth", depth, &depth_inputs(info.free_floor, h))?,
             upsample: upsample
                 .map(|bytes| {
                     let shape = if info.core_upsampling {

@@ -75,6 +75,9 @@ pub struct Encoded {
     pub boundary: FeatureMap,
     /// `C_s`, `1 × H × W`.
     pub corner: FeatureMap,
+    /// G_L's free-floor mask, `1 × H × W` in `[0, 1]`, for a model that has one
+    /// ([`crate::ModelInfo::free_floor`]).
+    pub free_floor: Option<FeatureMap>,
 }
 
 /// The result of [`Models::synthesize`].
@@ -124,10 +127,11 @@ impl Models {
         let w = 2 * h;
         self.check(image, 3, "the panorama")?;
         let out = run("encoder", &self.encoder, tvec![tensor(image.view())?])?;
-        if out.len() != 3 {
+        let expected = 3 + usize::from(self.info.free_floor);
+        if out.len() != expected {
             return Err(PipelineError::Model {
                 name: "encoder",
-                message: format!("{} outputs, expected 3", out.len()),
+                message: format!("{} outputs, expected {expected}", out.len()),
             });
         }
         Ok(Encoded {
@@ -135,6 +139,10 @@ impl Models {
             features: output("encoder", &out[0], c, h, w)?,
             boundary: output("encoder", &out[1], 3, h, w)?,
             corner: output("encoder", &out[2], 1, h, w)?,
+            free_floor: out
+                .get(3)
+                .map(|m| output("encoder", m, 1, h, w))
+                .transpose()?,
         })
     }
 
@@ -147,9 +155,36 @@ impl Models {
         prior_depth(room, self.info.height)
     }
 
+    /// The free-floor depth G_D of a free-floor model reads beside the layout depth `prior`:
+    /// the prior with an upright face where each column's free floor ends
+    /// ([`pnvs_core::free_floor`]), from `encoded`'s mask and the camera height of `room`;
+    /// without a room (a flat prior, no camera height) the prior itself.
+    ///
+    /// # Errors
+    /// [`PipelineError::Input`] when `encoded` has no free-floor mask.
+    pub fn free_floor_depth(
+        &self,
+        encoded: &Encoded,
+        room: Option<&Room>,
+        prior: &FeatureMap,
+    ) -> Result<FeatureMap, PipelineError> {
+        let mask = encoded.free_floor.as_ref().ok_or_else(|| {
+            PipelineError::Input("the encoder's outputs have no free-floor mask".into())
+        })?;
+        self.check(mask, 1, "the free-floor mask")?;
+        let mut depth = prior.clone();
+        if let Some(room) = room {
+            let mut rows = vec![0.0f32; mask.width()];
+            pnvs_core::free_floor::rows(mask.view(), &mut rows)?;
+            pnvs_core::free_floor::depth(depth.view_mut(), &rows, room.camera_height())?;
+        }
+        Ok(depth)
+    }
+
     /// Runs `depth.onnx` (G_D): the source's distance map on the network grid, metres, refined
-    /// from the layout depth of `room` ([`Models::layout_depth`]). Cheap next to the encoder, so
-    /// a corrected room only re-runs this.
+    /// from the layout depth of `room` ([`Models::layout_depth`]) and, for a free-floor model,
+    /// its free-floor depth ([`Models::free_floor_depth`]). Cheap next to the encoder, so a
+    /// corrected room only re-runs this.
     ///
     /// # Errors
     /// [`PipelineError::Model`] when tract fails or the output is not finite.
@@ -161,11 +196,13 @@ impl Models {
         let h = self.info.height;
         self.check(&encoded.image, 3, "the panorama")?;
         let prior = self.layout_depth(room)?;
-        let out = run(
-            "depth",
-            &self.depth,
-            tvec![tensor(encoded.image.view())?, tensor(prior.view())?],
-        )?;
+        let mut inputs = tvec![tensor(encoded.image.view())?, tensor(prior.view())?];
+        if self.info.free_floor {
+            inputs.push(tensor(
+                self.free_floor_depth(encoded, room, &prior)?.view(),
+            )?);
+        }
+        let out = run("depth", &self.depth, inputs)?;
         let first = out.first().ok_or(PipelineError::Model {
             name: "depth",
             message: "no output".into(),

@@ -11,13 +11,18 @@
 //! missing readings, reduced by 2 and 4 with [`downsample_area`] and [`downsample_depth`]
 //! (`downsample_*.npy`); Python's `block_mean` must agree within 1e-6 and `depth_median` exactly.
 //!
+//! Free floor: a soft step mask per column (some columns without floor, some with a partial
+//! row, values outside `[0, 1]`), the rows and the free-floor depth over the L-shaped room
+//! (`free_floor_*.npy`); Python's `free_floor_rows` and `free_floor_depth` must agree within
+//! 1e-4 (they compute in `f32`, the core in `f64`).
+//!
 //! Regenerate them only on purpose: `PNVS_BLESS=1 cargo test -p pnvs-tests --test splat_golden`.
 
 use std::path::{Path, PathBuf};
 
 use pnvs_core::{
-    DVec2, DVec3, FeatureMap, FeatureMapRef, Room, SplatOptions, SplatOutput, WeightDepth,
-    downsample_area, downsample_depth, splat,
+    CameraHeight, DVec2, DVec3, FeatureMap, FeatureMapRef, Room, SplatOptions, SplatOutput,
+    WeightDepth, downsample_area, downsample_depth, free_floor, splat,
 };
 
 const CHANNELS: usize = 4;
@@ -208,6 +213,62 @@ fn golden_downsampling_matches_the_core() {
                 .all(|d| *d == 0.0 || depth.contains(d))
         );
     }
+}
+
+#[test]
+fn golden_free_floor_matches_the_core() {
+    let bless = pnvs_tests::bless();
+    let dir = golden_dir();
+    let (h, w) = (32, 64);
+    let mut rng = Rng(5);
+    let mut mask = vec![0.0f32; h * w];
+    for i in 0..w {
+        // Free floor from the bottom up to a random row of the lower half, a soft edge row; every
+        // eighth column sees no floor, one has values out of range.
+        let top = h / 2 + (rng.next() * (h / 2) as f32) as usize;
+        for j in top..h {
+            mask[j * w + i] = if i % 8 == 5 { 0.0 } else { 1.0 };
+        }
+        if top > h / 2 {
+            mask[(top - 1) * w + i] = rng.next();
+        }
+    }
+    mask[(h - 1) * w + 3] = 1.5;
+    mask[(h - 2) * w + 3] = -0.5;
+    let mut rows = vec![0.0f32; w];
+    free_floor::rows(
+        FeatureMapRef::from_slice(&mask, 1, h, w).unwrap(),
+        &mut rows,
+    )
+    .unwrap();
+    let mut prior = FeatureMap::from_vec(depth(h, w), 1, h, w).unwrap();
+    free_floor::depth(prior.view_mut(), &rows, CameraHeight::new(1.5).unwrap()).unwrap();
+    golden(
+        bless,
+        &dir.join("free_floor_mask.npy"),
+        &[1, h, w],
+        &mask,
+        0.0,
+    );
+    golden(
+        bless,
+        &dir.join("free_floor_room.npy"),
+        &[1, h, w],
+        &depth(h, w),
+        0.0,
+    );
+    golden(bless, &dir.join("free_floor_rows.npy"), &[w], &rows, 1e-6);
+    golden(
+        bless,
+        &dir.join("free_floor_depth.npy"),
+        &[1, h, w],
+        prior.as_slice(),
+        1e-6,
+    );
+    // The prior is never farther than the room, and nearer somewhere.
+    let room = depth(h, w);
+    assert!(prior.as_slice().iter().zip(&room).all(|(p, r)| p <= r));
+    assert!(prior.as_slice().iter().zip(&room).any(|(p, r)| p < r));
 }
 
 #[test]

@@ -98,6 +98,20 @@ def depth_median(a, factor):
     return np.where(count > 0, median, 0.0).astype(np.float32)
 
 
+def free_floor_mask(depth, camera_height):
+    """The free floor of a view, (1, H, W) float32 in {0, 1}: per column, the pixels from the
+    bottom row up to the first one that is not on the floor plane (`camera_height` below the
+    camera, within 3 cm or 2 % of the distance: a reduced map's reading comes from anywhere in
+    its block). Pixels without a reading end the floor."""
+    d = depth[0].astype(np.float64)
+    h = d.shape[0]
+    lat = (0.5 - (np.arange(h) + 0.5) / h) * np.pi
+    z = d * np.sin(lat)[:, None]
+    floor = (d > 0) & (np.abs(z + camera_height) < np.maximum(0.03, 0.02 * d)) & (lat[:, None] < 0)
+    run = np.cumprod(floor[::-1], axis=0)[::-1]
+    return run.astype(np.float32)[None]
+
+
 def read_image(path, size):
     """RGB image as float32 (3, H, W) in [0, 1], block-averaged down to `size` (H, W)."""
     a = np.asarray(Image.open(path).convert("RGB"), dtype=np.float32) / 255.0
@@ -134,7 +148,8 @@ class PanoramaPairs(torch.utils.data.Dataset):
     `target_depth` (1, H, W) when the set has it, `target_boundary`, `target_corner`, and
     `translation` (3,), metres, in the source camera frame, and the source's layout depths
     `source_layout_depth`, `source_perturbed_depth`, `source_fitted_depth` (1, H, W) where the
-    set has them.
+    set has them, and the free floor of the source and (with its depth) the target,
+    `source_free_floor`, `target_free_floor` (`free_floor_mask`).
     """
 
     def __init__(self, folders, split, size, axes=AXES_IDENTITY, augment=False, limit=None, seed=0):
@@ -160,9 +175,11 @@ class PanoramaPairs(torch.utils.data.Dataset):
         key = (folder, source)
         if key not in self._sources:
             # A source has several targets: its maps are loaded (and kept) once.
+            source_depth = read_depth(p("source_depth", source), self.size)
             self._sources[key] = {
                 "source": read_image(p("source_image", source), self.size),
-                "source_depth": read_depth(p("source_depth", source), self.size),
+                "source_depth": source_depth,
+                "source_free_floor": free_floor_mask(source_depth, src_cam[2]),
                 "source_boundary": read_map(p("source_boundary", source), 3, self.size),
                 "source_corner": read_map(p("source_corner", source), 1, self.size),
             }
@@ -181,6 +198,7 @@ class PanoramaPairs(torch.utils.data.Dataset):
         }
         if os.path.exists(p("target_depth", name)):
             item["target_depth"] = read_depth(p("target_depth", name), self.size)
+            item["target_free_floor"] = free_floor_mask(item["target_depth"], dst_cam[2])
         # Half precision keeps large sets in memory; maps and images are 8-bit anyway.
         return {k: (torch.from_numpy(v).half() if isinstance(v, np.ndarray) and v.ndim == 3 else v)
                 for k, v in item.items()}
@@ -199,8 +217,9 @@ class PanoramaPairs(torch.utils.data.Dataset):
 
 
 PRIORS = ("layout_depth", "perturbed_depth", "fitted_depth")
-IMAGE_KEYS = ("source", "source_depth", "source_boundary", "source_corner", "target",
-              "target_depth", "target_boundary", "target_corner") + tuple(f"source_{p}" for p in PRIORS)
+IMAGE_KEYS = ("source", "source_depth", "source_boundary", "source_corner", "source_free_floor",
+              "target", "target_depth", "target_boundary", "target_corner",
+              "target_free_floor") + tuple(f"source_{p}" for p in PRIORS)
 
 
 def augment(item, roll, flip):

@@ -5,7 +5,9 @@
 
 writes `encoder.onnx` (image (1, 3, H, W) -> features (1, C, H, W), boundary (1, 3, H, W),
 corner (1, 1, H, W): G_F and G_L), `depth.onnx` (image, layout depth (1, 1, H, W), metres ->
-depth (1, 1, H, W), metres: G_D, which the pipeline re-runs alone when the room changes),
+depth (1, 1, H, W), metres: G_D, which the pipeline re-runs alone when the room changes; a
+free-floor model's encoder also outputs the free-floor mask (1, 1, H, W) and its G_D also reads
+the free-floor depth, `model.json` says `"free_floor": true`),
 `upsample.onnx` (the nearest 2x upsampling of the features, which pnvs-core
 computes, (1, C, 2H, 2W) -> (1, C, 2H, 2W): the convolution of Conv(Upsample(F_s)); omitted for a
 model trained without upsampling; `model.json` says `"core_upsampling": true`) and `synth.onnx` (features (1, C, H, W), boundary,
@@ -28,7 +30,8 @@ OPSET = 17
 def load(structure, synthesis=None):
     """The models of a structure checkpoint and (optionally) a synthesis checkpoint, in eval mode."""
     s = torch.load(structure, map_location="cpu", weights_only=False)
-    depth, layout = nets.DepthNet(), nets.LayoutNet()
+    ff = bool(s["config"].get("free_floor", False))
+    depth, layout = nets.DepthNet(free_floor=ff), nets.LayoutNet(free_floor=ff)
     depth.load_state_dict(s["models"]["depth"])
     layout.load_state_dict(s["models"]["layout"])
     out = {"depth": depth.eval(), "layout": layout.eval(), "config": {"structure": s["config"]}}
@@ -79,10 +82,13 @@ def export(models, out, size):
     with torch.no_grad():
         enc = lowering.lower(nets.Encoders(models["layout"], models["features"])).eval()
         paths["encoder"] = os.path.join(out, "encoder.onnx")
-        _export(enc, (image,), ["image"], ["features", "boundary", "corner"], paths["encoder"])
+        ff = models["depth"].free_floor
+        _export(enc, (image,), ["image"], ["features", "boundary", "corner"] + ["free_floor"] * ff,
+                paths["encoder"])
         paths["depth"] = os.path.join(out, "depth.onnx")
-        _export(lowering.lower(models["depth"]), (image, 1.0 + 4.0 * torch.rand(1, 1, h, w)), ["image", "layout_depth"],
-                ["depth"], paths["depth"])
+        priors = tuple(1.0 + 4.0 * torch.rand(1, 1, h, w) for _ in range(1 + ff))
+        _export(lowering.lower(models["depth"]), (image, *priors),
+                ["image", "layout_depth"] + ["free_floor_depth"] * ff, ["depth"], paths["depth"])
         if not models["config"]["synthesis"]["no_upsample"]:
             paths["upsample"] = os.path.join(out, "upsample.onnx")
             # Over features already upsampled: the nearest 2x upsampling is exact, so pnvs-core
@@ -97,6 +103,7 @@ def export(models, out, size):
     meta = {"height": h, "width": w, "channels": c, "upsample": "upsample" in paths,
             "core_upsampling": "upsample" in paths,
             "layout_prior": not models["config"]["synthesis"]["no_prior"], "opset": OPSET,
+            "free_floor": ff,
             "training": models["config"]}
     with open(os.path.join(out, "model.json"), "w") as f:
         json.dump(meta, f, indent=2, sort_keys=True)

@@ -8,8 +8,13 @@ convolution, upsampling nearest 2x followed by a 3x3 convolution.
   pnvs-core); it predicts a residual in log space over that prior, so walls, floor and ceiling
   come out exact where the layout is right and the net only has to put furniture in front of
   them (and correct the layout where it is off).
+  With `free_floor` it also reads the free-floor depth (`free_floor_depth`): the room's depth
+  with every column's visible floor ended where G_L sees it end, and an upright face standing on
+  that contact line.
 - `LayoutNet` (G_L): LayoutNet-style encoder with a boundary decoder (B: wall-wall,
-  ceiling-wall, floor-wall) and a corner decoder (C) that reads the boundary decoder's features.
+  ceiling-wall, floor-wall) and a corner decoder (C) that reads the boundary decoder's features;
+  with `free_floor`, a third head on the boundary decoder marks the free floor (the floor seen
+  from the camera before anything stands on it, a step per column).
 - `FeatureNet` (G_F): ResNet blocks; its output F_s starts with the image itself and a constant
   channel (after splatting they are the warped colours and the coverage), then learned channels.
 - `Upsample`: the paper's Conv(Upsample(F_s)); the image and coverage channels pass through.
@@ -19,6 +24,8 @@ convolution, upsampling nearest 2x followed by a 3x3 convolution.
   geometric method and training only has to improve on it.
 - `PatchDiscriminator`: a 70x70-style patch discriminator with spectral norm.
 """
+
+import math
 
 import torch
 import torch.nn.functional as F
@@ -100,25 +107,31 @@ class DepthNet(nn.Module):
     (N, 1, H, W), metres: `layout * exp(residual)`. The residual head starts at zero, so an
     untrained G_D returns the layout depth."""
 
-    def __init__(self, widths=(8, 16, 32, 64, 96)):
+    def __init__(self, widths=(8, 16, 32, 64, 96), free_floor=False):
         super().__init__()
-        self.encoder = Encoder(4, widths)
+        self.free_floor = free_floor
+        self.encoder = Encoder(5 if free_floor else 4, widths)
         self.decoder = Decoder(widths)
         self.head = Conv(widths[0], 1, act=False)
         nn.init.zeros_(self.head.conv.weight)
         nn.init.zeros_(self.head.conv.bias)
 
-    def forward(self, image, layout_depth):
+    def forward(self, image, layout_depth, floor_depth=None):
         log_prior = torch.log(layout_depth.clamp(0.05, 100.0))
-        x, _ = self.decoder(self.encoder(torch.cat((image, log_prior - 1.0), dim=1)))
+        inputs = [image, log_prior - 1.0]
+        if self.free_floor:
+            inputs.append(torch.log(floor_depth.clamp(0.05, 100.0)) - 1.0)
+        x, _ = self.decoder(self.encoder(torch.cat(inputs, dim=1)))
         return torch.exp(log_prior + self.head(x).clamp(-3.0, 3.0))
 
 
 class LayoutNet(nn.Module):
-    """G_L: image -> boundary map B (N, 3, H, W) and corner map C (N, 1, H, W), both in (0, 1)."""
+    """G_L: image -> boundary map B (N, 3, H, W) and corner map C (N, 1, H, W), both in (0, 1);
+    with `free_floor` also the free-floor mask (N, 1, H, W) in (0, 1)."""
 
-    def __init__(self, widths=(8, 16, 32, 64, 96)):
+    def __init__(self, widths=(8, 16, 32, 64, 96), free_floor=False):
         super().__init__()
+        self.free_floor = free_floor
         self.encoder = Encoder(3, widths)
         self.boundary = Decoder(widths)
         self.corner = Decoder(widths, extra=list(widths[:-1]) + [0])
@@ -126,16 +139,23 @@ class LayoutNet(nn.Module):
         self.corner_head = Conv(widths[0], 1, act=False)
         for head in (self.boundary_head, self.corner_head):
             nn.init.constant_(head.conv.bias, -3.0)
+        if free_floor:
+            self.floor_head = Conv(widths[0], 1, act=False)
 
     def logits(self, image):
+        """Logits of B, C and (with `free_floor`, else None) the free-floor mask."""
         skips = self.encoder(image)
         xb, outs = self.boundary(skips)
         xc, _ = self.corner(skips, outs)
-        return self.boundary_head(xb), self.corner_head(xc)
+        floor = self.floor_head(xb) if self.free_floor else None
+        return self.boundary_head(xb), self.corner_head(xc), floor
 
     def forward(self, image, logits=False):
-        b, c = self.logits(image)
-        return (b, c) if logits else (torch.sigmoid(b), torch.sigmoid(c))
+        b, c, f = self.logits(image)
+        if not logits:
+            b, c = torch.sigmoid(b), torch.sigmoid(c)
+            f = None if f is None else torch.sigmoid(f)
+        return (b, c) if f is None else (b, c, f)
 
 
 class ResBlock(nn.Module):
@@ -240,16 +260,42 @@ class PatchDiscriminator(nn.Module):
 
 
 class Encoders(nn.Module):
-    """`encoder.onnx`: image (1, 3, H, W) -> features, boundary, corner (G_F and G_L: what does
-    not depend on the room)."""
+    """`encoder.onnx`: image (1, 3, H, W) -> features, boundary, corner and, with a free-floor
+    G_L, the free-floor mask (G_F and G_L: what does not depend on the room)."""
 
     def __init__(self, layout, features):
         super().__init__()
         self.layout, self.features = layout, features
 
     def forward(self, image):
-        b, c = self.layout(image)
-        return self.features(image), b, c
+        return (self.features(image), *self.layout(image))
+
+
+def free_floor_rows(mask):
+    """Where each column's free floor ends, in continuous image rows: `H` less the mask's sum
+    over the lower half (the mask is a step per column, floor below). (N, 1, H, W) -> (N, W).
+    pnvs-core's `free_floor::rows` computes the same."""
+    h = mask.shape[2]
+    return h - torch.nan_to_num(mask[:, 0, h // 2:, :], nan=0.0).clamp(0.0, 1.0).sum(dim=1)
+
+
+def free_floor_depth(layout_depth, rows, camera_height, min_floor=0.5):
+    """The free-floor depth: `layout_depth` (N, 1, H, W) with, in each column whose free floor
+    ends at row `rows` (N, W) below the horizon, an upright face at the floor distance of that
+    row, `h / tan(-latitude)`, wherever it is nearer than the room; columns with less than
+    `min_floor` rows of free floor keep the room (the object's foot is not seen).
+    `camera_height` (N,), metres. pnvs-core's `free_floor::depth` computes the same."""
+    n, _, h, w = layout_depth.shape
+    dev = layout_depth.device
+    v = torch.arange(h, device=dev, dtype=torch.float32) + 0.5
+    lat = (0.5 - v / h) * math.pi
+    lat_b = (0.5 - rows / h) * math.pi
+    seen = (h - rows >= min_floor) & (lat_b < -1e-3)
+    rho = camera_height.view(n, 1) / torch.tan(-lat_b).clamp(min=1e-3)
+    face = rho.view(n, 1, 1, w) / torch.cos(lat).clamp(min=1e-3).view(1, 1, h, 1)
+    above = (v.view(1, 1, h, 1) < rows.view(n, 1, 1, w)) & (v.view(1, 1, h, 1) > h / 2)
+    stand = above & seen.view(n, 1, 1, w)
+    return torch.where(stand, torch.minimum(layout_depth, face), layout_depth)
 
 
 def flops(module, *inputs):

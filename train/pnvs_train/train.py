@@ -75,15 +75,28 @@ def arguments(argv=None):
                    help="fraction of samples splatted with the rendered depth (the rest: G_D's)")
     p.add_argument("--w-holes", type=float, default=2.0, help="extra L1 weight in the splat's holes")
     p.add_argument("--init-onnx", help="exported model folder to start from")
+    p.add_argument("--init-structure", help="stage 1 checkpoint to start G_D and G_L from (a fresh optimizer)")
     p.add_argument("--w-ssim", type=float, default=1.0)
     p.add_argument("--w-adv", type=float, default=0.01)
     p.add_argument("--w-layout", type=float, default=0.1)
+    p.add_argument("--free-floor", action="store_true",
+                   help="structure stage: G_L marks the free floor and G_D reads its depth")
     return p.parse_args(argv)
+
+
+def uses_free_floor(args):
+    """Whether the run's G_L and G_D are the free-floor ones: the flag in stage 1, the stage 1
+    checkpoint's configuration in stage 2."""
+    if args.stage == "structure":
+        return args.free_floor
+    state = torch.load(args.structure, map_location="cpu", weights_only=False)
+    return bool(state["config"].get("free_floor", False))
 
 
 def build(args):
     """The models of a run, by name."""
-    models = {"depth": nets.DepthNet(), "layout": nets.LayoutNet()}
+    ff = uses_free_floor(args)
+    models = {"depth": nets.DepthNet(free_floor=ff), "layout": nets.LayoutNet(free_floor=ff)}
     if args.stage == "synthesis":
         models["features"] = nets.FeatureNet()
         models["upsample"] = nets.Upsample()
@@ -102,7 +115,7 @@ def trainable(args):
 def config(args):
     keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
             "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
-            "seed", "init_onnx")
+            "seed", "init_onnx", "free_floor")
     return {k: getattr(args, k) for k in keys}
 
 
@@ -137,8 +150,11 @@ class Run:
             for k in ("depth", "layout"):
                 self.models[k].load_state_dict(state["models"][k])
                 self.models[k].requires_grad_(False).eval()
-        if args.init_onnx and not (args.resume and os.path.exists(os.path.join(args.out, "last.pt"))):
+        fresh = not (args.resume and os.path.exists(os.path.join(args.out, "last.pt")))
+        if args.init_onnx and fresh:
             init_from_onnx(self.models, args.init_onnx, args.stage)
+        if args.init_structure and fresh:
+            init_from_structure(self.models, args.init_structure)
         os.makedirs(args.out, exist_ok=True)
         self.path = os.path.join(args.out, "last.pt")
         if args.resume and os.path.exists(self.path):
@@ -198,10 +214,17 @@ class Run:
         view = "target" if self.step % 2 and "target_depth" in batch else "source"
         prior = choose_prior(batch, self.step)
         with self.autocast():
-            depth = m["depth"](batch["source"], prior)
-            b, c = m["layout"](batch[view], logits=True)
+            b, c, *f = m["layout"](batch[view], logits=True)
+        floor = None
+        if self.args.free_floor:
+            predicted = torch.sigmoid(f[0].detach().float()) if view == "source" else None
+            floor = floor_prior(batch, prior, predicted, self.step)
+        with self.autocast():
+            depth = m["depth"](batch["source"], prior, floor)
         ld = losses.depth_loss(depth.float(), batch["source_depth"])
         ll = losses.layout_loss(b.float(), c.float(), batch[f"{view}_boundary"], batch[f"{view}_corner"])
+        if self.args.free_floor:
+            ll = ll + F.binary_cross_entropy_with_logits(f[0].float(), batch[f"{view}_free_floor"])
         loss = ld + ll
         self.optims["g"].zero_grad(set_to_none=True)
         loss.backward()
@@ -217,7 +240,13 @@ class Run:
             depth = batch["source_depth"]
             if not a.gt_depth:
                 with torch.no_grad():
-                    estimate = self.models["depth"](source, choose_prior(batch, self.step)).float()
+                    prior = choose_prior(batch, self.step)
+                    floor = None
+                    if self.models["depth"].free_floor:
+                        mask = self.models["layout"](source)[2].float()
+                        floor = nets.free_floor_depth(prior, nets.free_floor_rows(mask),
+                                                      batch["camera_height"])
+                    estimate = self.models["depth"](source, prior, floor).float()
                 n = source.shape[0]
                 use_gt = (torch.rand(n, 1, 1, 1, generator=self._depth_rng) < a.gt_depth_fraction)
                 # Where the rendered depth has no reading (0), the estimate stands in.
@@ -258,7 +287,7 @@ class Run:
         out = {"l1": l1.item(), "ssim": 1.0 - lssim.item(), "adv": adv.item(), "d": ld.item()}
         if not a.no_consistency:
             with self.autocast():
-                b, c = self.models["layout"](image, logits=True)
+                b, c, *_ = self.models["layout"](image, logits=True)
             lc = losses.layout_loss(b.float(), c.float(), bt, ct)
             loss = loss + a.w_layout * lc
             out["consistency"] = lc.item()
@@ -342,12 +371,62 @@ def choose_prior(batch, step):
     return out
 
 
+def floor_prior(batch, prior, predicted, step):
+    """The free-floor depth G_D reads with `prior`, per sample: where the free floor ends from
+    G_L's mask of the source (`predicted`, when given, for half the samples) or from the true
+    mask moved by up to 1.5 rows (so G_D learns to trust it as far as G_L is right).
+    Deterministic in the step."""
+    n, w = prior.shape[0], prior.shape[-1]
+    g = torch.Generator().manual_seed(1_000_033 * step + 11)
+    rows = nets.free_floor_rows(batch["source_free_floor"])
+    rows = rows + (torch.rand(n, w, generator=g) * 3.0 - 1.5).to(rows.device)
+    if predicted is not None:
+        pick = (torch.rand(n, 1, generator=g) < 0.5).to(rows.device)
+        rows = torch.where(pick, nets.free_floor_rows(predicted), rows)
+    return nets.free_floor_depth(prior, rows, batch["camera_height"])
+
+
+def copy_weights(models, weights, skip=None):
+    """Copies `weights` (keyed `model.parameter`) into `models` where the names match, except
+    the keys of a model that start with one of `skip[model]`. A convolution whose input channels
+    grew keeps the old ones and zeroes the new, one whose input channels shrank (G_S without the
+    layout inputs) keeps the leading ones; tensors of other shapes, and those `weights` lacks
+    (a new head), keep their initialization. Returns how many were copied."""
+    skip = skip or {}
+    copied = 0
+    for prefix, module in models.items():
+        for key, param in module.state_dict().items():
+            w = weights.get(f"{prefix}.{key}")
+            if w is None or key.startswith(skip.get(prefix, ())):
+                continue
+            with torch.no_grad():
+                if w.shape == param.shape:
+                    param.copy_(w)
+                elif w.dim() == 4 and w.shape[0] == param.shape[0] and w.shape[2:] == param.shape[2:]:
+                    # Input channels added (zero) or dropped (the leading ones kept).
+                    k = min(w.shape[1], param.shape[1])
+                    param.zero_()
+                    param[:, :k].copy_(w[:, :k])
+                else:
+                    continue
+            copied += 1
+    return copied
+
+
+def init_from_structure(models, path):
+    """Starts G_D and G_L from a stage 1 checkpoint's weights (`copy_weights`: a free-floor run
+    from a checkpoint without the free floor keeps everything but its new head and input)."""
+    state = torch.load(path, map_location="cpu", weights_only=False)
+    weights = {f"{k}.{p}": w for k in ("depth", "layout") for p, w in state["models"][k].items()}
+    copied = copy_weights({k: models[k] for k in ("depth", "layout")}, weights)
+    print(f"initialized {copied} tensors from {path}")
+
+
 def init_from_onnx(models, folder, stage):
     """Copies the initializers of the exported ONNX files in `folder` into `models` by name
-    (lowered exports are brought back to the training form first: `lowering.unlower`).
-    A convolution whose input channels grew keeps the old ones and zeroes the new, one whose
-    input channels shrank (G_S without the layout inputs) keeps the leading ones; G_D's head
-    (its output's meaning changed from depth to a residual over the layout) is skipped."""
+    (lowered exports are brought back to the training form first: `lowering.unlower`) with
+    `copy_weights`; G_D's head (its output's meaning changed from depth to a residual over the
+    layout) is skipped."""
     import onnx
     from onnx import numpy_helper
 
@@ -361,23 +440,8 @@ def init_from_onnx(models, folder, stage):
                     for t in onnx.load(path).graph.initializer}
             for key, w in unlower(file).items():
                 weights[f"{name}.{key}" if name in ("upsample", "depth") else key] = w
-    copied = 0
-    for prefix, module in models.items():
-        for key, param in module.state_dict().items():
-            w = weights.get(f"{prefix}.{key}")
-            if w is None or (prefix == "depth" and key.startswith("head.")):
-                continue
-            with torch.no_grad():
-                if w.shape == param.shape:
-                    param.copy_(w)
-                elif w.dim() == 4 and w.shape[0] == param.shape[0] and w.shape[2:] == param.shape[2:]:
-                    # Input channels added (zero) or dropped (the leading ones kept).
-                    k = min(w.shape[1], param.shape[1])
-                    param.zero_()
-                    param[:, :k].copy_(w[:, :k])
-                else:
-                    continue
-            copied += 1
+    skip = {"depth": ("head.",)}
+    copied = copy_weights(models, weights, skip)
     print(f"initialized {copied} tensors from {folder}")
 
 

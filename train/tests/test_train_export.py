@@ -150,3 +150,43 @@ def test_init_from_onnx_copies_matching_weights(runs, tmp_path):
     # G_D's head is left at zero: its meaning may differ from the exported model's.
     assert torch.count_nonzero(fresh["depth"].head.conv.weight) == 0
     assert torch.equal(fresh["depth"].encoder.stem.conv.weight, models["depth"].encoder.stem.conv.weight)
+
+
+def test_free_floor_model_trains_exports_and_runs_in_tract(sample_sets, tmp_path):
+    """Stage 1 with the free floor, stage 2 over it, the export's extra output and input, and
+    tract equal to PyTorch; the warm start's new input channel is zero, so G_D starts as the
+    network it came from."""
+    tract = pytest.importorskip("tract")
+    common = ["--data", *sample_sets, "--size", "128x256", "--batch", "2", "--threads", "2"]
+    structure = os.path.join(tmp_path, "structure")
+    train.main(["structure", *common, "--out", structure, "--steps", "2", "--free-floor"])
+    s = torch.load(os.path.join(structure, "last.pt"), weights_only=False)
+    assert s["config"]["free_floor"] and "floor" in "".join(s["models"]["layout"])
+    assert all(np.isfinite(h["loss"]) for h in s["history"])
+    synthesis = os.path.join(tmp_path, "synthesis")
+    train.main(["synthesis", *common, "--out", synthesis, "--structure", os.path.join(structure, "last.pt"),
+                "--steps", "1"])
+    models = export.load(os.path.join(structure, "last.pt"), os.path.join(synthesis, "last.pt"))
+    out = os.path.join(tmp_path, "models")
+    paths = export.export(models, out, (128, 256))
+    assert json.load(open(os.path.join(out, "model.json")))["free_floor"]
+    torch.manual_seed(1)
+    image = torch.rand(1, 3, 128, 256)
+    prior, floor = 1.0 + 4.0 * torch.rand(1, 1, 128, 256), 1.0 + 4.0 * torch.rand(1, 1, 128, 256)
+    with torch.no_grad():
+        expected = {"encoder": nets.Encoders(models["layout"], models["features"])(image),
+                    "depth": (models["depth"](image, prior, floor),)}
+    inputs = {"encoder": [image], "depth": [image, prior, floor]}
+    for name in ("encoder", "depth"):
+        model = tract.onnx().load(paths[name])
+        for i, x in enumerate(inputs[name]):
+            model.set_input_fact(i, f"{','.join(map(str, x.shape))},f32")
+        outs = model.into_model().into_runnable().run([x.numpy() for x in inputs[name]])
+        assert len(outs) == len(expected[name]) == {"encoder": 4, "depth": 1}[name]
+        for got, want in zip(outs, expected[name]):
+            assert float(np.abs(got.to_numpy() - want.numpy()).max()) <= 1e-3, name
+    # A warm start from a model without the free floor: the new input channel starts at zero.
+    fresh = {"depth": nets.DepthNet(free_floor=True), "layout": nets.LayoutNet(free_floor=True)}
+    train.init_from_onnx(fresh, os.path.join(os.path.dirname(__file__), "..", "..", "models"), "structure")
+    stem = fresh["depth"].encoder.stem.conv.weight
+    assert stem.shape[1] == 5 and torch.count_nonzero(stem[:, 4]) == 0
