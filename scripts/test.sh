@@ -80,17 +80,10 @@ PNVS_BIN="${CARGO_TARGET_DIR:-$PWD/target}/release/pnvs" \
   "$venv/bin/python" -m pytest -q -p no:warnings -p no:cacheprovider train
 
 step "web page in Chromium"
-# Chromium and Node from Debian when missing; the page's node packages (playwright-core) pinned
+# Chromium and Node from Debian when missing; the page's node packages (three.js, playwright-core) pinned
 # by web/package-lock.json; the page built as scripts/web.sh serves it.
-apt_install() {
-  if [ "$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@"
-  else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@"; fi
-}
+source scripts/web-packages.sh
 command -v chromium >/dev/null || apt_install chromium
-command -v npm >/dev/null || apt_install nodejs npm
-if ! cmp -s web/package-lock.json web/node_modules/.pnvs-installed 2>/dev/null; then
-  (cd web && npm ci --no-audit --no-fund --loglevel=error && cp package-lock.json node_modules/.pnvs-installed)
-fi
 CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}" bash scripts/web.sh --build-only
 PNVS_BIN="${CARGO_TARGET_DIR:-$PWD/target}/release/pnvs" node --test web/tests/
 

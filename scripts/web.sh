@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds the web demo (the pipeline in WebAssembly, the page, the networks and the examples) into
 # out/web/ and serves it on http://127.0.0.1:8000/ (PNVS_PORT to change). Installs what it needs:
-# the wasm32 rustup target and wasm-bindgen-cli at the version Cargo.lock pins (cached in
-# ~/.cache/pnvs/tools). `--build-only` stops after building.
+# the wasm32 rustup target, wasm-bindgen-cli at the version Cargo.lock pins (cached in
+# ~/.cache/pnvs/tools), Node from Debian and the page's node packages (scripts/web-packages.sh).
+# `--build-only` stops after building.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,6 +23,8 @@ if ! { [ -x "$bindgen" ] && "$bindgen" --version | grep -qF "$version"; }; then
     wasm-bindgen-cli --version "$version" --force
 fi
 
+source scripts/web-packages.sh
+
 # simd128 for the wasm target only, so native builds keep their cache.
 CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="-C target-feature=+simd128" \
   cargo build --quiet --release --target wasm32-unknown-unknown -p pnvs-wasm
@@ -39,6 +42,10 @@ if [ -x "$opt" ] && [ "${PNVS_WASM_OPT:-0}" = 1 ]; then
     "$OUT.new/pkg/pnvs_wasm_bg.wasm" -o "$OUT.new/pkg/pnvs_wasm_bg.wasm"
 fi
 cp web/index.html web/*.js web/style.css "$OUT.new/"
+# three.js from npm (pinned by web/package-lock.json), served from the page's own origin.
+mkdir -p "$OUT.new/vendor/three"
+cp web/node_modules/three/build/three.module.js web/node_modules/three/build/three.core.js \
+  web/node_modules/three/LICENSE "$OUT.new/vendor/three/"
 cp -r tests/fixtures "$OUT.new/examples"
 cp models/model.json models/encoder.onnx models/depth.onnx models/upsample.onnx models/synth.onnx "$OUT.new/models/"
 rm -rf "$OUT"

@@ -4,10 +4,10 @@
 
 import { $, busy, call, mb, setProgress, showError, state } from './state.js';
 import { examples, fetchBytes, loadExamples } from './intake.js';
-import { plan } from './camera.js';
+import { plan, walk } from './camera.js';
 import { viewer } from './views.js';
 
-state.ui = { plan, viewer };
+state.ui = { plan, viewer, walk };
 
 // ---- Start ---------------------------------------------------------------------------------
 

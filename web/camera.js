@@ -6,9 +6,30 @@ import { cameraClear, cameraClearance } from './pkg/pnvs_wasm.js';
 import { FloorPlan } from './floorplan.js';
 import { $, call, setProgress, showError, state, superseded } from './state.js';
 import { drawSource } from './editor.js';
-import { drawResult, showLook } from './views.js';
+import { drawResult, frameImage, showLook } from './views.js';
+import { MESH_ROWS, WalkViewer } from './walk.js';
 
 export const plan = new FloorPlan($('plan'), (t, final) => onMove(t, final), cameraClear);
+
+export let walk = null;
+try {
+  walk = new WalkViewer($('walk'), { plan, status: (text) => { $('walk-status').textContent = text; } });
+  walk.bindButtons($('walk-wrap'));
+} catch (e) {
+  showError(`The walk viewer cannot start: ${e.message}`);
+}
+
+/** The walk viewer's mesh of the open panorama and room (again after the room changes). */
+async function refreshMesh() {
+  if (!walk || !state.sourceBitmap || !state.info) return;
+  try {
+    const mesh = await call('mesh', { rows: Math.min(MESH_ROWS, 2 * state.info.height) });
+    walk.setSource(state.sourceBitmap, mesh.depth, mesh.layout, mesh.rows);
+    if (state.preview) walk.setBackground(frameImage(state.preview, 'result'), state.preview.t);
+  } catch (e) {
+    if (!superseded(e)) showError(e.message);
+  }
+}
 
 /** Shows the room of `info` (what the worker says of the open panorama). */
 export function showRoom(info) {
@@ -22,6 +43,7 @@ export function showRoom(info) {
   source.width = info.width;
   source.height = info.height;
   drawSource();
+  refreshMesh();
 }
 
 export const fields = ['tx', 'ty', 'tz'].map($);
@@ -31,6 +53,7 @@ function onMove(t, final) {
   fields.forEach((f, i) => { if (!f.dataset.editing) f.value = t[i].toFixed(2); });
   if (document.activeElement !== $('height-slider')) $('height-slider').value = String(t[2]);
   if (!state.info) return;
+  walk?.follow(t);
   requestPreview(t);
   clearTimeout(state.viewTimer);
   state.viewGeneration++;
@@ -61,7 +84,9 @@ async function requestPreview(t) {
   try {
     const frame = await call('preview', { t });
     state.timings.preview.push(frame.ms);
+    frame.t = t;
     state.preview = frame;
+    walk?.setBackground(frameImage(frame, 'result'), t);
     if (state.shown !== 'view' || state.view?.t !== t) {
       state.shown = 'preview';
       drawResult();
@@ -87,6 +112,11 @@ async function requestView(t) {
     if (generation !== state.viewGeneration) return; // the camera moved on
     frame.t = t;
     state.view = frame;
+    if (walk) {
+      const image = frameImage(frame, 'result');
+      walk.setBackground(image, t);
+      walk.showLearned(image, t);
+    }
     state.shown = 'view';
     drawResult();
     $('download').disabled = false;

@@ -47,7 +47,7 @@ function turbo(x) {
   return [r, g, b].map((c) => Math.round(255 * Math.max(0, Math.min(1, c))));
 }
 
-function frameImage(frame, mode) {
+export function frameImage(frame, mode) {
   const { width, height } = frame;
   const out = new Uint8ClampedArray(width * height * 4);
   const base = mode === 'geometry' && frame.geometry ? frame.geometry : frame.rgba;

@@ -175,6 +175,12 @@ const handlers = {
     current(generation);
     return { value: panorama.layoutJson() };
   },
+  async mesh({ rows, generation }) {
+    current(generation);
+    const depth = panorama.meshDepth(rows);
+    const layout = panorama.layoutDepth(rows);
+    return { value: { depth, layout, rows }, transfer: [depth.buffer, layout.buffer] };
+  },
   async preview({ t, generation }) {
     current(generation);
     const started = performance.now();

@@ -202,6 +202,25 @@ impl FullSource {
         self.height
     }
 
+    /// The distance map the composite splats (sharpened and upsampled for an estimate),
+    /// reduced or resampled to `height × 2·height` with [`fit_depth`]: the lower median of each
+    /// block, a reading of one side of an edge and never a point between the two, so a mesh over
+    /// it can cut its triangles at the edges.
+    ///
+    /// # Errors
+    /// [`PipelineError::Input`] for a zero or too large `height`.
+    pub fn depth_at(&self, height: usize) -> Result<FeatureMap, PipelineError> {
+        if height == 0 || height > 2 * self.height {
+            return Err(PipelineError::Input(format!(
+                "a depth map of {height} rows: at most {} for this panorama",
+                2 * self.height
+            )));
+        }
+        let depth2 =
+            FeatureMap::from_vec(self.depth2.clone(), 1, 2 * self.height, 4 * self.height)?;
+        Ok(fit_depth(&depth2, height)?)
+    }
+
     /// Composites `learned` (any 2:1 size, upsampled bilinearly) with the splat of the source
     /// into the camera moved by `translation` (module docs).
     ///
@@ -592,6 +611,15 @@ impl Scene {
     /// Never for a scene [`Scene::new`] made.
     pub fn grid(&self) -> Result<Equirect, PipelineError> {
         Ok(self.full.grid()?)
+    }
+
+    /// The distance map of the full-resolution composite at `height × 2·height`
+    /// ([`FullSource::depth_at`]): what a mesh of the source needs.
+    ///
+    /// # Errors
+    /// As [`FullSource::depth_at`].
+    pub fn composite_depth(&self, height: usize) -> Result<FeatureMap, PipelineError> {
+        self.full_source.depth_at(height)
     }
 
     /// The source at the output grid, `3 × H × W`.

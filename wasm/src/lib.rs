@@ -258,6 +258,32 @@ impl Panorama {
         ))
     }
 
+    /// The source's distance map at `rows × 2·rows`, metres, row-major: the depth the composite
+    /// splats, each value a reading of one surface (for the walk viewer's mesh).
+    ///
+    /// # Errors
+    /// `rows` of 0 or over twice the output height.
+    #[wasm_bindgen(js_name = meshDepth)]
+    pub fn mesh_depth(&self, rows: usize) -> Result<Vec<f32>, JsError> {
+        Ok(self.scene.composite_depth(rows).map_err(js)?.into_vec())
+    }
+
+    /// The room's layout depth from the source camera at `rows × 2·rows`, metres: smooth
+    /// wherever the room is, so the walk viewer finds depth edges in the ratio of
+    /// [`Panorama::mesh_depth`] to it, not on a floor seen at a grazing angle.
+    ///
+    /// # Errors
+    /// `rows` of 0 or over twice the output height.
+    #[wasm_bindgen(js_name = layoutDepth)]
+    pub fn layout_depth(&self, rows: usize) -> Result<Vec<f32>, JsError> {
+        if rows == 0 || rows > 2 * self.scene.source().height() {
+            return Err(js(format!("a layout depth of {rows} rows is out of range")));
+        }
+        let mut map = FeatureMap::zeros(1, rows, 2 * rows).map_err(js)?;
+        self.scene.room().layout_depth(map.view_mut()).map_err(js)?;
+        Ok(map.into_vec())
+    }
+
     /// The geometric preview (512 × 256, push–pull filled) from the camera moved by
     /// `(x, y, z)` metres (X right, Y forward, Z up).
     ///

@@ -1,0 +1,113 @@
+// The walk viewer in headless Chromium: the mesh of the real bedroom drawn from a moved camera
+// agrees with the core's splat of the same source and depth; the keys move the camera along the
+// floor relative to the view and slide it along a wall; at rest the learned view fades in.
+//
+// Needs the built page (scripts/web.sh --build-only).
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { ROOT, serve, launch, openPage, waitReady, waitView } from './harness.mjs';
+
+const ARTIFACTS = path.join(ROOT, 'out/web-test');
+let server;
+let browser;
+
+before(async () => {
+  fs.mkdirSync(ARTIFACTS, { recursive: true });
+  server = await serve();
+  ({ browser } = await launch('about:blank'));
+});
+
+after(async () => {
+  await browser?.close();
+  server?.close();
+});
+
+async function withBedroom(body) {
+  const session = await openPage(browser, server.url);
+  try {
+    await waitReady(session.page);
+    await waitView(session.page, () => session.page.click('[data-example="bedroom"]'));
+    await session.page.waitForFunction(() => /triangles/.test(document.getElementById('walk-status').textContent));
+    await body(session.page);
+    assert.deepEqual(session.consoleErrors, []);
+  } finally {
+    await session.context.close();
+  }
+}
+
+test('the mesh seen from (0, 0.5, 0) m equals the core splat there (PSNR ≥ 30 dB where both cover)', () => withBedroom(async (page) => {
+  await waitView(page, () => page.evaluate(() => window.pnvs.ui.plan.move([0, 0.5, 0], true)));
+  const result = await page.evaluate(() => {
+    const { view, ui } = window.pnvs;
+    const w = view.width;
+    const mesh = ui.walk.renderEquirect([0, 0.5, 0], w);
+    let se = 0;
+    let n = 0;
+    let covered = 0;
+    for (let k = 0; k < w * (w / 2); k++) {
+      if (mesh[4 * k + 3] < 255) continue;
+      covered++;
+      if (view.holes[k]) continue;
+      for (let c = 0; c < 3; c++) {
+        const d = (mesh[4 * k + c] - view.geometry[4 * k + c]) / 255;
+        se += d * d;
+      }
+      n++;
+    }
+    return { psnr: 10 * Math.log10(1 / (se / (3 * n))), both: n / (w * w / 2), covered: covered / (w * w / 2), w };
+  });
+  console.log(`mesh vs splat at (0, 0.5, 0): ${result.psnr.toFixed(2)} dB over ${(100 * result.both).toFixed(1)} % of ${result.w}×${result.w / 2} (mesh covers ${(100 * result.covered).toFixed(1)} %)`);
+  assert.ok(result.both > 0.8, `both cover ${result.both}`);
+  assert.ok(result.psnr >= 30, `${result.psnr} dB`);
+}));
+
+/** Holds `key` on the walk view until `moved(t)` holds for the camera (swiftshader draws a few
+ * frames a second, so the time that takes varies). */
+const holdUntil = async (page, key, moved, arg) => {
+  await page.focus('#walk');
+  await page.keyboard.down(key);
+  try {
+    await page.waitForFunction(moved, arg, { timeout: 60000, polling: 50 });
+  } finally {
+    await page.keyboard.up(key);
+  }
+};
+
+test('the keys walk along the floor where one looks, slide along a wall, and the learned view fades in at rest', () => withBedroom(async (page) => {
+  await page.focus('#walk');
+  // Looking along +X (yaw 90°), W walks towards +X only.
+  await page.evaluate(() => { window.pnvs.ui.walk.yaw = Math.PI / 2; });
+  const start = await page.evaluate(() => window.pnvs.ui.plan.t.slice());
+  await holdUntil(page, 'w', (x) => window.pnvs.ui.plan.t[0] > x + 0.1, start[0]);
+  const walked = await page.evaluate(() => window.pnvs.ui.plan.t.slice());
+  assert.ok(Math.abs(walked[1] - start[1]) < 1e-6 && Math.abs(walked[2] - start[2]) < 1e-6, `${walked}`);
+  // Moving hides the learned view; it fades in again once the camera rests there.
+  await page.waitForFunction(() => {
+    const { walk, view, plan } = window.pnvs.ui.walk ? { ...window.pnvs.ui, view: window.pnvs.view } : {};
+    return view?.t.every((v, i) => v === plan.t[i]) && walk.learned.material.uniforms.opacity.value === 1;
+  }, null, { timeout: 120000 });
+  await page.screenshot({ path: path.join(ARTIFACTS, 'walk-1-rested.png'), fullPage: false, clip: await page.locator('#walk').boundingBox() });
+  // E raises the camera.
+  await holdUntil(page, 'e', (z) => window.pnvs.ui.plan.t[2] > z + 0.05, walked[2]);
+  const raised = await page.evaluate(() => window.pnvs.ui.plan.t.slice());
+  assert.ok(Math.abs(raised[0] - walked[0]) < 1e-9 && Math.abs(raised[1] - walked[1]) < 1e-9, `${walked} → ${raised}`);
+  assert.ok(await page.evaluate(() => window.pnvs.ui.walk.fade.to === 0), 'moving fades the learned view out');
+  await page.screenshot({ path: path.join(ARTIFACTS, 'walk-2-mesh.png'), clip: await page.locator('#walk').boundingBox() });
+  // At the wall on the +X side, walking into it at 45°: the camera slides on along it.
+  const atWall = await page.evaluate(() => {
+    const { plan, walk } = window.pnvs.ui;
+    plan.move(plan.clamp([10, 0, 0]), false);
+    walk.yaw = Math.PI / 4;
+    return plan.t.slice();
+  });
+  // Forward at 45° is (1, 1)/√2 in x, y: progress along it, with the wall in the way.
+  await holdUntil(page, 'w', (t0) => {
+    const t = window.pnvs.ui.plan.t;
+    return (t[0] - t0[0] + t[1] - t0[1]) * Math.SQRT1_2 > 0.1;
+  }, atWall);
+  const slid = await page.evaluate(() => window.pnvs.ui.plan.t.slice());
+  assert.ok(await page.evaluate((t) => window.pnvs.ui.plan.allowed(t), slid), 'inside the room');
+}));
