@@ -80,10 +80,11 @@ PNVS_BIN="${CARGO_TARGET_DIR:-$PWD/target}/release/pnvs" \
   "$venv/bin/python" -m pytest -q -p no:warnings -p no:cacheprovider train
 
 step "web page in Chromium"
-# Chromium and Node from Debian when missing; the page's node packages (three.js, playwright-core) pinned
+# Chromium, ffmpeg and Node from Debian when missing; the page's node packages (three.js, playwright-core) pinned
 # by web/package-lock.json; the page built as scripts/web.sh serves it.
 source scripts/web-packages.sh
 command -v chromium >/dev/null || apt_install chromium
+command -v ffprobe >/dev/null || apt_install ffmpeg # reads the page's videos
 CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}" bash scripts/web.sh --build-only
 PNVS_BIN="${CARGO_TARGET_DIR:-$PWD/target}/release/pnvs" node --test web/tests/
 

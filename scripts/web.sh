@@ -42,10 +42,14 @@ if [ -x "$opt" ] && [ "${PNVS_WASM_OPT:-0}" = 1 ]; then
     "$OUT.new/pkg/pnvs_wasm_bg.wasm" -o "$OUT.new/pkg/pnvs_wasm_bg.wasm"
 fi
 cp web/index.html web/*.js web/style.css "$OUT.new/"
-# three.js from npm (pinned by web/package-lock.json), served from the page's own origin.
-mkdir -p "$OUT.new/vendor/three"
+# three.js and mediabunny from npm (pinned by web/package-lock.json), served from the page's
+# own origin.
+mkdir -p "$OUT.new/vendor/three" "$OUT.new/vendor/mediabunny"
 cp web/node_modules/three/build/three.module.js web/node_modules/three/build/three.core.js \
   web/node_modules/three/LICENSE "$OUT.new/vendor/three/"
+cp web/node_modules/mediabunny/dist/bundles/mediabunny.min.mjs \
+  "$OUT.new/vendor/mediabunny/mediabunny.min.js"
+cp web/node_modules/mediabunny/LICENSE "$OUT.new/vendor/mediabunny/"
 cp -r tests/fixtures "$OUT.new/examples"
 cp models/model.json models/encoder.onnx models/depth.onnx models/upsample.onnx models/synth.onnx "$OUT.new/models/"
 rm -rf "$OUT"

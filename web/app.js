@@ -6,8 +6,9 @@ import { $, busy, call, mb, setProgress, showError, state } from './state.js';
 import { examples, fetchBytes, loadExamples } from './intake.js';
 import { plan, walk } from './camera.js';
 import { viewer } from './views.js';
+import * as fly from './fly.js';
 
-state.ui = { plan, viewer, walk };
+state.ui = { plan, viewer, walk, fly };
 
 // ---- Start ---------------------------------------------------------------------------------
 

@@ -186,6 +186,8 @@ export class WalkViewer {
     this.last = 0;
     this.resting = true;
     this.running = false;
+    /** Called when a source is shown (the page enables what needs one). */
+    this.onSource = () => {};
     this.bind();
     new ResizeObserver(() => this.draw()).observe(canvas);
   }
@@ -221,6 +223,7 @@ export class WalkViewer {
     this.hideLearned(true);
     this.sky.visible = false;
     this.backgroundAt = null;
+    this.onSource();
     this.status(`mesh of ${rows}×${2 * rows} vertices, ${this.meshInfo.triangles} triangles (${cut} cut at depth edges)`);
     this.draw();
   }
@@ -358,6 +361,46 @@ export class WalkViewer {
     for (let j = 0; j < width / 2; j++) out.set(pixels.subarray((width / 2 - 1 - j) * rowBytes, (width / 2 - j) * rowBytes), j * rowBytes);
     this.draw();
     return out;
+  }
+
+  /** The pose a path records: where the camera is and where it looks. */
+  pose() {
+    return { t: this.plan.t.slice(), yaw: this.yaw, pitch: this.pitch };
+  }
+
+  /** Renders the mesh over the background from `pose` as a `width × height` perspective frame
+   * with the viewer's field of view; RGBA bytes, top row first (a video frame). */
+  renderView({ t, yaw, pitch }, width, height) {
+    if (!this.target || this.target.width !== width || this.target.height !== height) {
+      this.target?.dispose();
+      this.target = new THREE.WebGLRenderTarget(width, height);
+      this.frameBytes = new Uint8Array(width * height * 4);
+      this.flipped = new Uint8Array(width * height * 4);
+    }
+    const camera = new THREE.PerspectiveCamera(this.camera.fov, width / height, 0.05, 100);
+    camera.rotation.order = 'YXZ';
+    camera.rotation.set(pitch, -yaw, 0);
+    this.place(camera, t);
+    const learned = this.learned.visible;
+    this.learned.visible = false;
+    this.sky.position.copy(camera.position);
+    this.renderer.setRenderTarget(this.target);
+    this.renderer.render(this.scene, camera);
+    this.renderer.readRenderTargetPixels(this.target, 0, 0, width, height, this.frameBytes);
+    this.renderer.setRenderTarget(null);
+    this.learned.visible = learned;
+    const row = width * 4;
+    for (let j = 0; j < height; j++) this.flipped.set(this.frameBytes.subarray((height - 1 - j) * row, (height - j) * row), j * row);
+    for (let k = 3; k < this.flipped.length; k += 4) this.flipped[k] = 255;
+    return this.flipped;
+  }
+
+  /** Shows `pose` in the viewer (and moves the floor plan's camera there). */
+  show({ t, yaw, pitch }) {
+    this.yaw = yaw;
+    this.pitch = pitch;
+    this.plan.move(t, false);
+    this.draw();
   }
 
   // ---- Moving ----------------------------------------------------------------------------

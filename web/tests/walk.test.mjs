@@ -6,6 +6,7 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import { ROOT, serve, launch, openPage, waitReady, waitView } from './harness.mjs';
@@ -110,4 +111,46 @@ test('the keys walk along the floor where one looks, slide along a wall, and the
   }, atWall);
   const slid = await page.evaluate(() => window.pnvs.ui.plan.t.slice());
   assert.ok(await page.evaluate((t) => window.pnvs.ui.plan.allowed(t), slid), 'inside the room');
+}));
+
+test('a fly-through forward 1 m and back records to an MP4 that ffprobe reads: H.264, 1280×720, 30 fps, every frame', () => withBedroom(async (page) => {
+  // A direction with a metre of room ahead of the source camera.
+  const yaw = await page.evaluate(() => {
+    const { plan, walk, fly } = window.pnvs.ui;
+    plan.move([0, 0, 0], false);
+    for (let k = 0; k < 16; k++) {
+      walk.yaw = (k * Math.PI) / 8 - Math.PI;
+      try { fly.pathFrames('forward'); return walk.yaw; } catch { /* blocked: the next direction */ }
+    }
+    return null;
+  });
+  assert.notEqual(yaw, null, 'no direction has a metre of room');
+  await page.selectOption('#fly-path', 'forward');
+  await page.selectOption('#fly-size', '1280x720');
+  const [download] = await Promise.all([
+    page.waitForEvent('download', { timeout: 300000 }),
+    page.click('#fly-record'),
+  ]);
+  const video = path.join(ARTIFACTS, 'walk-forward.mp4');
+  await download.saveAs(video);
+  const expected = await page.evaluate(() => window.pnvs.video.frames);
+  assert.equal(expected, 121, 'two 1 m legs at 0.5 m/s and 30 fps, and the last pose');
+  const probe = JSON.parse(execFileSync('ffprobe', ['-v', 'error', '-count_frames', '-select_streams', 'v:0',
+    '-show_entries', 'stream=codec_name,width,height,r_frame_rate,nb_read_frames', '-of', 'json', video]).toString());
+  const [stream] = probe.streams;
+  assert.deepEqual([stream.codec_name, stream.width, stream.height, stream.r_frame_rate, Number(stream.nb_read_frames)],
+    ['h264', 1280, 720, '30/1', expected]);
+  // The camera moves: successive frames differ (the turn points at 2 s repeat a pose once).
+  const hashes = execFileSync('ffmpeg', ['-v', 'error', '-i', video, '-f', 'framemd5', '-']).toString()
+    .split('\n').filter((l) => l && !l.startsWith('#')).map((l) => l.split(',').at(-1).trim());
+  const changes = hashes.slice(1).filter((h, k) => h !== hashes[k]).length;
+  assert.ok(changes >= expected - 3, `${changes} of ${expected - 1} successive frames differ`);
+  // The same path as a file for pnvs render-path: three keyframes, the middle one a metre ahead.
+  const file = await page.evaluate(() => window.pnvs.ui.fly.pathFile('forward'));
+  const lines = file.split('\n').filter((l) => l && !l.startsWith('#')).map((l) => l.split(' ').map(Number));
+  assert.equal(lines.length, 3);
+  assert.ok(Math.abs(Math.hypot(lines[1][0] - lines[0][0], lines[1][1] - lines[0][1]) - 1) < 1e-3, file);
+  const made = await page.textContent('#fly-status');
+  console.log(made);
+  assert.match(made, /walk\.mp4: 121 frames, 1280×720, 30 fps/);
 }));
