@@ -46,6 +46,9 @@ enum Command {
     /// Synthesize the view from a moved camera with the learned networks (writes OUT, and with
     /// --cycle the view synthesized back at the source and the PSNR where both ways see).
     Synthesize(cmd::synthesize::SynthesizeArgs),
+    /// Render the frames of a walk along a camera path (perspective or equirectangular PNGs,
+    /// each the learned full-resolution view at its position) for a video; resumable.
+    RenderPath(cmd::render_path::RenderPathArgs),
     /// Depth (AbsRel, RMSE) and layout (corner error, 3D IoU) quality of the networks' estimates.
     EvalStructure(cmd::eval_structure::EvalStructureArgs),
     /// The networks' layout and depth on one panorama against a reference layout file (a real
@@ -69,6 +72,7 @@ fn main() -> Result<()> {
         Command::LayoutMaps(args) => cmd::layout_maps::run(args),
         Command::EvalReference(args) => cmd::eval_reference::run(args),
         Command::Synthesize(args) => cmd::synthesize::run(args),
+        Command::RenderPath(args) => cmd::render_path::run(args),
         Command::EvalStructure(args) => cmd::eval_structure::run(args),
         Command::Bench(args) => cmd::bench::run(args),
     }

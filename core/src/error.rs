@@ -193,6 +193,8 @@ pub enum Param {
     SeenTolerance,
     /// A camera's [`crate::Clearance`] from walls, floor or ceiling, metres.
     Clearance,
+    /// A pinhole camera's vertical field of view, radians ([`crate::perspective`]).
+    FieldOfView,
 }
 
 impl Param {
@@ -223,6 +225,7 @@ impl Param {
             Self::Resolution => "within [8, 4096]",
             Self::SeenTolerance => "within [0, 1)",
             Self::Clearance => "within [0, 10] metres",
+            Self::FieldOfView => "within (0, π) radians",
         }
     }
 
@@ -258,6 +261,7 @@ impl Param {
             Self::Factor => "downsampling factor",
             Self::Resolution => "IoU resolution",
             Self::SeenTolerance => "visibility tolerance",
+            Self::FieldOfView => "field of view",
             Self::Clearance => "camera clearance",
         }
     }

@@ -16,6 +16,7 @@
 //!   files), nearest 2×, and (with `alloc`) bilinear and edge-aware depth upsampling;
 //! - [`free_floor`]: where each column's visible floor ends and the depth prior of upright
 //!   furniture standing there;
+//! - [`perspective`]: what a pinhole camera at the panorama's centre sees;
 //! - [`limits`](mod@limits): [`Limits`] on sizes taken from untrusted input;
 //! - with `alloc`: [`postprocess`] (layout maps → room), [`layout_metrics`] (IoU, corner errors)
 //!   and [`fill`] (push–pull hole filling).
@@ -61,6 +62,7 @@ pub mod limits;
 mod math;
 #[cfg(feature = "rayon")]
 pub mod parallel;
+pub mod perspective;
 #[cfg(feature = "alloc")]
 pub mod postprocess;
 pub mod resample;

@@ -4,6 +4,7 @@
 //! - [`dataset`]: the PNVS dataset's split files (`train.txt`, `val.txt`), camera files, corner
 //!   visibility files, and the world-to-camera [`Axes`](dataset::Axes) mapping;
 //! - [`model`]: `model.json`, what the exported networks expect;
+//! - [`path`]: camera path files, the keyframes of a walk;
 //! - [`depth`]: the 16-bit millimetre depth encoding (over `u16` samples; PNG decoding stays with
 //!   the image codec of the caller).
 //!
@@ -16,6 +17,7 @@ pub mod dataset;
 pub mod depth;
 pub mod layout;
 pub mod model;
+pub mod path;
 
 /// The crate README's example, run as a doctest so it stays true.
 #[doc = include_str!("../README.md")]
@@ -47,6 +49,8 @@ pub enum FileKind {
     Visibility,
     /// An axis mapping such as `-y,x,z`.
     Axes,
+    /// A camera path file ([`path`]).
+    CameraPath,
 }
 
 /// What is wrong with one line (or one field list) of a line-based file.
@@ -66,6 +70,8 @@ pub enum LineFault {
     NotAnInteger,
     /// An axis name is not `±x`, `±y` or `±z`, or one repeats.
     BadAxis,
+    /// A number is outside the range the field allows (a pitch beyond ±90°).
+    OutOfRange,
 }
 
 /// Why a file could not be read.
@@ -97,6 +103,11 @@ pub enum FormatError {
     BadHeights,
     /// A `model.json` is malformed, or disagrees with the network files beside it.
     Model(model::ModelFault),
+    /// A camera path has fewer than two keyframes (bad input).
+    PathKeyframes {
+        /// Keyframes found.
+        found: usize,
+    },
     /// A buffer's length does not match (the caller's fault).
     Length {
         /// Length required.
@@ -121,6 +132,7 @@ impl FileKind {
             Self::Split => "scene room index",
             Self::Visibility => "0 or 1",
             Self::Axes => "±x,±y,±z such as -y,x,z",
+            Self::CameraPath => "x y z [yaw [pitch]], metres and degrees, or closed",
         }
     }
 }
@@ -133,6 +145,7 @@ impl fmt::Display for FileKind {
             Self::Split => "split file",
             Self::Visibility => "visibility file",
             Self::Axes => "axes",
+            Self::CameraPath => "camera path",
         })
     }
 }
@@ -146,6 +159,7 @@ impl fmt::Display for LineFault {
             Self::NotFinite => write!(f, "not a finite number"),
             Self::NotAnInteger => write!(f, "not a whole number"),
             Self::BadAxis => write!(f, "each of x, y, z must appear once, optionally negated"),
+            Self::OutOfRange => write!(f, "out of range (a pitch is within ±90°)"),
         }
     }
 }
@@ -169,6 +183,12 @@ impl fmt::Display for FormatError {
                 "layout JSON: need z0 > 0 > z1 with a finite, non-zero ratio z0/−z1"
             ),
             Self::Model(fault) => write!(f, "model.json: {fault}"),
+            Self::PathKeyframes { found } => {
+                write!(
+                    f,
+                    "camera path: {found} keyframes, a path needs at least two"
+                )
+            }
             Self::Length { expected, actual } => {
                 write!(f, "buffer of {actual} values, expected {expected}")
             }

@@ -129,7 +129,7 @@ pub fn output_name(input: &Path, t: DVec3) -> String {
 }
 
 /// Writes `image` to `path` through a hidden temporary file in the same folder.
-fn save_atomically(image: &FeatureMap, path: &Path) -> Result<()> {
+pub(crate) fn save_atomically(image: &FeatureMap, path: &Path) -> Result<()> {
     let name = path
         .file_name()
         .map_or_else(String::new, |n| n.to_string_lossy().into_owned());

@@ -14,6 +14,7 @@ pub mod maps;
 pub mod metrics;
 pub mod missing_rate;
 pub mod progress;
+pub mod render_path;
 pub mod samples;
 pub mod shard;
 pub mod structure;

@@ -10,5 +10,6 @@ pub mod layout;
 pub mod layout_maps;
 pub mod metrics;
 pub mod missing_rate;
+pub mod render_path;
 pub mod synthesize;
 pub mod warp;
