@@ -5,10 +5,10 @@
 import { $, busy, call, mb, setProgress, showError, state } from './state.js';
 import { examples, fetchBytes, loadExamples } from './intake.js';
 import { plan, walk } from './camera.js';
-import { viewer } from './views.js';
+import { stereoPng, viewer } from './views.js';
 import * as fly from './fly.js';
 
-state.ui = { plan, viewer, walk, fly };
+state.ui = { plan, viewer, walk, fly, stereoPng };
 
 // ---- Start ---------------------------------------------------------------------------------
 

@@ -43,7 +43,7 @@ export async function openPanorama(bytes, layoutBytes, name, cameraHeight) {
     notes.push(info.estimated ? 'layout estimated by the networks' : 'layout from the file');
     $('source-info').textContent = `${name}: ${info.originalWidth}×${info.originalHeight}, output ${info.width}×${info.height}; ${notes.join('; ')}. Encoded in ${info.ms.toFixed(0)} ms. Drag a corner to correct the layout.`;
     setProgress(1, 'Ready', { done: true });
-    for (const id of ['tx', 'ty', 'tz', 'height-slider', 'download-layout', 'estimate']) $(id).disabled = false;
+    for (const id of ['tx', 'ty', 'tz', 'height-slider', 'download-layout', 'estimate', 'ipd', 'download-stereo']) $(id).disabled = false;
     state.t = [0, 0, 0];
     plan.t = [0, 0, 0];
     for (const f of fields) delete f.dataset.editing;

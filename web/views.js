@@ -1,7 +1,7 @@
 // The new view (its modes, the moved layout over it, download) and the 360° viewer.
 
 import { PanoViewer } from './viewer.js';
-import { $, params, showError, state } from './state.js';
+import { $, call, params, showError, state, superseded } from './state.js';
 
 export let viewer = null;
 try {
@@ -119,4 +119,25 @@ $('fullscreen').addEventListener('click', () => {
   const wrap = $('viewer-wrap');
   if (document.fullscreenElement) document.exitFullscreen();
   else wrap.requestFullscreen().catch((e) => showError(`Fullscreen refused: ${e.message}`));
+});
+
+// ---- Stereo 360 ------------------------------------------------------------------------
+
+/** The omnidirectional stereo pair of the open panorama (top-bottom, left eye on top) for an
+ * interpupillary distance of `ipdMm`, as a PNG Blob. */
+export async function stereoPng(ipdMm) {
+  if (!(ipdMm >= 40 && ipdMm <= 80)) throw new Error(`An IPD of ${ipdMm} mm: choose one within 40–80 mm.`);
+  const pair = await call('stereo', { ipd: ipdMm / 1000 });
+  const canvas = new OffscreenCanvas(pair.width, pair.height);
+  canvas.getContext('2d').putImageData(new ImageData(new Uint8ClampedArray(pair.rgba.buffer), pair.width, pair.height), 0, 0);
+  state.stereo = { width: pair.width, height: pair.height, ms: pair.ms };
+  return canvas.convertToBlob({ type: 'image/png' });
+}
+$('download-stereo').addEventListener('click', async () => {
+  try {
+    const ipd = Number($('ipd').value);
+    download(await stereoPng(ipd), `${baseName()}_stereo_tb_${ipd}mm.png`);
+  } catch (e) {
+    if (!superseded(e)) showError(e.message);
+  }
 });

@@ -181,6 +181,12 @@ const handlers = {
     const layout = panorama.layoutDepth(rows);
     return { value: { depth, layout, rows }, transfer: [depth.buffer, layout.buffer] };
   },
+  async stereo({ ipd, generation }) {
+    current(generation);
+    const started = performance.now();
+    const rgba = panorama.stereo(ipd);
+    return { value: { rgba, width: panorama.width, height: 2 * panorama.height, ms: performance.now() - started }, transfer: [rgba.buffer] };
+  },
   async preview({ t, generation }) {
     current(generation);
     const started = performance.now();

@@ -49,6 +49,9 @@ enum Command {
     /// Render the frames of a walk along a camera path (perspective or equirectangular PNGs,
     /// each the learned full-resolution view at its position) for a video; resumable.
     RenderPath(cmd::render_path::RenderPathArgs),
+    /// Write the omnidirectional stereo pair of a panorama (top-bottom, left eye on top) for VR
+    /// photo players.
+    Stereo(cmd::stereo::StereoArgs),
     /// Depth (AbsRel, RMSE) and layout (corner error, 3D IoU) quality of the networks' estimates.
     EvalStructure(cmd::eval_structure::EvalStructureArgs),
     /// The networks' layout and depth on one panorama against a reference layout file (a real
@@ -73,6 +76,7 @@ fn main() -> Result<()> {
         Command::EvalReference(args) => cmd::eval_reference::run(args),
         Command::Synthesize(args) => cmd::synthesize::run(args),
         Command::RenderPath(args) => cmd::render_path::run(args),
+        Command::Stereo(args) => cmd::stereo::run(args),
         Command::EvalStructure(args) => cmd::eval_structure::run(args),
         Command::Bench(args) => cmd::bench::run(args),
     }

@@ -11,6 +11,12 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
 }
 
 #[inline]
+#[cfg_attr(not(feature = "alloc"), allow(dead_code))] // only the ODS splat needs it
+pub(crate) fn asin(x: f64) -> f64 {
+    libm::asin(x)
+}
+
+#[inline]
 pub(crate) fn tan(x: f64) -> f64 {
     libm::tan(x)
 }

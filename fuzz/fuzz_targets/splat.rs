@@ -1,10 +1,11 @@
 //! The splat on small grids with arbitrary depths, features, moves and options: errors only for
 //! bad options, otherwise finite outputs, non-negative weights, counts that add up, and values
-//! inside the range of the source features.
+//! inside the range of the source features; the same for the ODS splat into either eye.
 #![no_main]
 
 use arbitrary::{Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
+use pnvs_core::splat::ods::{Eye, splat_ods};
 use pnvs_core::{
     FeatureMap, FeatureMapRef, MAX_FEATURE, SplatOptions, SplatOutput, WeightDepth, ZBuffer, splat,
 };
@@ -106,6 +107,30 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
             x.is_finite() && x.abs() <= max * (1.0 + 1e-5) + f32::MIN_POSITIVE,
             "{x} beyond {max}"
         );
+    }
+    // The ODS splat of the same source: the same guarantees, for any interpupillary distance.
+    let ipd = float(u, 2.0)?;
+    let eye = if bool::arbitrary(u)? {
+        Eye::Left
+    } else {
+        Eye::Right
+    };
+    let output = SplatOutput {
+        features: out.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
+    if let Ok(stats) = splat_ods(source, &depth, ipd, eye, output, options) {
+        assert!(ipd > 0.0 && ipd <= 1.0, "ipd {ipd} accepted");
+        assert_eq!(
+            stats.splatted + stats.bad_depth + stats.bad_feature + stats.at_camera,
+            n
+        );
+        assert!(weights.iter().all(|w| w.is_finite() && *w >= 0.0));
+        assert!(zbuf.iter().all(|z| z.is_finite() && *z >= 0.0));
+        for x in out.as_slice() {
+            assert!(x.is_finite() && x.abs() <= max * (1.0 + 1e-5) + f32::MIN_POSITIVE);
+        }
     }
     Ok(())
 }

@@ -36,6 +36,7 @@ use crate::{Encoded, Estimate, LayoutInput, Models, PipelineError, Prepared, Syn
 use pnvs_core::resample::{
     fit, fit_depth, snap_depth_edges, upsample_bilinear, upsample_depth_guided,
 };
+use pnvs_core::splat::ods::{Eye, splat_ods};
 
 /// Largest output height of [`Scene::view`] (2048 × 1024).
 pub const MAX_OUTPUT_HEIGHT: usize = 1024;
@@ -200,6 +201,48 @@ impl FullSource {
     #[must_use]
     pub fn height(&self) -> usize {
         self.height
+    }
+
+    /// The omnidirectional stereo pair of the source seen from its own position
+    /// ([`pnvs_core::splat::ods`]): each eye's panorama at the output size, the source (2×
+    /// upsampled, as the composite splats it) splatted from the eye's point on the viewing circle
+    /// of diameter `ipd` metres, its disocclusions (the slivers behind objects one eye sees and
+    /// the centre does not) filled by push–pull; top-bottom, left eye on top, `3 × 2H × W`.
+    ///
+    /// # Errors
+    /// [`PipelineError::Geometry`] for an `ipd` outside `(0, 1]` metres.
+    pub fn stereo(&self, ipd: f64) -> Result<FeatureMap, PipelineError> {
+        let (h, w) = (self.height, 2 * self.height);
+        let plane = h * w;
+        let mut out = FeatureMap::zeros(3, 2 * h, w)?;
+        for (k, eye) in [Eye::Left, Eye::Right].into_iter().enumerate() {
+            let mut image = FeatureMap::zeros(3, h, w)?;
+            let (mut weights, mut zbuf) = (vec![0.0; plane], vec![0.0; plane]);
+            splat_ods(
+                self.source2.view(),
+                &self.depth2,
+                ipd,
+                eye,
+                SplatOutput {
+                    features: image.view_mut(),
+                    weights: &mut weights,
+                    depth: &mut zbuf,
+                },
+                SplatOptions {
+                    zbuffer: self.zbuffer,
+                    ..SplatOptions::default()
+                },
+            )?;
+            let holes: Vec<bool> = weights.iter().map(|&w| w <= HOLE_WEIGHT).collect();
+            push_pull(&mut image, &holes)?;
+            let data = out.as_mut_slice();
+            for (c, eye_plane) in image.as_slice().chunks_exact(plane).enumerate() {
+                // Channel c of the top-bottom image: the left eye's rows, then the right eye's.
+                let at = c * 2 * plane + k * plane;
+                data[at..at + plane].copy_from_slice(eye_plane);
+            }
+        }
+        Ok(out)
     }
 
     /// The distance map the composite splats (sharpened and upsampled for an estimate),
@@ -611,6 +654,15 @@ impl Scene {
     /// Never for a scene [`Scene::new`] made.
     pub fn grid(&self) -> Result<Equirect, PipelineError> {
         Ok(self.full.grid()?)
+    }
+
+    /// The omnidirectional stereo pair at the source's position, top-bottom, left eye on top
+    /// ([`FullSource::stereo`]).
+    ///
+    /// # Errors
+    /// As [`FullSource::stereo`].
+    pub fn stereo(&self, ipd: f64) -> Result<FeatureMap, PipelineError> {
+        self.full_source.stereo(ipd)
     }
 
     /// The distance map of the full-resolution composite at `height × 2·height`

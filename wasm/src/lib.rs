@@ -284,6 +284,16 @@ impl Panorama {
         Ok(map.into_vec())
     }
 
+    /// The omnidirectional stereo pair at the source's position for an interpupillary
+    /// distance of `ipd` metres: RGBA bytes of a `width × 2·height` top-bottom panorama, left
+    /// eye on top (the format VR players take).
+    ///
+    /// # Errors
+    /// An `ipd` outside `(0, 1]` metres.
+    pub fn stereo(&self, ipd: f64) -> Result<Vec<u8>, JsError> {
+        Ok(rgba(&self.scene.stereo(ipd).map_err(js)?))
+    }
+
     /// The geometric preview (512 × 256, push–pull filled) from the camera moved by
     /// `(x, y, z)` metres (X right, Y forward, Z up).
     ///

@@ -154,3 +154,39 @@ test('a fly-through forward 1 m and back records to an MP4 that ffprobe reads: H
   console.log(made);
   assert.match(made, /walk\.mp4: 121 frames, 1280×720, 30 fps/);
 }));
+
+test('Download stereo 360: a top-bottom pair, left eye on top, whose eyes differ by a small shift', () => withBedroom(async (page) => {
+  await page.fill('#ipd', '64');
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download-stereo')]);
+  assert.match(download.suggestedFilename(), /_stereo_tb_64mm\.png$/);
+  const file = path.join(ARTIFACTS, 'stereo_tb.png');
+  await download.saveAs(file);
+  const result = await page.evaluate(async () => {
+    const bitmap = await createImageBitmap(await window.pnvs.ui.stereoPng(64));
+    const c = new OffscreenCanvas(bitmap.width, bitmap.height);
+    const g = c.getContext('2d');
+    g.drawImage(bitmap, 0, 0);
+    const { data } = g.getImageData(0, 0, bitmap.width, bitmap.height);
+    const [w, h] = [bitmap.width, bitmap.height / 2];
+    // Mean absolute difference of the eyes, and of the top eye against the bottom one shifted
+    // by s columns: the best shift is small and positive where most of the room is near.
+    const diff = (s) => {
+      let sum = 0;
+      for (let j = h / 4; j < (3 * h) / 4; j += 4) {
+        for (let i = 0; i < w; i += 2) {
+          const a = 4 * (j * w + ((i + s + w) % w));
+          const b = 4 * ((j + h) * w + i);
+          sum += Math.abs(data[a] - data[b]);
+        }
+      }
+      return sum;
+    };
+    const scores = [-4, -2, 0, 2, 4, 6, 8].map((s) => [s, diff(s)]);
+    return { w: bitmap.width, h: bitmap.height, scores, ms: window.pnvs.stereo.ms };
+  });
+  assert.deepEqual([result.w, result.h], [1024, 1024]);
+  const [best] = result.scores.reduce((a, b) => (b[1] < a[1] ? b : a));
+  assert.ok(result.scores.find(([s]) => s === 0)[1] > 0, 'the eyes differ');
+  assert.ok(best > 0, `the left eye sees the room shifted right of the right eye (best shift ${best} px)`);
+  console.log(`stereo pair 1024×1024 in ${result.ms.toFixed(0)} ms; best shift between the eyes ${best} px`);
+}));

@@ -11,5 +11,6 @@ pub mod layout_maps;
 pub mod metrics;
 pub mod missing_rate;
 pub mod render_path;
+pub mod stereo;
 pub mod synthesize;
 pub mod warp;

@@ -36,6 +36,8 @@ use glam::DVec3;
 use crate::error::{self, Buffer, Error, Param};
 use crate::{FeatureMapMut, FeatureMapRef, Warp, math};
 
+#[cfg(feature = "alloc")]
+pub mod ods;
 mod tiles;
 mod visibility;
 

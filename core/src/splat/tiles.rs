@@ -87,7 +87,7 @@ impl Footprints {
 /// loop over a tile's points vectorizes; any other `(u, v)` gives some pixel of the grid or an
 /// index that is never read (points that are not splatted).
 #[inline(always)]
-fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
+pub(super) fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
     let (i0, j0, weights) = corner(u, v);
     let (wi, hi) = (w as i32, h as i32);
     let at = |i: i32, j: i32| -> u32 {
@@ -166,7 +166,7 @@ fn inner_neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4], 
 /// The nearest target pixel of continuous position `(u, v)`, `u ∈ [0, W)`, `v ∈ [0, H]` (as
 /// [`neighbours`]).
 #[inline(always)]
-fn nearest(u: f64, v: f64, w: usize, h: usize) -> u32 {
+pub(super) fn nearest(u: f64, v: f64, w: usize, h: usize) -> u32 {
     let (wi, hi) = (w as i32, h as i32);
     let i = floor_i32(u);
     let i = if i >= wi { i.wrapping_sub(wi) } else { i };

@@ -1,0 +1,66 @@
+//! `pnvs stereo`: the omnidirectional stereo pair of a panorama, top-bottom, for VR players.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use pnvs_core::CameraHeight;
+use pnvs_pipeline::SceneLayout;
+use pnvs_tools::{batch, files, image_io};
+
+use crate::common::{DEFAULT_CAMERA_HEIGHT, load_models};
+
+#[derive(clap::Args)]
+pub struct StereoArgs {
+    /// Source panorama (PNG/JPEG, any 2:1 size).
+    #[arg(long)]
+    pub image: PathBuf,
+    /// Layout file (layout.txt or HorizonNet JSON); default: estimated by the networks.
+    #[arg(long)]
+    pub layout: Option<PathBuf>,
+    /// Interpupillary distance, millimetres.
+    #[arg(long, default_value_t = 64.0)]
+    pub ipd: f64,
+    /// Camera height above the floor, metres.
+    #[arg(long, default_value_t = DEFAULT_CAMERA_HEIGHT)]
+    pub camera_height: f64,
+    /// Networks folder [default: the trained networks built into pnvs].
+    #[arg(long)]
+    pub models: Option<PathBuf>,
+    /// Output image: W × 2H, the left eye's panorama above the right eye's.
+    #[arg(short, long)]
+    pub out: PathBuf,
+}
+
+/// Runs `pnvs stereo`.
+///
+/// # Errors
+/// A file that cannot be read or written, an IPD outside (0, 1000] mm.
+pub fn run(args: StereoArgs) -> Result<()> {
+    let models = load_models(args.models.as_deref())?;
+    let full = image_io::read_panorama(&args.image)?;
+    let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
+    let points = match &args.layout {
+        Some(p) => Some(files::read_layout(p, full.grid()?)?.points),
+        None => None,
+    };
+    let layout = points
+        .as_deref()
+        .map_or(SceneLayout::Estimated, SceneLayout::Points);
+    let scene = batch::scene(&models, &full, layout, None, height)
+        .with_context(|| format!("{}: cannot prepare the panorama", args.image.display()))?;
+    let pair = scene
+        .stereo(args.ipd / 1000.0)
+        .with_context(|| format!("--ipd {} mm: within (0, 1000]", args.ipd))?;
+    image_io::save(
+        &image::DynamicImage::ImageRgb8(image_io::to_rgb8(pair.view())?),
+        &args.out,
+    )?;
+    println!(
+        "wrote {} ({}×{}: left eye on top, IPD {} mm)",
+        args.out.display(),
+        pair.width(),
+        pair.height(),
+        args.ipd
+    );
+    Ok(())
+}
