@@ -2,8 +2,9 @@
 # Reproduces the shipped models (models/) and their evaluation, stage by stage:
 #   bash train/reproduce.sh data | init | structure | synthesis | export
 # then `continue` (stage 2 further from its committed checkpoint), `ablation`, `fitted` and
-# `continue-structure` (stage 1 further, over the fitted rooms too), and `eval`: the shipped
-# model is the result of all of them in this order.
+# `continue-structure` (stage 1 further, over the fitted rooms too), `data-kitchens` (with
+# SCENES=200) and `free-floor` (stage 1 with the free floor), and `eval`: the shipped model is
+# the result of all of them in this order.
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -152,6 +153,22 @@ kitchens)
   (cd train && "$py" -m pnvs_train.export --structure "$work/runs/kitchens/last.pt" \
     --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/kitchens")
   ;;
+free-floor)
+  # Stage 1 with the free floor (G_L's mask head, G_D's third input), started from the stage 1
+  # checkpoint before it (commit 6b758cb) with a fresh optimizer, on the living rooms' easy set
+  # and the rooms with kitchens (`reproduce.sh data-kitchens`, SCENES 200 easy / 300 hard), 55 min
+  # of step time with two threads; exported with the committed synthesis checkpoint into
+  # models/, and the run's checkpoint copied back.
+  mkdir -p "$work/init" "$work/runs/free-floor"
+  git show "${FREE_FLOOR_FROM:-6b758cb}:models/checkpoints/structure.pt" > "$work/init/structure-before-free-floor.pt"
+  train structure --data "$work/train/easy" "$work/train-kitchens/easy" "$work/train-kitchens/hard" \
+    --out "$work/runs/free-floor" --init-structure "$work/init/structure-before-free-floor.pt" \
+    --free-floor --minutes "${MINUTES:-55}" --lr 3e-4 --drop 0.8 --threads "${THREADS:-2}" \
+    --save-every 100 --resume ${BF16:+--bf16}
+  (cd train && "$py" -m pnvs_train.export --structure "$work/runs/free-floor/last.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$PWD/../models")
+  cp "$work/runs/free-floor/last.pt" models/checkpoints/structure.pt
+  ;;
 continue)
   # Continues the shipped runs from the checkpoints committed in models/checkpoints (they resume
   # exactly: weights, optimizer state, step, step time, loss history): stage 2 to MINUTES of step
@@ -168,7 +185,7 @@ continue)
   cp "$work/runs/full/last.pt" models/checkpoints/synthesis.pt
   ;;
 *)
-  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval|fitted|continue-structure|continue|data-kitchens|kitchens" >&2
+  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval|fitted|continue-structure|continue|data-kitchens|kitchens|free-floor" >&2
   exit 2
   ;;
 esac

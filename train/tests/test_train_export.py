@@ -152,7 +152,7 @@ def test_init_from_onnx_copies_matching_weights(runs, tmp_path):
     assert torch.equal(fresh["depth"].encoder.stem.conv.weight, models["depth"].encoder.stem.conv.weight)
 
 
-def test_free_floor_model_trains_exports_and_runs_in_tract(sample_sets, tmp_path):
+def test_free_floor_model_trains_exports_and_runs_in_tract(sample_sets, runs, tmp_path):
     """Stage 1 with the free floor, stage 2 over it, the export's extra output and input, and
     tract equal to PyTorch; the warm start's new input channel is zero, so G_D starts as the
     network it came from."""
@@ -186,7 +186,9 @@ def test_free_floor_model_trains_exports_and_runs_in_tract(sample_sets, tmp_path
         for got, want in zip(outs, expected[name]):
             assert float(np.abs(got.to_numpy() - want.numpy()).max()) <= 1e-3, name
     # A warm start from a model without the free floor: the new input channel starts at zero.
+    plain = os.path.join(tmp_path, "plain")
+    export.export(export.load(os.path.join(runs[0], "last.pt"), os.path.join(runs[1], "last.pt")), plain, (128, 256))
     fresh = {"depth": nets.DepthNet(free_floor=True), "layout": nets.LayoutNet(free_floor=True)}
-    train.init_from_onnx(fresh, os.path.join(os.path.dirname(__file__), "..", "..", "models"), "structure")
+    train.init_from_onnx(fresh, plain, "structure")
     stem = fresh["depth"].encoder.stem.conv.weight
     assert stem.shape[1] == 5 and torch.count_nonzero(stem[:, 4]) == 0
