@@ -4,11 +4,11 @@
 
 import { $, busy, call, mb, setProgress, showError, state } from './state.js';
 import { examples, fetchBytes, loadExamples } from './intake.js';
-import { plan, walk } from './camera.js';
+import { plan, refreshMesh, walk } from './camera.js';
 import { stereoPng, viewer } from './views.js';
 import * as fly from './fly.js';
 
-state.ui = { plan, viewer, walk, fly, stereoPng };
+state.ui = { plan, viewer, walk, fly, stereoPng, refreshMesh, call };
 
 // ---- Start ---------------------------------------------------------------------------------
 

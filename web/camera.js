@@ -7,7 +7,7 @@ import { FloorPlan } from './floorplan.js';
 import { $, call, setProgress, showError, state, superseded } from './state.js';
 import { drawSource } from './editor.js';
 import { drawResult, frameImage, showLook } from './views.js';
-import { MESH_ROWS, WalkViewer } from './walk.js';
+import { FAST_MS, FINE_MESH_ROWS, MESH_ROWS, WalkViewer } from './walk.js';
 
 export const plan = new FloorPlan($('plan'), (t, final) => onMove(t, final), cameraClear);
 
@@ -19,13 +19,20 @@ try {
   showError(`The walk viewer cannot start: ${e.message}`);
 }
 
-/** The walk viewer's mesh of the open panorama and room (again after the room changes). */
-async function refreshMesh() {
+/** The walk viewer's mesh of the open panorama and room (again after the room changes), with
+ * `rows` rows; by default the coarse mesh, then the fine one where the coarse one's first frames
+ * leave room for four times the triangles at 60 frames/s. */
+export async function refreshMesh(rows) {
   if (!walk || !state.sourceBitmap || !state.info) return;
+  const fit = (r) => Math.min(r, 2 * state.info.height);
   try {
-    const mesh = await call('mesh', { rows: Math.min(MESH_ROWS, 2 * state.info.height) });
+    const mesh = await call('mesh', { rows: fit(rows ?? MESH_ROWS) });
     walk.setSource(state.sourceBitmap, mesh.depth, mesh.layout, mesh.rows);
     if (state.preview) walk.setBackground(frameImage(state.preview, 'result'), state.preview.t);
+    const ms = walk.frameTime(3);
+    state.walkFrames = { ...state.walkFrames, [mesh.rows]: ms };
+    if (rows === undefined && ms < FAST_MS && fit(FINE_MESH_ROWS) > mesh.rows) return refreshMesh(FINE_MESH_ROWS);
+    $('walk-status').textContent += `; ${ms.toFixed(1)} ms a frame`;
   } catch (e) {
     if (!superseded(e)) showError(e.message);
   }

@@ -5,6 +5,7 @@ import { $, showError, state } from './state.js';
 import { walk } from './camera.js';
 import { baseName, download } from './views.js';
 import { FPS, encodeMp4, encodeWebm, preset, samplePath } from './video.js';
+import { VrSession, vrSupported } from './xr.js';
 
 const keys = [];
 let running = null; // the AbortController of a preview or recording under way
@@ -92,6 +93,11 @@ export function recordPath({ frames } = {}) {
 }
 
 if (walk) walk.onSource = flyReady;
+// Enter VR only where the browser offers immersive VR: absent, not broken, elsewhere.
+vrSupported().then((ok) => { $('enter-vr').hidden = !ok || !walk; });
+$('enter-vr').addEventListener('click', () => {
+  new VrSession(walk).start().catch((e) => showError(`Cannot enter VR: ${e.message}`));
+});
 /** The chosen path as a camera path file (`pnvs render-path --path`, pnvs_formats::path):
  * `x y z yaw pitch` per keyframe, metres and degrees, and `closed` for a closed preset. */
 export function pathFile(choice = $('fly-path').value) {

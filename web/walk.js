@@ -21,6 +21,10 @@ import * as THREE from './vendor/three/three.module.js';
 
 /** Rows of the mesh grid (columns are twice as many). */
 export const MESH_ROWS = 256;
+/** Rows of the finer mesh the page takes where the coarse one draws fast enough (`FAST_MS`). */
+export const FINE_MESH_ROWS = 512;
+/** The coarse mesh's frame time, ms, below which the four times finer one keeps 60 frames/s. */
+export const FAST_MS = 4;
 /** Relative jump of depth over layout depth between a triangle's vertices that cuts it. */
 export const EDGE = 0.1;
 /** How long the learned view takes to fade in or out, ms. */
@@ -167,6 +171,12 @@ export class WalkViewer {
     this.scene = new THREE.Scene();
     this.camera = new THREE.PerspectiveCamera(75, 1, 0.05, 100);
     this.camera.rotation.order = 'YXZ';
+    // The camera hangs under a rig, which is the identity except in VR (xr.js), where it places
+    // the headset's space at the walk's pose.
+    this.rig = new THREE.Group();
+    this.rig.matrixAutoUpdate = false;
+    this.rig.add(this.camera);
+    this.xr = false;
     this.sky = new THREE.Mesh(new THREE.SphereGeometry(50, 64, 32), skyMaterial(1));
     this.sky.renderOrder = 0;
     this.sky.frustumCulled = false;
@@ -175,7 +185,7 @@ export class WalkViewer {
     this.learned.renderOrder = 2;
     this.learned.frustumCulled = false;
     this.learned.visible = false;
-    this.scene.add(this.sky, this.learned);
+    this.scene.add(this.sky, this.learned, this.rig);
     this.mesh = null;
     this.yaw = 0;
     this.pitch = 0;
@@ -296,6 +306,7 @@ export class WalkViewer {
   }
 
   render(now = performance.now()) {
+    if (this.xr) return; // the headset's frames draw the scene (xr.js)
     const canvas = this.canvas;
     const w = Math.max(1, canvas.clientWidth);
     const h = Math.max(1, canvas.clientHeight);
@@ -361,6 +372,20 @@ export class WalkViewer {
     for (let j = 0; j < width / 2; j++) out.set(pixels.subarray((width / 2 - 1 - j) * rowBytes, (width / 2 - j) * rowBytes), j * rowBytes);
     this.draw();
     return out;
+  }
+
+  /** Milliseconds per frame of the walk view as it is, over `count` frames drawn back to back
+   * (each waited for on the GPU). */
+  frameTime(count = 5) {
+    const gl = this.renderer.getContext();
+    this.render();
+    gl.finish();
+    const started = performance.now();
+    for (let k = 0; k < count; k++) {
+      this.render();
+      gl.finish();
+    }
+    return (performance.now() - started) / count;
   }
 
   /** The pose a path records: where the camera is and where it looks. */

@@ -181,6 +181,11 @@ const handlers = {
     const layout = panorama.layoutDepth(rows);
     return { value: { depth, layout, rows }, transfer: [depth.buffer, layout.buffer] };
   },
+  async geometry({ t, temperature, generation }) {
+    current(generation);
+    const rgba = panorama.geometry(t[0], t[1], t[2], temperature);
+    return { value: { rgba, width: panorama.width, height: panorama.height }, transfer: [rgba.buffer] };
+  },
   async stereo({ ipd, generation }) {
     current(generation);
     const started = performance.now();

@@ -203,6 +203,27 @@ impl FullSource {
         self.height
     }
 
+    /// The splat of the source alone into the camera moved by `translation` through `zbuffer`
+    /// (the composite's geometry with another z-buffer): the image, holes black, and the hole
+    /// mask.
+    ///
+    /// # Errors
+    /// [`PipelineError::Geometry`] for a translation or z-buffer the splat refuses.
+    pub fn geometry(
+        &self,
+        translation: DVec3,
+        zbuffer: ZBuffer,
+    ) -> Result<(FeatureMap, Vec<bool>), PipelineError> {
+        let (image, holes, _) = splat_into(
+            &self.source2,
+            &self.depth2,
+            translation,
+            self.height,
+            zbuffer,
+        )?;
+        Ok((image, holes))
+    }
+
     /// The omnidirectional stereo pair of the source seen from its own position
     /// ([`pnvs_core::splat::ods`]): each eye's panorama at the output size, the source (2×
     /// upsampled, as the composite splats it) splatted from the eye's point on the viewing circle
@@ -654,6 +675,19 @@ impl Scene {
     /// Never for a scene [`Scene::new`] made.
     pub fn grid(&self) -> Result<Equirect, PipelineError> {
         Ok(self.full.grid()?)
+    }
+
+    /// The source's splat into the camera moved by `translation` through `zbuffer`
+    /// ([`FullSource::geometry`]).
+    ///
+    /// # Errors
+    /// As [`FullSource::geometry`].
+    pub fn geometry(
+        &self,
+        translation: DVec3,
+        zbuffer: ZBuffer,
+    ) -> Result<(FeatureMap, Vec<bool>), PipelineError> {
+        self.full_source.geometry(translation, zbuffer)
     }
 
     /// The omnidirectional stereo pair at the source's position, top-bottom, left eye on top

@@ -9,7 +9,9 @@
 
 use std::rc::Rc;
 
-use pnvs_core::{CameraHeight, Clearance, DVec2, DVec3, Equirect, FeatureMap, Limits, Room};
+use pnvs_core::{
+    CameraHeight, Clearance, DVec2, DVec3, Equirect, FeatureMap, Limits, Room, ZBuffer,
+};
 use wasm_bindgen::prelude::*;
 
 use pnvs_pipeline::scene::panorama_from_bytes;
@@ -282,6 +284,26 @@ impl Panorama {
         let mut map = FeatureMap::zeros(1, rows, 2 * rows).map_err(js)?;
         self.scene.room().layout_depth(map.view_mut()).map_err(js)?;
         Ok(map.into_vec())
+    }
+
+    /// The source's splat alone into the camera moved by `(x, y, z)` metres at the output size,
+    /// its occlusions resolved by a softmax z-buffer of `temperature` metres (a depth test, as a
+    /// mesh renderer does): RGBA bytes, alpha 0 in the holes.
+    ///
+    /// # Errors
+    /// A temperature that is not positive.
+    pub fn geometry(&self, x: f64, y: f64, z: f64, temperature: f32) -> Result<Vec<u8>, JsError> {
+        let (image, holes) = self
+            .scene
+            .geometry(DVec3::new(x, y, z), ZBuffer::Softmax { temperature })
+            .map_err(js)?;
+        let mut bytes = rgba(&image);
+        for (pixel, &hole) in bytes.chunks_exact_mut(4).zip(&holes) {
+            if hole {
+                pixel[3] = 0;
+            }
+        }
+        Ok(bytes)
     }
 
     /// The omnidirectional stereo pair at the source's position for an interpupillary

@@ -1,7 +1,8 @@
 // The page's speed in headless Chromium next to the same steps natively, in one run:
 //   node web/tests/bench.mjs        (after scripts/web.sh --build-only; cargo on the PATH)
 // prints a Markdown table: wasm size (raw and gzipped), model bytes, load to ready, encoder,
-// geometry preview and learned full-resolution view (network + composite) on the real bedroom.
+// geometry preview and learned full-resolution view (network + composite) on the real bedroom,
+// then the walk view's frame time with both meshes and the video's frames per second.
 
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
@@ -38,6 +39,28 @@ for (let k = 0; k < RUNS; k++) {
   await waitView(page, () => page.evaluate((x) => window.pnvs.ui.plan.move([x, 0.5, 0], true), 0.05 * (k + 1)));
 }
 const timings = await page.evaluate(() => window.pnvs.timings);
+// The walk view's frame time with the coarse and the fine mesh, and the video's frames per second.
+await page.waitForFunction(() => /a frame/.test(document.getElementById('walk-status').textContent));
+const frames = {};
+for (const rows of [256, 512]) {
+  await page.evaluate((r) => window.pnvs.ui.refreshMesh(r), rows);
+  frames[rows] = await page.evaluate(() => window.pnvs.ui.walk.frameTime(5));
+}
+await page.evaluate(() => window.pnvs.ui.refreshMesh(256));
+const video = await page.evaluate(async () => {
+  const { plan, walk, fly } = window.pnvs.ui;
+  plan.move([0, 0, 0], false);
+  for (let k = 0; k < 16; k++) {
+    walk.yaw = (k * Math.PI) / 8 - Math.PI;
+    try { fly.pathFrames('forward'); break; } catch { /* blocked: the next direction */ }
+  }
+  document.getElementById('fly-path').value = 'forward';
+  document.getElementById('fly-size').value = '1280x720';
+  const started = performance.now();
+  await fly.recordPath();
+  const canvas = document.getElementById('walk');
+  return { frames: window.pnvs.video.frames, seconds: (performance.now() - started) / 1000, canvas: `${canvas.width}×${canvas.height}` };
+});
 const opened = await page.evaluate(() => [window.pnvs.info.width, window.pnvs.info.height]);
 await browser.close();
 server.close();
@@ -56,3 +79,4 @@ console.log('|---|---|---|---|');
 console.log(row('open: fit, encoder, room, caches', browserMs.encoder, native.open_ms));
 console.log(row('geometry preview 512×256 (splat + push–pull)', browserMs.preview, native.preview_ms));
 console.log(row(`learned view ${opened[0]}×${opened[1]} (networks + composite)`, browserMs.view, native.view_ms));
+console.log(`\nWalk view (${video.canvas} canvas, swiftshader): ${frames[256].toFixed(1)} ms a frame with the 256×512 mesh, ${frames[512].toFixed(1)} ms with the 512×1024 one; video (forward 1 m and back, 1280×720, MP4): ${video.frames} frames in ${video.seconds.toFixed(1)} s, ${(video.frames / video.seconds).toFixed(1)} frames/s.`);

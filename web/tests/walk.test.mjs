@@ -40,10 +40,13 @@ async function withBedroom(body) {
 }
 
 test('the mesh seen from (0, 0.5, 0) m equals the core splat there (PSNR ≥ 30 dB where both cover)', () => withBedroom(async (page) => {
-  await waitView(page, () => page.evaluate(() => window.pnvs.ui.plan.move([0, 0.5, 0], true)));
-  const result = await page.evaluate(() => {
-    const { view, ui } = window.pnvs;
-    const w = view.width;
+  // The core's splat of the same source and depth, its occlusions resolved by a depth test
+  // (softmax z-buffer, 0.1 m) as the mesh's are: the composite's soft z-buffer blends an object
+  // with the floor behind it where both land, which a mesh never does.
+  const result = await page.evaluate(async () => {
+    const { ui } = window.pnvs;
+    const splat = await ui.call('geometry', { t: [0, 0.5, 0], temperature: 0.1 });
+    const w = splat.width;
     const mesh = ui.walk.renderEquirect([0, 0.5, 0], w);
     let se = 0;
     let n = 0;
@@ -51,9 +54,9 @@ test('the mesh seen from (0, 0.5, 0) m equals the core splat there (PSNR ≥ 30 
     for (let k = 0; k < w * (w / 2); k++) {
       if (mesh[4 * k + 3] < 255) continue;
       covered++;
-      if (view.holes[k]) continue;
+      if (splat.rgba[4 * k + 3] === 0) continue;
       for (let c = 0; c < 3; c++) {
-        const d = (mesh[4 * k + c] - view.geometry[4 * k + c]) / 255;
+        const d = (mesh[4 * k + c] - splat.rgba[4 * k + c]) / 255;
         se += d * d;
       }
       n++;
@@ -65,8 +68,6 @@ test('the mesh seen from (0, 0.5, 0) m equals the core splat there (PSNR ≥ 30 
   assert.ok(result.psnr >= 30, `${result.psnr} dB`);
 }));
 
-/** Holds `key` on the walk view until `moved(t)` holds for the camera (swiftshader draws a few
- * frames a second, so the time that takes varies). */
 const holdUntil = async (page, key, moved, arg) => {
   await page.focus('#walk');
   await page.keyboard.down(key);
@@ -190,3 +191,49 @@ test('Download stereo 360: a top-bottom pair, left eye on top, whose eyes differ
   assert.ok(best > 0, `the left eye sees the room shifted right of the right eye (best shift ${best} px)`);
   console.log(`stereo pair 1024×1024 in ${result.ms.toFixed(0)} ms; best shift between the eyes ${best} px`);
 }));
+
+test('Enter VR: absent without immersive VR; the rig puts the headset at the walk pose; a refused session is reported', () => withBedroom(async (page) => {
+  assert.equal(await page.isHidden('#enter-vr'), true, 'headless Chromium has no VR headset: no button');
+  const checks = await page.evaluate(async () => {
+    const THREE = await import('./vendor/three/three.module.js');
+    const { rigMatrix, toPanorama } = await import('./xr.js');
+    const t = [0.3, -0.4, 0.1];
+    const yaw = 0.7;
+    const rig = rigMatrix(t, yaw);
+    const at = (x, y, z) => toPanorama(new THREE.Vector3(x, y, z).applyMatrix4(rig));
+    const ipd = 0.064;
+    const right = [Math.cos(yaw), -Math.sin(yaw), 0];
+    const ahead = at(0, 0, -1).map((v, i) => v - t[i]);
+    return {
+      head: at(0, 0, 0).map((v, i) => v - t[i]),
+      ahead: ahead.map((v, i) => v - [Math.sin(yaw), Math.cos(yaw), 0][i]),
+      left: at(-ipd / 2, 0, 0).map((v, i) => v - (t[i] - (ipd / 2) * right[i])),
+      right: at(ipd / 2, 0, 0).map((v, i) => v - (t[i] + (ipd / 2) * right[i])),
+      up: at(0, 1, 0).map((v, i) => v - t[i] - [0, 0, 1][i]),
+    };
+  });
+  for (const [name, error] of Object.entries(checks)) {
+    assert.ok(error.every((e) => Math.abs(e) < 1e-9), `${name}: ${error}`);
+  }
+}));
+
+test('Enter VR shows where the browser offers immersive VR, and a session it refuses is an error in the page', async () => {
+  const session = await openPage(browser, 'about:blank');
+  try {
+    await session.context.addInitScript(() => {
+      Object.defineProperty(navigator, 'xr', {
+        value: {
+          isSessionSupported: async (mode) => mode === 'immersive-vr',
+          requestSession: async () => { throw new Error('the headset is not connected'); },
+        },
+      });
+    });
+    await session.page.goto(server.url);
+    await waitReady(session.page);
+    await session.page.waitForSelector('#enter-vr:not([hidden])');
+    await session.page.click('#enter-vr');
+    await session.page.waitForFunction(() => /Cannot enter VR: the headset is not connected/.test(document.getElementById('errors').textContent));
+  } finally {
+    await session.context.close();
+  }
+});
