@@ -128,20 +128,29 @@ test('a fly-through forward 1 m and back records to an MP4 that ffprobe reads: H
   assert.notEqual(yaw, null, 'no direction has a metre of room');
   await page.selectOption('#fly-path', 'forward');
   await page.selectOption('#fly-size', '1280x720');
+  // The page's preset walks at 0.5 m/s (121 frames); the test records the same path at 2 m/s,
+  // 31 frames, to keep the test command short (swiftshader draws a few frames a second).
   const [download] = await Promise.all([
     page.waitForEvent('download', { timeout: 300000 }),
-    page.click('#fly-record'),
+    page.evaluate(async () => {
+      const { walk, fly } = window.pnvs.ui;
+      const { preset, samplePath } = await import('./video.js');
+      const { keys, closed } = preset('forward', walk.pose());
+      assert121(samplePath(keys, { closed }).length);
+      return fly.recordPath({ frames: samplePath(keys, { closed, speed: 2 }) });
+      function assert121(n) { if (n !== 121) throw new Error(`the preset has ${n} frames, expected 121`); }
+    }),
   ]);
   const video = path.join(ARTIFACTS, 'walk-forward.mp4');
   await download.saveAs(video);
   const expected = await page.evaluate(() => window.pnvs.video.frames);
-  assert.equal(expected, 121, 'two 1 m legs at 0.5 m/s and 30 fps, and the last pose');
+  assert.equal(expected, 31, 'two 1 m legs at 2 m/s and 30 fps, and the last pose');
   const probe = JSON.parse(execFileSync('ffprobe', ['-v', 'error', '-count_frames', '-select_streams', 'v:0',
     '-show_entries', 'stream=codec_name,width,height,r_frame_rate,nb_read_frames', '-of', 'json', video]).toString());
   const [stream] = probe.streams;
   assert.deepEqual([stream.codec_name, stream.width, stream.height, stream.r_frame_rate, Number(stream.nb_read_frames)],
     ['h264', 1280, 720, '30/1', expected]);
-  // The camera moves: successive frames differ (the turn points at 2 s repeat a pose once).
+  // The camera moves: successive frames differ (the turn point repeats a pose once).
   const hashes = execFileSync('ffmpeg', ['-v', 'error', '-i', video, '-f', 'framemd5', '-']).toString()
     .split('\n').filter((l) => l && !l.startsWith('#')).map((l) => l.split(',').at(-1).trim());
   const changes = hashes.slice(1).filter((h, k) => h !== hashes[k]).length;
@@ -153,7 +162,7 @@ test('a fly-through forward 1 m and back records to an MP4 that ffprobe reads: H
   assert.ok(Math.abs(Math.hypot(lines[1][0] - lines[0][0], lines[1][1] - lines[0][1]) - 1) < 1e-3, file);
   const made = await page.textContent('#fly-status');
   console.log(made);
-  assert.match(made, /walk\.mp4: 121 frames, 1280×720, 30 fps/);
+  assert.match(made, /walk\.mp4: 31 frames, 1280×720, 30 fps/);
 }));
 
 test('Download stereo 360: a top-bottom pair, left eye on top, whose eyes differ by a small shift', () => withBedroom(async (page) => {
