@@ -374,17 +374,18 @@ export class WalkViewer {
     return out;
   }
 
-  /** Milliseconds per frame of the walk view as it is, over `count` frames drawn back to back
-   * (each waited for on the GPU). */
+  /** Milliseconds per frame of the walk view as it is, over `count` frames drawn back to back,
+   * each waited for by reading a pixel back (`finish` does not wait in every browser). */
   frameTime(count = 5) {
     const gl = this.renderer.getContext();
-    this.render();
-    gl.finish();
-    const started = performance.now();
-    for (let k = 0; k < count; k++) {
+    const pixel = new Uint8Array(4);
+    const drawn = () => {
       this.render();
-      gl.finish();
-    }
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    };
+    drawn();
+    const started = performance.now();
+    for (let k = 0; k < count; k++) drawn();
     return (performance.now() - started) / count;
   }
 
