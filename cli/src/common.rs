@@ -6,7 +6,8 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use pnvs_core::{DVec3, Equirect, SplatOptions, WeightDepth, ZBuffer};
-use pnvs_pipeline::Models;
+use pnvs_pipeline::{Models, Scene, SceneLayout};
+use pnvs_tools::{batch, files, image_io};
 
 /// Camera height above the floor assumed when none is given, metres (a tripod at eye level).
 pub const DEFAULT_CAMERA_HEIGHT: f64 = 1.6;
@@ -117,4 +118,25 @@ impl From<WeightDepthArg> for WeightDepth {
             WeightDepthArg::Source => Self::Source,
         }
     }
+}
+
+/// The scene of the panorama at `image` with the room of the layout file at `layout` (the
+/// networks' estimate without one) and the camera height, metres, naming what fails.
+pub fn open_scene(
+    models: &Models,
+    image: &Path,
+    layout: Option<&Path>,
+    camera_height: f64,
+) -> Result<Scene> {
+    let full = image_io::read_panorama(image)?;
+    let height = pnvs_core::CameraHeight::new(camera_height).context("--camera-height")?;
+    let points = match layout {
+        Some(p) => Some(files::read_layout(p, full.grid()?)?.points),
+        None => None,
+    };
+    let layout = points
+        .as_deref()
+        .map_or(SceneLayout::Estimated, SceneLayout::Points);
+    batch::scene(models, &full, layout, None, height)
+        .with_context(|| format!("{}: cannot prepare the panorama", image.display()))
 }

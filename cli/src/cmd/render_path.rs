@@ -3,12 +3,11 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use pnvs_core::{CameraHeight, Limits};
-use pnvs_pipeline::SceneLayout;
+use pnvs_core::Limits;
+use pnvs_tools::files;
 use pnvs_tools::render_path::{self, Projection};
-use pnvs_tools::{batch, files, image_io};
 
-use crate::common::{DEFAULT_CAMERA_HEIGHT, load_models, threads};
+use crate::common::{DEFAULT_CAMERA_HEIGHT, load_models, open_scene, threads};
 
 #[derive(clap::Args)]
 pub struct RenderPathArgs {
@@ -94,17 +93,12 @@ pub fn run(args: RenderPathArgs) -> Result<()> {
         .with_context(|| format!("{}", args.path.display()))?;
     let poses = render_path::sample(&path, args.fps, args.speed);
     let models = load_models(args.models.as_deref())?;
-    let full = image_io::read_panorama(&args.image)?;
-    let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
-    let points = match &args.layout {
-        Some(p) => Some(files::read_layout(p, full.grid()?)?.points),
-        None => None,
-    };
-    let layout = points
-        .as_deref()
-        .map_or(SceneLayout::Estimated, SceneLayout::Points);
-    let scene = batch::scene(&models, &full, layout, None, height)
-        .with_context(|| format!("{}: cannot prepare the panorama", args.image.display()))?;
+    let scene = open_scene(
+        &models,
+        &args.image,
+        args.layout.as_deref(),
+        args.camera_height,
+    )?;
     let report = render_path::render(
         &scene,
         &models,

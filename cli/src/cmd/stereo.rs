@@ -3,11 +3,9 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use pnvs_core::CameraHeight;
-use pnvs_pipeline::SceneLayout;
-use pnvs_tools::{batch, files, image_io};
+use pnvs_tools::image_io;
 
-use crate::common::{DEFAULT_CAMERA_HEIGHT, load_models};
+use crate::common::{DEFAULT_CAMERA_HEIGHT, load_models, open_scene};
 
 #[derive(clap::Args)]
 pub struct StereoArgs {
@@ -37,17 +35,12 @@ pub struct StereoArgs {
 /// A file that cannot be read or written, an IPD outside (0, 1000] mm.
 pub fn run(args: StereoArgs) -> Result<()> {
     let models = load_models(args.models.as_deref())?;
-    let full = image_io::read_panorama(&args.image)?;
-    let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
-    let points = match &args.layout {
-        Some(p) => Some(files::read_layout(p, full.grid()?)?.points),
-        None => None,
-    };
-    let layout = points
-        .as_deref()
-        .map_or(SceneLayout::Estimated, SceneLayout::Points);
-    let scene = batch::scene(&models, &full, layout, None, height)
-        .with_context(|| format!("{}: cannot prepare the panorama", args.image.display()))?;
+    let scene = open_scene(
+        &models,
+        &args.image,
+        args.layout.as_deref(),
+        args.camera_height,
+    )?;
     let pair = scene
         .stereo(args.ipd / 1000.0)
         .with_context(|| format!("--ipd {} mm: within (0, 1000]", args.ipd))?;

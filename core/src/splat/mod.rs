@@ -34,7 +34,7 @@
 use glam::DVec3;
 
 use crate::error::{self, Buffer, Error, Param};
-use crate::{FeatureMapMut, FeatureMapRef, Warp, math};
+use crate::{Equirect, FeatureMapMut, FeatureMapRef, Warp, math};
 
 #[cfg(feature = "alloc")]
 pub mod ods;
@@ -232,6 +232,26 @@ pub(crate) struct Prepared<'s, 't> {
     pub(crate) zbuf: &'t mut [f32],
 }
 
+/// Checks what every splat takes: both maps panoramas with the same channels, a depth per source
+/// pixel, weights and z-buffer per target pixel, valid options; returns both grids.
+pub(crate) fn check_inputs(
+    source: FeatureMapRef<'_>,
+    depth: &[f32],
+    target: &FeatureMapMut<'_>,
+    weights: &[f32],
+    zbuf: &[f32],
+    options: &SplatOptions,
+) -> Result<(Equirect, Equirect), Error> {
+    let src_grid = source.grid()?;
+    let dst_grid = target.grid()?;
+    error::channels(Buffer::SplatTarget, target.channels(), source.channels())?;
+    error::length(Buffer::SourceDepth, depth.len(), source.plane_len())?;
+    error::length(Buffer::SplatWeights, weights.len(), target.plane_len())?;
+    error::length(Buffer::SplatDepth, zbuf.len(), target.plane_len())?;
+    check_options(options)?;
+    Ok((src_grid, dst_grid))
+}
+
 /// Checks the inputs of [`splat`] and clears its outputs.
 pub(crate) fn prepare<'s, 't>(
     source: FeatureMapRef<'s>,
@@ -245,13 +265,7 @@ pub(crate) fn prepare<'s, 't>(
         weights,
         depth: zbuf,
     } = out;
-    let src_grid = source.grid()?;
-    let dst_grid = target.grid()?;
-    error::channels(Buffer::SplatTarget, target.channels(), source.channels())?;
-    error::length(Buffer::SourceDepth, depth.len(), source.plane_len())?;
-    error::length(Buffer::SplatWeights, weights.len(), target.plane_len())?;
-    error::length(Buffer::SplatDepth, zbuf.len(), target.plane_len())?;
-    check_options(&options)?;
+    let (src_grid, dst_grid) = check_inputs(source, depth, &target, weights, zbuf, &options)?;
     let warp = Warp::new(src_grid, dst_grid, translation)?;
 
     target.as_mut_slice().fill(0.0);

@@ -16,9 +16,9 @@ use alloc::vec::Vec;
 
 use super::tiles::{nearest, neighbours};
 use super::{
-    MAX_FEATURE, SplatOptions, SplatOutput, SplatStats, WeightDepth, ZBuffer, check_options, finish,
+    MAX_FEATURE, SplatOptions, SplatOutput, SplatStats, WeightDepth, ZBuffer, check_inputs, finish,
 };
-use crate::error::{self, Buffer, Error, Param};
+use crate::error::{self, Error, Param};
 use crate::{FeatureMapRef, math};
 
 /// Which eye of an ODS pair.
@@ -78,13 +78,7 @@ pub fn splat_ods(
         weights,
         depth: zbuf,
     } = out;
-    let src_grid = source.grid()?;
-    let dst_grid = target.grid()?;
-    error::channels(Buffer::SplatTarget, target.channels(), source.channels())?;
-    error::length(Buffer::SourceDepth, depth.len(), source.plane_len())?;
-    error::length(Buffer::SplatWeights, weights.len(), target.plane_len())?;
-    error::length(Buffer::SplatDepth, zbuf.len(), target.plane_len())?;
-    check_options(&options)?;
+    let (src_grid, dst_grid) = check_inputs(source, depth, &target, weights, zbuf, &options)?;
     let ipd = error::finite(ipd, Param::Distance)?;
     if !(ipd > 0.0 && ipd <= 1.0) {
         return Err(Error::OutOfRange(Param::Distance));
