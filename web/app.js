@@ -2,7 +2,7 @@
 // one module each (intake.js, editor.js, camera.js, views.js) around the state they share
 // (state.js). All inference runs in worker.js; this thread only draws.
 
-import { $, busy, call, mb, setProgress, showError, state } from './state.js';
+import { $, busy, call, mb, params, setProgress, showError, state } from './state.js';
 import { examples, fetchBytes, loadExamples } from './intake.js';
 import { plan, refreshMesh, walk } from './camera.js';
 import { stereoPng, viewer } from './views.js';
@@ -16,9 +16,17 @@ async function start() {
   busy(true);
   try {
     await loadExamples();
-    const ready = await call('init', { wasm: 'pkg/pnvs_wasm_bg.wasm', models: 'models' });
+    const threads = Number(params.get('threads')) || 0; // 0: one per core
+    const ready = await call('init', { models: 'models', threads });
     state.ready = ready;
     setProgress(1, `Ready: networks loaded (${mb(ready.modelBytes)})`, { done: true });
+    $('threads').textContent = ready.threadsFailed
+      ? `Running on one thread: the threaded build did not start (${ready.threadsFailed}).`
+      : ready.isolated
+        ? `Running on ${ready.threads} thread${ready.threads === 1 ? '' : 's'}.`
+        : 'Running on one thread: this page is not cross-origin isolated, so its workers cannot '
+          + 'share memory (its server must send Cross-Origin-Opener-Policy: same-origin and '
+          + 'Cross-Origin-Embedder-Policy: require-corp).';
     $('files').disabled = false;
     $('camera-height').disabled = false;
     document.querySelectorAll('[data-example]').forEach((b) => { b.disabled = false; });

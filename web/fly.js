@@ -1,17 +1,18 @@
 // The fly-through: keyframes added in the walk view (or a preset path), previewed in it, and
 // recorded into a video the page downloads (video.js encodes it).
 
-import { $, showError, state } from './state.js';
+import { $, call, showError, state } from './state.js';
 import { walk } from './camera.js';
-import { baseName, download } from './views.js';
-import { FPS, encodeMp4, encodeWebm, preset, samplePath } from './video.js';
+import { baseName, download, frameImage } from './views.js';
+import { FPS, encodeMp4, encodeWebm, flatKeys, preset, samplePath } from './video.js';
+import { formatPath } from './pkg/pnvs_wasm.js';
 import { VrSession, vrSupported } from './xr.js';
 
 const keys = [];
 let running = null; // the AbortController of a preview or recording under way
 
 const status = (text) => { $('fly-status').textContent = text; };
-const buttons = ['fly-add', 'fly-clear', 'fly-path', 'fly-size', 'fly-preview', 'fly-record', 'fly-download'].map($);
+const buttons = ['fly-add', 'fly-clear', 'fly-path', 'fly-size', 'fly-mode', 'fly-preview', 'fly-record', 'fly-download'].map($);
 
 /** Enables the controls once a panorama is open (and while nothing runs). */
 export function flyReady() {
@@ -81,11 +82,26 @@ export function recordPath({ frames } = {}) {
       const left = (elapsed / done) * (total - done);
       status(`Recording: frame ${done} of ${total}, about ${left.toFixed(0)} s left`);
     };
-    const render = (pose) => walk.renderView(pose, width, height);
+    // Fast: the mesh. Quality: the learned view at each frame's position (the one before it
+    // again where the camera only turns), seen from its centre.
+    let render = (pose) => walk.renderView(pose, width, height);
+    let views = 0;
+    if ($('fly-mode').value === 'quality') {
+      let last = null;
+      render = async (pose) => {
+        if (!last || last.t.some((v, i) => Math.abs(v - pose.t[i]) > 1e-9)) {
+          last = { t: pose.t, image: frameImage(await call('view', { t: pose.t }), 'result') };
+          views++;
+        }
+        return walk.renderView(pose, width, height, last.image);
+      };
+      const ms = state.timings.view.length ? [...state.timings.view].sort((a, b) => a - b)[state.timings.view.length >> 1] : 500;
+      status(`Recording in quality: a learned view per frame, about ${((frames.length * ms) / 1000).toFixed(0)} s`);
+    }
     const mp4 = typeof VideoEncoder !== 'undefined';
     const blob = await (mp4 ? encodeMp4 : encodeWebm)(frames, render, { width, height, progress, signal });
     const name = `${baseName()}_walk.${mp4 ? 'mp4' : 'webm'}`;
-    state.video = { blob, frames: frames.length, width, height, name };
+    state.video = { blob, frames: frames.length, width, height, name, views };
     download(blob, name);
     status(`${name}: ${frames.length} frames, ${width}×${height}, ${FPS} fps, ${(blob.size / 1e6).toFixed(1)} MB, ${((performance.now() - started) / 1000).toFixed(1)} s to make.`);
     result = blob;
@@ -98,13 +114,11 @@ vrSupported().then((ok) => { $('enter-vr').hidden = !ok || !walk; });
 $('enter-vr').addEventListener('click', () => {
   new VrSession(walk).start().catch((e) => showError(`Cannot enter VR: ${e.message}`));
 });
-/** The chosen path as a camera path file (`pnvs render-path --path`, pnvs_formats::path):
- * `x y z yaw pitch` per keyframe, metres and degrees, and `closed` for a closed preset. */
+/** The chosen path as a camera path file for `pnvs render-path --path`, written by the
+ * bindings (`formatPath`). */
 export function pathFile(choice = $('fly-path').value) {
   const { keys: path, closed } = choice === 'keys' ? { keys, closed: false } : preset(choice, walk.pose());
-  const deg = (r) => +((r * 180) / Math.PI).toFixed(3);
-  const lines = path.map((k) => [...k.t.map((v) => +v.toFixed(4)), deg(k.yaw), deg(k.pitch)].join(' '));
-  return `# x y z yaw pitch: metres (X right, Y forward, Z up), degrees\n${lines.join('\n')}\n${closed ? 'closed\n' : ''}`;
+  return formatPath(flatKeys(path), closed);
 }
 
 $('fly-add').addEventListener('click', addKeyframe);

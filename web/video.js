@@ -3,6 +3,7 @@
 // with WebCodecs' VideoEncoder and muxed by mediabunny (npm, served from the page's origin);
 // where WebCodecs is missing, WebM through MediaRecorder.
 
+import { samplePath as bindingsSamplePath } from './pkg/pnvs_wasm.js';
 import { BufferTarget, EncodedPacket, EncodedVideoPacketSource, Mp4OutputFormat, Output } from './vendor/mediabunny/mediabunny.min.js';
 
 export const FPS = 30;
@@ -10,44 +11,23 @@ export const FPS = 30;
 export const PATH_SPEED = 0.5;
 
 /**
- * A keyframe is `{ t: [x, y, z], yaw, pitch }` (metres, radians). Catmull–Rom through the
- * positions and the (unwrapped) angles, each segment as long in time as it is in space at
- * `speed` (a segment that only turns takes a second); `closed` joins the last keyframe to the
- * first. Returns the poses of every frame, the last keyframe included.
+ * A keyframe is `{ t: [x, y, z], yaw, pitch }` (metres, radians). The poses of every frame, the
+ * last keyframe included, sampled by the bindings (`samplePath`, the sampling `pnvs render-path`
+ * does): Catmull–Rom through the positions and the angles, the yaw the short way round, each
+ * segment as long in time as it is in space at `speed` (a segment that only turns takes a
+ * second); `closed` joins the last keyframe to the first.
  */
 export function samplePath(keys, { fps = FPS, speed = PATH_SPEED, closed = false } = {}) {
-  if (keys.length < 2) throw new Error('a path needs at least two keyframes');
-  const points = keys.map((k) => [...k.t, k.yaw, k.pitch]);
-  // Unwrap the yaw so the camera turns the short way between keyframes.
-  for (let k = 1; k < points.length; k++) {
-    let d = points[k][3] - points[k - 1][3];
-    d = ((d + 3 * Math.PI) % (2 * Math.PI)) - Math.PI;
-    points[k][3] = points[k - 1][3] + d;
-  }
-  const n = points.length;
-  const segments = closed ? n : n - 1;
-  const at = (k) => (closed ? points[((k % n) + n) % n] : points[Math.max(0, Math.min(n - 1, k))]);
+  const poses = bindingsSamplePath(flatKeys(keys), closed, fps, speed);
   const frames = [];
-  for (let s = 0; s < segments; s++) {
-    const [p0, p1, p2, p3] = [at(s - 1), at(s), at(s + 1), at(s + 2)];
-    const length = Math.hypot(p2[0] - p1[0], p2[1] - p1[1], p2[2] - p1[2]);
-    const count = Math.max(1, Math.round((length > 1e-6 ? length / speed : 1) * fps));
-    for (let f = 0; f < count; f++) {
-      const u = f / count;
-      const v = p1.map((_, i) => catmullRom(p0[i], p1[i], p2[i], p3[i], u));
-      frames.push({ t: v.slice(0, 3), yaw: v[3], pitch: v[4] });
-    }
+  for (let k = 0; k < poses.length; k += 5) {
+    frames.push({ t: [poses[k], poses[k + 1], poses[k + 2]], yaw: poses[k + 3], pitch: poses[k + 4] });
   }
-  const last = closed ? points[0] : points[n - 1];
-  frames.push({ t: last.slice(0, 3), yaw: last[3], pitch: last[4] });
   return frames;
 }
 
-function catmullRom(p0, p1, p2, p3, u) {
-  const u2 = u * u;
-  const u3 = u2 * u;
-  return 0.5 * (2 * p1 + (p2 - p0) * u + (2 * p0 - 5 * p1 + 4 * p2 - p3) * u2 + (3 * p1 - p0 - 3 * p2 + p3) * u3);
-}
+/** Keyframes as the bindings take them: `x, y, z, yaw, pitch` each. */
+export const flatKeys = (keys) => new Float64Array(keys.flatMap((k) => [...k.t, k.yaw, k.pitch]));
 
 /** The presets from a pose: forward 1 m where one looks and back, or a 0.5 m circle. */
 export function preset(name, { t, yaw, pitch }) {
@@ -71,8 +51,8 @@ export function preset(name, { t, yaw, pitch }) {
 }
 
 /**
- * Renders `frames` (poses) with `render(pose) → RGBA bytes, top row first` at `width × height`
- * and encodes them to an MP4 (H.264) Blob. `progress(done, total)` after each frame; `signal`
+ * Renders `frames` (poses) with `render(pose) → RGBA bytes, top row first` (or a promise of
+ * them) at `width × height` and encodes them to an MP4 (H.264) Blob. `progress(done, total)` after each frame; `signal`
  * (an AbortSignal) cancels.
  */
 export async function encodeMp4(frames, render, { width, height, fps = FPS, progress = () => {}, signal } = {}) {
@@ -97,7 +77,7 @@ export async function encodeMp4(frames, render, { width, height, fps = FPS, prog
     for (let k = 0; k < frames.length; k++) {
       if (signal?.aborted) throw new DOMException('the video was cancelled', 'AbortError');
       if (failure) throw failure;
-      const rgba = render(frames[k]);
+      const rgba = await render(frames[k]);
       const frame = new VideoFrame(rgba, { format: 'RGBA', codedWidth: width, codedHeight: height, timestamp: Math.round(k * micros), duration: Math.round(micros) });
       encoder.encode(frame, { keyFrame: k % (2 * fps) === 0 });
       frame.close();
@@ -135,7 +115,7 @@ export async function encodeWebm(frames, render, { width, height, fps = FPS, pro
   recorder.start();
   for (let k = 0; k < frames.length; k++) {
     if (signal?.aborted) { recorder.stop(); throw new DOMException('the video was cancelled', 'AbortError'); }
-    g.putImageData(new ImageData(new Uint8ClampedArray(render(frames[k]).buffer), width, height), 0, 0);
+    g.putImageData(new ImageData(new Uint8ClampedArray((await render(frames[k])).buffer), width, height), 0, 0);
     track.requestFrame();
     progress(k + 1, frames.length);
     await new Promise((r) => setTimeout(r, 1000 / fps));

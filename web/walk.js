@@ -1,10 +1,11 @@
 // Walking inside the panorama: the source drawn as a mesh over its depth, on the GPU, from
 // wherever the camera is, every frame (three.js over WebGL 2).
 //
-// The mesh has one vertex per pixel centre of a MESH_ROWS × 2·MESH_ROWS grid (plus the poles
-// and the seam column again, so the texture wraps), at the distance the composite splats, with
-// the source at full resolution as its texture. A triangle whose vertices' depth, relative to
-// the room's layout depth, differs by more than EDGE is not drawn: across an object's
+// The mesh (made by the core, pnvs_core::mesh, through the bindings) has one vertex per pixel
+// centre of a MESH_ROWS × 2·MESH_ROWS grid (plus the poles and the seam column again, so the
+// texture wraps), at the distance the composite splats, with the source at full resolution as
+// its texture. A triangle whose vertices' depth, relative to the room's layout depth, differs by
+// more than EDGE is not drawn: across an object's
 // silhouette the mesh would otherwise stretch the object onto the wall behind it. (Smaller jumps
 // are kept: the stretch they make is small, and the estimated depth has steps of a few per cent
 // inside objects that, cut, would tear them into fragments.) What shows through the cuts is the
@@ -87,72 +88,6 @@ function panoramaTexture(image) {
   return texture;
 }
 
-/**
- * The mesh of a panorama over its depth: `depth` and `layout` are `rows × 2·rows` distance maps,
- * metres, row-major (pixel centres). Returns positions (three.js frame), texture coordinates and
- * the indices of the triangles kept.
- */
-export function buildMesh(depth, layout, rows) {
-  const cols = 2 * rows;
-  // Vertex rows: the north pole, the pixel-centre rows, the south pole; columns: the pixel
-  // centres and the first again at u = 1 + ½/cols, so the last quad joins across the seam.
-  const vRows = rows + 2;
-  const vCols = cols + 1;
-  const positions = new Float32Array(vRows * vCols * 3);
-  const uvs = new Float32Array(vRows * vCols * 2);
-  const ratio = new Float32Array(vRows * vCols);
-  const at = (j, i) => {
-    const jj = Math.min(rows - 1, Math.max(0, j));
-    return jj * cols + (i % cols);
-  };
-  for (let r = 0; r < vRows; r++) {
-    // v in pixels: 0 at the north pole, rows at the south pole, pixel centres between.
-    const v = r === 0 ? 0 : r === vRows - 1 ? rows : r - 0.5;
-    const lat = (0.5 - v / rows) * Math.PI;
-    const j = r === 0 ? 0 : r === vRows - 1 ? rows - 1 : r - 1;
-    for (let c = 0; c < vCols; c++) {
-      const u = c + 0.5;
-      const lon = (u / cols - 0.5) * 2 * Math.PI;
-      // At the poles, the median of the first or last row: one point for the whole cap.
-      const k = at(j, c);
-      const d = r === 0 || r === vRows - 1 ? poleDepth(depth, j, cols) : depth[k];
-      const l = r === 0 || r === vRows - 1 ? poleDepth(layout, j, cols) : layout[k];
-      const x = d * Math.cos(lat) * Math.sin(lon);
-      const y = d * Math.cos(lat) * Math.cos(lon);
-      const z = d * Math.sin(lat);
-      const n = r * vCols + c;
-      positions.set([x, z, -y], 3 * n);
-      uvs.set([u / cols, v / rows], 2 * n);
-      ratio[n] = d > 0 && l > 0 ? d / l : NaN;
-    }
-  }
-  const indices = [];
-  let cut = 0;
-  const keep = (a, b, c) => {
-    const lo = Math.min(ratio[a], ratio[b], ratio[c]);
-    const hi = Math.max(ratio[a], ratio[b], ratio[c]);
-    if (!(lo > 0) || hi > lo * (1 + EDGE)) { cut++; return; }
-    indices.push(a, b, c);
-  };
-  for (let r = 0; r + 1 < vRows; r++) {
-    for (let c = 0; c + 1 < vCols; c++) {
-      const a = r * vCols + c;
-      const b = a + 1;
-      const d = a + vCols;
-      const e = d + 1;
-      // Seen from inside, counter-clockwise: the mesh is drawn from both sides anyway.
-      keep(a, d, b);
-      keep(b, d, e);
-    }
-  }
-  return { positions, uvs, indices: new Uint32Array(indices), cut };
-}
-
-function poleDepth(map, row, cols) {
-  const values = Array.from(map.subarray(row * cols, (row + 1) * cols)).filter((d) => d > 0).sort((a, b) => a - b);
-  return values.length ? values[(values.length - 1) >> 1] : 0;
-}
-
 export class WalkViewer {
   /**
    * `plan` is the page's floor plan (its `t`, `allowed` and `move` are the camera's position and
@@ -202,8 +137,10 @@ export class WalkViewer {
     new ResizeObserver(() => this.draw()).observe(canvas);
   }
 
-  /** Shows a new source: its image (ImageBitmap or canvas) and the mesh maps (`buildMesh`). */
-  setSource(image, depth, layout, rows) {
+  /** Shows a new source: its image (ImageBitmap or canvas) and its mesh, as the bindings make
+   * it (`Panorama.mesh`: positions in the panorama's frame, texture coordinates, the triangles
+   * kept) with `rows` rows. */
+  setSource(image, { positions, uvs, indices, cut }, rows) {
     if (this.mesh) {
       this.scene.remove(this.mesh);
       this.mesh.geometry.dispose();
@@ -218,7 +155,6 @@ export class WalkViewer {
       scaled.getContext('2d').drawImage(image, 0, 0, widest, widest / 2);
       image = scaled;
     }
-    const { positions, uvs, indices, cut } = buildMesh(depth, layout, rows);
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
     geometry.setAttribute('uv', new THREE.BufferAttribute(uvs, 2));
@@ -226,6 +162,8 @@ export class WalkViewer {
     const map = panoramaTexture(image);
     const material = new THREE.MeshBasicMaterial({ map, side: THREE.DoubleSide });
     this.mesh = new THREE.Mesh(geometry, material);
+    // The panorama's (x, y, z) drawn at three.js's (x, z, −y).
+    this.mesh.rotation.x = -Math.PI / 2;
     this.mesh.renderOrder = 1;
     this.mesh.frustumCulled = false;
     this.scene.add(this.mesh);
@@ -396,7 +334,12 @@ export class WalkViewer {
 
   /** Renders the mesh over the background from `pose` as a `width × height` perspective frame
    * with the viewer's field of view; RGBA bytes, top row first (a video frame). */
-  renderView({ t, yaw, pitch }, width, height) {
+  /**
+   * Renders `pose` at `width × height` into RGBA bytes, top row first: the mesh over its
+   * background, or with `learned` (ImageData of the learned view made at the pose's position)
+   * that panorama alone, seen from its own centre.
+   */
+  renderView({ t, yaw, pitch }, width, height, learned = null) {
     if (!this.target || this.target.width !== width || this.target.height !== height) {
       this.target?.dispose();
       this.target = new THREE.WebGLRenderTarget(width, height);
@@ -407,14 +350,25 @@ export class WalkViewer {
     camera.rotation.order = 'YXZ';
     camera.rotation.set(pitch, -yaw, 0);
     this.place(camera, t);
-    const learned = this.learned.visible;
-    this.learned.visible = false;
+    const shown = [this.learned.visible, this.sky.visible, this.mesh.visible];
+    const uniforms = this.learned.material.uniforms;
+    const before = [uniforms.panorama.value, uniforms.opacity.value];
     this.sky.position.copy(camera.position);
+    if (learned) {
+      uniforms.panorama.value = panoramaTexture(learned);
+      uniforms.opacity.value = 1;
+      this.learned.position.copy(camera.position);
+      [this.learned.visible, this.sky.visible, this.mesh.visible] = [true, false, false];
+    } else {
+      this.learned.visible = false;
+    }
     this.renderer.setRenderTarget(this.target);
     this.renderer.render(this.scene, camera);
     this.renderer.readRenderTargetPixels(this.target, 0, 0, width, height, this.frameBytes);
     this.renderer.setRenderTarget(null);
-    this.learned.visible = learned;
+    if (learned) uniforms.panorama.value.dispose();
+    [uniforms.panorama.value, uniforms.opacity.value] = before;
+    [this.learned.visible, this.sky.visible, this.mesh.visible] = shown;
     const row = width * 4;
     for (let j = 0; j < height; j++) this.flipped.set(this.frameBytes.subarray((height - 1 - j) * row, (height - j) * row), j * row);
     for (let k = 3; k < this.flipped.length; k += 4) this.flipped[k] = 255;

@@ -8,8 +8,15 @@
 // order the decodes finish in), and a request made for another panorama or room than the open one
 // is answered `superseded` instead of being run on the wrong one.
 
-import init, { Pipeline, maxOpenWidth, maxPixels } from './pkg/pnvs_wasm.js';
 import { inspectImage } from './imagesize.js';
+
+// A cross-origin-isolated page (served with COOP/COEP, as scripts/serve.py does) may share memory
+// between workers: there the worker loads the threaded build (pkg-threads/) and runs the splat,
+// the fill and the networks on a pool of workers, one per core; elsewhere the one-thread build
+// (pkg/). Both give the same results bit for bit.
+const ISOLATED = self.crossOriginIsolated === true;
+const PKG = ISOLATED ? 'pkg-threads' : 'pkg';
+let wasm = null; // the bindings module of PKG
 
 let pipeline = null;
 let panorama = null;
@@ -53,7 +60,7 @@ async function fetchAll(urls, phase) {
 
 /** Decodes a panorama file into RGBA pixels, downscaled to the bindings' `maxOpenWidth` when wider. */
 async function decode(bytes) {
-  const info = inspectImage(bytes, { maxPixels: maxPixels() });
+  const info = inspectImage(bytes, { maxPixels: wasm.maxPixels() });
   let bitmap;
   try {
     bitmap = await createImageBitmap(new Blob([bytes], { type: info.type }), {
@@ -64,7 +71,7 @@ async function decode(bytes) {
     throw new Error(`the browser cannot decode this ${info.type === 'image/png' ? 'PNG' : 'JPEG'} file (${e.message})`);
   }
   let { width, height } = bitmap;
-  const widest = maxOpenWidth();
+  const widest = wasm.maxOpenWidth();
   const downscaled = width > widest;
   if (downscaled) {
     bitmap.close();
@@ -120,16 +127,41 @@ function open(layout, cameraHeight, generation) {
 }
 
 const handlers = {
-  async init({ wasm, models }) {
-    const [wasmBytes] = await fetchAll([wasm], 'runtime');
-    await init({ module_or_path: wasmBytes });
+  async init({ models, threads }) {
+    const load = async (pkg) => {
+      wasm = await import(`./${pkg}/pnvs_wasm.js`);
+      const [bytes] = await fetchAll([`${pkg}/pnvs_wasm_bg.wasm`], 'runtime');
+      await wasm.default({ module_or_path: bytes });
+      return bytes;
+    };
+    // One pool thread per core (or as asked, for comparisons); this worker waits while they work.
+    let pool = 1;
+    let threadsFailed = null;
+    let wasmBytes;
+    if (ISOLATED) {
+      try {
+        wasmBytes = await load(PKG);
+        pool = Math.max(1, Math.min(64, threads || navigator.hardwareConcurrency || 1));
+        await wasm.initThreadPool(pool);
+      } catch (e) {
+        // A browser that isolates the page but cannot run the threaded build: one thread.
+        threadsFailed = e instanceof Error ? e.message : String(e);
+        pool = 1;
+        wasmBytes = await load('pkg');
+      }
+    } else {
+      wasmBytes = await load(PKG);
+    }
     const files = ['model.json', 'encoder.onnx', 'depth.onnx', 'upsample.onnx', 'synth.onnx'];
     const bytes = await fetchAll(files.map((f) => `${models}/${f}`), 'models');
     const [json, encoder, depth, upsample, synth] = bytes;
     const started = performance.now();
-    pipeline = new Pipeline(new TextDecoder().decode(json), encoder, depth, upsample, synth);
+    pipeline = new wasm.Pipeline(new TextDecoder().decode(json), encoder, depth, upsample, synth);
     return {
       value: {
+        isolated: ISOLATED,
+        threads: pool,
+        threadsFailed,
         networkHeight: pipeline.networkHeight,
         modelBytes: bytes.reduce((n, b) => n + b.length, 0),
         wasmBytes: wasmBytes.length,
@@ -175,11 +207,12 @@ const handlers = {
     current(generation);
     return { value: panorama.layoutJson() };
   },
-  async mesh({ rows, generation }) {
+  async mesh({ rows, edge, generation }) {
     current(generation);
-    const depth = panorama.meshDepth(rows);
-    const layout = panorama.layoutDepth(rows);
-    return { value: { depth, layout, rows }, transfer: [depth.buffer, layout.buffer] };
+    const mesh = panorama.mesh(rows, edge);
+    const value = { positions: mesh.positions(), uvs: mesh.uvs(), indices: mesh.indices(), cut: mesh.cut, rows };
+    mesh.free();
+    return { value, transfer: [value.positions.buffer, value.uvs.buffer, value.indices.buffer] };
   },
   async geometry({ t, temperature, generation }) {
     current(generation);

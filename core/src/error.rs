@@ -130,6 +130,10 @@ pub enum Buffer {
     FreeFloorMask,
     /// Per-column free-floor rows ([`crate::free_floor`]).
     FreeFloorRows,
+    /// The depth map a mesh is made from ([`crate::mesh`]).
+    MeshDepth,
+    /// The layout depth map beside it ([`crate::mesh`]).
+    MeshLayout,
 }
 
 /// The argument an [`Error::NonFinite`] or [`Error::OutOfRange`] is about. Each has one rule,
@@ -195,6 +199,8 @@ pub enum Param {
     Clearance,
     /// A pinhole camera's vertical field of view, radians ([`crate::perspective`]).
     FieldOfView,
+    /// The relative depth jump at which [`crate::mesh::depth_mesh`] cuts a triangle.
+    MeshEdge,
 }
 
 impl Param {
@@ -226,6 +232,7 @@ impl Param {
             Self::SeenTolerance => "within [0, 1)",
             Self::Clearance => "within [0, 10] metres",
             Self::FieldOfView => "within (0, π) radians",
+            Self::MeshEdge => "positive",
         }
     }
 
@@ -262,6 +269,7 @@ impl Param {
             Self::Resolution => "IoU resolution",
             Self::SeenTolerance => "visibility tolerance",
             Self::FieldOfView => "field of view",
+            Self::MeshEdge => "mesh edge threshold",
             Self::Clearance => "camera clearance",
         }
     }
@@ -431,6 +439,8 @@ impl fmt::Display for Buffer {
             Self::HoleMask => "hole mask",
             Self::FreeFloorMask => "free-floor mask",
             Self::FreeFloorRows => "free-floor rows",
+            Self::MeshDepth => "mesh depth",
+            Self::MeshLayout => "mesh layout depth",
         })
     }
 }

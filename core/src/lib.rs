@@ -60,6 +60,8 @@ pub mod free_floor;
 pub mod layout_metrics;
 pub mod limits;
 mod math;
+#[cfg(feature = "alloc")]
+pub mod mesh;
 #[cfg(feature = "rayon")]
 pub mod parallel;
 pub mod perspective;

@@ -108,6 +108,12 @@ pub enum FormatError {
         /// Keyframes found.
         found: usize,
     },
+    /// A camera path would take more than [`path::MAX_FRAMES`] frames at the rate and speed
+    /// asked, or the rate or speed is not a positive finite number (bad input).
+    PathFrames {
+        /// Frames it would take (saturated; 0 for a bad rate or speed).
+        frames: u64,
+    },
     /// A buffer's length does not match (the caller's fault).
     Length {
         /// Length required.
@@ -189,6 +195,15 @@ impl fmt::Display for FormatError {
                     "camera path: {found} keyframes, a path needs at least two"
                 )
             }
+            Self::PathFrames { frames: 0 } => write!(
+                f,
+                "camera path: the frame rate and the speed must be positive, finite numbers"
+            ),
+            Self::PathFrames { frames } => write!(
+                f,
+                "camera path: {frames} frames at this speed and frame rate, at most {}",
+                path::MAX_FRAMES
+            ),
             Self::Length { expected, actual } => {
                 write!(f, "buffer of {actual} values, expected {expected}")
             }

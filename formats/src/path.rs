@@ -13,6 +13,11 @@
 //! `#` starts a comment, blank lines are ignored, and a line `closed` (anywhere) joins the last
 //! keyframe back to the first. A path has at least two keyframes; the file's size meets
 //! [`Limits::text_bytes`](pnvs_core::Limits) before it is read, which bounds their number.
+//!
+//! [`sample`] turns the keyframes into the poses of a video's frames, for `pnvs render-path` and
+//! the page's fly-through alike: Catmull–Rom through the keyframes' positions and angles (the yaw
+//! unwrapped, so the camera turns the short way), each leg as long in time as it is in space at
+//! the walking speed, a leg that only turns one second.
 
 use pnvs_core::{DVec3, Limits};
 
@@ -99,7 +104,8 @@ pub fn parse(bytes: &[u8], limits: &Limits) -> Result<CameraPath, FormatError> {
     Ok(CameraPath { keyframes, closed })
 }
 
-/// Writes a path file that [`parse`] reads back.
+/// Writes a path file that [`parse`] reads back: positions to 0.1 mm, angles to 0.001°, so a
+/// person can read it.
 ///
 /// # Examples
 /// ```
@@ -113,12 +119,132 @@ pub fn parse(bytes: &[u8], limits: &Limits) -> Result<CameraPath, FormatError> {
 #[must_use]
 pub fn format(path: &CameraPath) -> String {
     let mut out = String::from("# x y z yaw pitch: metres (X right, Y forward, Z up), degrees\n");
+    // `+ 0.0` turns a rounded −0 into 0.
+    let round = |v: f64, scale: f64| (v * scale).round() / scale + 0.0;
     for k in &path.keyframes {
-        let p = k.position;
-        out.push_str(&format!("{} {} {} {} {}\n", p.x, p.y, p.z, k.yaw, k.pitch));
+        let p = k.position.to_array().map(|v| round(v, 1e4));
+        let (yaw, pitch) = (round(k.yaw, 1e3), round(k.pitch, 1e3));
+        out.push_str(&format!("{} {} {} {yaw} {pitch}\n", p[0], p[1], p[2]));
     }
     if path.closed {
         out.push_str("closed\n");
     }
     out
+}
+
+/// The most frames [`sample`] makes: an hour at 60 frames a second.
+pub const MAX_FRAMES: usize = 216_000;
+
+/// Where the camera is and where it looks, radians.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Position, metres, source camera frame.
+    pub position: DVec3,
+    /// Heading, radians: 0 looks along +Y, π/2 along +X.
+    pub yaw: f64,
+    /// Elevation, radians, up positive.
+    pub pitch: f64,
+}
+
+/// The poses of every frame of `path` at `fps` frames per second and `speed` metres per second
+/// (module docs), the last keyframe included.
+///
+/// # Errors
+/// [`FormatError::PathFrames`] when `fps` or `speed` is not a positive finite number, or the
+/// path would take more than [`MAX_FRAMES`] frames (counted before any is made);
+/// [`FormatError::PathKeyframes`] for a path of fewer than two keyframes.
+///
+/// # Examples
+/// ```
+/// use pnvs_formats::{FormatError, path};
+/// let p = path::parse(b"0 0 0\n0 1 0\n0 0 0\n", &pnvs_core::Limits::DEFAULT).unwrap();
+/// let frames = path::sample(&p, 30.0, 0.5).unwrap();
+/// // Two 1 m legs at 0.5 m/s: 2 × 60 frames and the last pose.
+/// assert_eq!(frames.len(), 121);
+/// assert!((frames[60].position.y - 1.0).abs() < 1e-12 && frames[120].position.y == 0.0);
+/// let far = path::parse(b"0 0 0\n1e300 0 0\n", &pnvs_core::Limits::DEFAULT).unwrap();
+/// assert!(matches!(path::sample(&far, 30.0, 0.5), Err(FormatError::PathFrames { .. })));
+/// assert!(matches!(path::sample(&p, 0.0, 0.5), Err(FormatError::PathFrames { frames: 0 })));
+/// ```
+pub fn sample(path: &CameraPath, fps: f64, speed: f64) -> Result<Vec<Pose>, FormatError> {
+    use core::f64::consts::PI;
+    if !(fps.is_finite() && fps > 0.0 && speed.is_finite() && speed > 0.0) {
+        return Err(FormatError::PathFrames { frames: 0 });
+    }
+    let n = path.keyframes.len();
+    if n < 2 {
+        return Err(FormatError::PathKeyframes { found: n });
+    }
+    let mut points: Vec<[f64; 5]> = path
+        .keyframes
+        .iter()
+        .map(|k| {
+            let p = k.position;
+            [p.x, p.y, p.z, k.yaw.to_radians(), k.pitch.to_radians()]
+        })
+        .collect();
+    for k in 1..n {
+        let d = (points[k][3] - points[k - 1][3] + 3.0 * PI).rem_euclid(2.0 * PI) - PI;
+        points[k][3] = points[k - 1][3] + d;
+    }
+    let at = |k: isize| -> [f64; 5] {
+        if path.closed {
+            points[k.rem_euclid(n as isize) as usize]
+        } else {
+            points[k.clamp(0, n as isize - 1) as usize]
+        }
+    };
+    let legs = if path.closed { n } else { n - 1 };
+    // Each leg's frame count, all of them counted before any frame is made.
+    let counts: Vec<f64> = (0..legs as isize)
+        .map(|s| {
+            let (p1, p2) = (at(s), at(s + 1));
+            let length =
+                ((p2[0] - p1[0]).powi(2) + (p2[1] - p1[1]).powi(2) + (p2[2] - p1[2]).powi(2))
+                    .sqrt();
+            let seconds = if length > 1e-6 { length / speed } else { 1.0 };
+            (seconds * fps).round().max(1.0)
+        })
+        .collect();
+    let total = counts.iter().sum::<f64>() + 1.0;
+    if total.is_nan() || total > MAX_FRAMES as f64 {
+        // `as` saturates; a NaN total counts as the most there is.
+        let frames = if total.is_nan() {
+            u64::MAX
+        } else {
+            total as u64
+        };
+        return Err(FormatError::PathFrames { frames });
+    }
+    let pose = |v: [f64; 5]| Pose {
+        position: DVec3::new(v[0], v[1], v[2]),
+        yaw: v[3],
+        pitch: v[4],
+    };
+    let mut frames = Vec::with_capacity(total as usize);
+    for (s, &count) in counts.iter().enumerate() {
+        let s = s as isize;
+        let (p0, p1, p2, p3) = (at(s - 1), at(s), at(s + 1), at(s + 2));
+        let count = count as usize;
+        for f in 0..count {
+            let u = f as f64 / count as f64;
+            frames.push(pose(core::array::from_fn(|i| {
+                catmull_rom(p0[i], p1[i], p2[i], p3[i], u)
+            })));
+        }
+    }
+    frames.push(pose(if path.closed {
+        points[0]
+    } else {
+        points[n - 1]
+    }));
+    Ok(frames)
+}
+
+fn catmull_rom(p0: f64, p1: f64, p2: f64, p3: f64, u: f64) -> f64 {
+    let (u2, u3) = (u * u, u * u * u);
+    0.5 * (2.0 * p1
+        + (p2 - p0) * u
+        + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * u2
+        + (3.0 * p1 - p0 - 3.0 * p2 + p3) * u3)
 }

@@ -126,7 +126,16 @@ pub(crate) fn run(
     plan: &Plan,
     inputs: TVec<TValue>,
 ) -> Result<TVec<TValue>, PipelineError> {
-    plan.run(inputs).map_err(|e| PipelineError::Model {
+    // With `rayon`, tract splits its matrix products and element-wise operations over the
+    // current rayon pool (row and panel boundaries only, so the sums are the single thread's).
+    #[cfg(feature = "rayon")]
+    let outputs = tract_linalg::multithread::multithread_tract_scope(
+        tract_linalg::multithread::Executor::RayonGlobal,
+        || plan.run(inputs),
+    );
+    #[cfg(not(feature = "rayon"))]
+    let outputs = plan.run(inputs);
+    outputs.map_err(|e| PipelineError::Model {
         name,
         message: format!("{e:#}"),
     })

@@ -240,6 +240,38 @@ fn the_scene_composites_the_splat_and_the_learned_view_at_full_resolution() {
 }
 
 #[test]
+fn one_thread_and_two_give_the_same_scene_bit_for_bit() {
+    use pnvs_core::resample as resize;
+    use pnvs_pipeline::{Scene, SceneLayout};
+    // The networks, the splat and the fill split their work over the current rayon pool only at
+    // row and panel boundaries, so no sum changes order with the number of threads.
+    let models = models();
+    let bedroom = image_io::read_panorama(&pnvs_tests::fixture("bedroom.png")).unwrap();
+    let image = resize::fit(&bedroom, 256).unwrap();
+    let height = CameraHeight::new(1.6).unwrap();
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let scene = Scene::new(&models, &image, SceneLayout::Estimated, height).unwrap();
+            let view = scene.view(&models, DVec3::new(0.3, 0.5, 0.0)).unwrap();
+            let preview = scene.preview(DVec3::new(0.3, 0.5, 0.0)).unwrap();
+            (scene.points().to_vec(), view, preview)
+        })
+    };
+    let (room1, view1, preview1) = on(1);
+    let (room2, view2, preview2) = on(2);
+    assert_eq!(room1, room2);
+    let bits = |m: &FeatureMap| m.as_slice().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&view1.learned.image), bits(&view2.learned.image));
+    assert_eq!(bits(&view1.composite.image), bits(&view2.composite.image));
+    assert_eq!(view1.composite.depth, view2.composite.depth);
+    assert_eq!(bits(&preview1.image), bits(&preview2.image));
+}
+
+#[test]
 fn the_depth_follows_the_room() {
     let models = models();
     for s in samples() {

@@ -4,9 +4,10 @@
 
 use pnvs_core::perspective::{Pinhole, render};
 use pnvs_core::{CameraHeight, DVec3, FeatureMap, Limits};
+use pnvs_formats::path::sample;
 use pnvs_pipeline::{Models, SceneLayout};
 use pnvs_tests::fixture;
-use pnvs_tools::render_path::{self, Projection, frame_path, sample};
+use pnvs_tools::render_path::{self, Projection, frame_path};
 use pnvs_tools::{batch, files, image_io};
 
 /// A fresh folder of this test's own under the system's temporary folder.
@@ -38,7 +39,7 @@ fn scene() -> (Models, pnvs_pipeline::Scene) {
 fn frames_are_written_resumed_and_follow_the_path() {
     let (models, scene) = scene();
     let path = pnvs_formats::path::parse(b"0 0 0 0\n0 0.3 0 20\n", &Limits::DEFAULT).unwrap();
-    let poses = sample(&path, 10.0, 0.5);
+    let poses = sample(&path, 10.0, 0.5).unwrap();
     assert_eq!(
         poses.len(),
         7,
@@ -88,7 +89,7 @@ fn frames_are_written_resumed_and_follow_the_path() {
 fn a_path_out_of_the_room_is_refused_naming_the_frame() {
     let (models, scene) = scene();
     let path = pnvs_formats::path::parse(b"0 0 0\n0 30 0\n", &Limits::DEFAULT).unwrap();
-    let poses = sample(&path, 30.0, 0.5);
+    let poses = sample(&path, 30.0, 0.5).unwrap();
     let out = scratch("outside");
     let e = render_path::render(&scene, &models, &poses, Projection::Equirect, 30.0, &out, 1)
         .unwrap_err()

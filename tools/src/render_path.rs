@@ -2,10 +2,8 @@
 //! the learned full-resolution view at its position, written as equirectangular panoramas or
 //! perspective frames (`OUT/frame_00000.png`, …) for a video.
 //!
-//! The path is sampled as the page's fly-through samples it (`web/video.js`): Catmull–Rom
-//! through the keyframes' positions and angles (the yaw unwrapped, so the camera turns the short
-//! way), each leg as long in time as it is in space at `speed`, a leg that only turns one
-//! second. Frames are written through a temporary file and renamed, so a stopped run resumes
+//! The path is sampled by [`pnvs_formats::path::sample`], as the page's fly-through samples it.
+//! Frames are written through a temporary file and renamed, so a stopped run resumes
 //! where it was: frames already there are skipped. Every position is checked against the room
 //! before anything is rendered.
 
@@ -15,100 +13,13 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail, ensure};
 use pnvs_core::perspective::{self, Pinhole};
-use pnvs_core::{Clearance, DVec3, FeatureMap};
-use pnvs_formats::path::CameraPath;
+use pnvs_core::{Clearance, FeatureMap};
+use pnvs_formats::path::Pose;
 use pnvs_pipeline::{Models, Scene};
 use rayon::prelude::*;
 
 use crate::batch::save_atomically;
 use crate::progress;
-
-/// Where the camera is and where it looks, radians.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pose {
-    /// Position, metres, source camera frame.
-    pub position: DVec3,
-    /// Heading, radians: 0 looks along +Y, π/2 along +X.
-    pub yaw: f64,
-    /// Elevation, radians, up positive.
-    pub pitch: f64,
-}
-
-/// The poses of every frame of `path` at `fps` frames per second and `speed` metres per second
-/// (module docs), the last keyframe included.
-///
-/// # Examples
-/// ```
-/// let path = pnvs_formats::path::parse(b"0 0 0\n0 1 0\n0 0 0\n", &pnvs_core::Limits::DEFAULT).unwrap();
-/// let frames = pnvs_tools::render_path::sample(&path, 30.0, 0.5);
-/// // Two 1 m legs at 0.5 m/s: 2 × 60 frames and the last pose.
-/// assert_eq!(frames.len(), 121);
-/// assert!((frames[60].position.y - 1.0).abs() < 1e-12 && frames[120].position.y == 0.0);
-/// ```
-#[must_use]
-pub fn sample(path: &CameraPath, fps: f64, speed: f64) -> Vec<Pose> {
-    let mut points: Vec<[f64; 5]> = path
-        .keyframes
-        .iter()
-        .map(|k| {
-            let p = k.position;
-            [p.x, p.y, p.z, k.yaw.to_radians(), k.pitch.to_radians()]
-        })
-        .collect();
-    for k in 1..points.len() {
-        let d = (points[k][3] - points[k - 1][3] + 3.0 * std::f64::consts::PI)
-            .rem_euclid(2.0 * std::f64::consts::PI)
-            - std::f64::consts::PI;
-        points[k][3] = points[k - 1][3] + d;
-    }
-    let n = points.len();
-    if n == 0 {
-        return Vec::new();
-    }
-    let at = |k: isize| -> [f64; 5] {
-        if path.closed {
-            points[k.rem_euclid(n as isize) as usize]
-        } else {
-            points[k.clamp(0, n as isize - 1) as usize]
-        }
-    };
-    let legs = if path.closed { n } else { n - 1 };
-    let pose = |v: [f64; 5]| Pose {
-        position: DVec3::new(v[0], v[1], v[2]),
-        yaw: v[3],
-        pitch: v[4],
-    };
-    let mut frames = Vec::new();
-    for s in 0..legs as isize {
-        let (p0, p1, p2, p3) = (at(s - 1), at(s), at(s + 1), at(s + 2));
-        let length =
-            ((p2[0] - p1[0]).powi(2) + (p2[1] - p1[1]).powi(2) + (p2[2] - p1[2]).powi(2)).sqrt();
-        let seconds = if length > 1e-6 { length / speed } else { 1.0 };
-        let count = ((seconds * fps).round() as usize).max(1);
-        for f in 0..count {
-            let u = f as f64 / count as f64;
-            let mut v = [0.0; 5];
-            for i in 0..5 {
-                v[i] = catmull_rom(p0[i], p1[i], p2[i], p3[i], u);
-            }
-            frames.push(pose(v));
-        }
-    }
-    frames.push(pose(if path.closed {
-        points[0]
-    } else {
-        points[n - 1]
-    }));
-    frames
-}
-
-fn catmull_rom(p0: f64, p1: f64, p2: f64, p3: f64, u: f64) -> f64 {
-    let (u2, u3) = (u * u, u * u * u);
-    0.5 * (2.0 * p1
-        + (p2 - p0) * u
-        + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * u2
-        + (3.0 * p1 - p0 - 3.0 * p2 + p3) * u3)
-}
 
 /// What each frame is.
 #[derive(Clone, Copy, Debug, PartialEq)]

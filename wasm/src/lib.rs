@@ -14,8 +14,16 @@ use pnvs_core::{
 };
 use wasm_bindgen::prelude::*;
 
+use pnvs_core::mesh::depth_mesh;
+use pnvs_formats::path::{self, CameraPath, Keyframe};
 use pnvs_pipeline::scene::panorama_from_bytes;
 use pnvs_pipeline::{ModelInfo, Models, PipelineError, Scene, SceneLayout};
+
+/// `initThreadPool(n)`, in the build with the `threads` feature: starts `n` Web Workers that share
+/// the module's memory and makes them the rayon pool the splat, the fill and the networks run on.
+/// It returns a promise; the page awaits it once, in its worker, before loading the networks.
+#[cfg(all(feature = "threads", target_arch = "wasm32"))]
+pub use wasm_bindgen_rayon::init_thread_pool;
 
 /// Widest panorama [`Pipeline::open`] takes: the output is at most 2048 wide and its splat source
 /// twice that, so anything wider only costs memory (a 16384 × 8192 panorama would need 1.6 GB as
@@ -62,6 +70,82 @@ pub fn camera_clear(plan: &[f64], floor_z: f64, ceiling_z: f64, x: f64, y: f64, 
         .collect();
     Room::new(&corners, floor_z, ceiling_z)
         .is_ok_and(|room| room.is_clear(DVec3::new(x, y, z), Clearance::VIEWER))
+}
+
+/// A fly-through's keyframes from the page: `x, y, z, yaw, pitch` each (metres, radians).
+fn camera_path(keys: &[f64], closed: bool) -> Result<CameraPath, JsError> {
+    if keys.len() % 5 != 0 || keys.iter().any(|v| !v.is_finite()) {
+        return Err(JsError::new(
+            "a camera path is x, y, z, yaw, pitch per keyframe, all finite numbers",
+        ));
+    }
+    let keyframes: Vec<Keyframe> = keys
+        .chunks_exact(5)
+        .map(|k| Keyframe {
+            position: DVec3::new(k[0], k[1], k[2]),
+            yaw: k[3].to_degrees(),
+            pitch: k[4].to_degrees(),
+        })
+        .collect();
+    if keyframes.iter().any(|k| !(-90.0..=90.0).contains(&k.pitch)) {
+        return Err(JsError::new("a keyframe's pitch is beyond ±90°"));
+    }
+    if keyframes.len() < 2 {
+        return Err(js(pnvs_formats::FormatError::PathKeyframes {
+            found: keyframes.len(),
+        }));
+    }
+    Ok(CameraPath { keyframes, closed })
+}
+
+/// The poses of a fly-through's frames at `fps` frames a second, walking at `speed` metres a
+/// second: `keys` holds `x, y, z, yaw, pitch` per keyframe (metres, radians), `closed` joins the
+/// last back to the first; the result the same five numbers per frame. The sampling
+/// `pnvs render-path` does ([`path::sample`]).
+#[wasm_bindgen(js_name = samplePath)]
+pub fn sample_path(keys: &[f64], closed: bool, fps: f64, speed: f64) -> Result<Vec<f64>, JsError> {
+    let poses = path::sample(&camera_path(keys, closed)?, fps, speed).map_err(js)?;
+    Ok(poses
+        .iter()
+        .flat_map(|p| [p.position.x, p.position.y, p.position.z, p.yaw, p.pitch])
+        .collect())
+}
+
+/// The camera path file of keyframes given as [`sample_path`] takes them, for `pnvs render-path
+/// --path` ([`path::format`]).
+#[wasm_bindgen(js_name = formatPath)]
+pub fn format_path(keys: &[f64], closed: bool) -> Result<String, JsError> {
+    Ok(path::format(&camera_path(keys, closed)?))
+}
+
+/// A triangle mesh over a panorama's depth ([`Panorama::mesh`]), for the walk viewer.
+#[wasm_bindgen]
+pub struct Mesh {
+    inner: pnvs_core::mesh::Mesh,
+}
+
+#[wasm_bindgen]
+impl Mesh {
+    /// `x, y, z` per vertex, metres, the panorama's camera frame (X right, Y forward, Z up).
+    pub fn positions(&self) -> Vec<f32> {
+        self.inner.positions.clone()
+    }
+
+    /// `u, v` per vertex in the panorama, `[0, 1]`, `v` down.
+    pub fn uvs(&self) -> Vec<f32> {
+        self.inner.uvs.clone()
+    }
+
+    /// Three vertex indices per triangle kept.
+    pub fn indices(&self) -> Vec<u32> {
+        self.inner.indices.clone()
+    }
+
+    /// Triangles cut at depth discontinuities.
+    #[wasm_bindgen(getter)]
+    pub fn cut(&self) -> usize {
+        self.inner.cut
+    }
 }
 
 /// The networks, loaded.
@@ -260,30 +344,21 @@ impl Panorama {
         ))
     }
 
-    /// The source's distance map at `rows × 2·rows`, metres, row-major: the depth the composite
-    /// splats, each value a reading of one surface (for the walk viewer's mesh).
+    /// The walk viewer's mesh at `rows × 2·rows` vertices ([`pnvs_core::mesh::depth_mesh`]):
+    /// over the depth the composite splats, cut where its ratio to the room's layout depth jumps
+    /// by more than `edge` within a triangle.
     ///
     /// # Errors
-    /// `rows` of 0 or over twice the output height.
-    #[wasm_bindgen(js_name = meshDepth)]
-    pub fn mesh_depth(&self, rows: usize) -> Result<Vec<f32>, JsError> {
-        Ok(self.scene.composite_depth(rows).map_err(js)?.into_vec())
-    }
-
-    /// The room's layout depth from the source camera at `rows × 2·rows`, metres: smooth
-    /// wherever the room is, so the walk viewer finds depth edges in the ratio of
-    /// [`Panorama::mesh_depth`] to it, not on a floor seen at a grazing angle.
-    ///
-    /// # Errors
-    /// `rows` of 0 or over twice the output height.
-    #[wasm_bindgen(js_name = layoutDepth)]
-    pub fn layout_depth(&self, rows: usize) -> Result<Vec<f32>, JsError> {
-        if rows == 0 || rows > 2 * self.scene.source().height() {
-            return Err(js(format!("a layout depth of {rows} rows is out of range")));
-        }
-        let mut map = FeatureMap::zeros(1, rows, 2 * rows).map_err(js)?;
-        self.scene.room().layout_depth(map.view_mut()).map_err(js)?;
-        Ok(map.into_vec())
+    /// `rows` of 0 or over twice the output height; an `edge` that is not positive.
+    pub fn mesh(&self, rows: usize, edge: f32) -> Result<Mesh, JsError> {
+        let depth = self.scene.composite_depth(rows).map_err(js)?;
+        let mut layout = FeatureMap::zeros(1, rows, 2 * rows).map_err(js)?;
+        self.scene
+            .room()
+            .layout_depth(layout.view_mut())
+            .map_err(js)?;
+        let inner = depth_mesh(depth.view(), layout.view(), edge).map_err(js)?;
+        Ok(Mesh { inner })
     }
 
     /// The source's splat alone into the camera moved by `(x, y, z)` metres at the output size,

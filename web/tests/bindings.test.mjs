@@ -125,3 +125,35 @@ test('where the camera may stand is the core rule: inside, 0.15 m from walls, 0.
   assert.equal(wasm.cameraClear(plan, -1.6, 1.2, NaN, 0, 0), false);
   assert.equal(wasm.cameraClear(plan.subarray(0, 5), -1.6, 1.2, 0, 0, 0), false);
 });
+
+test('camera paths: sampled and written as pnvs render-path samples and reads them, bad ones refused', () => {
+  // Forward 1 m and back, 0.5 m/s at 30 fps: two legs of 60 frames and the last pose.
+  const keys = new Float64Array([0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0]);
+  const poses = wasm.samplePath(keys, false, 30, 0.5);
+  assert.equal(poses.length, 121 * 5);
+  assert.ok(Math.abs(poses[60 * 5 + 1] - 1) < 1e-12 && poses[120 * 5 + 1] === 0);
+  // The yaw turns the short way: from 170° to −170° through 180°.
+  const turn = wasm.samplePath(new Float64Array([0, 0, 0, (170 * Math.PI) / 180, 0, 0, 0, 0, (-170 * Math.PI) / 180, 0]), false, 30, 0.5);
+  assert.ok(Math.abs(turn.at(-2) - (190 * Math.PI) / 180) < 1e-9, String(turn.at(-2)));
+  assert.equal(wasm.formatPath(new Float64Array([0, 0, 0, 0, 0, 0.1 + 0.2, 1, 0, Math.PI / 2, -0.1]), true),
+    '# x y z yaw pitch: metres (X right, Y forward, Z up), degrees\n0 0 0 0 0\n0.3 1 0 90 -5.73\nclosed\n');
+  throwsWith(() => wasm.samplePath(new Float64Array([0, 0, 0, 0, 0]), false, 30, 0.5), /1 keyframes, a path needs at least two/);
+  throwsWith(() => wasm.samplePath(new Float64Array([0, 0, 0, 0]), false, 30, 0.5), /x, y, z, yaw, pitch per keyframe/);
+  throwsWith(() => wasm.samplePath(new Float64Array([0, 0, 0, 0, NaN, 0, 1, 0, 0, 0]), false, 30, 0.5), /finite/);
+  throwsWith(() => wasm.samplePath(new Float64Array([0, 0, 0, 0, 2, 0, 1, 0, 0, 0]), false, 30, 0.5), /pitch is beyond ±90°/);
+  throwsWith(() => wasm.samplePath(new Float64Array([0, 0, 0, 0, 0, 1e300, 0, 0, 0, 0]), false, 30, 0.5), /frames at this speed and frame rate, at most 216000/);
+  throwsWith(() => wasm.samplePath(keys, false, 0, 0.5), /positive, finite/);
+});
+
+test('the walk mesh: the core mesh over the open panorama, bad sizes and thresholds refused', () => {
+  const mesh = panorama.mesh(64, 0.1);
+  const [positions, uvs, indices] = [mesh.positions(), mesh.uvs(), mesh.indices()];
+  assert.equal(positions.length, 3 * 66 * 129);
+  assert.equal(uvs.length, 2 * 66 * 129);
+  assert.equal(indices.length / 3 + mesh.cut, 2 * 65 * 128);
+  assert.ok(positions.every(Number.isFinite) && indices.every((k) => k < 66 * 129));
+  mesh.free();
+  throwsWith(() => panorama.mesh(0, 0.1), /rows|range|size|grid/i);
+  throwsWith(() => panorama.mesh(64, -1), /mesh edge threshold/);
+  throwsWith(() => panorama.mesh(64, NaN), /mesh edge threshold/);
+});

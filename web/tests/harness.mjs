@@ -16,8 +16,15 @@ const TYPES = {
   '.jpg': 'image/jpeg', '.txt': 'text/plain', '.onnx': 'application/octet-stream',
 };
 
-/** Serves SITE, and `extra` (url path → file) beside it, on 127.0.0.1; returns { url, close }. */
-export async function serve(extra = {}) {
+/**
+ * Serves SITE, and `extra` (url path → file) beside it, on 127.0.0.1; returns { url, close }.
+ * Cross-origin isolated (COOP/COEP) as scripts/serve.py serves it, so the page runs its threaded
+ * build, unless `isolated` is false.
+ */
+export async function serve(extra = {}, { isolated = true } = {}) {
+  const isolation = isolated
+    ? { 'cross-origin-opener-policy': 'same-origin', 'cross-origin-embedder-policy': 'require-corp' }
+    : {};
   const server = http.createServer((req, res) => {
     const url = new URL(req.url, 'http://127.0.0.1');
     const file = extra[url.pathname] ?? path.join(SITE, decodeURIComponent(url.pathname === '/' ? '/index.html' : url.pathname));
@@ -28,6 +35,7 @@ export async function serve(extra = {}) {
         'content-type': TYPES[path.extname(file)] ?? 'application/octet-stream',
         'content-length': stat.size,
         'cache-control': 'no-cache',
+        ...isolation,
       });
       fs.createReadStream(file).pipe(res);
     });

@@ -24,6 +24,7 @@ const BEDROOM_LAYOUT = path.join(ROOT, 'tests/fixtures/bedroom.layout.json');
 const NATIVE = path.join(ARTIFACTS, 'native_bedroom_0_0.5_0.png');
 
 let server;
+let plainServer; // without COOP/COEP: the page is not cross-origin isolated
 let browser;
 const shot = (page, name) => page.screenshot({ path: path.join(ARTIFACTS, `${name}.png`), fullPage: true });
 const errorCount = (page) => page.locator('#errors li').count();
@@ -33,14 +34,14 @@ const errorCount = (page) => page.locator('#errors li').count();
  * after `body` it checks that the page logged no console error and asked nothing beyond its own
  * origin, and closes it.
  */
-async function withPage({ example, query = '', viewport } = {}, body) {
-  const session = await openPage(browser, `${server.url}${query}`, viewport);
+async function withPage({ example, query = '', viewport, site = server } = {}, body) {
+  const session = await openPage(browser, `${site.url}${query}`, viewport);
   try {
     await waitReady(session.page);
     if (example) await waitView(session.page, () => session.page.click(`[data-example="${example}"]`));
     await body(session.page);
     assert.deepEqual(session.consoleErrors, []);
-    const foreign = session.requests.filter((u) => !u.startsWith(server.url) && !u.startsWith('blob:') && !u.startsWith('data:'));
+    const foreign = session.requests.filter((u) => !u.startsWith(site.url) && !u.startsWith('blob:') && !u.startsWith('data:'));
     assert.deepEqual(foreign, []);
   } finally {
     await session.context.close();
@@ -53,12 +54,14 @@ before(async () => {
   execFileSync(PNVS, ['synthesize', '--image', BEDROOM, '--layout', BEDROOM_LAYOUT,
     '--translation', '0,0.5,0', '--full-resolution', '-o', NATIVE], { stdio: 'inherit' });
   server = await serve({ '/__native.png': NATIVE });
+  plainServer = await serve({}, { isolated: false });
   ({ browser } = await launch('about:blank'));
 });
 
 after(async () => {
   await browser?.close();
   server?.close();
+  plainServer?.close();
 });
 
 test('the networks load and the progress bar reaches 100 %', () => withPage({}, async (page) => {
@@ -112,6 +115,38 @@ async function resultHash(page) {
     return h;
   });
 }
+
+test('threads where the page is cross-origin isolated, one thread elsewhere, the same view bit for bit', async () => {
+  // FNV-1a over the learned view's RGBA bytes and its holes.
+  const learned = (page) => page.evaluate(() => {
+    let h = 0x811c9dc5;
+    for (const bytes of [window.pnvs.view.rgba, window.pnvs.view.holes]) {
+      for (let k = 0; k < bytes.length; k++) h = Math.imul(h ^ bytes[k], 0x01000193) >>> 0;
+    }
+    return { hash: h, t: window.pnvs.view.t, width: window.pnvs.view.width };
+  });
+  const run = async (site, query) => {
+    let result;
+    await withPage({ example: 'bedroom', site, query }, async (page) => {
+      const ready = await page.evaluate(() => ({ ...window.pnvs.ready, isolated: crossOriginIsolated, cores: navigator.hardwareConcurrency }));
+      result = { ready, note: await page.textContent('#threads'), view: await learned(page) };
+    });
+    return result;
+  };
+  const threaded = await run(server, '');
+  assert.equal(threaded.ready.isolated, true);
+  assert.equal(threaded.ready.threads, threaded.ready.cores);
+  assert.match(threaded.note, new RegExp(`^Running on ${threaded.ready.cores} threads?\\.$`));
+  const one = await run(server, '?threads=1');
+  assert.equal(one.ready.threads, 1);
+  const plain = await run(plainServer, '');
+  assert.equal(plain.ready.isolated, false);
+  assert.equal(plain.ready.threads, 1);
+  assert.match(plain.note, /one thread: this page is not cross-origin isolated.*Cross-Origin-Opener-Policy: same-origin.*Cross-Origin-Embedder-Policy: require-corp/);
+  assert.equal(threaded.view.width, 1024);
+  assert.deepEqual(one.view, threaded.view);
+  assert.deepEqual(plain.view, threaded.view);
+});
 
 test('dragging the camera on the floor plan changes the preview, then the learned view', () => withPage({ example: 'bedroom' }, async (page) => {
   const before = await resultHash(page);

@@ -6,12 +6,15 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
+import { execFileSync, spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import { ROOT, serve, launch, openPage, waitReady, waitView } from './harness.mjs';
 
 const ARTIFACTS = path.join(ROOT, 'out/web-test');
+// The fast (mesh) and quality (learned view) videos of one path: alike, not equal (36.8 dB on
+// the bedroom's forward path).
+const QUALITY_PSNR = [28, 50];
 let server;
 let browser;
 
@@ -68,6 +71,18 @@ test('the mesh seen from (0, 0.5, 0) m equals the core splat there (PSNR ≥ 30 
   assert.ok(result.psnr >= 30, `${result.psnr} dB`);
 }));
 
+/** Puts the camera at the source and turns it to the first of 16 directions with a metre of room
+ * ahead (the forward preset fits); returns that yaw, or null. */
+const faceOpenRoom = (page) => page.evaluate(() => {
+  const { plan, walk, fly } = window.pnvs.ui;
+  plan.move([0, 0, 0], false);
+  for (let k = 0; k < 16; k++) {
+    walk.yaw = (k * Math.PI) / 8 - Math.PI;
+    try { fly.pathFrames('forward'); return walk.yaw; } catch { /* blocked: the next direction */ }
+  }
+  return null;
+});
+
 const holdUntil = async (page, key, moved, arg) => {
   await page.focus('#walk');
   await page.keyboard.down(key);
@@ -116,15 +131,7 @@ test('the keys walk along the floor where one looks, slide along a wall, and the
 
 test('a fly-through forward 1 m and back records to an MP4 that ffprobe reads: H.264, 1280×720, 30 fps, every frame', () => withBedroom(async (page) => {
   // A direction with a metre of room ahead of the source camera.
-  const yaw = await page.evaluate(() => {
-    const { plan, walk, fly } = window.pnvs.ui;
-    plan.move([0, 0, 0], false);
-    for (let k = 0; k < 16; k++) {
-      walk.yaw = (k * Math.PI) / 8 - Math.PI;
-      try { fly.pathFrames('forward'); return walk.yaw; } catch { /* blocked: the next direction */ }
-    }
-    return null;
-  });
+  const yaw = await faceOpenRoom(page);
   assert.notEqual(yaw, null, 'no direction has a metre of room');
   await page.selectOption('#fly-path', 'forward');
   await page.selectOption('#fly-size', '1280x720');
@@ -163,6 +170,65 @@ test('a fly-through forward 1 m and back records to an MP4 that ffprobe reads: H
   const made = await page.textContent('#fly-status');
   console.log(made);
   assert.match(made, /walk\.mp4: 31 frames, 1280×720, 30 fps/);
+}));
+
+test('a quality fly-through takes the learned view at every position, and looks like the fast one', () => withBedroom(async (page) => {
+  assert.notEqual(await faceOpenRoom(page), null);
+  await page.selectOption('#fly-size', '1280x720');
+  // Forward 1 m and back at 8 m/s: 2 × 4 frames and the last pose, 9 positions.
+  const record = (mode) => Promise.all([
+    page.waitForEvent('download', { timeout: 300000 }),
+    page.evaluate(async (m) => {
+      const { walk, fly } = window.pnvs.ui;
+      document.getElementById('fly-mode').value = m;
+      const { preset, samplePath } = await import('./video.js');
+      const { keys, closed } = preset('forward', walk.pose());
+      await fly.recordPath({ frames: samplePath(keys, { closed, speed: 8 }) });
+      return window.pnvs.video.views;
+    }, mode),
+  ]);
+  const [fastDownload, fastViews] = await record('fast');
+  const [qualityDownload, qualityViews] = await record('quality');
+  assert.deepEqual([fastViews, qualityViews], [0, 9], 'one learned view per position in quality, none in fast');
+  const files = {};
+  for (const [name, download] of [['fast', fastDownload], ['quality', qualityDownload]]) {
+    files[name] = path.join(ARTIFACTS, `walk-${name}.mp4`);
+    await download.saveAs(files[name]);
+    const probe = JSON.parse(execFileSync('ffprobe', ['-v', 'error', '-count_frames', '-select_streams', 'v:0',
+      '-show_entries', 'stream=width,height,nb_read_frames', '-of', 'json', files[name]]).toString());
+    assert.deepEqual([probe.streams[0].width, probe.streams[0].height, Number(probe.streams[0].nb_read_frames)], [1280, 720, 9]);
+  }
+  // The same path drawn two ways looks alike: ffmpeg's PSNR between the videos, frame by frame.
+  const { stderr } = spawnSync('ffmpeg', ['-i', files.fast, '-i', files.quality, '-lavfi', 'psnr', '-f', 'null', '-'], { encoding: 'utf8' });
+  const average = Number(/PSNR .*average:([0-9.]+)/.exec(stderr)?.[1]);
+  console.log(`fast against quality: ${average} dB`);
+  assert.ok(average > QUALITY_PSNR[0] && average < QUALITY_PSNR[1], `fast against quality: ${average} dB`);
+}));
+
+test('without WebCodecs the fly-through records a WebM through MediaRecorder', () => withBedroom(async (page) => {
+  assert.notEqual(await faceOpenRoom(page), null);
+  const [download] = await Promise.all([
+    page.waitForEvent('download', { timeout: 300000 }),
+    page.evaluate(async () => {
+      const { walk, fly } = window.pnvs.ui;
+      delete window.VideoEncoder; // as in a browser without WebCodecs
+      document.getElementById('fly-mode').value = 'fast';
+      const { preset, samplePath } = await import('./video.js');
+      const { keys, closed } = preset('forward', walk.pose());
+      await fly.recordPath({ frames: samplePath(keys, { closed, speed: 8 }) });
+    }),
+  ]);
+  assert.match(download.suggestedFilename(), /_walk\.webm$/);
+  const file = path.join(ARTIFACTS, 'walk-fallback.webm');
+  await download.saveAs(file);
+  const probe = JSON.parse(execFileSync('ffprobe', ['-v', 'error', '-count_frames', '-select_streams', 'v:0',
+    '-show_entries', 'stream=codec_name,width,height,nb_read_frames', '-of', 'json', file]).toString());
+  const [stream] = probe.streams;
+  console.log(`WebM fallback: ${stream.codec_name}, ${stream.width}×${stream.height}, ${stream.nb_read_frames} frames`);
+  assert.match(stream.codec_name, /^vp[89]$/);
+  assert.deepEqual([stream.width, stream.height], [1280, 720]);
+  // MediaRecorder stamps frames by the clock: most of the 9 drawn, each shown for its 1/30 s.
+  assert.ok(Number(stream.nb_read_frames) >= 5, `${stream.nb_read_frames} frames`);
 }));
 
 test('Download stereo 360: a top-bottom pair, left eye on top, whose eyes differ by a small shift', () => withBedroom(async (page) => {

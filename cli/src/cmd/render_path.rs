@@ -91,7 +91,8 @@ pub fn run(args: RenderPathArgs) -> Result<()> {
     let limits = Limits::DEFAULT;
     let path = pnvs_formats::path::parse(&files::read_text(&args.path, &limits)?, &limits)
         .with_context(|| format!("{}", args.path.display()))?;
-    let poses = render_path::sample(&path, args.fps, args.speed);
+    let poses = pnvs_formats::path::sample(&path, args.fps, args.speed)
+        .with_context(|| format!("{}", args.path.display()))?;
     let models = load_models(args.models.as_deref())?;
     let scene = open_scene(
         &models,
