@@ -104,8 +104,7 @@ pub fn parse(bytes: &[u8], limits: &Limits) -> Result<CameraPath, FormatError> {
     Ok(CameraPath { keyframes, closed })
 }
 
-/// Writes a path file that [`parse`] reads back: positions to 0.1 mm, angles to 0.001°, so a
-/// person can read it.
+/// Writes a path file that [`parse`] reads back, exactly.
 ///
 /// # Examples
 /// ```
@@ -119,17 +118,52 @@ pub fn parse(bytes: &[u8], limits: &Limits) -> Result<CameraPath, FormatError> {
 #[must_use]
 pub fn format(path: &CameraPath) -> String {
     let mut out = String::from("# x y z yaw pitch: metres (X right, Y forward, Z up), degrees\n");
-    // `+ 0.0` turns a rounded −0 into 0.
-    let round = |v: f64, scale: f64| (v * scale).round() / scale + 0.0;
     for k in &path.keyframes {
-        let p = k.position.to_array().map(|v| round(v, 1e4));
-        let (yaw, pitch) = (round(k.yaw, 1e3), round(k.pitch, 1e3));
-        out.push_str(&format!("{} {} {} {yaw} {pitch}\n", p[0], p[1], p[2]));
+        let p = k.position;
+        out.push_str(&format!("{} {} {} {} {}\n", p.x, p.y, p.z, k.yaw, k.pitch));
     }
     if path.closed {
         out.push_str("closed\n");
     }
     out
+}
+
+/// `path` with its positions rounded to 0.1 mm and its angles to 0.001°, for a file a person
+/// reads ([`format()`] writes every digit). A value too large for the rounding to change keeps
+/// its own.
+///
+/// # Examples
+/// ```
+/// use pnvs_formats::path::{CameraPath, Keyframe, format, rounded};
+/// let p = CameraPath { closed: false, keyframes: vec![
+///     Keyframe { position: pnvs_core::DVec3::new(0.1 + 0.2, 1.0, -1e-9), yaw: 90.00004, pitch: -5.72958 },
+///     Keyframe { position: pnvs_core::DVec3::ZERO, yaw: 0.0, pitch: 0.0 },
+/// ] };
+/// assert!(format(&rounded(&p)).contains("\n0.3 1 0 90 -5.73\n"));
+/// ```
+#[must_use]
+pub fn rounded(path: &CameraPath) -> CameraPath {
+    // Beyond 2^52 units of the rounding a float has no fraction left to round; `+ 0.0` turns
+    // a rounded −0 into 0.
+    let round = |v: f64, scale: f64| {
+        if (v * scale).abs() < 4.5e15 {
+            (v * scale).round() / scale + 0.0
+        } else {
+            v
+        }
+    };
+    CameraPath {
+        closed: path.closed,
+        keyframes: path
+            .keyframes
+            .iter()
+            .map(|k| Keyframe {
+                position: DVec3::from_array(k.position.to_array().map(|v| round(v, 1e4))),
+                yaw: round(k.yaw, 1e3),
+                pitch: round(k.pitch, 1e3),
+            })
+            .collect(),
+    }
 }
 
 /// The most frames [`sample`] makes: an hour at 60 frames a second.

@@ -112,10 +112,10 @@ pub fn sample_path(keys: &[f64], closed: bool, fps: f64, speed: f64) -> Result<V
 }
 
 /// The camera path file of keyframes given as [`sample_path`] takes them, for `pnvs render-path
-/// --path` ([`path::format`]).
+/// --path`: to 0.1 mm and 0.001° ([`path::rounded`], [`path::format`]).
 #[wasm_bindgen(js_name = formatPath)]
 pub fn format_path(keys: &[f64], closed: bool) -> Result<String, JsError> {
-    Ok(path::format(&camera_path(keys, closed)?))
+    Ok(path::format(&path::rounded(&camera_path(keys, closed)?)))
 }
 
 /// A triangle mesh over a panorama's depth ([`Panorama::mesh`]), for the walk viewer.
