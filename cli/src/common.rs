@@ -120,14 +120,16 @@ impl From<WeightDepthArg> for WeightDepth {
     }
 }
 
-/// The scene of the panorama at `image` with the room of the layout file at `layout` (the
-/// networks' estimate without one) and the camera height, metres, naming what fails.
+/// The networks of `--models` ([`load_models`]) and the scene of the panorama at `image` with the
+/// room of the layout file at `layout` (the networks' estimate without one) and the camera
+/// height, metres, naming what fails.
 pub fn open_scene(
-    models: &Models,
+    models: Option<&Path>,
     image: &Path,
     layout: Option<&Path>,
     camera_height: f64,
-) -> Result<Scene> {
+) -> Result<(Models, Scene)> {
+    let models = load_models(models)?;
     let full = image_io::read_panorama(image)?;
     let height = pnvs_core::CameraHeight::new(camera_height).context("--camera-height")?;
     let points = match layout {
@@ -137,6 +139,7 @@ pub fn open_scene(
     let layout = points
         .as_deref()
         .map_or(SceneLayout::Estimated, SceneLayout::Points);
-    batch::scene(models, &full, layout, None, height)
-        .with_context(|| format!("{}: cannot prepare the panorama", image.display()))
+    let scene = batch::scene(&models, &full, layout, None, height)
+        .with_context(|| format!("{}: cannot prepare the panorama", image.display()))?;
+    Ok((models, scene))
 }

@@ -7,7 +7,7 @@ use pnvs_core::Limits;
 use pnvs_tools::files;
 use pnvs_tools::render_path::{self, Projection};
 
-use crate::common::{DEFAULT_CAMERA_HEIGHT, load_models, open_scene, threads};
+use crate::common::{DEFAULT_CAMERA_HEIGHT, open_scene, threads};
 
 #[derive(clap::Args)]
 pub struct RenderPathArgs {
@@ -93,9 +93,8 @@ pub fn run(args: RenderPathArgs) -> Result<()> {
         .with_context(|| format!("{}", args.path.display()))?;
     let poses = pnvs_formats::path::sample(&path, args.fps, args.speed)
         .with_context(|| format!("{}", args.path.display()))?;
-    let models = load_models(args.models.as_deref())?;
-    let scene = open_scene(
-        &models,
+    let (models, scene) = open_scene(
+        args.models.as_deref(),
         &args.image,
         args.layout.as_deref(),
         args.camera_height,

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use pnvs_tools::image_io;
 
-use crate::common::{DEFAULT_CAMERA_HEIGHT, load_models, open_scene};
+use crate::common::{DEFAULT_CAMERA_HEIGHT, open_scene};
 
 #[derive(clap::Args)]
 pub struct StereoArgs {
@@ -34,9 +34,8 @@ pub struct StereoArgs {
 /// # Errors
 /// A file that cannot be read or written, an IPD outside (0, 1000] mm.
 pub fn run(args: StereoArgs) -> Result<()> {
-    let models = load_models(args.models.as_deref())?;
-    let scene = open_scene(
-        &models,
+    let (_, scene) = open_scene(
+        args.models.as_deref(),
         &args.image,
         args.layout.as_deref(),
         args.camera_height,
