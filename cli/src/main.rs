@@ -52,6 +52,12 @@ enum Command {
     /// Write the omnidirectional stereo pair of a panorama (top-bottom, left eye on top) for VR
     /// photo players.
     Stereo(cmd::stereo::StereoArgs),
+    /// Straighten a tilted panorama: find the vertical from its straight edges (or take the
+    /// given pitch and roll) and rotate it so that the room's walls stand upright.
+    Upright(cmd::upright::UprightArgs),
+    /// How well `upright` finds the tilt: on copies of upright panoramas tilted by known
+    /// rotations, the error of the vertical found.
+    EvalUpright(cmd::upright::EvalUprightArgs),
     /// Depth (AbsRel, RMSE) and layout (corner error, 3D IoU) quality of the networks' estimates.
     EvalStructure(cmd::eval_structure::EvalStructureArgs),
     /// The networks' layout and depth on one panorama against a reference layout file (a real
@@ -77,6 +83,8 @@ fn main() -> Result<()> {
         Command::Synthesize(args) => cmd::synthesize::run(args),
         Command::RenderPath(args) => cmd::render_path::run(args),
         Command::Stereo(args) => cmd::stereo::run(args),
+        Command::Upright(args) => cmd::upright::run(args),
+        Command::EvalUpright(args) => cmd::upright::run_eval(args),
         Command::EvalStructure(args) => cmd::eval_structure::run(args),
         Command::Bench(args) => cmd::bench::run(args),
     }

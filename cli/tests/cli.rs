@@ -604,3 +604,85 @@ fn layout_maps_draw_the_fitted_rooms_layout_depth() {
         );
     }
 }
+
+#[test]
+fn upright_straightens_a_tilted_bedroom_and_copies_a_level_one() {
+    let dir = scratch("upright");
+    let tilted = dir.join("tilted.png");
+    let out = pnvs(&[
+        "upright",
+        "--image",
+        fixture("bedroom.png").to_str().unwrap(),
+        "--pitch",
+        "8",
+        "--roll",
+        "-5",
+        "-o",
+        tilted.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Straightening by (8°, −5°) turns a level room the other way: found as −8°, 5°.
+    let straight = dir.join("straight.png");
+    let out = pnvs(&[
+        "upright",
+        "--image",
+        tilted.to_str().unwrap(),
+        "-o",
+        straight.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let number = |key: &str| -> f64 {
+        let rest = &text[text.find(key).unwrap() + key.len()..];
+        rest.split('°').next().unwrap().trim().parse().unwrap()
+    };
+    let (pitch, roll) = (number("pitch "), number("roll "));
+    assert!(
+        (pitch + 8.0).abs() < 0.5 && (roll - 5.0).abs() < 0.5,
+        "{text}"
+    );
+    assert!(text.contains("rotation applied"), "{text}");
+    // The level bedroom is copied unchanged.
+    let copy = dir.join("copy.png");
+    let out = pnvs(&[
+        "upright",
+        "--image",
+        fixture("bedroom.png").to_str().unwrap(),
+        "-o",
+        copy.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("copied unchanged"));
+    // A blank panorama has no vertical to find: a clean failure that says why.
+    let blank = dir.join("blank.png");
+    image::RgbImage::from_pixel(256, 128, image::Rgb([90, 90, 90]))
+        .save(&blank)
+        .unwrap();
+    let out = pnvs(&[
+        "upright",
+        "--image",
+        blank.to_str().unwrap(),
+        "-o",
+        copy.to_str().unwrap(),
+    ]);
+    assert_clean_failure(&out, "too few straight edges");
+    let out = pnvs(&[
+        "upright",
+        "--image",
+        fixture("bedroom.png").to_str().unwrap(),
+        "--pitch",
+        "95",
+        "--roll",
+        "0",
+        "-o",
+        copy.to_str().unwrap(),
+    ]);
+    assert_clean_failure(&out, "pitch");
+}

@@ -76,6 +76,17 @@ pub enum Error {
     /// No room could be fitted to layout maps (bad input: maps that show no room); see
     /// [`FitFault`].
     Fit(FitFault),
+    /// A panorama shows too few straight edges to find which way is up
+    /// ([`crate::upright::estimate`]): a blank or blurred image, or one without man-made
+    /// structure (bad input).
+    TooFewLines {
+        /// Length of the edges that agree with one set of three orthogonal directions, pixels
+        /// (at least [`MIN_EDGE_PIXELS`](crate::upright::MIN_EDGE_PIXELS) are needed).
+        pixels: u32,
+        /// Their share of all the straight edges found, percent (at least
+        /// [`MIN_SHARE`](crate::upright::MIN_SHARE) is needed).
+        percent: u32,
+    },
 }
 
 /// The buffer or map an [`Error`] is about.
@@ -201,6 +212,14 @@ pub enum Param {
     FieldOfView,
     /// The relative depth jump at which [`crate::mesh::depth_mesh`] cuts a triangle.
     MeshEdge,
+    /// A rotation matrix ([`crate::upright::Rotation`]).
+    Rotation,
+    /// A camera's pitch, radians: its forward direction's angle above the horizon.
+    Pitch,
+    /// A camera's roll, radians: its turn about the forward direction.
+    Roll,
+    /// The largest tilt [`crate::upright::estimate`] looks for, radians.
+    MaxTilt,
 }
 
 impl Param {
@@ -233,6 +252,10 @@ impl Param {
             Self::Clearance => "within [0, 10] metres",
             Self::FieldOfView => "within (0, π) radians",
             Self::MeshEdge => "positive",
+            Self::Rotation => "orthonormal with determinant +1 (to 1e-6)",
+            Self::Pitch => "within [−π/2, π/2]",
+            Self::Roll => "within [−π, π]",
+            Self::MaxTilt => "within (0, π/3] radians",
         }
     }
 
@@ -270,6 +293,10 @@ impl Param {
             Self::SeenTolerance => "visibility tolerance",
             Self::FieldOfView => "field of view",
             Self::MeshEdge => "mesh edge threshold",
+            Self::Rotation => "rotation",
+            Self::Pitch => "pitch",
+            Self::Roll => "roll",
+            Self::MaxTilt => "largest tilt",
             Self::Clearance => "camera clearance",
         }
     }
@@ -491,6 +518,14 @@ impl fmt::Display for Error {
                 "a ray from the camera met no wall (the room is too close to the camera for f64)"
             ),
             Self::Fit(fault) => write!(f, "no room fits the layout maps: {fault}"),
+            Self::TooFewLines { pixels, percent } => write!(
+                f,
+                "too few straight edges to find the vertical: {pixels} px of edges ({percent} % of \
+                 those found) agree with three orthogonal directions; a room's walls, doors and \
+                 corners give thousands, at least {} px and {} % are needed",
+                crate::upright::MIN_EDGE_PIXELS,
+                100.0 * crate::upright::MIN_SHARE
+            ),
         }
     }
 }

@@ -17,6 +17,8 @@
 //! - [`free_floor`]: where each column's visible floor ends and the depth prior of upright
 //!   furniture standing there;
 //! - [`perspective`]: what a pinhole camera at the panorama's centre sees;
+//! - with `alloc`: [`upright`] (which way is up in a tilted panorama, from its straight edges,
+//!   and the exact rotation that straightens it);
 //! - [`limits`](mod@limits): [`Limits`] on sizes taken from untrusted input;
 //! - with `alloc`: [`postprocess`] (layout maps → room), [`layout_metrics`] (IoU, corner errors)
 //!   and [`fill`] (push–pull hole filling).
@@ -71,6 +73,8 @@ pub mod resample;
 pub mod room;
 pub mod splat;
 pub mod units;
+#[cfg(feature = "alloc")]
+pub mod upright;
 
 #[cfg(feature = "alloc")]
 pub use buffers::FeatureMap;

@@ -7,6 +7,7 @@ use crate::buffers::{FeatureMapMut, FeatureMapRef};
 use crate::coords::Equirect;
 use crate::error::{self, Buffer, Error, Param};
 use crate::math;
+use crate::resample::sample_bilinear;
 
 /// A pinhole camera at the panorama's centre, checked by [`Pinhole::new`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -64,8 +65,8 @@ impl Pinhole {
 }
 
 /// Renders what `camera` sees of the panorama `pano` (`C × H × W`, `W = 2H`) into `out`
-/// (`C × h × w`, any size): each pixel centre's ray, bilinear in the panorama (longitude wraps
-/// across the seam, latitude clamps at the poles).
+/// (`C × h × w`, any size): each pixel centre's ray, bilinear in the panorama (across the seam
+/// and across the poles).
 ///
 /// # Errors
 /// [`Error::Grid`] when `pano` is not a panorama, [`Error::Channels`] when `out` has another
@@ -97,25 +98,17 @@ pub fn render(
     let (src_plane, dst_plane) = (ph * pw, h * w);
     let src = pano.as_slice();
     let dst = out.as_mut_slice();
-    for y in 0..h {
-        for x in 0..w {
-            let d = camera.ray(x as f64 + 0.5, y as f64 + 0.5, w, h);
+    for y_out in 0..h {
+        for x_out in 0..w {
+            let d = camera.ray(x_out as f64 + 0.5, y_out as f64 + 0.5, w, h);
             let lon = math::atan2(d.x, d.y);
             let lat = math::atan2(d.z, math::hypot(d.x, d.y));
             // Continuous image coordinates, then the pixel-centre grid of the samples.
-            let u = grid.u_of_lon(lon) - 0.5;
-            let v = (grid.v_of_lat(lat) - 0.5).clamp(0.0, (ph - 1) as f64);
-            let (u0, v0) = (math::floor(u), math::floor(v));
-            let (fu, fv) = ((u - u0) as f32, (v - v0) as f32);
-            let wrap = |i: f64| (i as i64).rem_euclid(pw as i64) as usize;
-            let (i0, i1) = (wrap(u0), wrap(u0 + 1.0));
-            let j0 = v0 as usize;
-            let j1 = (j0 + 1).min(ph - 1);
+            let x = grid.u_of_lon(lon) - 0.5;
+            let y = grid.v_of_lat(lat) - 0.5;
             for c in 0..pano.channels() {
                 let s = &src[c * src_plane..(c + 1) * src_plane];
-                let top = s[j0 * pw + i0] * (1.0 - fu) + s[j0 * pw + i1] * fu;
-                let bottom = s[j1 * pw + i0] * (1.0 - fu) + s[j1 * pw + i1] * fu;
-                dst[c * dst_plane + y * w + x] = top * (1.0 - fv) + bottom * fv;
+                dst[c * dst_plane + y_out * w + x_out] = sample_bilinear(s, pw, ph, x, y);
             }
         }
     }

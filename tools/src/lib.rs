@@ -18,4 +18,5 @@ pub mod render_path;
 pub mod samples;
 pub mod shard;
 pub mod structure;
+pub mod upright;
 pub mod warp;

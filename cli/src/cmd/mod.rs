@@ -13,4 +13,5 @@ pub mod missing_rate;
 pub mod render_path;
 pub mod stereo;
 pub mod synthesize;
+pub mod upright;
 pub mod warp;
