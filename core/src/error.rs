@@ -523,8 +523,8 @@ impl fmt::Display for Error {
                 "too few straight edges to find the vertical: {pixels} px of edges ({percent} % of \
                  those found) agree with three orthogonal directions; a room's walls, doors and \
                  corners give thousands, at least {} px and {} % are needed",
-                crate::upright::MIN_EDGE_PIXELS,
-                100.0 * crate::upright::MIN_SHARE
+                MIN_EDGE_PIXELS,
+                100.0 * MIN_SHARE
             ),
         }
     }
@@ -650,6 +650,12 @@ impl From<LimitExceeded> for Error {
         Self::Limit(limit)
     }
 }
+
+/// The edges' length that [`Error::TooFewLines`] asks for (`upright::MIN_EDGE_PIXELS`, defined
+/// here so that the message builds without `alloc`, where `upright` is absent).
+pub(crate) const MIN_EDGE_PIXELS: f64 = 300.0;
+/// Their share that it asks for (`upright::MIN_SHARE`).
+pub(crate) const MIN_SHARE: f64 = 0.3;
 
 /// Checks that `x` is finite, naming it in the error.
 pub(crate) fn finite(x: f64, param: Param) -> Result<f64, Error> {

@@ -33,8 +33,9 @@
 //! - [`fit`] and [`fit_depth`] (`alloc`) bring a map to any `2h × h` size with these rules.
 
 use crate::error::{self, Buffer, Error, Param};
+use crate::math;
 #[cfg(feature = "alloc")]
-use crate::{Equirect, FeatureMap, math};
+use crate::{Equirect, FeatureMap};
 use crate::{FeatureMapMut, FeatureMapRef};
 #[cfg(feature = "alloc")]
 use alloc::{vec, vec::Vec};

@@ -409,12 +409,12 @@ pub struct UprightEstimate {
 
 /// The edges' length (pixels of the working grid) that must agree with the room's directions
 /// for an estimate: a few walls' worth of corners and door frames.
-pub const MIN_EDGE_PIXELS: f64 = 300.0;
+pub const MIN_EDGE_PIXELS: f64 = error::MIN_EDGE_PIXELS;
 
 /// The share of all straight edges found that must agree with them. Rooms score 45–95 % (the
 /// real bedroom fixture 45–54 %, synthetic rooms 85–95 %); noise 9 % at 512 rows (40 % at 64
 /// rows, where its few edges are too short to pass [`MIN_EDGE_PIXELS`]).
-pub const MIN_SHARE: f64 = 0.3;
+pub const MIN_SHARE: f64 = error::MIN_SHARE;
 
 /// Finds which way is up in `pano` (`C × H × W`; its channels are averaged, values finite,
 /// any scale), from the straight edges it shows: see the [module docs](self).

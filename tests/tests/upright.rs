@@ -37,6 +37,25 @@ fn tilted_copies_of_the_fixtures_are_straightened_within_a_third_of_a_degree() {
 }
 
 #[test]
+fn the_real_tilted_capture_straightens_to_the_aligned_bedroom() {
+    // HorizonNet's alignment of this capture is `bedroom.png`; it finds pitch −30.10°, roll
+    // −0.04°. The two straightenings agree to about 40 dB.
+    let tilted = image_io::read_panorama(&fixture("bedroom_tilted.png")).unwrap();
+    let aligned = image_io::read_panorama(&fixture("bedroom.png")).unwrap();
+    let s = upright::straighten(tilted).unwrap();
+    let (pitch, roll) = (
+        s.estimate.tilt.pitch_degrees(),
+        s.estimate.tilt.roll_degrees(),
+    );
+    assert!(
+        (pitch + 30.1).abs() < 0.5 && roll.abs() < 0.5,
+        "pitch {pitch}, roll {roll}"
+    );
+    let psnr = pnvs_tools::metrics::psnr(s.image.view(), aligned.view()).unwrap();
+    assert!(psnr > 36.0, "{psnr:.2} dB");
+}
+
+#[test]
 fn a_case_tilts_the_vertical_by_its_pitch_and_roll() {
     // The tilted camera sees the world's up at the tilt's `up`, whatever its heading.
     for case in upright::cases(9, 20, 20.0) {
