@@ -47,19 +47,19 @@ function jpegSize(bytes) {
   return { type: 'image/jpeg', ...size };
 }
 
+/** The type and size of a PNG or JPEG file from its header, or an Error: not PNG/JPEG, damaged, truncated. */
+export function imageSize(bytes) {
+  if (bytes.length >= 8 && bytes[0] === 0x89 && ascii(bytes, 1, 3) === 'PNG') return pngSize(bytes);
+  if (bytes.length >= 3 && bytes[0] === 0xff && bytes[1] === 0xd8 && bytes[2] === 0xff) return jpegSize(bytes);
+  throw new Error('not a PNG or JPEG image');
+}
+
 /**
  * The type and size of a PNG or JPEG panorama, or an Error whose message says why the file is
  * refused: not PNG/JPEG, damaged, truncated, not 2:1, or more than `maxPixels` pixels.
  */
 export function inspectImage(bytes, { maxPixels }) {
-  let info;
-  if (bytes.length >= 8 && bytes[0] === 0x89 && ascii(bytes, 1, 3) === 'PNG') {
-    info = pngSize(bytes);
-  } else if (bytes.length >= 3 && bytes[0] === 0xff && bytes[1] === 0xd8 && bytes[2] === 0xff) {
-    info = jpegSize(bytes);
-  } else {
-    throw new Error('not a PNG or JPEG image');
-  }
+  const info = imageSize(bytes);
   const { width, height } = info;
   if (width === 0 || height === 0) throw new Error(`the image claims a size of ${width}×${height}`);
   if (width * height > maxPixels) {
@@ -68,8 +68,11 @@ export function inspectImage(bytes, { maxPixels }) {
   }
   if (width !== 2 * height) {
     const ratio = (width / height).toFixed(2);
+    const wider = width > 2 * height
+      ? '; a wider one covers less than 180° from top to bottom, and placing it in the full sphere needs its photo-sphere XMP (GPano:FullPanoWidthPixels, FullPanoHeightPixels, CroppedAreaTopPixels, CroppedAreaImageHeightPixels), which it does not have'
+      : '';
     throw new Error(
-      `the image is ${width}×${height} (${ratio}:1): an equirectangular 360° panorama is exactly twice as wide as it is high`,
+      `the image is ${width}×${height} (${ratio}:1): an equirectangular 360° panorama is exactly twice as wide as it is high${wider}`,
     );
   }
   return info;

@@ -1,16 +1,44 @@
 // Opening panoramas: the drop zone and the file picker (also from the keyboard), the examples,
 // and reopening the open one with another layout or camera height.
 
-import { inspectImage } from './imagesize.js';
-import { maxPixels } from './pkg/pnvs_wasm.js';
+import { imageSize, inspectImage } from './imagesize.js';
+import { checkPlacement, maxPixels } from './pkg/pnvs_wasm.js';
 import { $, bindings, busy, call, setProgress, showError, state, superseded } from './state.js';
 import { fields, plan, showRoom } from './camera.js';
 import { baseName, download, showLook } from './views.js';
 
+/**
+ * How the panorama is to be made upright: off, by the pitch and roll typed in (after Apply), or
+ * by the file's pose or the estimate (a new panorama always starts there).
+ */
+function uprightAsk() {
+  if (!$('straighten').checked) return { off: true, pitch: null, roll: null };
+  return state.tiltGiven ?? { off: false, pitch: null, roll: null };
+}
+
+/** Shows what straightening did and makes the picture the page draws and walks in. */
+async function showUpright(info, bytes) {
+  const u = info.upright;
+  if (state.sourceBitmap) state.sourceBitmap.close();
+  state.sourceBitmap = u.pixels
+    ? await createImageBitmap(new ImageData(new Uint8ClampedArray(u.pixels.rgba.buffer), u.pixels.width, u.pixels.height))
+    : await createImageBitmap(new Blob([bytes]), { colorSpaceConversion: 'none' });
+  state.upright = { applied: u.applied, pitch: u.pitch, roll: u.roll, source: u.source, ms: u.ms };
+  const note = u.note.charAt(0).toUpperCase() + u.note.slice(1);
+  $('upright-info').textContent = `${note}${u.source === 'off' ? '' : ` (${u.ms.toFixed(0)} ms)`}.`;
+  $('pitch').value = u.pitch.toFixed(1);
+  $('roll').value = u.roll.toFixed(1);
+  for (const id of ['straighten', 'pitch', 'roll', 'apply-tilt']) $(id).disabled = false;
+}
+
 export async function openPanorama(bytes, layoutBytes, name, cameraHeight) {
   try {
     await bindings;
-    inspectImage(bytes, { maxPixels: maxPixels() }); // refuse at once what the worker would refuse
+    // Refuse at once what the worker would refuse: hostile metadata, a panorama that covers only
+    // part of the sphere (its GPano XMP says which), a file that is not a 2:1 PNG or JPEG.
+    const { width, height } = imageSize(bytes);
+    checkPlacement(bytes, width, height);
+    inspectImage(bytes, { maxPixels: maxPixels() });
   } catch (e) {
     showError(`${name}: ${e.message}`);
     return;
@@ -28,6 +56,7 @@ export async function openPanorama(bytes, layoutBytes, name, cameraHeight) {
       layout: layoutBytes,
       cameraHeight,
       generation,
+      upright: (state.tiltGiven = null, uprightAsk()),
     });
     await bindings;
     if (generation < state.shownGeneration) return;
@@ -35,8 +64,9 @@ export async function openPanorama(bytes, layoutBytes, name, cameraHeight) {
     state.timings.encoder.push(info.ms);
     state.name = name;
     state.layoutBytes = layoutBytes;
-    if (state.sourceBitmap) state.sourceBitmap.close();
-    state.sourceBitmap = await createImageBitmap(new Blob([bytes]), { colorSpaceConversion: 'none' });
+    state.fileLayout = layoutBytes;
+    state.sourceBytes = bytes;
+    await showUpright(info, bytes);
     showRoom(info);
     const notes = [];
     if (info.downscaled) notes.push(`downscaled from ${info.originalWidth}×${info.originalHeight} to ${info.width * 2}×${info.height * 2} for processing`);
@@ -131,10 +161,11 @@ async function reopen(layoutBytes) {
   clearTimeout(state.viewTimer);
   busy(true);
   try {
-    const info = await call('reopen', { layout: layoutBytes, cameraHeight: Number($('camera-height').value), generation });
+    const info = await call('reopen', { layout: layoutBytes, cameraHeight: Number($('camera-height').value), generation, upright: uprightAsk() });
     if (generation < state.shownGeneration) return;
     state.shownGeneration = generation;
     state.layoutBytes = layoutBytes;
+    await showUpright(info, state.sourceBytes);
     showRoom(info);
     plan.move(plan.t, true);
   } catch (e) {
@@ -151,6 +182,25 @@ $('camera-height').addEventListener('change', async () => {
   reopen(layout);
 });
 $('estimate').addEventListener('click', () => reopen(null));
+// Straightening off, or by the angles typed in: the room and the views are made again from the
+// panorama turned that way (a layout file is kept only for the panorama as it is).
+$('straighten').addEventListener('change', () => {
+  state.tiltGiven = null;
+  // Straightened, the panorama is another image: its room is estimated afresh. As it is, the
+  // layout file it came with (if any) fits it again.
+  reopen($('straighten').checked ? null : state.fileLayout);
+});
+$('apply-tilt').addEventListener('click', () => {
+  const pitch = Number($('pitch').value);
+  const roll = Number($('roll').value);
+  if (!Number.isFinite(pitch) || Math.abs(pitch) > 90 || !Number.isFinite(roll) || Math.abs(roll) > 180) {
+    showError('The pitch must be within ±90° and the roll within ±180°.');
+    return;
+  }
+  state.tiltGiven = { off: false, pitch, roll };
+  $('straighten').checked = true;
+  reopen(null);
+});
 $('download-layout').addEventListener('click', async () => {
   try {
     const json = await call('layoutJson');

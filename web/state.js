@@ -85,6 +85,10 @@ export const state = {
   name: '',
   layoutBytes: null, // the layout file given with the panorama, if any
   sourceBitmap: null,
+  sourceBytes: null, // the file of the open panorama
+  fileLayout: null, // the layout file it came with
+  upright: null, // how it was made upright: { applied, pitch, roll, source, ms }
+  tiltGiven: null, // the pitch and roll the person applied, for this panorama
   t: [0, 0, 0],
   preview: null, // the last preview frame
   view: null, // the last learned frame

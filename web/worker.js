@@ -115,15 +115,45 @@ function frame(f, ms, full) {
   return { value: out, transfer };
 }
 
-function open(layout, cameraHeight, generation) {
-  progress('encoder', 0, 1);
+// How the open panorama was made upright: the tilt, where it came from, and its pixels when it
+// was turned (the page shows and walks in the upright panorama).
+let upright = null;
+
+/**
+ * The source made upright as the page asks (`{ off, pitch, roll }`: off, given angles, or null
+ * angles for the file's pose or the estimate). A layout file describes the panorama as it is, so
+ * with one nothing is estimated.
+ */
+function straighten(ask = {}, layout = undefined) {
   const started = performance.now();
-  const next = pipeline.open(source.rgba, source.width, source.height, layout, cameraHeight);
+  const byLayout = !ask.off && layout !== undefined && ask.pitch == null;
+  const u = wasm.straighten(
+    source.rgba, source.width, source.height, source.file, source.originalWidth, source.originalHeight,
+    Boolean(ask.off) || byLayout, ask.pitch ?? undefined, ask.roll ?? undefined,
+  );
+  const result = {
+    rgba: u.rgba(), applied: u.applied, pitch: u.pitch, roll: u.roll, source: u.source,
+    note: byLayout ? 'taken as upright, as its layout file describes it' : u.note,
+    ms: performance.now() - started,
+  };
+  u.free();
+  return result;
+}
+
+function open(layout, cameraHeight, generation, ask) {
+  progress('encoder', 0, 1);
+  const turned = straighten(ask, layout);
+  const started = performance.now();
+  const next = pipeline.open(turned.rgba, source.width, source.height, layout, cameraHeight);
   if (panorama) panorama.free();
   panorama = next;
+  upright = turned;
   installed = generation;
   progress('encoder', 1, 1);
-  return { ...describe(), ms: performance.now() - started };
+  const { rgba, ...about } = turned;
+  // The page needs the pixels only when they differ from the file it has.
+  const pixels = turned.applied ? { rgba, width: source.width, height: source.height } : null;
+  return { value: { ...describe(), ms: performance.now() - started, upright: { ...about, pixels } }, transfer: pixels ? [rgba.buffer] : [] };
 }
 
 const handlers = {
@@ -169,31 +199,34 @@ const handlers = {
       },
     };
   },
-  async open({ bytes, layout, cameraHeight, generation }) {
+  async open({ bytes, layout, cameraHeight, generation, upright: ask }) {
     if (!pipeline) throw new Error('the networks are not loaded yet');
-    const decoded = await decode(new Uint8Array(bytes));
+    const file = new Uint8Array(bytes);
+    const decoded = await decode(file);
     if (generation !== latest) throw new Superseded('a newer panorama was chosen');
     const previous = source;
-    source = decoded;
+    // The file stays for its metadata (the camera's pose), read when the panorama is straightened.
+    source = { ...decoded, file };
     try {
-      const info = open(layout ? new Uint8Array(layout) : undefined, cameraHeight, generation);
+      const { value, transfer } = open(layout ? new Uint8Array(layout) : undefined, cameraHeight, generation, ask);
       return {
         value: {
-          ...info,
+          ...value,
           originalWidth: decoded.originalWidth,
           originalHeight: decoded.originalHeight,
           downscaled: decoded.downscaled,
         },
+        transfer,
       };
     } catch (e) {
       source = previous;
       throw e;
     }
   },
-  async reopen({ layout, cameraHeight, generation }) {
+  async reopen({ layout, cameraHeight, generation, upright: ask }) {
     if (!source) throw new Error('no panorama is open');
     if (generation !== latest) throw new Superseded('a newer panorama was chosen');
-    return { value: open(layout ? new Uint8Array(layout) : undefined, cameraHeight, generation) };
+    return open(layout ? new Uint8Array(layout) : undefined, cameraHeight, generation, ask);
   },
   async setPoints({ points, generation, base }) {
     // The room changed: only the depth network runs again, over the new room's layout depth.

@@ -5,9 +5,10 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use clap::ValueEnum;
+use pnvs_core::upright::Tilt;
 use pnvs_core::{DVec3, Equirect, SplatOptions, WeightDepth, ZBuffer};
 use pnvs_pipeline::{Models, Scene, SceneLayout};
-use pnvs_tools::{batch, files, image_io};
+use pnvs_tools::{batch, files, image_io, upright};
 
 /// Camera height above the floor assumed when none is given, metres (a tripod at eye level).
 pub const DEFAULT_CAMERA_HEIGHT: f64 = 1.6;
@@ -36,6 +37,49 @@ pub fn parse_vec3(s: &str) -> Result<DVec3, String> {
             .ok_or_else(|| format!("{p:?} is not a finite number"))
     };
     Ok(DVec3::new(number(x)?, number(y)?, number(z)?))
+}
+
+/// `--upright auto|off|PITCH,ROLL`.
+pub fn parse_upright(s: &str) -> Result<upright::Mode, String> {
+    match s {
+        "auto" => Ok(upright::Mode::Auto),
+        "off" => Ok(upright::Mode::Off),
+        _ => {
+            let (p, r) = s
+                .split_once(',')
+                .ok_or_else(|| format!("expected auto, off or PITCH,ROLL in degrees, got {s:?}"))?;
+            let number = |x: &str| x.trim().parse::<f64>().map_err(|e| format!("{x:?}: {e}"));
+            Tilt::from_degrees(number(p)?, number(r)?)
+                .map(upright::Mode::Given)
+                .map_err(|e| e.to_string())
+        }
+    }
+}
+
+/// The tilt of the panorama, for the commands that open a scene.
+#[derive(clap::Args)]
+pub struct UprightArgs {
+    /// Straighten a tilted panorama first: `auto` takes the file's GPano pose, else finds the
+    /// tilt from the room's straight edges (`pnvs upright`); `off` takes it as upright;
+    /// `PITCH,ROLL` in degrees straightens by those. With --layout or --depth the panorama is
+    /// taken as upright (those files describe it as it is) unless PITCH,ROLL is given.
+    #[arg(long, value_parser = parse_upright, default_value = "auto", allow_hyphen_values = true)]
+    pub upright: upright::Mode,
+}
+
+/// Reads the panorama at `path` and straightens it as `mode` says (`Off` where `as_given`:
+/// a layout or depth file describes the panorama as it is), printing what was done.
+pub fn read_upright(path: &Path, mode: upright::Mode, as_given: bool) -> Result<upright::Prepared> {
+    let (image, metadata) = image_io::read_panorama_with_metadata(path)?;
+    let mode = if as_given && mode == upright::Mode::Auto {
+        upright::Mode::Off
+    } else {
+        mode
+    };
+    let prepared = upright::prepare(image, &metadata, mode)
+        .with_context(|| format!("{}: cannot straighten it", path.display()))?;
+    println!("{}: {}", path.display(), prepared.note);
+    Ok(prepared)
 }
 
 /// Worker threads: the given count, else every core.
@@ -122,15 +166,17 @@ impl From<WeightDepthArg> for WeightDepth {
 
 /// The networks of `--models` ([`load_models`]) and the scene of the panorama at `image` with the
 /// room of the layout file at `layout` (the networks' estimate without one) and the camera
-/// height, metres, naming what fails.
+/// height, metres, naming what fails; the panorama straightened as `mode` says first
+/// ([`read_upright`]), so the scene and what is made from it are upright.
 pub fn open_scene(
     models: Option<&Path>,
     image: &Path,
     layout: Option<&Path>,
     camera_height: f64,
+    mode: upright::Mode,
 ) -> Result<(Models, Scene)> {
     let models = load_models(models)?;
-    let full = image_io::read_panorama(image)?;
+    let full = read_upright(image, mode, layout.is_some())?.image;
     let height = pnvs_core::CameraHeight::new(camera_height).context("--camera-height")?;
     let points = match layout {
         Some(p) => Some(files::read_layout(p, full.grid()?)?.points),

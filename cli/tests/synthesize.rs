@@ -310,3 +310,105 @@ fn a_given_depth_map_replaces_the_estimate() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn a_tilted_capture_is_straightened_and_its_views_turned_back() {
+    let dir = scratch("upright");
+    let tilted = fixture().with_file_name("bedroom_tilted.png");
+    let aligned = fixture();
+    // At the source itself, the view is the panorama: in the input's orientation by default,
+    // upright when asked.
+    let out = synthesize(
+        &dir,
+        &tilted,
+        "0,0,0",
+        &["--full-resolution", "-o", "back.png"],
+    );
+    assert!(succeeded(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("straightened: pitch -29.9"), "{text}");
+    let out = synthesize(
+        &dir,
+        &tilted,
+        "0,0,0",
+        &["--full-resolution", "--keep-upright", "-o", "up.png"],
+    );
+    assert!(succeeded(&out));
+    let psnr = |a: &Path, b: &Path| -> f64 {
+        let out = pnvs(
+            &dir,
+            &[
+                "metrics",
+                "--reference",
+                a.to_str().unwrap(),
+                "--image",
+                b.to_str().unwrap(),
+            ],
+        );
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        let rest = &text[text.find("\"psnr\": ").unwrap() + 8..];
+        rest.split(',').next().unwrap().parse().unwrap()
+    };
+    let (back, up) = (dir.join("back.png"), dir.join("up.png"));
+    assert!(psnr(&tilted, &back) > 35.0 && psnr(&aligned, &back) < 20.0);
+    assert!(psnr(&aligned, &up) > 35.0 && psnr(&tilted, &up) < 20.0);
+    // Off takes it as it is; a given tilt is used as given; a bad one is refused.
+    let out = synthesize(
+        &dir,
+        &tilted,
+        "0,0,0",
+        &["--upright", "off", "-o", "off.png"],
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("taken as upright"));
+    let out = synthesize(
+        &dir,
+        &tilted,
+        "0,0,0",
+        &["--upright=-30,0", "-o", "given.png"],
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("pitch -30.00°, roll 0.00° (as given)"));
+    let out = synthesize(
+        &dir,
+        &tilted,
+        "0,0,0",
+        &["--upright", "95,0", "-o", "bad.png"],
+    );
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("pitch"));
+    // The level bedroom is left as it is.
+    let out = synthesize(&dir, &aligned, "0,0,0", &["-o", "level.png"]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("left as it is"));
+}
+
+#[test]
+fn the_files_gpano_pose_and_cropped_area_are_read() {
+    let dir = scratch("gpano");
+    let gpano = fixture().with_file_name("bedroom_tilted_gpano.jpg");
+    let out = synthesize(
+        &dir,
+        &gpano,
+        "0,0,0",
+        &["--keep-upright", "--full-resolution", "-o", "up.png"],
+    );
+    assert!(succeeded(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("pitch -30.10°, roll 0.00° (the file's GPano pose)"),
+        "{text}"
+    );
+    // A panorama of 120° from top to bottom: with its GPano fields it is placed in the sphere
+    // (refused until it is padded), without them the message names the fields.
+    let cropped = fixture().with_file_name("bedroom_cropped_gpano.jpg");
+    let out = synthesize(&dir, &cropped, "0,0,0", &["-o", "c.png"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("covers rows 85–427"), "{err}");
+    let bare = dir.join("bare.png");
+    image::open(&cropped).unwrap().save(&bare).unwrap();
+    let out = synthesize(&dir, &bare, "0,0,0", &["-o", "c.png"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("wider than 2:1") && err.contains("CroppedAreaTopPixels"),
+        "{err}"
+    );
+}

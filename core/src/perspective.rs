@@ -7,7 +7,7 @@ use crate::buffers::{FeatureMapMut, FeatureMapRef};
 use crate::coords::Equirect;
 use crate::error::{self, Buffer, Error, Param};
 use crate::math;
-use crate::resample::sample_bilinear;
+use crate::resample::Bilinear;
 
 /// A pinhole camera at the panorama's centre, checked by [`Pinhole::new`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,12 +103,10 @@ pub fn render(
             let d = camera.ray(x_out as f64 + 0.5, y_out as f64 + 0.5, w, h);
             let lon = math::atan2(d.x, d.y);
             let lat = math::atan2(d.z, math::hypot(d.x, d.y));
-            // Continuous image coordinates, then the pixel-centre grid of the samples.
-            let x = grid.u_of_lon(lon) - 0.5;
-            let y = grid.v_of_lat(lat) - 0.5;
+            let sample = Bilinear::new(pw, ph, grid.u_of_lon(lon), grid.v_of_lat(lat));
             for c in 0..pano.channels() {
                 let s = &src[c * src_plane..(c + 1) * src_plane];
-                dst[c * dst_plane + y_out * w + x_out] = sample_bilinear(s, pw, ph, x, y);
+                dst[c * dst_plane + y_out * w + x_out] = sample.of(s);
             }
         }
     }

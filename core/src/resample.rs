@@ -566,34 +566,46 @@ pub fn snap_depth_edges(mut depth: FeatureMapMut<'_>, radius: usize) -> Result<(
     Ok(())
 }
 
-/// The bilinear value of one panorama plane (`W × H`, row-major) at pixel-grid position
-/// `(x, y)` = `(u − ½, v − ½)`: columns wrap across the seam, and a row beyond a pole is the
-/// row beside it half a turn away (the neighbour of `(i, −1)` is `(i + W/2, 0)`), so a sample
-/// near a pole blends the pixels that touch it on the sphere.
-#[inline]
-pub(crate) fn sample_bilinear(plane: &[f32], w: usize, h: usize, x: f64, y: f64) -> f32 {
-    let (x0, y0) = (math::floor(x), math::floor(y));
-    let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
-    let (w_i, h_i) = (w as i64, h as i64);
-    // Far-out positions (a caller's NaN or a huge coordinate) clamp to the grid first, so the
-    // integer conversions below stay in range; `as` maps NaN to 0.
-    let (x0, y0) = (
-        x0.clamp(-(w as f64), 2.0 * w as f64) as i64,
-        y0.clamp(-1.0, h as f64) as i64,
-    );
-    let at = |i: i64, j: i64| -> f32 {
-        let (i, j) = if j < 0 {
-            (i + w_i / 2, -1 - j)
-        } else if j >= h_i {
-            (i + w_i / 2, 2 * h_i - 1 - j)
+/// Where a bilinear sample of a panorama (`W × H`) at continuous image position `(u, v)` reads,
+/// for every channel alike: the splat's four neighbours and weights
+/// ([`crate::splat::neighbours`]), columns wrapping across the seam and rows beyond a pole
+/// crossing to the row beside it half a turn away (the neighbour of `(i, −1)` is
+/// `(i + W/2, 0)`), so a sample near a pole blends the pixels that touch it on the sphere.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Bilinear {
+    at: [u32; 4],
+    weights: [f32; 4],
+}
+
+impl Bilinear {
+    /// Any `(u, v)`: `u` is taken around the circle, `v` clamped to `[0, H]`, a NaN as 0, so
+    /// every index is in the grid.
+    #[inline]
+    pub(crate) fn new(w: usize, h: usize, u: f64, v: f64) -> Self {
+        let width = w as f64;
+        let u = if u.is_finite() {
+            math::rem_euclid(u, width)
         } else {
-            (i, j)
+            0.0
         };
-        plane[j.clamp(0, h_i - 1) as usize * w + i.rem_euclid(w_i) as usize]
-    };
-    let top = at(x0, y0) * (1.0 - fx) + at(x0 + 1, y0) * fx;
-    let bottom = at(x0, y0 + 1) * (1.0 - fx) + at(x0 + 1, y0 + 1) * fx;
-    top * (1.0 - fy) + bottom * fy
+        let v = if v.is_nan() {
+            0.0
+        } else {
+            v.clamp(0.0, h as f64)
+        };
+        let (at, weights) = crate::splat::neighbours(u, v, w, h);
+        Self { at, weights }
+    }
+
+    /// The sample of one plane.
+    #[inline]
+    pub(crate) fn of(&self, plane: &[f32]) -> f32 {
+        let mut sum = 0.0;
+        for (k, weight) in self.at.iter().zip(self.weights) {
+            sum += plane[*k as usize] * weight;
+        }
+        sum
+    }
 }
 
 #[cfg(feature = "alloc")]

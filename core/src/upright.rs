@@ -40,7 +40,7 @@ use crate::buffers::{FeatureMapMut, FeatureMapRef};
 use crate::coords::Equirect;
 use crate::error::{self, Buffer, Error, Param};
 use crate::math;
-use crate::resample::{downsample_area, sample_bilinear};
+use crate::resample::{Bilinear, downsample_area};
 
 /// A tilt at or below this (radians, 0.25°) is level: straightening it would only blur the
 /// image, so callers leave such panoramas as they are.
@@ -359,13 +359,14 @@ pub fn rotate(
         let (st, ct) = math::sin_cos(to.lat_of_v(j as f64 + 0.5));
         for (i, &(sp, cp)) in columns.iter().enumerate() {
             let d = back * DVec3::new(ct * sp, ct * cp, st);
-            let lon = math::atan2(d.x, d.y);
-            let lat = math::atan2(d.z, math::hypot(d.x, d.y));
-            let x = from.u_of_lon(lon) - 0.5;
-            let y = from.v_of_lat(lat) - 0.5;
+            // `d` is a unit vector, so the plain square root cannot overflow; the branchless
+            // atan2 is within 2 ulp of libm's and the same on every target.
+            let lon = math::atan2_branchless(d.x, d.y);
+            let lat = math::atan2_branchless(d.z, math::sqrt(d.x * d.x + d.y * d.y));
+            let sample = Bilinear::new(sw, sh, from.u_of_lon(lon), from.v_of_lat(lat));
             for c in 0..channels {
-                let plane = &input[c * src_plane..(c + 1) * src_plane];
-                out[c * dst_plane + j * w + i] = sample_bilinear(plane, sw, sh, x, y);
+                out[c * dst_plane + j * w + i] =
+                    sample.of(&input[c * src_plane..(c + 1) * src_plane]);
             }
         }
     }
@@ -446,7 +447,21 @@ pub fn estimate(
         return Err(Error::OutOfRange(Param::Resolution));
     }
     let gray = mean_channels(pano, options.height)?;
-    let first = frame_from(&blurred(&gray)?, max_tilt)?;
+    // The first look only decides how to turn the panorama for the second, so it looks at half
+    // the rows (a quarter of the work) where that leaves enough of them; a panorama whose edges
+    // are too few there is looked at in full.
+    let half = gray.height() / 2;
+    let coarse = if half >= 128 {
+        let mut small = FeatureMap::zeros(1, half, 2 * half)?;
+        downsample_area(gray.view(), small.view_mut())?;
+        frame_from(&blurred(&small)?, max_tilt).ok()
+    } else {
+        None
+    };
+    let first = match coarse {
+        Some(look) => look,
+        None => frame_from(&blurred(&gray)?, max_tilt)?,
+    };
     let tilt = Tilt::from_up(vertical_of(&first.frame))?;
     // Once more, on the sharp panorama turned upright by the first estimate (when it is more
     // than a degree off): near level, the edges that count are the ones an upright camera sees
@@ -620,32 +635,51 @@ fn segments(gray: &FeatureMap) -> Result<Vec<Segment>, Error> {
         .collect();
     // Per pixel: gradient magnitude (0 where not an edge pixel), direction, normal.
     let mut magnitude = vec![0.0f32; h * w];
-    let mut normal = vec![DVec3::ZERO; h * w];
-    let mut direction = vec![DVec3::ZERO; h * w];
-    let at = |i: isize, j: usize| f64::from(p[j * w + i.rem_euclid(w as isize) as usize]);
+    // Normals in single precision: they only decide which pixels grow together (the fit uses
+    // the pixels' directions, in double).
+    let mut normal = vec![[0.0f32; 3]; h * w];
+    let rows: Vec<(f64, f64)> = (0..h)
+        .map(|j| math::sin_cos(grid.lat_of_v(j as f64 + 0.5)))
+        .collect();
+    let direction = |k: usize| {
+        let ((st, ct), (sp, cp)) = (rows[k / w], columns[k % w]);
+        DVec3::new(ct * sp, ct * cp, st)
+    };
+    let normal_at = |n: &[[f32; 3]], k: usize| {
+        DVec3::new(f64::from(n[k][0]), f64::from(n[k][1]), f64::from(n[k][2]))
+    };
     for j in 1..h.saturating_sub(1) {
         let lat = grid.lat_of_v(j as f64 + 0.5);
         if math::abs(lat) > MAX_LATITUDE {
             continue;
         }
         let (st, ct) = math::sin_cos(lat);
+        let (up, mid, down) = (
+            &p[(j - 1) * w..j * w],
+            &p[j * w..(j + 1) * w],
+            &p[(j + 1) * w..(j + 2) * w],
+        );
         for (i, &(sp, cp)) in columns.iter().enumerate() {
-            let x = i as isize;
+            // Neighbours across the seam.
+            let (l, r) = (
+                if i == 0 { w - 1 } else { i - 1 },
+                if i + 1 == w { 0 } else { i + 1 },
+            );
+            let at = |row: &[f32], c: usize| f64::from(row[c]);
             // Sobel, / 8 so that a unit step per pixel reads 1.
-            let gu = (at(x + 1, j - 1) + 2.0 * at(x + 1, j) + at(x + 1, j + 1)
-                - at(x - 1, j - 1)
-                - 2.0 * at(x - 1, j)
-                - at(x - 1, j + 1))
+            let gu = (at(up, r) + 2.0 * at(mid, r) + at(down, r)
+                - at(up, l)
+                - 2.0 * at(mid, l)
+                - at(down, l))
                 / 8.0;
-            let gv = (at(x - 1, j + 1) + 2.0 * at(x, j + 1) + at(x + 1, j + 1)
-                - at(x - 1, j - 1)
-                - 2.0 * at(x, j - 1)
-                - at(x + 1, j - 1))
+            let gv = (at(down, l) + 2.0 * at(down, i) + at(down, r)
+                - at(up, l)
+                - 2.0 * at(up, i)
+                - at(up, r))
                 / 8.0;
-            let m = math::hypot(gu, gv);
+            let m = math::sqrt(gu * gu + gv * gv);
             let k = j * w + i;
             let d = DVec3::new(ct * sp, ct * cp, st);
-            direction[k] = d;
             if m <= threshold {
                 continue;
             }
@@ -657,7 +691,8 @@ fn segments(gray: &FeatureMap) -> Result<Vec<Segment>, Error> {
             let n = d.cross(t);
             let len = n.length();
             if len > 0.0 {
-                normal[k] = n / len;
+                let n = n / len;
+                normal[k] = [n.x as f32, n.y as f32, n.z as f32];
                 magnitude[k] = m as f32;
             }
         }
@@ -700,7 +735,7 @@ fn segments(gray: &FeatureMap) -> Result<Vec<Segment>, Error> {
         used[seed] = true;
         region.clear();
         region.push(seed as u32);
-        let mut sum = normal[seed];
+        let mut sum = normal_at(&normal, seed);
         let mut mean = sum;
         let mut next = 0;
         while next < region.len() {
@@ -717,13 +752,14 @@ fn segments(gray: &FeatureMap) -> Result<Vec<Segment>, Error> {
                     if used[q] || magnitude[q] <= 0.0 {
                         continue;
                     }
-                    let c = normal[q].dot(mean);
+                    let n = normal_at(&normal, q);
+                    let c = n.dot(mean);
                     if math::abs(c) < cos_tol {
                         continue;
                     }
                     used[q] = true;
                     region.push(q as u32);
-                    sum += if c < 0.0 { -normal[q] } else { normal[q] };
+                    sum += if c < 0.0 { -n } else { n };
                     mean = sum.normalize_or_zero();
                 }
             }
@@ -737,7 +773,7 @@ fn segments(gray: &FeatureMap) -> Result<Vec<Segment>, Error> {
         let mut scatter = DMat3::ZERO;
         let mut total = 0.0;
         for &k in &region {
-            let (d, m) = (direction[k as usize], f64::from(magnitude[k as usize]));
+            let (d, m) = (direction(k as usize), f64::from(magnitude[k as usize]));
             scatter += DMat3::from_cols(d * (m * d.x), d * (m * d.y), d * (m * d.z));
             total += m;
         }

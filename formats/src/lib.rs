@@ -5,6 +5,8 @@
 //!   visibility files, and the world-to-camera [`Axes`](dataset::Axes) mapping;
 //! - [`model`]: `model.json`, what the exported networks expect;
 //! - [`path`]: camera path files, the keyframes of a walk;
+//! - [`metadata`]: a panorama's GPano XMP (its cropped area, the camera's pose) and EXIF
+//!   orientation, read from JPEG, PNG and WebP files;
 //! - [`depth`]: the 16-bit millimetre depth encoding (over `u16` samples; PNG decoding stays with
 //!   the image codec of the caller).
 //!
@@ -16,6 +18,7 @@
 pub mod dataset;
 pub mod depth;
 pub mod layout;
+pub mod metadata;
 pub mod model;
 pub mod path;
 
@@ -114,6 +117,9 @@ pub enum FormatError {
         /// Frames it would take (saturated; 0 for a bad rate or speed).
         frames: u64,
     },
+    /// An image file's metadata is malformed or contradicts itself (bad input); see
+    /// [`metadata::MetadataFault`].
+    Metadata(metadata::MetadataFault),
     /// A buffer's length does not match (the caller's fault).
     Length {
         /// Length required.
@@ -189,6 +195,7 @@ impl fmt::Display for FormatError {
                 "layout JSON: need z0 > 0 > z1 with a finite, non-zero ratio z0/−z1"
             ),
             Self::Model(fault) => write!(f, "model.json: {fault}"),
+            Self::Metadata(fault) => write!(f, "image metadata: {fault}"),
             Self::PathKeyframes { found } => {
                 write!(
                     f,
@@ -217,6 +224,7 @@ impl std::error::Error for FormatError {
             Self::Json(e) => Some(e),
             Self::Limit(e) => Some(e),
             Self::Model(e) => Some(e),
+            Self::Metadata(e) => Some(e),
             _ => None,
         }
     }

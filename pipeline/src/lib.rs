@@ -16,6 +16,7 @@ mod kernels;
 mod networks;
 pub mod pipeline;
 pub mod scene;
+pub mod upright;
 
 pub use error::{Extent, PipelineError};
 pub use networks::{Models, Network};

@@ -46,6 +46,11 @@ pub struct BatchSpec {
     /// named like the panoramas (`{stem}.png`, as a PNVS split's `source_depth/`), or the one
     /// map of a single panorama.
     pub depth: Option<PathBuf>,
+    /// How each panorama's tilt is treated ([`crate::upright::prepare`]; with `depth` every
+    /// panorama is taken as upright, as its distance map describes it).
+    pub upright: crate::upright::Mode,
+    /// Write the views upright instead of turned back into each input's orientation.
+    pub keep_upright: bool,
 }
 
 /// What a batch did.
@@ -178,7 +183,16 @@ fn one(
     if todo.is_empty() {
         return Ok(Vec::new());
     }
-    let full = image_io::read_panorama(input)?;
+    let (full, metadata) = image_io::read_panorama_with_metadata(input)?;
+    let mode = if spec.depth.is_some() && spec.upright == crate::upright::Mode::Auto {
+        crate::upright::Mode::Off
+    } else {
+        spec.upright
+    };
+    let prepared = crate::upright::prepare(full, &metadata, mode)?;
+    let full = prepared.image;
+    let turn_back = (!spec.keep_upright && !prepared.rotation.is_identity())
+        .then(|| prepared.rotation.inverse());
     let depth = match &spec.depth {
         None => None,
         Some(path) if path.is_file() => Some(read_depth(path, &full)?),
@@ -204,6 +218,10 @@ fn one(
         };
         match view {
             Ok(image) => {
+                let image = match &turn_back {
+                    Some(r) => crate::upright::rotated(&image, r)?,
+                    None => image,
+                };
                 save_atomically(&image, &path)?;
                 progress.written.fetch_add(1, Ordering::Relaxed);
             }

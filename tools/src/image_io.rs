@@ -5,15 +5,28 @@ use std::path::Path;
 use anyhow::{Context, Result, bail, ensure};
 use image::{ImageDecoder, ImageReader};
 use pnvs_core::{Equirect, FeatureMap, FeatureMapRef, Limits};
+use pnvs_formats::metadata::{self, Metadata};
 
 /// Opens and decodes an image with [`Limits::DEFAULT`]: the file size and the pixel count from
 /// the header are checked before anything is decoded, and the decoder may allocate at most
 /// 16 bytes per allowed pixel.
 fn open(path: &Path) -> Result<image::DynamicImage> {
+    Ok(open_with_metadata(path)?.0)
+}
+
+/// [`open`], and the file's metadata ([`pnvs_formats::metadata`]), with its EXIF orientation
+/// applied to the image (so a phone's portrait-stored panorama comes out as it is shown).
+fn open_with_metadata(path: &Path) -> Result<(image::DynamicImage, Metadata)> {
     let limits = Limits::DEFAULT;
     crate::files::check_size(path, |bytes| limits.check_image_file(bytes))?;
-    let mut decoder = ImageReader::open(path)
-        .with_context(|| format!("cannot open {}", path.display()))?
+    let bytes = std::fs::read(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let metadata = metadata::read(&bytes).with_context(|| {
+        format!(
+            "cannot decode {} (corrupt or truncated, or its metadata is)",
+            path.display()
+        )
+    })?;
+    let mut decoder = ImageReader::new(std::io::Cursor::new(&bytes))
         .with_guessed_format()
         .with_context(|| format!("cannot read {}", path.display()))?
         .into_decoder()
@@ -27,16 +40,33 @@ fn open(path: &Path) -> Result<image::DynamicImage> {
     decoder
         .set_limits(decoder_limits)
         .with_context(|| format!("{}", path.display()))?;
-    image::DynamicImage::from_decoder(decoder)
-        .with_context(|| format!("cannot decode {} (corrupt or truncated)", path.display()))
+    let mut image = image::DynamicImage::from_decoder(decoder)
+        .with_context(|| format!("cannot decode {} (corrupt or truncated)", path.display()))?;
+    if let Some(o) = metadata
+        .orientation
+        .and_then(|o| image::metadata::Orientation::from_exif(o as u8))
+    {
+        image.apply_orientation(o);
+    }
+    Ok((image, metadata))
 }
 
 fn grid_of(path: &Path, width: u32, height: u32) -> Result<Equirect> {
     Equirect::new(width, height).with_context(|| {
-        format!(
-            "{} is {width}×{height}: an equirectangular panorama must be 2:1",
-            path.display()
-        )
+        if u64::from(width) > 2 * u64::from(height) {
+            format!(
+                "{} is {width}×{height}, wider than 2:1: it covers less than 180° from top to \
+                 bottom, and placing it in the full sphere needs Google's photo-sphere XMP \
+                 (GPano:FullPanoWidthPixels, FullPanoHeightPixels, CroppedAreaTopPixels, \
+                 CroppedAreaImageHeightPixels), which it does not have",
+                path.display()
+            )
+        } else {
+            format!(
+                "{} is {width}×{height}: an equirectangular panorama must be 2:1",
+                path.display()
+            )
+        }
     })
 }
 
@@ -45,15 +75,40 @@ fn grid_of(path: &Path, width: u32, height: u32) -> Result<Equirect> {
 /// # Errors
 /// When the file cannot be read or decoded, exceeds the limits, or is not 2:1.
 pub fn read_panorama(path: &Path) -> Result<FeatureMap> {
-    let rgb = open(path)?.into_rgb8();
+    Ok(read_panorama_with_metadata(path)?.0)
+}
+
+/// [`read_panorama`], and what the file says about itself: its GPano XMP (the camera's pose),
+/// its EXIF orientation (already applied to the map).
+///
+/// # Errors
+/// As [`read_panorama`], and for metadata that is malformed or contradicts the image (a
+/// cropped area the image does not fit, angles out of range).
+pub fn read_panorama_with_metadata(path: &Path) -> Result<(FeatureMap, Metadata)> {
+    let (image, metadata) = open_with_metadata(path)?;
+    let rgb = image.into_rgb8();
     let (w, h) = rgb.dimensions();
+    if let Some(gpano) = &metadata.gpano {
+        let area = gpano
+            .cropped_area(w, h)
+            .with_context(|| format!("{}", path.display()))?;
+        if let Some(a) = area.filter(|a| (a.width, a.height) != (a.full_width, a.full_height)) {
+            bail!(
+                "{} covers rows {}–{} and columns {}–{} of a {}×{} sphere (its GPano XMP): \
+                 pad it to the full sphere first",
+                path.display(),
+                a.top,
+                a.top + a.height,
+                a.left,
+                a.left + a.width,
+                a.full_width,
+                a.full_height
+            );
+        }
+    }
     grid_of(path, w, h)?;
-    Ok(pnvs_pipeline::scene::panorama_from_bytes(
-        rgb.as_raw(),
-        3,
-        w as usize,
-        h as usize,
-    )?)
+    let map = pnvs_pipeline::scene::panorama_from_bytes(rgb.as_raw(), 3, w as usize, h as usize)?;
+    Ok((map, metadata))
 }
 
 /// Reads an image (8- or 16-bit) as a `channels × H × W` map in `[0, 1]`: 3 channels as RGB, 1 as

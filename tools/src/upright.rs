@@ -4,6 +4,7 @@
 use anyhow::Result;
 use pnvs_core::upright::{self, Rotation, Tilt, UprightEstimate, UprightOptions};
 use pnvs_core::{DVec3, FeatureMap};
+pub use pnvs_pipeline::upright::Mode;
 use pnvs_synth::Rng;
 
 /// A panorama made upright: the estimate, and the image (the input itself when it is level).
@@ -123,4 +124,34 @@ pub fn summary(errors: &[f64]) -> [f64; 3] {
     }
     let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q).round() as usize];
     [at(0.5), at(0.9), sorted[sorted.len() - 1]]
+}
+
+/// A panorama made ready for the scene: upright, the rotation that made it so (apply its
+/// inverse to turn outputs back into the input's orientation), and what was done, in words.
+pub struct Prepared {
+    /// The upright panorama.
+    pub image: FeatureMap,
+    /// The rotation applied (the identity when nothing was).
+    pub rotation: Rotation,
+    /// What was done ([`pnvs_pipeline::upright::Straightened::note`]).
+    pub note: String,
+}
+
+/// Straightens `image` as `mode` says ([`pnvs_pipeline::upright::straighten`], the rule the
+/// page follows too), `metadata` being what its file said.
+///
+/// # Errors
+/// When the image is not a panorama, or the file's pose is out of range.
+pub fn prepare(
+    image: FeatureMap,
+    metadata: &pnvs_formats::metadata::Metadata,
+    mode: Mode,
+) -> Result<Prepared> {
+    let s = pnvs_pipeline::upright::straighten(image, metadata.gpano.as_ref(), mode)?;
+    let note = s.note();
+    Ok(Prepared {
+        image: s.image,
+        rotation: s.rotation,
+        note,
+    })
 }

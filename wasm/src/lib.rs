@@ -118,6 +118,142 @@ pub fn format_path(keys: &[f64], closed: bool) -> Result<String, JsError> {
     Ok(path::format(&path::rounded(&camera_path(keys, closed)?)))
 }
 
+/// A panorama made upright ([`straighten`]).
+#[wasm_bindgen]
+pub struct Upright {
+    rgba: Vec<u8>,
+    inner: pnvs_pipeline::upright::Straightened,
+}
+
+#[wasm_bindgen]
+impl Upright {
+    /// The pitch decided on, degrees (0 when taken as upright).
+    #[wasm_bindgen(getter)]
+    pub fn pitch(&self) -> f64 {
+        self.inner.tilt.pitch_degrees()
+    }
+
+    /// The roll decided on, degrees.
+    #[wasm_bindgen(getter)]
+    pub fn roll(&self) -> f64 {
+        self.inner.tilt.roll_degrees()
+    }
+
+    /// Whether the panorama was turned (a tilt above 0.25°); when not, [`Upright::rgba`] is the
+    /// input.
+    #[wasm_bindgen(getter)]
+    pub fn applied(&self) -> bool {
+        !self.inner.rotation.is_identity()
+    }
+
+    /// Where the tilt came from: `"given"`, `"pose"` (the file's GPano XMP), `"estimated"`,
+    /// `"off"` or `"none"` (too few straight edges).
+    #[wasm_bindgen(getter)]
+    pub fn source(&self) -> String {
+        use pnvs_pipeline::upright::Source;
+        match self.inner.source {
+            Source::Given => "given",
+            Source::Pose => "pose",
+            Source::Estimated => "estimated",
+            Source::Off => "off",
+            Source::NoLines(_) => "none",
+        }
+        .to_owned()
+    }
+
+    /// What was done, in words ([`pnvs_pipeline::upright::Straightened::note`]).
+    #[wasm_bindgen(getter)]
+    pub fn note(&self) -> String {
+        self.inner.note()
+    }
+
+    /// The upright panorama's RGBA bytes (taken: a second call returns nothing).
+    pub fn rgba(&mut self) -> Vec<u8> {
+        std::mem::take(&mut self.rgba)
+    }
+}
+
+/// Checks a panorama file's metadata before it is decoded ([`pnvs_formats::metadata`]):
+/// malformed or contradictory metadata, and a panorama whose GPano XMP places it in only part
+/// of the sphere, are refused with the reason; `width × height` is its size from the header.
+///
+/// # Errors
+/// As said.
+#[wasm_bindgen(js_name = checkPlacement)]
+pub fn check_placement(file: &[u8], width: u32, height: u32) -> Result<(), JsError> {
+    placement(file, width, height).map(|_| ())
+}
+
+fn placement(
+    file: &[u8],
+    width: u32,
+    height: u32,
+) -> Result<pnvs_formats::metadata::Metadata, JsError> {
+    let metadata = pnvs_formats::metadata::read(file).map_err(js)?;
+    if let Some(g) = &metadata.gpano {
+        if let Some(a) = g
+            .cropped_area(width, height)
+            .map_err(js)?
+            .filter(|a| (a.width, a.height) != (a.full_width, a.full_height))
+        {
+            return Err(js(format!(
+                "this panorama covers rows {}–{} and columns {}–{} of a {}×{} sphere (its GPano \
+                 XMP): pad it to the full sphere first",
+                a.top,
+                a.top + a.height,
+                a.left,
+                a.left + a.width,
+                a.full_width,
+                a.full_height
+            )));
+        }
+    }
+    Ok(metadata)
+}
+
+/// Makes a decoded panorama (RGBA, 2:1, `width × height`) upright before it is opened, by the
+/// rule `pnvs synthesize` follows ([`pnvs_pipeline::upright::straighten`]): the given `pitch`
+/// and `roll` (degrees) when both are numbers, else the pose in the GPano XMP of `file` (the
+/// bytes the person dropped, `file_width × file_height` before any downscaling; may be empty),
+/// else the tilt found from the straight edges. `off` takes it as upright.
+///
+/// # Errors
+/// A buffer of the wrong length, an image that is not 2:1, angles out of range, metadata that is
+/// malformed or places the image in only part of the sphere (a cropped panorama).
+#[wasm_bindgen]
+#[allow(clippy::too_many_arguments)] // the page's one call, each argument a plain value
+pub fn straighten(
+    rgba: &[u8],
+    width: u32,
+    height: u32,
+    file: &[u8],
+    file_width: u32,
+    file_height: u32,
+    off: bool,
+    pitch: Option<f64>,
+    roll: Option<f64>,
+) -> Result<Upright, JsError> {
+    use pnvs_pipeline::upright::{self, Mode};
+    Limits::DEFAULT.check_image(width, height).map_err(js)?;
+    let metadata = placement(file, file_width, file_height)?;
+    let image = panorama_from_bytes(rgba, 4, width as usize, height as usize).map_err(js)?;
+    image.grid().map_err(js)?;
+    let mode = match (off, pitch, roll) {
+        (true, _, _) => Mode::Off,
+        (false, Some(p), Some(r)) => Mode::Given(
+            pnvs_core::upright::Tilt::from_degrees(p, r).map_err(|e| js(format!("tilt: {e}")))?,
+        ),
+        _ => Mode::Auto,
+    };
+    let inner = upright::straighten(image, metadata.gpano.as_ref(), mode).map_err(js)?;
+    let rgba = if inner.rotation.is_identity() {
+        rgba.to_vec()
+    } else {
+        self::rgba(&inner.image)
+    };
+    Ok(Upright { rgba, inner })
+}
+
 /// A triangle mesh over a panorama's depth ([`Panorama::mesh`]), for the walk viewer.
 #[wasm_bindgen]
 pub struct Mesh {

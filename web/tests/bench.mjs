@@ -3,8 +3,8 @@
 // prints Markdown tables: wasm size (raw and gzipped), model bytes, load to ready, encoder,
 // geometry preview and learned full-resolution view (network + composite) on the real bedroom
 // against native; the same steps and a 2048×1024 panorama with the page's threads, on one thread
-// and without cross-origin isolation; then the walk view's frame time with both meshes and the
-// video's frames per second. ROUNDS (default 2) alternates the configurations.
+// and without cross-origin isolation; straightening a tilted panorama; then the walk view's frame
+// time with both meshes and the video's frames per second. ROUNDS (default 2) alternates the configurations.
 
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
@@ -129,6 +129,23 @@ for (const [key, openIt] of [
     }
   }
 }
+// Straightening the real tilted capture (1024×512, pitched 30°): find the tilt, turn the
+// panorama; timed in the worker, then natively by `pnvs upright` on the same file.
+await waitView(configs[0].page, () => configs[0].page.click('[data-example="bedroom-tilted"]'));
+const uprightMs = await configs[0].page.evaluate(async (runs) => {
+  const s = window.pnvs;
+  const cameraHeight = Number(document.getElementById('camera-height').value);
+  const out = [];
+  for (let k = 0; k < runs; k++) {
+    out.push((await s.ui.call('reopen', { layout: null, cameraHeight, generation: s.generation, upright: { off: false } })).upright.ms);
+  }
+  return out;
+}, RUNS);
+const nativeUpright = Array.from({ length: RUNS }, () => {
+  const text = execFileSync('cargo', ['run', '--quiet', '--release', '--locked', '-p', 'pnvs-cli', '--', 'upright',
+    '--image', 'tests/fixtures/bedroom_tilted.png', '-o', path.join(ROOT, 'out/bench_upright.png')], { cwd: ROOT, encoding: 'utf8' });
+  return Number(/in (\d+) ms/.exec(text)[1]);
+});
 // The walk and the video on the threaded page, over the bedroom again.
 await waitView(configs[0].page, () => configs[0].page.click('[data-example="bedroom"]'));
 const { frames, video } = await walkAndVideo(configs[0].page);
@@ -163,4 +180,5 @@ for (const [label, key] of [
   const ms = configs.map((c) => of(c.name, key));
   console.log(`| ${label} | ${ms.map((m) => `${m.toFixed(0)} ms`).join(' | ')} | ${(ms[1] / ms[0]).toFixed(2)}× |`);
 }
+console.log(`\nStraightening the tilted bedroom (1024×512, pitched 30°; estimate and rotation): ${median(uprightMs).toFixed(0)} ms in Chromium, ${median(nativeUpright).toFixed(0)} ms natively (${(median(uprightMs) / median(nativeUpright)).toFixed(2)}×).`);
 console.log(`\nWalk view (${video.canvas} canvas, swiftshader): ${frames[256].toFixed(1)} ms a frame with the 256×512 mesh, ${frames[512].toFixed(1)} ms with the 512×1024 one; video (forward 1 m and back, 1280×720, MP4): ${video.frames} frames in ${video.seconds.toFixed(1)} s, ${(video.frames / video.seconds).toFixed(1)} frames/s.`);

@@ -157,3 +157,47 @@ test('the walk mesh: the core mesh over the open panorama, bad sizes and thresho
   throwsWith(() => panorama.mesh(64, -1), /mesh edge threshold/);
   throwsWith(() => panorama.mesh(64, NaN), /mesh edge threshold/);
 });
+
+test('straightening: a given tilt turns the panorama, a blank one is taken as it is, bad input is refused', () => {
+  const [w, h] = [256, 128];
+  const blank = new Uint8Array(w * h * 4).fill(128);
+  const none = wasm.straighten(blank, w, h, new Uint8Array(), w, h, false);
+  assert.equal(none.source, 'none');
+  assert.equal(none.applied, false);
+  assert.match(none.note, /too few straight edges/);
+  assert.deepEqual(none.rgba(), blank);
+  none.free();
+  // A gradient from top to bottom, turned upside down by a roll of 180°: its rows reverse.
+  const rows = new Uint8Array(w * h * 4);
+  for (let k = 0; k < w * h; k++) rows.fill(Math.floor(((k / w) | 0) * 255 / (h - 1)), 4 * k, 4 * k + 4);
+  const flipped = wasm.straighten(rows, w, h, new Uint8Array(), w, h, false, 0, 180);
+  assert.equal(flipped.source, 'given');
+  assert.equal(flipped.applied, true);
+  const out = flipped.rgba();
+  flipped.free();
+  assert.ok(Math.abs(out[0] - 255) <= 2 && Math.abs(out[4 * (w * h - 1)]) <= 2, `${out[0]} ${out[4 * (w * h - 1)]}`);
+  const off = wasm.straighten(rows, w, h, new Uint8Array(), w, h, true, 10, 10);
+  assert.equal(off.source, 'off');
+  assert.equal(off.applied, false);
+  off.free();
+  throwsWith(() => wasm.straighten(rows, w, h, new Uint8Array(), w, h, false, 95, 0), /pitch/);
+  throwsWith(() => wasm.straighten(rows.subarray(8), w, h, new Uint8Array(), w, h, false), /bytes of pixels for a 256×128 image/);
+  throwsWith(() => wasm.straighten(new Uint8Array(300 * 100 * 4), 300, 100, new Uint8Array(), 300, 100, false), /300×100|grid|2·height/);
+});
+
+test('file metadata: hostile XMP, a lying size and a cropped panorama are refused before decoding', () => {
+  const jpeg = (xmp) => {
+    const head = new TextEncoder().encode('http://ns.adobe.com/xap/1.0/\0');
+    const body = new TextEncoder().encode(xmp);
+    const len = 2 + head.length + body.length;
+    return new Uint8Array([0xff, 0xd8, 0xff, 0xe1, len >> 8, len & 255, ...head, ...body, 0xff, 0xd9]);
+  };
+  const gpano = (fields) => jpeg(`<x:xmpmeta><rdf:Description xmlns:GPano="http://ns.google.com/photos/1.0/panorama/" ${fields}/></x:xmpmeta>`);
+  wasm.checkPlacement(gpano('GPano:PosePitchDegrees="3"'), 1024, 512);
+  wasm.checkPlacement(new Uint8Array([1, 2, 3]), 1024, 512); // not a container it reads: nothing to check
+  throwsWith(() => wasm.checkPlacement(gpano('GPano:PoseRollDegrees="1e308"'), 1024, 512), /PoseRollDegrees/);
+  throwsWith(() => wasm.checkPlacement(gpano('GPano:FullPanoWidthPixels="1024" GPano:FullPanoHeightPixels="512" GPano:CroppedAreaImageHeightPixels="400" GPano:CroppedAreaImageWidthPixels="1024"'), 1024, 512), /CroppedAreaImageHeightPixels says 400, the image has 512/);
+  throwsWith(() => wasm.checkPlacement(gpano('GPano:FullPanoWidthPixels="1024" GPano:FullPanoHeightPixels="512" GPano:CroppedAreaTopPixels="85" GPano:CroppedAreaImageHeightPixels="342" GPano:CroppedAreaImageWidthPixels="1024"'), 1024, 342), /covers rows 85–427/);
+  const truncated = jpeg('<x/>').subarray(0, 12);
+  throwsWith(() => wasm.checkPlacement(truncated, 1024, 512), /past the end/);
+});

@@ -215,6 +215,61 @@ function pngHeader(width, height) {
   return Buffer.concat([Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]), ihdr, iend]);
 }
 
+/** PSNR (dB) of the page's source picture (the straightened panorama) against a file it serves. */
+function sourcePsnr(page, url) {
+  return page.evaluate(async (url) => {
+    const pixels = async (bitmap) => {
+      const c = new OffscreenCanvas(bitmap.width, bitmap.height);
+      const g = c.getContext('2d');
+      g.drawImage(bitmap, 0, 0);
+      return g.getImageData(0, 0, bitmap.width, bitmap.height).data;
+    };
+    const mine = await pixels(window.pnvs.sourceBitmap);
+    const theirs = await pixels(await createImageBitmap(await (await fetch(url)).blob(), { colorSpaceConversion: 'none' }));
+    let sq = 0;
+    let n = 0;
+    for (let k = 0; k < mine.length; k += 4) {
+      for (let c = 0; c < 3; c++) {
+        const d = mine[k + c] - theirs[k + c];
+        sq += d * d;
+        n++;
+      }
+    }
+    return 10 * Math.log10((255 * 255) / Math.max(sq / n, 1e-12));
+  }, url);
+}
+
+test('a tilted panorama is straightened, and can be left as it is or straightened by given angles', () => withPage({ example: 'bedroom-tilted' }, async (page) => {
+  await shot(page, 'upright-1-tilted');
+  const info = () => page.locator('#upright-info').textContent();
+  assert.match(await info(), /^Straightened: pitch -29\.9\d°, roll 0\.\d\d° \(estimated from its straight edges\) \(\d+ ms\)\.$/);
+  const upright = await page.evaluate(() => window.pnvs.upright);
+  console.log(`tilted bedroom straightened in ${upright.ms.toFixed(0)} ms (pitch ${upright.pitch.toFixed(2)}°, roll ${upright.roll.toFixed(2)}°)`);
+  assert.equal(upright.applied, true);
+  // The page's straightening is HorizonNet's alignment of the same capture, as the native one is.
+  const psnr = await sourcePsnr(page, 'examples/bedroom.png');
+  assert.ok(psnr > 35, `${psnr} dB against the aligned bedroom`);
+  // Off: the panorama as it is.
+  await waitView(page, () => page.click('#straighten'));
+  assert.match(await info(), /^Taken as upright\.$/);
+  assert.equal(await page.evaluate(() => window.pnvs.upright.applied), false);
+  assert.ok((await sourcePsnr(page, 'examples/bedroom_tilted.png')) > 45);
+  // Given angles.
+  await page.fill('#pitch', '-30');
+  await page.fill('#roll', '0');
+  await waitView(page, () => page.click('#apply-tilt'));
+  assert.match(await info(), /^Straightened: pitch -30\.00°, roll 0\.00° \(as given\)/);
+  assert.equal(await page.locator('#straighten').isChecked(), true);
+  // A file with the camera's pose in its photo-sphere XMP is straightened by it.
+  const gpano = fs.readFileSync(path.join(ROOT, 'tests/fixtures/bedroom_tilted_gpano.jpg'));
+  await waitView(page, () => page.setInputFiles('#files', { name: 'tilted.jpg', mimeType: 'image/jpeg', buffer: gpano }));
+  assert.match(await info(), /^Straightened: pitch -30\.10°, roll 0\.00° \(the file's GPano pose\)/);
+  // A level panorama with its layout file is taken as it is.
+  await waitView(page, () => page.click('[data-example="bedroom"]'));
+  assert.match(await info(), /^Taken as upright, as its layout file describes it\.$/);
+  await shot(page, 'upright-2-level');
+}));
+
 test('bad files get a message each and the page still works', () => withPage({ example: 'bedroom' }, async (page) => {
   const made = await page.evaluate(async () => {
     const c = new OffscreenCanvas(300, 100);
@@ -231,7 +286,8 @@ test('bad files get a message each and the page still works', () => withPage({ e
   const cases = [
     ['corrupt.png', 'image/png', Buffer.from(Array.from({ length: 4096 }, (_, i) => (i * 7919) % 251)), /not a PNG or JPEG/],
     ['truncated.jpg', 'image/jpeg', Buffer.from(made.jpeg), /truncated/],
-    ['wide.png', 'image/png', Buffer.from(made.wide), /300×100 \(3\.00:1\)/],
+    ['wide.png', 'image/png', Buffer.from(made.wide), /300×100 \(3\.00:1\).*CroppedAreaTopPixels/],
+    ['cropped.jpg', 'image/jpeg', fs.readFileSync(path.join(ROOT, 'tests/fixtures/bedroom_cropped_gpano.jpg')), /covers rows 85–427 .* pad it to the full sphere/],
     ['huge.png', 'image/png', pngHeader(20000, 10000), /20000×10000.*up to 16384×8192/],
   ];
   for (const [name, mimeType, buffer, expected] of cases) {

@@ -7,7 +7,7 @@ use pnvs_core::Limits;
 use pnvs_tools::files;
 use pnvs_tools::render_path::{self, Projection};
 
-use crate::common::{DEFAULT_CAMERA_HEIGHT, open_scene, threads};
+use crate::common::{DEFAULT_CAMERA_HEIGHT, UprightArgs, open_scene, threads};
 
 #[derive(clap::Args)]
 pub struct RenderPathArgs {
@@ -48,6 +48,8 @@ pub struct RenderPathArgs {
     /// Frames rendered at once [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
+    #[command(flatten)]
+    pub upright: UprightArgs,
 }
 
 fn projection(args: &RenderPathArgs) -> Result<Projection> {
@@ -98,6 +100,7 @@ pub fn run(args: RenderPathArgs) -> Result<()> {
         &args.image,
         args.layout.as_deref(),
         args.camera_height,
+        args.upright.upright,
     )?;
     let report = render_path::render(
         &scene,

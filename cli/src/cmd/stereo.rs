@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use pnvs_tools::image_io;
 
-use crate::common::{DEFAULT_CAMERA_HEIGHT, open_scene};
+use crate::common::{DEFAULT_CAMERA_HEIGHT, UprightArgs, open_scene};
 
 #[derive(clap::Args)]
 pub struct StereoArgs {
@@ -27,6 +27,8 @@ pub struct StereoArgs {
     /// Output image: W × 2H, the left eye's panorama above the right eye's.
     #[arg(short, long)]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub upright: UprightArgs,
 }
 
 /// Runs `pnvs stereo`.
@@ -39,6 +41,7 @@ pub fn run(args: StereoArgs) -> Result<()> {
         &args.image,
         args.layout.as_deref(),
         args.camera_height,
+        args.upright.upright,
     )?;
     let pair = scene
         .stereo(args.ipd / 1000.0)

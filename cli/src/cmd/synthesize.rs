@@ -10,7 +10,9 @@ use pnvs_tools::batch::{self, BatchSpec};
 use pnvs_tools::shard::Shard;
 use pnvs_tools::{cycle, files, image_io, warp};
 
-use crate::common::{DEFAULT_CAMERA_HEIGHT, load_models, parse_vec3, threads};
+use crate::common::{
+    DEFAULT_CAMERA_HEIGHT, UprightArgs, load_models, parse_vec3, read_upright, threads,
+};
 
 #[derive(clap::Args)]
 pub struct SynthesizeArgs {
@@ -67,6 +69,12 @@ pub struct SynthesizeArgs {
     /// Batch: panoramas synthesized at once [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
+    #[command(flatten)]
+    pub upright: UprightArgs,
+    /// Write the views upright (as the straightened panorama sees them) instead of turned back
+    /// into the input's orientation.
+    #[arg(long)]
+    pub keep_upright: bool,
 }
 
 /// Runs `pnvs synthesize`: one view, the cycle there and back, or a batch.
@@ -83,7 +91,12 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         "--cycle measures the networks' own depth: leave out --depth"
     );
     let models = load_models(args.models.as_deref())?;
-    let full = image_io::read_panorama(&args.image)?;
+    let as_given = args.layout.is_some() || args.depth.is_some();
+    let prepared = read_upright(&args.image, args.upright.upright, as_given)?;
+    let full = prepared.image;
+    // What is written goes back into the input's orientation unless asked to stay upright.
+    let turn_back = (!args.keep_upright && !prepared.rotation.is_identity())
+        .then(|| prepared.rotation.inverse());
     let height = CameraHeight::new(args.camera_height).context("--camera-height")?;
     let points = match &args.layout {
         Some(path) => Some(files::read_layout(path, full.grid()?)?.points),
@@ -111,6 +124,11 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
             )
         })?;
     let save = |map: &FeatureMap, path: &Path| -> Result<()> {
+        let turned = turn_back
+            .as_ref()
+            .map(|r| pnvs_tools::upright::rotated(map, r))
+            .transpose()?;
+        let map = turned.as_ref().unwrap_or(map);
         image_io::save(
             &image::DynamicImage::ImageRgb8(image_io::to_rgb8(map.view())?),
             path,
@@ -177,6 +195,8 @@ fn run_batch(args: SynthesizeArgs) -> Result<()> {
         camera_height: CameraHeight::new(args.camera_height).context("--camera-height")?,
         threads: threads(args.threads),
         depth: args.depth,
+        upright: args.upright.upright,
+        keep_upright: args.keep_upright,
     };
     let models = load_models(args.models.as_deref())?;
     let report = batch::run(&spec, &models)?;

@@ -41,7 +41,7 @@ pub mod ods;
 mod tiles;
 mod visibility;
 
-pub(crate) use tiles::{Footprints, Pass, Rows, Stage, scatter_all};
+pub(crate) use tiles::{Footprints, Pass, Rows, Stage, neighbours, scatter_all};
 #[cfg(feature = "rayon")]
 pub(crate) use tiles::{GROUP, scatter_group, weights_ride_along};
 pub use visibility::{SEEN_TOLERANCE, seen_by_source};

@@ -87,7 +87,7 @@ impl Footprints {
 /// loop over a tile's points vectorizes; any other `(u, v)` gives some pixel of the grid or an
 /// index that is never read (points that are not splatted).
 #[inline(always)]
-pub(super) fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
+pub(crate) fn neighbours(u: f64, v: f64, w: usize, h: usize) -> ([u32; 4], [f32; 4]) {
     let (i0, j0, weights) = corner(u, v);
     let (wi, hi) = (w as i32, h as i32);
     let at = |i: i32, j: i32| -> u32 {
