@@ -47,16 +47,43 @@ function jpegSize(bytes) {
   return { type: 'image/jpeg', ...size };
 }
 
-/** The type and size of a PNG or JPEG file from its header, or an Error: not PNG/JPEG, damaged, truncated. */
+const u32le = (bytes, at) => (bytes[at] | (bytes[at + 1] << 8) | (bytes[at + 2] << 16) | (bytes[at + 3] << 24)) >>> 0;
+const u24le = (bytes, at) => bytes[at] | (bytes[at + 1] << 8) | (bytes[at + 2] << 16);
+
+function webpSize(bytes) {
+  // RIFF's length counts the bytes after its first 8; the first chunk holds the size.
+  if (bytes.length < 30) throw new Error('this WebP file is damaged: its header is missing');
+  if (u32le(bytes, 4) + 8 > bytes.length) throw new Error('this WebP file is truncated: it is shorter than its RIFF header says');
+  const chunk = ascii(bytes, 12, 4);
+  let width;
+  let height;
+  if (chunk === 'VP8X') {
+    width = u24le(bytes, 24) + 1;
+    height = u24le(bytes, 27) + 1;
+  } else if (chunk === 'VP8L' && bytes[20] === 0x2f) {
+    const bits = u32le(bytes, 21);
+    width = (bits & 0x3fff) + 1;
+    height = ((bits >>> 14) & 0x3fff) + 1;
+  } else if (chunk === 'VP8 ' && bytes[23] === 0x9d && bytes[24] === 0x01 && bytes[25] === 0x2a) {
+    width = (bytes[26] | (bytes[27] << 8)) & 0x3fff;
+    height = (bytes[28] | (bytes[29] << 8)) & 0x3fff;
+  } else {
+    throw new Error('this WebP file is damaged: it has no image header');
+  }
+  return { type: 'image/webp', width, height };
+}
+
+/** The type and size of a PNG, JPEG or WebP file from its header, or an Error: not one of those, damaged, truncated. */
 export function imageSize(bytes) {
   if (bytes.length >= 8 && bytes[0] === 0x89 && ascii(bytes, 1, 3) === 'PNG') return pngSize(bytes);
   if (bytes.length >= 3 && bytes[0] === 0xff && bytes[1] === 0xd8 && bytes[2] === 0xff) return jpegSize(bytes);
-  throw new Error('not a PNG or JPEG image');
+  if (bytes.length >= 12 && ascii(bytes, 0, 4) === 'RIFF' && ascii(bytes, 8, 4) === 'WEBP') return webpSize(bytes);
+  throw new Error('not a PNG, JPEG or WebP image');
 }
 
 /**
- * The type and size of a PNG or JPEG panorama, or an Error whose message says why the file is
- * refused: not PNG/JPEG, damaged, truncated, not 2:1, or more than `maxPixels` pixels.
+ * The type and size of a PNG, JPEG or WebP panorama, or an Error whose message says why the file is
+ * refused: not PNG, JPEG or WebP, damaged, truncated, not 2:1, or more than `maxPixels` pixels.
  */
 export function inspectImage(bytes, { maxPixels }) {
   const info = imageSize(bytes);

@@ -26,8 +26,10 @@ async function showUpright(info, bytes) {
   state.upright = { applied: u.applied, pitch: u.pitch, roll: u.roll, source: u.source, ms: u.ms };
   const note = u.note.charAt(0).toUpperCase() + u.note.slice(1);
   $('upright-info').textContent = `${note}${u.source === 'off' ? '' : ` (${u.ms.toFixed(0)} ms)`}.`;
-  $('pitch').value = u.pitch.toFixed(1);
-  $('roll').value = u.roll.toFixed(1);
+  // To a tenth, and what rounds to zero shown as 0, not −0.0.
+  const tenth = (x) => (Math.abs(x) < 0.05 ? '0.0' : x.toFixed(1));
+  $('pitch').value = tenth(u.pitch);
+  $('roll').value = tenth(u.roll);
   for (const id of ['straighten', 'pitch', 'roll', 'apply-tilt']) $(id).disabled = false;
 }
 
@@ -71,7 +73,7 @@ export async function openPanorama(bytes, layoutBytes, name, cameraHeight) {
     const notes = [];
     if (info.downscaled) notes.push(`downscaled from ${info.originalWidth}×${info.originalHeight} to ${info.width * 2}×${info.height * 2} for processing`);
     notes.push(info.estimated ? 'layout estimated by the networks' : 'layout from the file');
-    $('source-info').textContent = `${name}: ${info.originalWidth}×${info.originalHeight}, output ${info.width}×${info.height}; ${notes.join('; ')}. Encoded in ${info.ms.toFixed(0)} ms. Drag a corner to correct the layout.`;
+    $('source-info').textContent = `${name}: ${info.originalWidth}×${info.originalHeight}, output ${info.width}×${info.height}; ${notes.join('; ')}. Encoded in ${info.ms.toFixed(0)} ms. Drag a corner to correct the layout, or drag elsewhere up or down to level the horizon there.`;
     setProgress(1, 'Ready', { done: true });
     for (const id of ['tx', 'ty', 'tz', 'height-slider', 'download-layout', 'estimate', 'ipd', 'download-stereo']) $(id).disabled = false;
     state.t = [0, 0, 0];
@@ -190,17 +192,17 @@ $('straighten').addEventListener('change', () => {
   // layout file it came with (if any) fits it again.
   reopen($('straighten').checked ? null : state.fileLayout);
 });
-$('apply-tilt').addEventListener('click', () => {
-  const pitch = Number($('pitch').value);
-  const roll = Number($('roll').value);
+/** Straightens the open panorama by this pitch and roll (degrees) and makes its room again. */
+export function applyTilt(pitch, roll) {
   if (!Number.isFinite(pitch) || Math.abs(pitch) > 90 || !Number.isFinite(roll) || Math.abs(roll) > 180) {
     showError('The pitch must be within ±90° and the roll within ±180°.');
-    return;
+    return Promise.resolve();
   }
   state.tiltGiven = { off: false, pitch, roll };
   $('straighten').checked = true;
-  reopen(null);
-});
+  return reopen(null);
+}
+$('apply-tilt').addEventListener('click', () => applyTilt(Number($('pitch').value), Number($('roll').value)));
 $('download-layout').addEventListener('click', async () => {
   try {
     const json = await call('layoutJson');

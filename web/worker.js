@@ -68,7 +68,7 @@ async function decode(bytes) {
       premultiplyAlpha: 'none',
     });
   } catch (e) {
-    throw new Error(`the browser cannot decode this ${info.type === 'image/png' ? 'PNG' : 'JPEG'} file (${e.message})`);
+    throw new Error(`the browser cannot decode this ${{ 'image/png': 'PNG', 'image/jpeg': 'JPEG', 'image/webp': 'WebP' }[info.type]} file (${e.message})`);
   }
   let { width, height } = bitmap;
   const widest = wasm.maxOpenWidth();

@@ -9,8 +9,11 @@
 //!   channels by their own task, tile after tile, so no two threads add into the same value. On a
 //!   pool of one thread it is [`crate::splat()`] itself.
 //! - [`draw_boundaries`] and [`draw_layout_maps`]: one task per map plane.
+//! - [`rotate`]: the equirectangular rotation, rows of samples in parallel, then each plane's
+//!   rows.
 
 use std::cell::{Cell, RefCell};
+use std::vec;
 use std::vec::Vec;
 
 use glam::DVec3;
@@ -279,4 +282,48 @@ pub fn draw_layout_maps(
 /// ```
 pub fn push_pull(image: &mut crate::FeatureMap, holes: &[bool]) -> Result<(), Error> {
     crate::fill::fill(image, holes, true)
+}
+
+/// [`crate::upright::rotate`] on the current rayon pool: the same checks, errors and values,
+/// bit for bit (each row's samples are found as the one-thread form finds them, then every
+/// plane reads them).
+///
+/// # Errors
+/// As [`crate::upright::rotate`].
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{DVec3, FeatureMap, upright::{Rotation, rotate}};
+/// let src = FeatureMap::from_vec((0..3 * 32 * 64).map(|k| (k % 13) as f32).collect(), 3, 32, 64).unwrap();
+/// let r = Rotation::about_axis(DVec3::new(0.3, 1.0, 0.2), 0.4).unwrap();
+/// let (mut a, mut b) = (FeatureMap::zeros(3, 32, 64).unwrap(), FeatureMap::zeros(3, 32, 64).unwrap());
+/// rotate(src.view(), a.view_mut(), &r).unwrap();
+/// pnvs_core::parallel::rotate(src.view(), b.view_mut(), &r).unwrap();
+/// assert_eq!(a.as_slice(), b.as_slice());
+/// ```
+pub fn rotate(
+    src: FeatureMapRef<'_>,
+    mut dst: FeatureMapMut<'_>,
+    rotation: &crate::upright::Rotation,
+) -> Result<(), Error> {
+    let Some(resampler) = crate::upright::Resampler::new(src, dst.reborrow(), rotation)? else {
+        return Ok(());
+    };
+    let w = dst.width();
+    let mut samples = vec![resampler.blank(); w * dst.height()];
+    samples
+        .par_chunks_mut(w)
+        .enumerate()
+        .for_each(|(j, row)| resampler.row(j, row));
+    let planes = src.as_slice().chunks_exact(src.plane_len());
+    for (plane, out) in planes.zip(dst.as_mut_slice().chunks_exact_mut(samples.len())) {
+        out.par_chunks_mut(w)
+            .zip(samples.par_chunks(w))
+            .for_each(|(line, row)| {
+                for (o, sample) in line.iter_mut().zip(row) {
+                    *o = sample.of(plane);
+                }
+            });
+    }
+    Ok(())
 }

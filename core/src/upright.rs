@@ -284,6 +284,38 @@ impl Tilt {
         self.angle() <= LEVEL
     }
 
+    /// The tilt that also lifts the straightened panorama's horizon by `lift` radians at
+    /// longitude `lon` (a person dragging the horizon there up by `lift`, to correct a
+    /// straightening): the straightened panorama turned about the horizontal axis across that
+    /// direction, expressed as the input's tilt.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite `lon` ([`Param::Longitude`]) or `lift`
+    /// ([`Param::Latitude`]), [`Error::OutOfRange`] ([`Param::Latitude`]) for a lift beyond
+    /// ±π/2.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_core::upright::Tilt;
+    /// // A camera pitched up sees the horizon ahead below the image centre: lifting it there
+    /// // by 2° is straightening a pitch of 2°.
+    /// let t = Tilt::LEVEL.corrected(0.0, 2f64.to_radians()).unwrap();
+    /// assert!((t.pitch_degrees() - 2.0).abs() < 1e-9 && t.roll_degrees().abs() < 1e-9);
+    /// ```
+    pub fn corrected(self, lon: f64, lift: f64) -> Result<Self, Error> {
+        let lon = error::finite(lon, Param::Longitude)?;
+        let lift = error::finite(lift, Param::Latitude)?;
+        if math::abs(lift) > math::FRAC_PI_2 {
+            return Err(Error::OutOfRange(Param::Latitude));
+        }
+        let (s, c) = math::sin_cos(lon);
+        // The axis across the direction (sin lon, cos lon, 0): turning about it by `lift` takes
+        // that direction towards Z.
+        let turn = Rotation::about_axis(DVec3::new(c, -s, 0.0), lift)?;
+        let level = self.leveling().then(&turn);
+        Self::from_up(level.inverse().apply(DVec3::Z))
+    }
+
     /// The smallest rotation that takes the world's up, as the camera sees it, to Z: the
     /// rotation [`rotate`] applies to straighten the panorama. It turns about a horizontal axis
     /// only, so the heading of the image centre stays where it was.
@@ -338,39 +370,79 @@ pub fn rotate(
     mut dst: FeatureMapMut<'_>,
     rotation: &Rotation,
 ) -> Result<(), Error> {
-    let from: Equirect = src.grid()?;
-    let to: Equirect = dst.as_ref().grid()?;
-    error::channels(Buffer::FeatureMap, dst.channels(), src.channels())?;
-    if rotation.is_identity() && from == to {
-        dst.as_mut_slice().copy_from_slice(src.as_slice());
+    let Some(resampler) = Resampler::new(src, dst.reborrow(), rotation)? else {
         return Ok(());
-    }
-    let (sw, sh) = (src.width(), src.height());
+    };
     let (w, h) = (dst.width(), dst.height());
-    let back = rotation.m.transpose();
-    let columns: Vec<(f64, f64)> = (0..w)
-        .map(|i| math::sin_cos(to.lon_of_u(i as f64 + 0.5)))
-        .collect();
-    let (src_plane, dst_plane) = (sw * sh, w * h);
-    let channels = src.channels();
-    let input = src.as_slice();
+    let mut row = vec![resampler.blank(); w];
     let out = dst.as_mut_slice();
     for j in 0..h {
-        let (st, ct) = math::sin_cos(to.lat_of_v(j as f64 + 0.5));
-        for (i, &(sp, cp)) in columns.iter().enumerate() {
-            let d = back * DVec3::new(ct * sp, ct * cp, st);
-            // `d` is a unit vector, so the plain square root cannot overflow; the branchless
-            // atan2 is within 2 ulp of libm's and the same on every target.
-            let lon = math::atan2_branchless(d.x, d.y);
-            let lat = math::atan2_branchless(d.z, math::sqrt(d.x * d.x + d.y * d.y));
-            let sample = Bilinear::new(sw, sh, from.u_of_lon(lon), from.v_of_lat(lat));
-            for c in 0..channels {
-                out[c * dst_plane + j * w + i] =
-                    sample.of(&input[c * src_plane..(c + 1) * src_plane]);
+        resampler.row(j, &mut row);
+        for (c, plane) in src.as_slice().chunks_exact(src.plane_len()).enumerate() {
+            let line = &mut out[c * w * h + j * w..c * w * h + (j + 1) * w];
+            for (o, sample) in line.iter_mut().zip(&row) {
+                *o = sample.of(plane);
             }
         }
     }
     Ok(())
+}
+
+/// Where each pixel of a rotated panorama reads the source: [`rotate`]'s geometry, shared with
+/// its threaded form ([`crate::parallel::rotate`]) so that both give the same values.
+pub(crate) struct Resampler {
+    from: Equirect,
+    to: Equirect,
+    back: DMat3,
+    columns: Vec<(f64, f64)>,
+    source: (usize, usize),
+}
+
+impl Resampler {
+    /// The checks of [`rotate`]; `None` when it was the identity and `dst` already holds the
+    /// copy.
+    pub(crate) fn new(
+        src: FeatureMapRef<'_>,
+        mut dst: FeatureMapMut<'_>,
+        rotation: &Rotation,
+    ) -> Result<Option<Self>, Error> {
+        let from: Equirect = src.grid()?;
+        let to: Equirect = dst.as_ref().grid()?;
+        error::channels(Buffer::FeatureMap, dst.channels(), src.channels())?;
+        if rotation.is_identity() && from == to {
+            dst.as_mut_slice().copy_from_slice(src.as_slice());
+            return Ok(None);
+        }
+        let columns = (0..dst.width())
+            .map(|i| math::sin_cos(to.lon_of_u(i as f64 + 0.5)))
+            .collect();
+        Ok(Some(Self {
+            from,
+            to,
+            back: rotation.m.transpose(),
+            columns,
+            source: (src.width(), src.height()),
+        }))
+    }
+
+    /// A placeholder sample, to size a row's buffer.
+    pub(crate) fn blank(&self) -> Bilinear {
+        Bilinear::new(self.source.0, self.source.1, 0.5, 0.5)
+    }
+
+    /// The samples of output row `j` (`row` is one per column).
+    pub(crate) fn row(&self, j: usize, row: &mut [Bilinear]) {
+        let (st, ct) = math::sin_cos(self.to.lat_of_v(j as f64 + 0.5));
+        let (sw, sh) = self.source;
+        for (sample, &(sp, cp)) in row.iter_mut().zip(&self.columns) {
+            let d = self.back * DVec3::new(ct * sp, ct * cp, st);
+            // `d` is a unit vector, so the plain square root cannot overflow; the branchless
+            // atan2 is within 2 ulp of libm's and the same on every target.
+            let lon = math::atan2_branchless(d.x, d.y);
+            let lat = math::atan2_branchless(d.z, math::sqrt(d.x * d.x + d.y * d.y));
+            *sample = Bilinear::new(sw, sh, self.from.u_of_lon(lon), self.from.v_of_lat(lat));
+        }
+    }
 }
 
 /// Settings of [`estimate`].
@@ -475,6 +547,9 @@ pub fn estimate(
     }
     let turn = tilt.leveling();
     let mut level = FeatureMap::zeros(1, gray.height(), gray.width())?;
+    #[cfg(feature = "rayon")]
+    crate::parallel::rotate(gray.view(), level.view_mut(), &turn)?;
+    #[cfg(not(feature = "rayon"))]
     rotate(gray.view(), level.view_mut(), &turn)?;
     let second = frame_from(&level, SECOND_LOOK + 1f64.to_radians())?;
     second.estimate(&turn.inverse())

@@ -245,6 +245,30 @@ fn bad_rotations_and_tilts_are_refused() {
     assert!((down.leveling().apply(down.up()) - DVec3::Z).length() < 1e-12);
 }
 
+#[test]
+fn a_corrected_tilt_lifts_the_horizon_where_it_was_dragged() {
+    let tilt = Tilt::from_degrees(7.0, -3.0).unwrap();
+    for lon in [0.0f64, 1.0, -2.0, 3.0] {
+        let lift = 1.5f64.to_radians();
+        let fixed = tilt.corrected(lon, lift).unwrap();
+        // The input direction that the first straightening put on the horizon at `lon` is,
+        // after the corrected one, `lift` above it.
+        let seen = DVec3::new(lon.sin(), lon.cos(), 0.0);
+        let input = tilt.leveling().inverse().apply(seen);
+        let after = fixed.leveling().apply(input);
+        let latitude = after.z.asin();
+        assert!((latitude - lift).abs() < 1e-9, "{lon}: {latitude}");
+    }
+    assert_eq!(
+        tilt.corrected(f64::NAN, 0.0),
+        Err(Error::NonFinite(Param::Longitude))
+    );
+    assert_eq!(
+        tilt.corrected(0.0, 2.0),
+        Err(Error::OutOfRange(Param::Latitude))
+    );
+}
+
 fn tilt() -> impl Strategy<Value = Tilt> {
     (-90.0f64..=90.0, -180.0f64..=180.0).prop_map(|(p, r)| Tilt::from_degrees(p, r).unwrap())
 }

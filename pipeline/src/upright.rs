@@ -62,10 +62,12 @@ impl Straightened {
             Source::Off => return "taken as upright".to_owned(),
             Source::NoLines(e) => return format!("taken as upright ({e})"),
         };
+        // Shown to a hundredth: what rounds to zero is zero, not "−0.00".
+        let shown = |x: f64| if x.abs() < 0.005 { 0.0 } else { x };
         let angles = format!(
             "pitch {:.2}°, roll {:.2}°",
-            self.tilt.pitch_degrees(),
-            self.tilt.roll_degrees()
+            shown(self.tilt.pitch_degrees()),
+            shown(self.tilt.roll_degrees())
         );
         if self.rotation.is_identity() {
             format!("level ({angles}, {from}): left as it is")
@@ -125,6 +127,10 @@ pub fn straighten(
     let rotation = tilt.leveling();
     let mut upright_image = FeatureMap::zeros(image.channels(), image.height(), image.width())
         .map_err(PipelineError::Geometry)?;
+    #[cfg(feature = "rayon")]
+    pnvs_core::parallel::rotate(image.view(), upright_image.view_mut(), &rotation)
+        .map_err(PipelineError::Geometry)?;
+    #[cfg(not(feature = "rayon"))]
     upright::rotate(image.view(), upright_image.view_mut(), &rotation)
         .map_err(PipelineError::Geometry)?;
     Ok(Straightened {

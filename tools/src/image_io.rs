@@ -1,4 +1,5 @@
-//! Image files for the command line: panoramas (PNG/JPEG), 16-bit depth PNGs, masks, with limits.
+//! Image files for the command line: panoramas (PNG, JPEG, WebP; 8 or 16 bits a channel), 16-bit
+//! depth PNGs, masks, with limits.
 
 use std::path::Path;
 
@@ -70,7 +71,8 @@ fn grid_of(path: &Path, width: u32, height: u32) -> Result<Equirect> {
     })
 }
 
-/// Reads an RGB panorama as a `3 × H × W` map with values in `[0, 1]`.
+/// Reads an RGB panorama (PNG, JPEG or WebP; a 16-bit PNG at its full precision) as a `3 × H × W`
+/// map with values in `[0, 1]`.
 ///
 /// # Errors
 /// When the file cannot be read or decoded, exceeds the limits, or is not 2:1.
@@ -86,8 +88,7 @@ pub fn read_panorama(path: &Path) -> Result<FeatureMap> {
 /// cropped area the image does not fit, angles out of range).
 pub fn read_panorama_with_metadata(path: &Path) -> Result<(FeatureMap, Metadata)> {
     let (image, metadata) = open_with_metadata(path)?;
-    let rgb = image.into_rgb8();
-    let (w, h) = rgb.dimensions();
+    let (w, h) = (image.width(), image.height());
     if let Some(gpano) = &metadata.gpano {
         let area = gpano
             .cropped_area(w, h)
@@ -107,7 +108,26 @@ pub fn read_panorama_with_metadata(path: &Path) -> Result<(FeatureMap, Metadata)
         }
     }
     grid_of(path, w, h)?;
-    let map = pnvs_pipeline::scene::panorama_from_bytes(rgb.as_raw(), 3, w as usize, h as usize)?;
+    // Eight bits a channel as the page reads them; more (a 16-bit PNG) kept in full.
+    let eight_bit = matches!(
+        image.color().bytes_per_pixel() / image.color().channel_count(),
+        1
+    );
+    let map = if eight_bit {
+        let rgb = image.into_rgb8();
+        pnvs_pipeline::scene::panorama_from_bytes(rgb.as_raw(), 3, w as usize, h as usize)?
+    } else {
+        let rgb = image.into_rgb32f();
+        let plane = (w * h) as usize;
+        let mut map = FeatureMap::zeros(3, h as usize, w as usize)?;
+        let data = map.as_mut_slice();
+        for (k, px) in rgb.pixels().enumerate() {
+            for c in 0..3 {
+                data[c * plane + k] = px[c].clamp(0.0, 1.0);
+            }
+        }
+        map
+    };
     Ok((map, metadata))
 }
 

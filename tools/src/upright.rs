@@ -45,13 +45,14 @@ pub fn level(image: FeatureMap, tilt: Tilt) -> Result<(Rotation, FeatureMap)> {
     Ok((rotation, rotated(&image, &rotation)?))
 }
 
-/// `image` seen by a camera turned by `rotation` ([`upright::rotate`]), at the same size.
+/// `image` seen by a camera turned by `rotation` ([`upright::rotate`], on the rayon pool), at
+/// the same size.
 ///
 /// # Errors
 /// When the image is not a panorama.
 pub fn rotated(image: &FeatureMap, rotation: &Rotation) -> Result<FeatureMap> {
     let mut out = FeatureMap::zeros(image.channels(), image.height(), image.width())?;
-    upright::rotate(image.view(), out.view_mut(), rotation)?;
+    pnvs_core::parallel::rotate(image.view(), out.view_mut(), rotation)?;
     Ok(out)
 }
 

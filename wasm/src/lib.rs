@@ -122,7 +122,10 @@ pub fn format_path(keys: &[f64], closed: bool) -> Result<String, JsError> {
 #[wasm_bindgen]
 pub struct Upright {
     rgba: Vec<u8>,
-    inner: pnvs_pipeline::upright::Straightened,
+    tilt: pnvs_core::upright::Tilt,
+    source: pnvs_pipeline::upright::Source,
+    applied: bool,
+    note: String,
 }
 
 #[wasm_bindgen]
@@ -130,20 +133,20 @@ impl Upright {
     /// The pitch decided on, degrees (0 when taken as upright).
     #[wasm_bindgen(getter)]
     pub fn pitch(&self) -> f64 {
-        self.inner.tilt.pitch_degrees()
+        self.tilt.pitch_degrees()
     }
 
     /// The roll decided on, degrees.
     #[wasm_bindgen(getter)]
     pub fn roll(&self) -> f64 {
-        self.inner.tilt.roll_degrees()
+        self.tilt.roll_degrees()
     }
 
     /// Whether the panorama was turned (a tilt above 0.25°); when not, [`Upright::rgba`] is the
     /// input.
     #[wasm_bindgen(getter)]
     pub fn applied(&self) -> bool {
-        !self.inner.rotation.is_identity()
+        self.applied
     }
 
     /// Where the tilt came from: `"given"`, `"pose"` (the file's GPano XMP), `"estimated"`,
@@ -151,7 +154,7 @@ impl Upright {
     #[wasm_bindgen(getter)]
     pub fn source(&self) -> String {
         use pnvs_pipeline::upright::Source;
-        match self.inner.source {
+        match self.source {
             Source::Given => "given",
             Source::Pose => "pose",
             Source::Estimated => "estimated",
@@ -164,13 +167,28 @@ impl Upright {
     /// What was done, in words ([`pnvs_pipeline::upright::Straightened::note`]).
     #[wasm_bindgen(getter)]
     pub fn note(&self) -> String {
-        self.inner.note()
+        self.note.clone()
     }
 
     /// The upright panorama's RGBA bytes (taken: a second call returns nothing).
     pub fn rgba(&mut self) -> Vec<u8> {
         std::mem::take(&mut self.rgba)
     }
+}
+
+/// The tilt that also lifts the straightened panorama's horizon by `lift` degrees at longitude
+/// `lon` degrees ([`pnvs_core::upright::Tilt::corrected`]), from the tilt `pitch`, `roll`
+/// (degrees) it was straightened by: `[pitch, roll]` in degrees, for a person dragging the
+/// horizon.
+///
+/// # Errors
+/// Angles out of range or not finite.
+#[wasm_bindgen(js_name = correctTilt)]
+pub fn correct_tilt(pitch: f64, roll: f64, lon: f64, lift: f64) -> Result<Vec<f64>, JsError> {
+    let t = pnvs_core::upright::Tilt::from_degrees(pitch, roll)
+        .and_then(|t| t.corrected(lon.to_radians(), lift.to_radians()))
+        .map_err(|e| js(format!("tilt: {e}")))?;
+    Ok(vec![t.pitch_degrees(), t.roll_degrees()])
 }
 
 /// Checks a panorama file's metadata before it is decoded ([`pnvs_formats::metadata`]):
@@ -245,13 +263,19 @@ pub fn straighten(
         ),
         _ => Mode::Auto,
     };
-    let inner = upright::straighten(image, metadata.gpano.as_ref(), mode).map_err(js)?;
-    let rgba = if inner.rotation.is_identity() {
-        rgba.to_vec()
-    } else {
-        self::rgba(&inner.image)
-    };
-    Ok(Upright { rgba, inner })
+    let s = upright::straighten(image, metadata.gpano.as_ref(), mode).map_err(js)?;
+    let applied = !s.rotation.is_identity();
+    Ok(Upright {
+        rgba: if applied {
+            self::rgba(&s.image)
+        } else {
+            rgba.to_vec()
+        },
+        tilt: s.tilt,
+        source: s.source,
+        applied,
+        note: s.note(),
+    })
 }
 
 /// A triangle mesh over a panorama's depth ([`Panorama::mesh`]), for the walk viewer.

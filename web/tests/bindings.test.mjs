@@ -181,6 +181,12 @@ test('straightening: a given tilt turns the panorama, a blank one is taken as it
   assert.equal(off.applied, false);
   off.free();
   throwsWith(() => wasm.straighten(rows, w, h, new Uint8Array(), w, h, false, 95, 0), /pitch/);
+  // Dragging the horizon ahead up by 2° straightens 2° more pitch; at the side, roll.
+  const [p, r] = wasm.correctTilt(-30, 0, 0, 2);
+  assert.ok(Math.abs(p + 28) < 1e-9 && Math.abs(r) < 1e-9, `${p} ${r}`);
+  const [p2, r2] = wasm.correctTilt(0, 0, 90, 2);
+  assert.ok(Math.abs(p2) < 1e-9 && Math.abs(Math.abs(r2) - 2) < 1e-9, `${p2} ${r2}`);
+  throwsWith(() => wasm.correctTilt(0, 0, 0, 100), /latitude/);
   throwsWith(() => wasm.straighten(rows.subarray(8), w, h, new Uint8Array(), w, h, false), /bytes of pixels for a 256×128 image/);
   throwsWith(() => wasm.straighten(new Uint8Array(300 * 100 * 4), 300, 100, new Uint8Array(), 300, 100, false), /300×100|grid|2·height/);
 });

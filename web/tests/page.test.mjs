@@ -260,10 +260,33 @@ test('a tilted panorama is straightened, and can be left as it is or straightene
   await waitView(page, () => page.click('#apply-tilt'));
   assert.match(await info(), /^Straightened: pitch -30\.00°, roll 0\.00° \(as given\)/);
   assert.equal(await page.locator('#straighten').isChecked(), true);
+  // Dragging the horizon: grabbed ahead (the image centre, away from every corner) and moved
+  // up by a sixtieth of the height (3°), the camera is pitched up by 3° more than it was taken
+  // to be.
+  const box = await page.locator('#source').boundingBox();
+  const [cx, cy] = [box.x + box.width / 2, box.y + box.height * 0.5];
+  await page.mouse.move(cx, cy);
+  await page.mouse.down();
+  await page.mouse.move(cx, cy - box.height / 60, { steps: 4 });
+  await waitView(page, () => page.mouse.up());
+  const dragged = /^Straightened: pitch (-?[\d.]+)°, roll (-?[\d.]+)° \(as given\)/.exec(await info());
+  assert.ok(dragged && Math.abs(Number(dragged[1]) + 27) < 0.1 && Math.abs(Number(dragged[2])) < 0.1, await info());
+  await shot(page, 'upright-horizon-dragged');
   // A file with the camera's pose in its photo-sphere XMP is straightened by it.
   const gpano = fs.readFileSync(path.join(ROOT, 'tests/fixtures/bedroom_tilted_gpano.jpg'));
   await waitView(page, () => page.setInputFiles('#files', { name: 'tilted.jpg', mimeType: 'image/jpeg', buffer: gpano }));
   assert.match(await info(), /^Straightened: pitch -30\.10°, roll 0\.00° \(the file's GPano pose\)/);
+  // The same capture as WebP (what the web serves): decoded by the browser, straightened alike.
+  const webp = Buffer.from(await page.evaluate(async () => {
+    const bitmap = await createImageBitmap(await (await fetch('examples/bedroom_tilted.png')).blob());
+    const c = new OffscreenCanvas(bitmap.width, bitmap.height);
+    c.getContext('2d').drawImage(bitmap, 0, 0);
+    return Array.from(new Uint8Array(await (await c.convertToBlob({ type: 'image/webp', quality: 0.95 })).arrayBuffer()));
+  }));
+  assert.equal(webp.subarray(8, 12).toString(), 'WEBP');
+  await waitView(page, () => page.setInputFiles('#files', { name: 'tilted.webp', mimeType: 'image/webp', buffer: webp }));
+  assert.match(await info(), /^Straightened: pitch -29\.\d\d°/);
+  assert.match(await page.locator('#source-info').textContent(), /^tilted\.webp: 1024×512/);
   // A level panorama with its layout file is taken as it is.
   await waitView(page, () => page.click('[data-example="bedroom"]'));
   assert.match(await info(), /^Taken as upright, as its layout file describes it\.$/);
@@ -284,7 +307,7 @@ test('bad files get a message each and the page still works', () => withPage({ e
     return { wide: Array.from(wide), jpeg: Array.from(jpeg.subarray(0, jpeg.length >> 1)) };
   });
   const cases = [
-    ['corrupt.png', 'image/png', Buffer.from(Array.from({ length: 4096 }, (_, i) => (i * 7919) % 251)), /not a PNG or JPEG/],
+    ['corrupt.png', 'image/png', Buffer.from(Array.from({ length: 4096 }, (_, i) => (i * 7919) % 251)), /not a PNG, JPEG or WebP/],
     ['truncated.jpg', 'image/jpeg', Buffer.from(made.jpeg), /truncated/],
     ['wide.png', 'image/png', Buffer.from(made.wide), /300×100 \(3\.00:1\).*CroppedAreaTopPixels/],
     ['cropped.jpg', 'image/jpeg', fs.readFileSync(path.join(ROOT, 'tests/fixtures/bedroom_cropped_gpano.jpg')), /covers rows 85–427 .* pad it to the full sphere/],
