@@ -70,13 +70,20 @@ pub struct UprightArgs {
 /// Reads the panorama at `path` and straightens it as `mode` says (`Off` where `as_given`:
 /// a layout or depth file describes the panorama as it is), printing what was done.
 pub fn read_upright(path: &Path, mode: upright::Mode, as_given: bool) -> Result<upright::Prepared> {
-    let (image, metadata) = image_io::read_panorama_with_metadata(path)?;
+    let (image, metadata, known) = image_io::read_placed(path)?;
+    if known.is_some() {
+        println!(
+            "{}: covers part of the sphere; placed in it, the rest filled for the networks and \
+             left out of the layout fit",
+            path.display()
+        );
+    }
     let mode = if as_given && mode == upright::Mode::Auto {
         upright::Mode::Off
     } else {
         mode
     };
-    let prepared = upright::prepare(image, &metadata, mode)
+    let prepared = upright::prepare(image, known, &metadata, mode)
         .with_context(|| format!("{}: cannot straighten it", path.display()))?;
     println!("{}: {}", path.display(), prepared.note);
     Ok(prepared)
@@ -176,8 +183,21 @@ pub fn open_scene(
     mode: upright::Mode,
 ) -> Result<(Models, Scene)> {
     let models = load_models(models)?;
-    let full = read_upright(image, mode, layout.is_some())?.image;
+    let prepared = read_upright(image, mode, layout.is_some())?;
+    let full = prepared.image;
     let height = pnvs_core::CameraHeight::new(camera_height).context("--camera-height")?;
+    if let Some(known) = prepared.known {
+        anyhow::ensure!(
+            layout.is_none(),
+            "{}: a layout file for a panorama that covers part of the sphere is not taken; its room \
+             is estimated from what it covers",
+            image.display()
+        );
+        let placed = pnvs_pipeline::placement::Placed { image: full, known };
+        let scene = pnvs_pipeline::placement::scene(&models, &placed, height)
+            .with_context(|| format!("{}: cannot prepare the panorama", image.display()))?;
+        return Ok((models, scene));
+    }
     let points = match layout {
         Some(p) => Some(files::read_layout(p, full.grid()?)?.points),
         None => None,

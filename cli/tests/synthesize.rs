@@ -396,13 +396,58 @@ fn the_files_gpano_pose_and_cropped_area_are_read() {
         text.contains("pitch -30.10°, roll 0.00° (the file's GPano pose)"),
         "{text}"
     );
-    // A panorama of 120° from top to bottom: with its GPano fields it is placed in the sphere
-    // (refused until it is padded), without them the message names the fields.
+    // A panorama of 120° from top to bottom: with its GPano fields it is placed in the sphere,
+    // and the view marks what the camera did not see (at the source: exactly the rows outside).
     let cropped = fixture().with_file_name("bedroom_cropped_gpano.jpg");
-    let out = synthesize(&dir, &cropped, "0,0,0", &["-o", "c.png"]);
+    let out = synthesize(
+        &dir,
+        &cropped,
+        "0,0,0",
+        &["--full-resolution", "-o", "c.png"],
+    );
+    assert!(succeeded(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("placed in it"));
+    let unseen = image::open(dir.join("c_unseen.png")).unwrap().into_luma8();
+    assert_eq!(unseen.dimensions(), (1024, 512));
+    let white = |rows: std::ops::Range<u32>| {
+        let n = rows
+            .clone()
+            .flat_map(|j| (0..1024).map(move |i| (i, j)))
+            .filter(|&(i, j)| unseen.get_pixel(i, j)[0] > 127)
+            .count();
+        n as f64 / (rows.len() * 1024) as f64
+    };
+    assert!(
+        white(0..85) > 0.99 && white(428..512) > 0.99,
+        "{} {}",
+        white(0..85),
+        white(428..512)
+    );
+    assert!(white(90..420) < 0.01, "{}", white(90..420));
+    // Commands that take whole panoramas say so.
+    let out = pnvs(
+        &dir,
+        &[
+            "warp",
+            "--image",
+            cropped.to_str().unwrap(),
+            "--layout",
+            fixture()
+                .with_file_name("bedroom.layout.json")
+                .to_str()
+                .unwrap(),
+            "--move",
+            "0,0,0",
+            "-o",
+            "w.png",
+        ],
+    );
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("covers rows 85–427"), "{err}");
+    assert!(
+        err.contains("covers only part of a 1024×512 sphere"),
+        "{err}"
+    );
     let bare = dir.join("bare.png");
     image::open(&cropped).unwrap().save(&bare).unwrap();
     let out = synthesize(&dir, &bare, "0,0,0", &["-o", "c.png"]);

@@ -15,6 +15,7 @@ mod error;
 mod kernels;
 mod networks;
 pub mod pipeline;
+pub mod placement;
 pub mod scene;
 pub mod upright;
 

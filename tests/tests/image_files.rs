@@ -1,5 +1,5 @@
 //! The panorama files the command line reads: WebP as PNG, a 16-bit PNG at its full precision,
-//! an EXIF-rotated JPEG turned as it is shown, and GPano fields checked against the image.
+//! an EXIF-rotated JPEG turned as it is shown, and a cropped panorama placed in its sphere.
 
 use pnvs_tests::fixture;
 use pnvs_tools::image_io;
@@ -92,11 +92,23 @@ fn an_exif_rotated_jpeg_is_turned_as_it_is_shown() {
 }
 
 #[test]
-fn gpano_fields_that_disagree_with_the_image_are_refused() {
-    let e = image_io::read_panorama(&fixture("bedroom_cropped_gpano.jpg")).unwrap_err();
+fn a_cropped_panorama_is_placed_in_its_sphere_and_whole_ones_only_are_taken_elsewhere() {
+    let path = fixture("bedroom_cropped_gpano.jpg");
+    let e = image_io::read_panorama(&path).unwrap_err();
     assert!(
-        format!("{e:#}").contains("covers rows 85–427 and columns 0–1024 of a 1024×512 sphere"),
+        format!("{e:#}").contains("covers only part of a 1024×512 sphere"),
         "{e:#}"
+    );
+    // Placed: the whole sphere, the 342 rows it covers known, the rest filled.
+    let (map, _, known) = image_io::read_placed(&path).unwrap();
+    let known = known.unwrap();
+    assert_eq!((map.width(), map.height()), (1024, 512));
+    assert_eq!(known.iter().filter(|k| **k).count(), 1024 * 342);
+    assert!(known[85 * 1024] && !known[84 * 1024] && known[426 * 1024 + 5] && !known[427 * 1024]);
+    assert!(
+        map.as_slice()
+            .iter()
+            .all(|x| x.is_finite() && (0.0..=1.0).contains(x))
     );
     let (map, metadata) =
         image_io::read_panorama_with_metadata(&fixture("bedroom_tilted_gpano.jpg")).unwrap();

@@ -189,7 +189,7 @@ fn one(
     } else {
         spec.upright
     };
-    let prepared = crate::upright::prepare(full, &metadata, mode)?;
+    let prepared = crate::upright::prepare(full, None, &metadata, mode)?;
     let full = prepared.image;
     let turn_back = (!spec.keep_upright && !prepared.rotation.is_identity())
         .then(|| prepared.rotation.inverse());

@@ -87,48 +87,75 @@ pub fn read_panorama(path: &Path) -> Result<FeatureMap> {
 /// As [`read_panorama`], and for metadata that is malformed or contradicts the image (a
 /// cropped area the image does not fit, angles out of range).
 pub fn read_panorama_with_metadata(path: &Path) -> Result<(FeatureMap, Metadata)> {
+    let (map, metadata, known) = read_placed(path)?;
+    if known.is_some() {
+        let area = metadata
+            .gpano
+            .and_then(|g| g.full)
+            .map_or("the sphere".to_owned(), |(w, h)| {
+                format!("a {w}×{h} sphere")
+            });
+        bail!(
+            "{} covers only part of {area} (its GPano XMP): this command takes whole panoramas; \
+             pnvs synthesize, render-path and stereo place it in the sphere",
+            path.display()
+        );
+    }
+    Ok((map, metadata))
+}
+
+/// [`read_panorama_with_metadata`], and a panorama that covers only part of the sphere (its
+/// GPano XMP says where) placed in the whole one ([`pnvs_pipeline::placement::place`]): the
+/// map of the full sphere with the unknown pixels filled, and which pixels are known.
+///
+/// # Errors
+/// As [`read_panorama_with_metadata`]; a full sphere over the limits.
+pub fn read_placed(path: &Path) -> Result<(FeatureMap, Metadata, Option<Vec<bool>>)> {
     let (image, metadata) = open_with_metadata(path)?;
     let (w, h) = (image.width(), image.height());
-    if let Some(gpano) = &metadata.gpano {
-        let area = gpano
+    let area = match &metadata.gpano {
+        Some(gpano) => gpano
             .cropped_area(w, h)
-            .with_context(|| format!("{}", path.display()))?;
-        if let Some(a) = area.filter(|a| (a.width, a.height) != (a.full_width, a.full_height)) {
-            bail!(
-                "{} covers rows {}–{} and columns {}–{} of a {}×{} sphere (its GPano XMP): \
-                 pad it to the full sphere first",
-                path.display(),
-                a.top,
-                a.top + a.height,
-                a.left,
-                a.left + a.width,
-                a.full_width,
-                a.full_height
-            );
+            .with_context(|| format!("{}", path.display()))?
+            .filter(|a| (a.width, a.height) != (a.full_width, a.full_height)),
+        None => None,
+    };
+    if area.is_none() {
+        grid_of(path, w, h)?;
+    }
+    let map = panorama_map(image)?;
+    let Some(area) = area else {
+        return Ok((map, metadata, None));
+    };
+    let placed = pnvs_pipeline::placement::place(&map, &area)
+        .with_context(|| format!("{}: cannot place it in the sphere", path.display()))?;
+    Ok((placed.image, metadata, Some(placed.known)))
+}
+
+/// An RGB map in `[0, 1]` of a decoded image: eight bits a channel as the page reads them, more
+/// (a 16-bit PNG) kept in full.
+fn panorama_map(image: image::DynamicImage) -> Result<FeatureMap> {
+    let (w, h) = (image.width(), image.height());
+    let eight_bit = image.color().bytes_per_pixel() / image.color().channel_count() == 1;
+    if eight_bit {
+        let rgb = image.into_rgb8();
+        return Ok(pnvs_pipeline::scene::panorama_from_bytes(
+            rgb.as_raw(),
+            3,
+            w as usize,
+            h as usize,
+        )?);
+    }
+    let rgb = image.into_rgb32f();
+    let plane = (w * h) as usize;
+    let mut map = FeatureMap::zeros(3, h as usize, w as usize)?;
+    let data = map.as_mut_slice();
+    for (k, px) in rgb.pixels().enumerate() {
+        for c in 0..3 {
+            data[c * plane + k] = px[c].clamp(0.0, 1.0);
         }
     }
-    grid_of(path, w, h)?;
-    // Eight bits a channel as the page reads them; more (a 16-bit PNG) kept in full.
-    let eight_bit = matches!(
-        image.color().bytes_per_pixel() / image.color().channel_count(),
-        1
-    );
-    let map = if eight_bit {
-        let rgb = image.into_rgb8();
-        pnvs_pipeline::scene::panorama_from_bytes(rgb.as_raw(), 3, w as usize, h as usize)?
-    } else {
-        let rgb = image.into_rgb32f();
-        let plane = (w * h) as usize;
-        let mut map = FeatureMap::zeros(3, h as usize, w as usize)?;
-        let data = map.as_mut_slice();
-        for (k, px) in rgb.pixels().enumerate() {
-            for c in 0..3 {
-                data[c * plane + k] = px[c].clamp(0.0, 1.0);
-            }
-        }
-        map
-    };
-    Ok((map, metadata))
+    Ok(map)
 }
 
 /// Reads an image (8- or 16-bit) as a `channels × H × W` map in `[0, 1]`: 3 channels as RGB, 1 as

@@ -33,16 +33,13 @@ pub fn straighten(image: FeatureMap) -> Result<Straightened> {
 }
 
 /// `image` turned so that `tilt`'s up becomes Z, and the rotation used; untouched when the
-/// tilt is level.
+/// tilt is level ([`pnvs_pipeline::upright::straighten`] with the tilt given).
 ///
 /// # Errors
 /// When the image is not a panorama.
 pub fn level(image: FeatureMap, tilt: Tilt) -> Result<(Rotation, FeatureMap)> {
-    if tilt.is_level() {
-        return Ok((Rotation::IDENTITY, image));
-    }
-    let rotation = tilt.leveling();
-    Ok((rotation, rotated(&image, &rotation)?))
+    let s = pnvs_pipeline::upright::straighten(image, None, Mode::Given(tilt))?;
+    Ok((s.rotation, s.image))
 }
 
 /// `image` seen by a camera turned by `rotation` ([`upright::rotate`], on the rayon pool), at
@@ -132,6 +129,9 @@ pub fn summary(errors: &[f64]) -> [f64; 3] {
 pub struct Prepared {
     /// The upright panorama.
     pub image: FeatureMap,
+    /// Which of its pixels the camera saw, for a panorama placed in the sphere
+    /// ([`crate::image_io::read_placed`]), turned with it.
+    pub known: Option<Vec<bool>>,
     /// The rotation applied (the identity when nothing was).
     pub rotation: Rotation,
     /// What was done ([`pnvs_pipeline::upright::Straightened::note`]).
@@ -145,14 +145,35 @@ pub struct Prepared {
 /// When the image is not a panorama, or the file's pose is out of range.
 pub fn prepare(
     image: FeatureMap,
+    known: Option<Vec<bool>>,
     metadata: &pnvs_formats::metadata::Metadata,
     mode: Mode,
 ) -> Result<Prepared> {
     let s = pnvs_pipeline::upright::straighten(image, metadata.gpano.as_ref(), mode)?;
     let note = s.note();
+    let known = match known {
+        Some(mask) if !s.rotation.is_identity() => Some(turned_mask(&mask, &s.image, &s.rotation)?),
+        other => other,
+    };
     Ok(Prepared {
         image: s.image,
+        known,
         rotation: s.rotation,
         note,
     })
+}
+
+/// A per-pixel mask of a panorama shaped like `like`, turned by `rotation` (a pixel is set
+/// where at least half of what it samples was).
+///
+/// # Errors
+/// When the mask is not the panorama's size.
+pub fn turned_mask(mask: &[bool], like: &FeatureMap, rotation: &Rotation) -> Result<Vec<bool>> {
+    let values = mask.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
+    let map = FeatureMap::from_vec(values, 1, like.height(), like.width())?;
+    Ok(rotated(&map, rotation)?
+        .as_slice()
+        .iter()
+        .map(|&v| v >= 0.5)
+        .collect())
 }

@@ -111,7 +111,21 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         .map(|path| batch::read_depth(path, &full))
         .transpose()?;
     let started = Instant::now();
-    let scene =
+    let known = prepared.known;
+    anyhow::ensure!(
+        known.is_none() || (points.is_none() && depth.is_none() && !args.cycle),
+        "{}: covers part of the sphere; its room and depth are estimated from what it covers \
+         (leave out --layout, --depth and --cycle)",
+        args.image.display()
+    );
+    let scene = if let Some(known) = &known {
+        let placed = pnvs_pipeline::placement::Placed {
+            image: full.clone(),
+            known: known.clone(),
+        };
+        pnvs_pipeline::placement::scene(&models, &placed, height)
+            .with_context(|| format!("{}: cannot prepare the panorama", args.image.display()))?
+    } else {
         batch::scene(&models, &full, layout, depth.as_ref(), height).with_context(|| {
             format!(
                 "{}: {}",
@@ -122,7 +136,8 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
                     "cannot prepare the panorama"
                 }
             )
-        })?;
+        })?
+    };
     let save = |map: &FeatureMap, path: &Path| -> Result<()> {
         let turned = turn_back
             .as_ref()
@@ -161,6 +176,32 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         scene.learned(&models, t)?.image
     };
     save(&image, &args.out)?;
+    if let Some(known) = &known {
+        // The view's pixels that show nothing the camera saw, white, at the view's size.
+        let unseen = pnvs_pipeline::placement::unseen(&scene, known, t)?;
+        let (w, h) = (scene.source().width(), scene.source().height());
+        let values = unseen.iter().map(|&u| if u { 1.0 } else { 0.0 }).collect();
+        let mut mask = FeatureMap::from_vec(values, 1, h, w)?;
+        if let Some(r) = &turn_back {
+            let turned = pnvs_tools::upright::turned_mask(&unseen, &mask, r)?;
+            mask = FeatureMap::from_vec(
+                turned.iter().map(|&u| if u { 1.0 } else { 0.0 }).collect(),
+                1,
+                h,
+                w,
+            )?;
+        }
+        let path = files::sibling(&args.out, "unseen");
+        let gray = image::GrayImage::from_fn(w as u32, h as u32, |i, j| {
+            image::Luma([(mask.as_slice()[j as usize * w + i as usize] * 255.0) as u8])
+        });
+        image_io::save(&gray.into(), &path)?;
+        println!(
+            "{:.1} % of the view shows what the camera did not see: {} (white)",
+            100.0 * unseen.iter().filter(|u| **u).count() as f64 / unseen.len() as f64,
+            path.display()
+        );
+    }
     println!(
         "synthesized the view moved by {} ({}×{}) in {:.2} s: {}",
         Metres(t),

@@ -1,0 +1,185 @@
+//! Panoramas that cover only part of the sphere (a phone's 360° × 120°, its place given by its
+//! GPano XMP): placed in the whole sphere, with the pixels outside unknown rather than black.
+//!
+//! The networks see the unknown pixels filled by push–pull from the nearest known ones (they
+//! need a whole panorama); the layout fit ignores them (the boundary and corner maps are
+//! cleared there before the room is fitted, so no wall is placed by what was made up); and
+//! [`unseen`] marks, in any moved view, the pixels that show nothing the camera saw.
+
+use pnvs_core::{CameraHeight, DVec3, FeatureMap, Limits};
+use pnvs_formats::metadata::CroppedArea;
+
+use crate::scene::{FullSource, SceneLayout};
+use crate::{Models, PipelineError, Scene};
+
+/// A partial panorama in its sphere.
+#[derive(Clone, Debug)]
+pub struct Placed {
+    /// The whole panorama, `3 × H × W` (the full sphere's size), unknown pixels filled.
+    pub image: FeatureMap,
+    /// Per pixel of it, row-major: whether the camera saw it.
+    pub known: Vec<bool>,
+}
+
+/// Places `image` (`C × h × w`, the cropped area's size) at `area` in its full sphere and fills
+/// the rest by push–pull.
+///
+/// # Errors
+/// [`PipelineError::Input`] when the image is not the area's size or the full sphere is over
+/// [`Limits::DEFAULT`]; [`PipelineError::Geometry`] when it is not 2:1.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::FeatureMap;
+/// use pnvs_formats::metadata::CroppedArea;
+/// use pnvs_pipeline::placement::place;
+/// let band = FeatureMap::from_vec(vec![0.5; 3 * 4 * 16], 3, 4, 16).unwrap();
+/// let area = CroppedArea { full_width: 16, full_height: 8, left: 0, top: 2, width: 16, height: 4 };
+/// let placed = place(&band, &area).unwrap();
+/// assert_eq!((placed.image.width(), placed.image.height()), (16, 8));
+/// assert_eq!(placed.known.iter().filter(|k| **k).count(), 4 * 16);
+/// // Filled from what is known: here the one grey everywhere.
+/// assert!(placed.image.as_slice().iter().all(|x| (x - 0.5).abs() < 1e-6));
+/// ```
+pub fn place(image: &FeatureMap, area: &CroppedArea) -> Result<Placed, PipelineError> {
+    let (h, w) = (image.height(), image.width());
+    if (w, h) != (area.width as usize, area.height as usize) {
+        return Err(PipelineError::Input(format!(
+            "the image is {w}×{h}, its cropped area {}×{}",
+            area.width, area.height
+        )));
+    }
+    Limits::DEFAULT
+        .check_image(area.full_width, area.full_height)
+        .map_err(|e| PipelineError::Input(format!("the full sphere: {e}")))?;
+    let (fw, fh) = (area.full_width as usize, area.full_height as usize);
+    let channels = image.channels();
+    let mut full = FeatureMap::zeros(channels, fh, fw).map_err(PipelineError::Geometry)?;
+    full.view().grid().map_err(PipelineError::Geometry)?;
+    let mut known = vec![false; fw * fh];
+    let (left, top) = (area.left as usize, area.top as usize);
+    let src = image.as_slice();
+    let out = full.as_mut_slice();
+    for j in 0..h {
+        for i in 0..w {
+            // The area lies inside the sphere (checked by `GPano::cropped_area`); columns wrap
+            // for one that a writer placed across the seam.
+            let k = (top + j) * fw + (left + i) % fw;
+            known[k] = true;
+            for c in 0..channels {
+                out[c * fw * fh + k] = src[c * w * h + j * w + i];
+            }
+        }
+    }
+    let holes: Vec<bool> = known.iter().map(|k| !k).collect();
+    pnvs_core::fill::push_pull(&mut full, &holes).map_err(PipelineError::Geometry)?;
+    Ok(Placed { image: full, known })
+}
+
+/// The scene of a placed panorama with its room estimated from what is known: the encoder sees
+/// the filled panorama, then its boundary and corner maps are cleared where more than half a
+/// network pixel is unknown, and the room is fitted to the rest.
+///
+/// # Errors
+/// As [`Scene::new`].
+pub fn scene(
+    models: &Models,
+    placed: &Placed,
+    height: CameraHeight,
+) -> Result<Scene, PipelineError> {
+    let mut encoded = models.encode(&models.fit_image(&placed.image)?)?;
+    let (h, w) = (encoded.boundary.height(), encoded.boundary.width());
+    let (fh, fw) = (placed.image.height(), placed.image.width());
+    let unknown: Vec<bool> = (0..h * w)
+        .map(|k| {
+            let (j, i) = (k / w, k % w);
+            // The full-resolution pixels this network pixel covers.
+            let (j0, j1) = (j * fh / h, ((j + 1) * fh / h).max(j * fh / h + 1));
+            let (i0, i1) = (i * fw / w, ((i + 1) * fw / w).max(i * fw / w + 1));
+            let seen = (j0..j1)
+                .flat_map(|y| (i0..i1).map(move |x| (y, x)))
+                .filter(|&(y, x)| placed.known[y * fw + x])
+                .count();
+            2 * seen < (j1 - j0) * (i1 - i0)
+        })
+        .collect();
+    for map in [&mut encoded.boundary, &mut encoded.corner] {
+        let plane = h * w;
+        for channel in map.as_mut_slice().chunks_exact_mut(plane) {
+            for (x, &gone) in channel.iter_mut().zip(&unknown) {
+                if gone {
+                    *x = 0.0;
+                }
+            }
+        }
+    }
+    Scene::from_encoded(
+        models,
+        &placed.image,
+        encoded,
+        None,
+        SceneLayout::Estimated,
+        height,
+    )
+}
+
+/// Which pixels of the view from `translation` show nothing the camera saw: those the splat of
+/// the known pixels does not reach, and those it reaches mostly from unknown ones (`Σ` of the
+/// known weight under one half), row-major at the scene's output size.
+///
+/// # Errors
+/// As [`FullSource::geometry`].
+pub fn unseen(
+    scene: &Scene,
+    known: &[bool],
+    translation: DVec3,
+) -> Result<Vec<bool>, PipelineError> {
+    let source = scene.source();
+    let (h, w) = (source.height(), source.width());
+    if known.len() != h * w {
+        return Err(PipelineError::Input(format!(
+            "a known-pixel mask of {} for a {w}×{h} panorama",
+            known.len()
+        )));
+    }
+    let mask: Vec<f32> = (0..3)
+        .flat_map(|_| known.iter().map(|&k| if k { 1.0 } else { 0.0 }))
+        .collect();
+    let mask = FeatureMap::from_vec(mask, 3, h, w).map_err(PipelineError::Geometry)?;
+    let depth = scene.composite_depth(h)?;
+    let splat = FullSource::new(&mask, &depth, crate::scene::composite_zbuffer(false))?;
+    let (seen, holes) = splat.geometry(translation, crate::scene::composite_zbuffer(false))?;
+    Ok(seen.as_slice()[..h * w]
+        .iter()
+        .zip(&holes)
+        .map(|(&s, &hole)| hole || s < 0.5)
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_area_must_fit_the_image_and_the_sphere_the_limits() {
+        let band = FeatureMap::zeros(3, 4, 16).unwrap();
+        let area = CroppedArea {
+            full_width: 16,
+            full_height: 8,
+            left: 0,
+            top: 2,
+            width: 16,
+            height: 5,
+        };
+        assert!(matches!(place(&band, &area), Err(PipelineError::Input(_))));
+        let huge = CroppedArea {
+            full_width: 40_000,
+            full_height: 20_000,
+            left: 0,
+            top: 0,
+            width: 16,
+            height: 4,
+        };
+        assert!(matches!(place(&band, &huge), Err(PipelineError::Input(_))));
+    }
+}
