@@ -115,10 +115,6 @@ function frame(f, ms, full) {
   return { value: out, transfer };
 }
 
-// How the open panorama was made upright: the tilt, where it came from, and its pixels when it
-// was turned (the page shows and walks in the upright panorama).
-let upright = null;
-
 /**
  * The source made upright as the page asks (`{ off, pitch, roll }`: off, given angles, or null
  * angles for the file's pose or the estimate). A layout file describes the panorama as it is, so
@@ -147,7 +143,6 @@ function open(layout, cameraHeight, generation, ask) {
   const next = pipeline.open(turned.rgba, source.width, source.height, layout, cameraHeight);
   if (panorama) panorama.free();
   panorama = next;
-  upright = turned;
   installed = generation;
   progress('encoder', 1, 1);
   const { rgba, ...about } = turned;

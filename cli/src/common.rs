@@ -193,8 +193,7 @@ pub fn open_scene(
              is estimated from what it covers",
             image.display()
         );
-        let placed = pnvs_pipeline::placement::Placed { image: full, known };
-        let scene = pnvs_pipeline::placement::scene(&models, &placed, height)
+        let scene = pnvs_pipeline::placement::scene(&models, &full, &known, height)
             .with_context(|| format!("{}: cannot prepare the panorama", image.display()))?;
         return Ok((models, scene));
     }

@@ -108,6 +108,14 @@ pub struct CroppedArea {
     pub height: u32,
 }
 
+impl CroppedArea {
+    /// Whether the image is the whole sphere.
+    #[must_use]
+    pub fn is_whole(&self) -> bool {
+        (self.width, self.height) == (self.full_width, self.full_height)
+    }
+}
+
 /// The GPano fields pnvs uses, each as the XMP gives it (checked for form and range, not yet
 /// against the image: [`GPano::cropped_area`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

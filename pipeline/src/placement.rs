@@ -6,7 +6,7 @@
 //! cleared there before the room is fitted, so no wall is placed by what was made up); and
 //! [`unseen`] marks, in any moved view, the pixels that show nothing the camera saw.
 
-use pnvs_core::{CameraHeight, DVec3, FeatureMap, Limits};
+use pnvs_core::{CameraHeight, DVec3, FeatureMap, Limits, downsample_area};
 use pnvs_formats::metadata::CroppedArea;
 
 use crate::scene::{FullSource, SceneLayout};
@@ -76,51 +76,36 @@ pub fn place(image: &FeatureMap, area: &CroppedArea) -> Result<Placed, PipelineE
     Ok(Placed { image: full, known })
 }
 
-/// The scene of a placed panorama with its room estimated from what is known: the encoder sees
-/// the filled panorama, then its boundary and corner maps are cleared where more than half a
-/// network pixel is unknown, and the room is fitted to the rest.
+/// The scene of a placed panorama (`image` and its `known` pixels, as [`place`] gives them) with
+/// its room estimated from what is known: the encoder sees the filled panorama, then its
+/// boundary and corner maps are cleared where more than half a network pixel is unknown (the
+/// known share by the area average every size change uses), and the room is fitted to the rest.
 ///
 /// # Errors
-/// As [`Scene::new`].
+/// As [`Scene::new`]; [`PipelineError::Geometry`] for a mask that is not the image's size.
 pub fn scene(
     models: &Models,
-    placed: &Placed,
+    image: &FeatureMap,
+    known: &[bool],
     height: CameraHeight,
 ) -> Result<Scene, PipelineError> {
-    let mut encoded = models.encode(&models.fit_image(&placed.image)?)?;
+    let mut encoded = models.encode(&models.fit_image(image)?)?;
     let (h, w) = (encoded.boundary.height(), encoded.boundary.width());
-    let (fh, fw) = (placed.image.height(), placed.image.width());
-    let unknown: Vec<bool> = (0..h * w)
-        .map(|k| {
-            let (j, i) = (k / w, k % w);
-            // The full-resolution pixels this network pixel covers.
-            let (j0, j1) = (j * fh / h, ((j + 1) * fh / h).max(j * fh / h + 1));
-            let (i0, i1) = (i * fw / w, ((i + 1) * fw / w).max(i * fw / w + 1));
-            let seen = (j0..j1)
-                .flat_map(|y| (i0..i1).map(move |x| (y, x)))
-                .filter(|&(y, x)| placed.known[y * fw + x])
-                .count();
-            2 * seen < (j1 - j0) * (i1 - i0)
-        })
-        .collect();
+    let share = known.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
+    let share = FeatureMap::from_vec(share, 1, image.height(), image.width())
+        .map_err(PipelineError::Geometry)?;
+    let mut seen = FeatureMap::zeros(1, h, w).map_err(PipelineError::Geometry)?;
+    downsample_area(share.view(), seen.view_mut()).map_err(PipelineError::Geometry)?;
     for map in [&mut encoded.boundary, &mut encoded.corner] {
-        let plane = h * w;
-        for channel in map.as_mut_slice().chunks_exact_mut(plane) {
-            for (x, &gone) in channel.iter_mut().zip(&unknown) {
-                if gone {
+        for channel in map.as_mut_slice().chunks_exact_mut(h * w) {
+            for (x, &s) in channel.iter_mut().zip(seen.as_slice()) {
+                if s < 0.5 {
                     *x = 0.0;
                 }
             }
         }
     }
-    Scene::from_encoded(
-        models,
-        &placed.image,
-        encoded,
-        None,
-        SceneLayout::Estimated,
-        height,
-    )
+    Scene::from_encoded(models, image, encoded, None, SceneLayout::Estimated, height)
 }
 
 /// Which pixels of the view from `translation` show nothing the camera saw: those the splat of

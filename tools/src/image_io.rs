@@ -117,7 +117,7 @@ pub fn read_placed(path: &Path) -> Result<(FeatureMap, Metadata, Option<Vec<bool
         Some(gpano) => gpano
             .cropped_area(w, h)
             .with_context(|| format!("{}", path.display()))?
-            .filter(|a| (a.width, a.height) != (a.full_width, a.full_height)),
+            .filter(|a| !a.is_whole()),
         None => None,
     };
     if area.is_none() {
@@ -146,13 +146,17 @@ fn panorama_map(image: image::DynamicImage) -> Result<FeatureMap> {
             h as usize,
         )?);
     }
-    let rgb = image.into_rgb32f();
-    let plane = (w * h) as usize;
-    let mut map = FeatureMap::zeros(3, h as usize, w as usize)?;
+    rgb_map(image)
+}
+
+/// The RGB planes of a decoded image at its own precision, in `[0, 1]`.
+fn rgb_map(image: image::DynamicImage) -> Result<FeatureMap> {
+    let (w, h) = (image.width() as usize, image.height() as usize);
+    let mut map = FeatureMap::zeros(3, h, w)?;
     let data = map.as_mut_slice();
-    for (k, px) in rgb.pixels().enumerate() {
+    for (k, px) in image.into_rgb32f().pixels().enumerate() {
         for c in 0..3 {
-            data[c * plane + k] = px[c].clamp(0.0, 1.0);
+            data[c * w * h + k] = px[c];
         }
     }
     Ok(map)
@@ -167,20 +171,14 @@ pub fn read_map(path: &Path, channels: usize) -> Result<FeatureMap> {
     let image = open(path)?;
     let (w, h) = (image.width(), image.height());
     grid_of(path, w, h)?;
-    let plane = (w * h) as usize;
-    let mut map = FeatureMap::zeros(channels, h as usize, w as usize)?;
-    let data = map.as_mut_slice();
     if channels == 3 {
-        for (k, px) in image.into_rgb32f().pixels().enumerate() {
-            for c in 0..3 {
-                data[c * plane + k] = px[c];
-            }
-        }
-    } else {
-        ensure!(channels == 1, "maps have 1 or 3 channels");
-        for (k, px) in image.to_luma32f().pixels().enumerate() {
-            data[k] = px[0];
-        }
+        return rgb_map(image);
+    }
+    ensure!(channels == 1, "maps have 1 or 3 channels");
+    let mut map = FeatureMap::zeros(1, h as usize, w as usize)?;
+    let data = map.as_mut_slice();
+    for (k, px) in image.to_luma32f().pixels().enumerate() {
+        data[k] = px[0];
     }
     Ok(map)
 }

@@ -152,7 +152,12 @@ pub fn prepare(
     let s = pnvs_pipeline::upright::straighten(image, metadata.gpano.as_ref(), mode)?;
     let note = s.note();
     let known = match known {
-        Some(mask) if !s.rotation.is_identity() => Some(turned_mask(&mask, &s.image, &s.rotation)?),
+        Some(mask) if !s.rotation.is_identity() => Some(turned_mask(
+            &mask,
+            s.image.width(),
+            s.image.height(),
+            &s.rotation,
+        )?),
         other => other,
     };
     Ok(Prepared {
@@ -163,14 +168,19 @@ pub fn prepare(
     })
 }
 
-/// A per-pixel mask of a panorama shaped like `like`, turned by `rotation` (a pixel is set
-/// where at least half of what it samples was).
+/// A per-pixel mask of a `width × height` panorama, turned by `rotation` (a pixel is set where
+/// at least half of what it samples was).
 ///
 /// # Errors
 /// When the mask is not the panorama's size.
-pub fn turned_mask(mask: &[bool], like: &FeatureMap, rotation: &Rotation) -> Result<Vec<bool>> {
+pub fn turned_mask(
+    mask: &[bool],
+    width: usize,
+    height: usize,
+    rotation: &Rotation,
+) -> Result<Vec<bool>> {
     let values = mask.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
-    let map = FeatureMap::from_vec(values, 1, like.height(), like.width())?;
+    let map = FeatureMap::from_vec(values, 1, height, width)?;
     Ok(rotated(&map, rotation)?
         .as_slice()
         .iter()

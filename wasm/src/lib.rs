@@ -212,7 +212,7 @@ fn placement(
         if let Some(a) = g
             .cropped_area(width, height)
             .map_err(js)?
-            .filter(|a| (a.width, a.height) != (a.full_width, a.full_height))
+            .filter(|a| !a.is_whole())
         {
             return Err(js(format!(
                 "this panorama covers rows {}–{} and columns {}–{} of a {}×{} sphere (its GPano \

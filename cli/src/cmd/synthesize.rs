@@ -119,11 +119,7 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         args.image.display()
     );
     let scene = if let Some(known) = &known {
-        let placed = pnvs_pipeline::placement::Placed {
-            image: full.clone(),
-            known: known.clone(),
-        };
-        pnvs_pipeline::placement::scene(&models, &placed, height)
+        pnvs_pipeline::placement::scene(&models, &full, known, height)
             .with_context(|| format!("{}: cannot prepare the panorama", args.image.display()))?
     } else {
         batch::scene(&models, &full, layout, depth.as_ref(), height).with_context(|| {
@@ -180,20 +176,17 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         // The view's pixels that show nothing the camera saw, white, at the view's size.
         let unseen = pnvs_pipeline::placement::unseen(&scene, known, t)?;
         let (w, h) = (scene.source().width(), scene.source().height());
-        let values = unseen.iter().map(|&u| if u { 1.0 } else { 0.0 }).collect();
-        let mut mask = FeatureMap::from_vec(values, 1, h, w)?;
-        if let Some(r) = &turn_back {
-            let turned = pnvs_tools::upright::turned_mask(&unseen, &mask, r)?;
-            mask = FeatureMap::from_vec(
-                turned.iter().map(|&u| if u { 1.0 } else { 0.0 }).collect(),
-                1,
-                h,
-                w,
-            )?;
-        }
+        let unseen = match &turn_back {
+            Some(r) => pnvs_tools::upright::turned_mask(&unseen, w, h, r)?,
+            None => unseen,
+        };
         let path = files::sibling(&args.out, "unseen");
         let gray = image::GrayImage::from_fn(w as u32, h as u32, |i, j| {
-            image::Luma([(mask.as_slice()[j as usize * w + i as usize] * 255.0) as u8])
+            image::Luma([if unseen[j as usize * w + i as usize] {
+                255
+            } else {
+                0
+            }])
         });
         image_io::save(&gray.into(), &path)?;
         println!(
