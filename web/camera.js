@@ -127,6 +127,7 @@ async function requestView(t) {
     state.shown = 'view';
     drawResult();
     $('download').disabled = false;
+    $('download-hdr').disabled = false;
     $('view-label').textContent = `learned view ${frame.width}×${frame.height} at (${t.map((v) => +v.toFixed(3)).join(', ')}) m, ${frame.ms.toFixed(0)} ms`;
     document.body.dataset.view = 'learned';
     showLook();

@@ -78,14 +78,15 @@ export function imageSize(bytes) {
   if (bytes.length >= 8 && bytes[0] === 0x89 && ascii(bytes, 1, 3) === 'PNG') return pngSize(bytes);
   if (bytes.length >= 3 && bytes[0] === 0xff && bytes[1] === 0xd8 && bytes[2] === 0xff) return jpegSize(bytes);
   if (bytes.length >= 12 && ascii(bytes, 0, 4) === 'RIFF' && ascii(bytes, 8, 4) === 'WEBP') return webpSize(bytes);
-  throw new Error('not a PNG, JPEG or WebP image');
+  throw new Error('not a PNG, JPEG, WebP, Radiance HDR or OpenEXR image');
 }
 
 /**
  * The type and size of a PNG, JPEG or WebP panorama, or an Error whose message says why the file is
- * refused: not PNG, JPEG or WebP, damaged, truncated, not 2:1, or more than `maxPixels` pixels.
+ * refused: not PNG, JPEG or WebP, damaged, truncated, not 2:1 (unless `partial`: its metadata
+ * places it in part of the sphere), or more than `maxPixels` pixels.
  */
-export function inspectImage(bytes, { maxPixels }) {
+export function inspectImage(bytes, { maxPixels, partial = false }) {
   const info = imageSize(bytes);
   const { width, height } = info;
   if (width === 0 || height === 0) throw new Error(`the image claims a size of ${width}×${height}`);
@@ -93,7 +94,7 @@ export function inspectImage(bytes, { maxPixels }) {
     const h = Math.floor(Math.sqrt(maxPixels / 2));
     throw new Error(`the image is ${width}×${height}: this page accepts panoramas up to ${2 * h}×${h}`);
   }
-  if (width !== 2 * height) {
+  if (width !== 2 * height && !partial) {
     const ratio = (width / height).toFixed(2);
     const wider = width > 2 * height
       ? '; a wider one covers less than 180° from top to bottom, and placing it in the full sphere needs its photo-sphere XMP (GPano:FullPanoWidthPixels, FullPanoHeightPixels, CroppedAreaTopPixels, CroppedAreaImageHeightPixels), which it does not have'

@@ -2,7 +2,7 @@
 // and reopening the open one with another layout or camera height.
 
 import { imageSize, inspectImage } from './imagesize.js';
-import { checkPlacement, maxPixels } from './pkg/pnvs_wasm.js';
+import { checkPlacement, isHdr, maxPixels } from './pkg/pnvs_wasm.js';
 import { $, bindings, busy, call, setProgress, showError, state, superseded } from './state.js';
 import { fields, plan, showRoom } from './camera.js';
 import { baseName, download, showLook } from './views.js';
@@ -37,10 +37,13 @@ export async function openPanorama(bytes, layoutBytes, name, cameraHeight) {
   try {
     await bindings;
     // Refuse at once what the worker would refuse: hostile metadata, a panorama that covers only
-    // part of the sphere (its GPano XMP says which), a file that is not a 2:1 PNG or JPEG.
-    const { width, height } = imageSize(bytes);
-    checkPlacement(bytes, width, height);
-    inspectImage(bytes, { maxPixels: maxPixels() });
+    // part of the sphere (its GPano XMP says which), a file that is not a 2:1 PNG, JPEG or WebP.
+    // HDR files are the bindings' to decode and check, in the worker.
+    if (!isHdr(bytes)) {
+      const { width, height } = imageSize(bytes);
+      const area = checkPlacement(bytes, width, height);
+      inspectImage(bytes, { maxPixels: maxPixels(), partial: area.length > 0 });
+    }
   } catch (e) {
     showError(`${name}: ${e.message}`);
     return;
@@ -71,7 +74,17 @@ export async function openPanorama(bytes, layoutBytes, name, cameraHeight) {
     await showUpright(info, bytes);
     showRoom(info);
     const notes = [];
-    if (info.downscaled) notes.push(`downscaled from ${info.originalWidth}×${info.originalHeight} to ${info.width * 2}×${info.height * 2} for processing`);
+    if (info.hdr) {
+      const h = info.hdr;
+      notes.push(`HDR (${h.format}, brightest value ${h.peak.toPrecision(3)}): the networks see it tone-mapped (exposure ×${h.exposure.toPrecision(3)}), the views keep its radiance (Download HDR view)${h.clamped ? `; ${h.clamped} negative values read as zero` : ''}`);
+    }
+    if (info.placed) {
+      const p = info.placed;
+      notes.push(`covers rows ${p.top}–${p.top + p.rows} of a ${p.width}×${p.height} sphere (its GPano XMP): the rest is filled for the networks, left out of the layout fit, and shown cyan in the hole mask where a view sees it`);
+    }
+    $('download-hdr').hidden = !info.hdr;
+    $('download-hdr').disabled = true;
+    if (info.downscaled) notes.push(`downscaled from ${info.originalWidth}×${info.originalHeight} to ${info.decodedWidth}×${info.decodedHeight} for processing`);
     notes.push(info.estimated ? 'layout estimated by the networks' : 'layout from the file');
     $('source-info').textContent = `${name}: ${info.originalWidth}×${info.originalHeight}, output ${info.width}×${info.height}; ${notes.join('; ')}. Encoded in ${info.ms.toFixed(0)} ms. Drag a corner to correct the layout, or drag elsewhere up or down to level the horizon there.`;
     setProgress(1, 'Ready', { done: true });

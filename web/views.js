@@ -60,8 +60,11 @@ export function frameImage(frame, mode) {
       out.set([r, g, b, 255], 4 * k);
     }
   } else if (mode === 'holes') {
+    // Magenta: the splat's holes; cyan: what the camera never saw (a placed panorama's unknown rows).
+    const unseen = frame.unseen?.length ? frame.unseen : null;
     for (let k = 0; k < width * height; k++) {
       if (frame.holes[k]) out.set([255, 0, 200, 255], 4 * k);
+      else if (unseen?.[k]) out.set([0, 200, 255, 255], 4 * k);
       else out.set([base[4 * k] >> 1, base[4 * k + 1] >> 1, base[4 * k + 2] >> 1, 255], 4 * k);
     }
   } else {
@@ -94,9 +97,27 @@ export function download(blob, name) {
   a.click();
   setTimeout(() => URL.revokeObjectURL(a.href), 10000);
 }
+const viewName = (t) => `${baseName()}_${t.map((v) => v.toFixed(2)).join('_')}`;
 $('download').addEventListener('click', () => {
   const t = state.view?.t ?? state.t;
-  resultCanvas.toBlob((blob) => download(blob, `${baseName()}_${t.map((v) => v.toFixed(2)).join('_')}.png`), 'image/png');
+  resultCanvas.toBlob((blob) => download(blob, `${viewName(t)}.png`), 'image/png');
+});
+/** The learned view at `t` as an HDR file in the panorama's own format, as a Blob. */
+export async function hdrView(t) {
+  const { bytes, extension, mime } = await call('viewHdr', { t });
+  return { blob: new Blob([bytes], { type: mime }), name: `${viewName(t)}.${extension}` };
+}
+$('download-hdr').addEventListener('click', async () => {
+  const button = $('download-hdr');
+  button.disabled = true;
+  try {
+    const { blob, name } = await hdrView(state.view?.t ?? state.t);
+    download(blob, name);
+  } catch (e) {
+    if (!superseded(e)) showError(e.message);
+  } finally {
+    button.disabled = false;
+  }
 });
 
 // ---- Look around -------------------------------------------------------------------------

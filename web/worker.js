@@ -8,7 +8,7 @@
 // order the decodes finish in), and a request made for another panorama or room than the open one
 // is answered `superseded` instead of being run on the wrong one.
 
-import { inspectImage } from './imagesize.js';
+import { imageSize, inspectImage } from './imagesize.js';
 
 // A cross-origin-isolated page (served with COOP/COEP, as scripts/serve.py does) may share memory
 // between workers: there the worker loads the threaded build (pkg-threads/) and runs the splat,
@@ -58,9 +58,25 @@ async function fetchAll(urls, phase) {
   }));
 }
 
-/** Decodes a panorama file into RGBA pixels, downscaled to the bindings' `maxOpenWidth` when wider. */
+/**
+ * Decodes a panorama file into RGBA pixels, downscaled to the bindings' `maxOpenWidth` when
+ * wider. An HDR file (which the browser cannot decode) is decoded by the bindings: its radiance
+ * stays in the worker, the pixels are its tone-mapped copy.
+ */
 async function decode(bytes) {
-  const info = inspectImage(bytes, { maxPixels: wasm.maxPixels() });
+  if (wasm.isHdr(bytes)) {
+    const radiance = wasm.decodeRadiance(bytes);
+    const hdr = { format: radiance.format, exposure: radiance.exposure, peak: radiance.peak, clamped: radiance.clamped };
+    return {
+      rgba: radiance.rgba(), width: radiance.width, height: radiance.height,
+      originalWidth: radiance.originalWidth, originalHeight: radiance.originalHeight,
+      downscaled: radiance.width !== radiance.originalWidth, radiance, hdr,
+    };
+  }
+  // A panorama whose GPano XMP places it in part of the sphere need not be 2:1.
+  const size = imageSize(bytes);
+  const area = wasm.checkPlacement(bytes, size.width, size.height);
+  const info = inspectImage(bytes, { maxPixels: wasm.maxPixels(), partial: area.length > 0 });
   let bitmap;
   try {
     bitmap = await createImageBitmap(new Blob([bytes], { type: info.type }), {
@@ -75,8 +91,8 @@ async function decode(bytes) {
   const downscaled = width > widest;
   if (downscaled) {
     bitmap.close();
+    height = Math.max(1, Math.round((widest * height) / width));
     width = widest;
-    height = widest / 2;
     bitmap = await createImageBitmap(new Blob([bytes], { type: info.type }), {
       colorSpaceConversion: 'none', premultiplyAlpha: 'none',
       resizeWidth: width, resizeHeight: height, resizeQuality: 'high',
@@ -87,7 +103,16 @@ async function decode(bytes) {
   context.drawImage(bitmap, 0, 0);
   bitmap.close();
   const rgba = new Uint8Array(context.getImageData(0, 0, width, height).data.buffer);
-  return { rgba, width, height, originalWidth: info.width, originalHeight: info.height, downscaled };
+  const decoded = { rgba, width, height, originalWidth: info.width, originalHeight: info.height, downscaled };
+  if (!area.length) return decoded;
+  // Placed in the whole sphere: the unknown rows filled for the networks, and marked.
+  const placed = wasm.place(rgba, width, height, bytes, info.width, info.height);
+  const out = {
+    ...decoded, rgba: placed.rgba(), known: placed.known(), width: placed.width, height: placed.height,
+    placed: { top: placed.top, rows: placed.rows, width: placed.width, height: placed.height },
+  };
+  placed.free();
+  return out;
 }
 
 function describe() {
@@ -108,10 +133,11 @@ function frame(f, ms, full) {
     width: f.width, height: f.height, ms,
     rgba: f.rgba(), holes: f.holes(), layout: f.layout(), corners: Array.from(f.corners()),
     geometry: full ? f.geometry() : null, depth: full ? f.depth() : null,
+    unseen: full ? f.unseen() : null,
   };
   f.free();
   const transfer = [out.rgba.buffer, out.holes.buffer, out.layout.buffer];
-  if (full) transfer.push(out.geometry.buffer, out.depth.buffer);
+  if (full) transfer.push(out.geometry.buffer, out.depth.buffer, out.unseen.buffer);
   return { value: out, transfer };
 }
 
@@ -131,6 +157,8 @@ function straighten(ask = {}, layout = undefined) {
     rgba: u.rgba(), applied: u.applied, pitch: u.pitch, roll: u.roll, source: u.source,
     note: byLayout ? 'taken as upright, as its layout file describes it' : u.note,
     ms: performance.now() - started,
+    radiance: source.radiance ? u.turned(source.radiance) : null,
+    known: source.known ? u.turnedMask(source.known, source.width, source.height) : undefined,
   };
   u.free();
   return result;
@@ -140,14 +168,23 @@ function open(layout, cameraHeight, generation, ask) {
   progress('encoder', 0, 1);
   const turned = straighten(ask, layout);
   const started = performance.now();
-  const next = pipeline.open(turned.rgba, source.width, source.height, layout, cameraHeight);
+  let next;
+  try {
+    next = pipeline.open(turned.rgba, source.width, source.height, layout, cameraHeight, turned.known);
+    if (turned.radiance) next.setRadiance(turned.radiance);
+  } catch (e) {
+    if (next) next.free();
+    throw e;
+  } finally {
+    if (turned.radiance) turned.radiance.free();
+  }
   if (panorama) panorama.free();
   panorama = next;
   installed = generation;
   progress('encoder', 1, 1);
-  const { rgba, ...about } = turned;
-  // The page needs the pixels only when they differ from the file it has.
-  const pixels = turned.applied ? { rgba, width: source.width, height: source.height } : null;
+  const { rgba, radiance: _, known: __, ...about } = turned;
+  // The page needs the pixels only when it cannot show the file itself: turned, placed or HDR.
+  const pixels = turned.applied || source.radiance || source.known ? { rgba, width: source.width, height: source.height } : null;
   return { value: { ...describe(), ms: performance.now() - started, upright: { ...about, pixels } }, transfer: pixels ? [rgba.buffer] : [] };
 }
 
@@ -198,22 +235,31 @@ const handlers = {
     if (!pipeline) throw new Error('the networks are not loaded yet');
     const file = new Uint8Array(bytes);
     const decoded = await decode(file);
-    if (generation !== latest) throw new Superseded('a newer panorama was chosen');
+    if (generation !== latest) {
+      if (decoded.radiance) decoded.radiance.free();
+      throw new Superseded('a newer panorama was chosen');
+    }
     const previous = source;
     // The file stays for its metadata (the camera's pose), read when the panorama is straightened.
     source = { ...decoded, file };
     try {
       const { value, transfer } = open(layout ? new Uint8Array(layout) : undefined, cameraHeight, generation, ask);
+      if (previous?.radiance) previous.radiance.free();
       return {
         value: {
           ...value,
           originalWidth: decoded.originalWidth,
           originalHeight: decoded.originalHeight,
           downscaled: decoded.downscaled,
+          decodedWidth: decoded.width,
+          decodedHeight: decoded.height,
+          hdr: decoded.hdr ?? null,
+          placed: decoded.placed ?? null,
         },
         transfer,
       };
     } catch (e) {
+      if (decoded.radiance) decoded.radiance.free();
       source = previous;
       throw e;
     }
@@ -222,6 +268,14 @@ const handlers = {
     if (!source) throw new Error('no panorama is open');
     if (generation !== latest) throw new Superseded('a newer panorama was chosen');
     return open(layout ? new Uint8Array(layout) : undefined, cameraHeight, generation, ask);
+  },
+  async viewHdr({ t, generation }) {
+    current(generation);
+    if (!panorama.hdr) throw new Error('this panorama is not HDR: download the view as PNG');
+    const bytes = panorama.viewHdr(t[0], t[1], t[2]);
+    const extension = panorama.hdrExtension;
+    const mime = extension === 'exr' ? 'image/x-exr' : 'image/vnd.radiance';
+    return { value: { bytes, extension, mime }, transfer: [bytes.buffer] };
   },
   async setPoints({ points, generation, base }) {
     // The room changed: only the depth network runs again, over the new room's layout depth.

@@ -70,8 +70,8 @@ pub struct UprightArgs {
 /// Reads the panorama at `path` and straightens it as `mode` says (`Off` where `as_given`:
 /// a layout or depth file describes the panorama as it is), printing what was done.
 pub fn read_upright(path: &Path, mode: upright::Mode, as_given: bool) -> Result<upright::Prepared> {
-    let (image, metadata, known) = image_io::read_placed(path)?;
-    if known.is_some() {
+    let panorama = image_io::read_placed(path)?;
+    if panorama.known.is_some() {
         println!(
             "{}: covers part of the sphere; placed in it, the rest filled for the networks and \
              left out of the layout fit",
@@ -83,7 +83,16 @@ pub fn read_upright(path: &Path, mode: upright::Mode, as_given: bool) -> Result<
     } else {
         mode
     };
-    let prepared = upright::prepare(image, known, &metadata, mode)
+    if let Some(hdr) = &panorama.hdr {
+        println!(
+            "{}: {}, exposure ×{:.3} for the networks (brightest value {:.1})",
+            path.display(),
+            hdr.format,
+            hdr.tone.exposure(),
+            hdr.tone.peak()
+        );
+    }
+    let prepared = upright::prepare(panorama, mode)
         .with_context(|| format!("{}: cannot straighten it", path.display()))?;
     println!("{}: {}", path.display(), prepared.note);
     Ok(prepared)
@@ -184,6 +193,7 @@ pub fn open_scene(
 ) -> Result<(Models, Scene)> {
     let models = load_models(models)?;
     let prepared = read_upright(image, mode, layout.is_some())?;
+    let hdr = prepared.hdr;
     let full = prepared.image;
     let height = pnvs_core::CameraHeight::new(camera_height).context("--camera-height")?;
     if let Some(known) = prepared.known {
@@ -206,5 +216,13 @@ pub fn open_scene(
         .map_or(SceneLayout::Estimated, SceneLayout::Points);
     let scene = batch::scene(&models, &full, layout, None, height)
         .with_context(|| format!("{}: cannot prepare the panorama", image.display()))?;
-    Ok((models, scene))
+    Ok((models, with_hdr(scene, hdr.as_ref())?))
+}
+
+/// The scene carrying an HDR panorama's radiance ([`Scene::set_radiance`]).
+pub fn with_hdr(mut scene: Scene, hdr: Option<&image_io::Hdr>) -> Result<Scene> {
+    if let Some(hdr) = hdr {
+        scene.set_radiance(&hdr.linear, hdr.tone)?;
+    }
+    Ok(scene)
 }

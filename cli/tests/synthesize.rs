@@ -457,3 +457,93 @@ fn the_files_gpano_pose_and_cropped_area_are_read() {
         "{err}"
     );
 }
+
+/// An HDR panorama (the committed synthetic room's radiance, Radiance RGBE) moves to an HDR
+/// view: the full-resolution composite as OpenEXR and Radiance HDR keeps values far above 1,
+/// a PNG of it is the tone-mapped view, the stereo pair stays HDR; an HDR output for an 8-bit
+/// input and a broken HDR file fail with a message.
+#[test]
+fn an_hdr_panorama_moves_to_an_hdr_view() {
+    let dir = scratch("hdr");
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures");
+    let room = fixtures.join("synthetic_90000_627665.hdr");
+    let layout = fixtures.join("synthetic_90000_627665.layout.txt");
+    let layout = layout.to_str().unwrap();
+    let common = [
+        "--layout",
+        layout,
+        "--camera-height",
+        "1.3463",
+        "--full-resolution",
+    ];
+    let brightest = |name: &str| {
+        let bytes = std::fs::read(dir.join(name)).unwrap();
+        let map = pnvs_formats::radiance::decode(&bytes, &pnvs_core::Limits::DEFAULT).unwrap();
+        assert_eq!(
+            (map.image.width(), map.image.height()),
+            (1024, 512),
+            "{name}"
+        );
+        map.image.as_slice().iter().fold(0.0f32, |m, &x| m.max(x))
+    };
+    for name in ["view.exr", "view.hdr"] {
+        let out = synthesize(
+            &dir,
+            &room,
+            "0,0.5,0",
+            &[&common[..], &["-o", name]].concat(),
+        );
+        assert!(succeeded(&out));
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.contains("Radiance HDR, exposure ×"), "{stdout}");
+        let top = brightest(name);
+        assert!(top > 2.0, "{name}: brightest {top}");
+    }
+    let out = synthesize(
+        &dir,
+        &room,
+        "0,0.5,0",
+        &[&common[..], &["-o", "view.png"]].concat(),
+    );
+    assert!(succeeded(&out));
+    let png = image::open(dir.join("view.png")).unwrap().to_rgb8();
+    assert_eq!(png.dimensions(), (1024, 512));
+    let stereo = pnvs(
+        &dir,
+        &[
+            "stereo",
+            "--image",
+            room.to_str().unwrap(),
+            "--layout",
+            layout,
+            "-o",
+            "pair.exr",
+        ],
+    );
+    assert!(succeeded(&stereo));
+    let bytes = std::fs::read(dir.join("pair.exr")).unwrap();
+    let pair = pnvs_formats::radiance::decode(&bytes, &pnvs_core::Limits::DEFAULT).unwrap();
+    assert_eq!((pair.image.width(), pair.image.height()), (1024, 1024));
+
+    let out = synthesize(&dir, &fixture(), "0,0.2,0", &["-o", "ldr.exr"]);
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("needs an HDR panorama (.hdr or .exr) as input"),
+        "{stderr}"
+    );
+    assert!(!dir.join("ldr.exr").exists());
+
+    let broken = dir.join("broken.hdr");
+    let whole = std::fs::read(&room).unwrap();
+    std::fs::write(&broken, &whole[..whole.len() / 3]).unwrap();
+    let out = synthesize(&dir, &broken, "0,0.2,0", &["-o", "x.hdr"]);
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("cannot decode this Radiance HDR file"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -145,6 +145,8 @@ pub enum Buffer {
     MeshDepth,
     /// The layout depth map beside it ([`crate::mesh`]).
     MeshLayout,
+    /// The output of a tone map or of its inverse ([`crate::tonemap`]).
+    ToneMapped,
 }
 
 /// The argument an [`Error::NonFinite`] or [`Error::OutOfRange`] is about. Each has one rule,
@@ -220,6 +222,10 @@ pub enum Param {
     Roll,
     /// The largest tilt [`crate::upright::estimate`] looks for, radians.
     MaxTilt,
+    /// A tone map's exposure ([`crate::tonemap::ToneMap`]).
+    Exposure,
+    /// A pixel's linear radiance ([`crate::tonemap`]).
+    Radiance,
 }
 
 impl Param {
@@ -256,6 +262,8 @@ impl Param {
             Self::Pitch => "within [−π/2, π/2]",
             Self::Roll => "within [−π, π]",
             Self::MaxTilt => "within (0, π/3] radians",
+            Self::Exposure => "positive",
+            Self::Radiance => "non-negative",
         }
     }
 
@@ -297,6 +305,8 @@ impl Param {
             Self::Pitch => "pitch",
             Self::Roll => "roll",
             Self::MaxTilt => "largest tilt",
+            Self::Exposure => "exposure",
+            Self::Radiance => "radiance",
             Self::Clearance => "camera clearance",
         }
     }
@@ -468,6 +478,7 @@ impl fmt::Display for Buffer {
             Self::FreeFloorRows => "free-floor rows",
             Self::MeshDepth => "mesh depth",
             Self::MeshLayout => "mesh layout depth",
+            Self::ToneMapped => "tone-mapped map",
         })
     }
 }

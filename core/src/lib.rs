@@ -72,6 +72,7 @@ pub mod postprocess;
 pub mod resample;
 pub mod room;
 pub mod splat;
+pub mod tonemap;
 pub mod units;
 #[cfg(feature = "alloc")]
 pub mod upright;

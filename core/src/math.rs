@@ -103,6 +103,16 @@ pub(crate) fn expf(x: f32) -> f32 {
 }
 
 #[inline]
+pub(crate) fn powf(x: f32, y: f32) -> f32 {
+    libm::powf(x, y)
+}
+
+#[inline]
+pub(crate) fn logf(x: f32) -> f32 {
+    libm::logf(x)
+}
+
+#[inline]
 pub(crate) fn floor(x: f64) -> f64 {
     libm::floor(x)
 }

@@ -21,6 +21,7 @@ pub mod layout;
 pub mod metadata;
 pub mod model;
 pub mod path;
+pub mod radiance;
 
 /// The crate README's example, run as a doctest so it stays true.
 #[doc = include_str!("../README.md")]
@@ -120,6 +121,9 @@ pub enum FormatError {
     /// An image file's metadata is malformed or contradicts itself (bad input); see
     /// [`metadata::MetadataFault`].
     Metadata(metadata::MetadataFault),
+    /// An HDR panorama file cannot be read or written (bad input); see
+    /// [`radiance::RadianceFault`].
+    Radiance(radiance::RadianceFault),
     /// A buffer's length does not match (the caller's fault).
     Length {
         /// Length required.
@@ -196,6 +200,7 @@ impl fmt::Display for FormatError {
             ),
             Self::Model(fault) => write!(f, "model.json: {fault}"),
             Self::Metadata(fault) => write!(f, "image metadata: {fault}"),
+            Self::Radiance(fault) => write!(f, "{fault}"),
             Self::PathKeyframes { found } => {
                 write!(
                     f,
@@ -225,6 +230,7 @@ impl std::error::Error for FormatError {
             Self::Limit(e) => Some(e),
             Self::Model(e) => Some(e),
             Self::Metadata(e) => Some(e),
+            Self::Radiance(e) => Some(e),
             _ => None,
         }
     }

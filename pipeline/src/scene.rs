@@ -23,6 +23,12 @@
 //! a box filter of radius `r = max(2, W/256)` px that wraps around the seam (and clamps at the
 //! poles) and `s` the smoothstep — a ramp `r` px wide on the covered side of each hole edge, so no
 //! rim of the splat's frayed border survives. `out = α·splat + (1 − α)·learned`.
+//!
+//! **HDR panoramas.** The networks see a tone-mapped copy ([`pnvs_core::tonemap`],
+//! [`tone_mapped`]); [`Scene::set_radiance`] gives the scene the linear radiance too. The
+//! composite then splats the radiance, brings the learned view back to radiance through the
+//! inverse tone map, and blends the two linearly ([`Composite::radiance`]); what it shows
+//! ([`Composite::image`], the stereo pair, the geometry) is that radiance tone-mapped again.
 
 use pnvs_core::{
     CameraHeight, CornerOptions, DVec2, DVec3, Equirect, FeatureMap, FittedLayout, Room,
@@ -37,6 +43,7 @@ use pnvs_core::resample::{
     fit, fit_depth, snap_depth_edges, upsample_bilinear, upsample_depth_guided,
 };
 use pnvs_core::splat::ods::{Eye, splat_ods};
+use pnvs_core::tonemap::ToneMap;
 
 /// Largest output height of [`Scene::view`] (2048 × 1024).
 pub const MAX_OUTPUT_HEIGHT: usize = 1024;
@@ -90,6 +97,8 @@ pub enum SceneLayout<'a> {
 pub struct Scene {
     height: CameraHeight,
     full: FeatureMap,
+    /// The linear radiance at the output size and its tone map, for an HDR panorama.
+    radiance: Option<(FeatureMap, ToneMap)>,
     full_source: FullSource,
     preview_source: FeatureMap,
     preview_depth: Vec<f32>,
@@ -125,9 +134,11 @@ pub struct View {
 /// The full-resolution composite of a learned view (module docs): [`FullSource::composite`].
 #[derive(Clone, Debug)]
 pub struct Composite {
-    /// The composite, `3 × H × W` in `[0, 1]`.
+    /// The composite, `3 × H × W` in `[0, 1]` (an HDR scene's radiance tone-mapped).
     pub image: FeatureMap,
-    /// The splat of the source, holes black.
+    /// The composite as linear radiance, for an HDR scene ([`Scene::set_radiance`]).
+    pub radiance: Option<FeatureMap>,
+    /// The splat of the source, holes black, in `[0, 1]`.
     pub geometry: FeatureMap,
     /// `true` where the splat left a hole.
     pub holes: Vec<bool>,
@@ -142,9 +153,11 @@ pub struct Composite {
 #[derive(Clone, Debug)]
 pub struct FullSource {
     height: usize,
+    /// What is splatted: display values, or linear radiance with `tone`.
     source2: FeatureMap,
     depth2: Vec<f32>,
     zbuffer: ZBuffer,
+    tone: Option<ToneMap>,
 }
 
 impl FullSource {
@@ -166,6 +179,7 @@ impl FullSource {
             source2: upsampled_2x(source)?,
             depth2: fit_depth(depth, 2 * height)?.into_vec(),
             zbuffer,
+            tone: None,
         })
     }
 
@@ -194,7 +208,48 @@ impl FullSource {
             source2: upsampled_2x(source)?,
             depth2: depth2.into_vec(),
             zbuffer: composite_zbuffer(false),
+            tone: None,
         })
+    }
+
+    /// Makes the source splat linear radiance (`3 × H × W` at the output size, the display
+    /// source's `tone` inverse) in place of display values (module docs, HDR panoramas).
+    ///
+    /// # Errors
+    /// [`PipelineError::Input`] for a map that is not RGB at the output size; the source is then
+    /// unchanged.
+    pub fn set_radiance(
+        &mut self,
+        linear: &FeatureMap,
+        tone: ToneMap,
+    ) -> Result<(), PipelineError> {
+        check_panorama(linear)?;
+        if linear.height() != self.height {
+            return Err(PipelineError::Input(format!(
+                "a radiance map of {} rows for an output of {}",
+                linear.height(),
+                self.height
+            )));
+        }
+        self.source2 = upsampled_2x(linear)?;
+        self.tone = Some(tone);
+        Ok(())
+    }
+
+    /// The tone map of an HDR source ([`FullSource::set_radiance`]).
+    #[must_use]
+    pub fn tone(&self) -> Option<ToneMap> {
+        self.tone
+    }
+
+    /// A map of what this source splats, as display values: tone-mapped for an HDR source.
+    fn shown(&self, mut map: FeatureMap) -> FeatureMap {
+        if let Some(tone) = self.tone {
+            for x in map.as_mut_slice() {
+                *x = tone.display(*x);
+            }
+        }
+        map
     }
 
     /// The output grid's height.
@@ -221,18 +276,35 @@ impl FullSource {
             self.height,
             zbuffer,
         )?;
-        Ok((image, holes))
+        Ok((self.shown(image), holes))
     }
 
     /// The omnidirectional stereo pair of the source seen from its own position
     /// ([`pnvs_core::splat::ods`]): each eye's panorama at the output size, the source (2×
     /// upsampled, as the composite splats it) splatted from the eye's point on the viewing circle
     /// of diameter `ipd` metres, its disocclusions (the slivers behind objects one eye sees and
-    /// the centre does not) filled by push–pull; top-bottom, left eye on top, `3 × 2H × W`.
+    /// the centre does not) filled by push–pull; top-bottom, left eye on top, `3 × 2H × W`, in
+    /// `[0, 1]` (an HDR source's radiance tone-mapped).
     ///
     /// # Errors
     /// [`PipelineError::Geometry`] for an `ipd` outside `(0, 1]` metres.
     pub fn stereo(&self, ipd: f64) -> Result<FeatureMap, PipelineError> {
+        Ok(self.shown(self.stereo_splat(ipd)?))
+    }
+
+    /// [`FullSource::stereo`] as linear radiance, for an HDR source (`None` for another).
+    ///
+    /// # Errors
+    /// As [`FullSource::stereo`].
+    pub fn stereo_radiance(&self, ipd: f64) -> Result<Option<FeatureMap>, PipelineError> {
+        if self.tone.is_none() {
+            return Ok(None);
+        }
+        self.stereo_splat(ipd).map(Some)
+    }
+
+    /// The stereo pair in the values the source splats.
+    fn stereo_splat(&self, ipd: f64) -> Result<FeatureMap, PipelineError> {
         let (h, w) = (self.height, 2 * self.height);
         let plane = h * w;
         let mut out = FeatureMap::zeros(3, 2 * h, w)?;
@@ -285,11 +357,12 @@ impl FullSource {
         Ok(fit_depth(&depth2, height)?)
     }
 
-    /// Composites `learned` (any 2:1 size, upsampled bilinearly) with the splat of the source
-    /// into the camera moved by `translation` (module docs).
+    /// Composites `learned` (any 2:1 size: upsampled bilinearly, or area-averaged down for an
+    /// output smaller than the networks' grid) with the splat of the source into the camera
+    /// moved by `translation` (module docs).
     ///
     /// # Errors
-    /// [`PipelineError::Input`] for a learned view that is not 2:1 RGB or larger than the output,
+    /// [`PipelineError::Input`] for a learned view that is not 2:1 RGB,
     /// [`PipelineError::Geometry`] for a translation the splat refuses.
     pub fn composite(
         &self,
@@ -300,19 +373,36 @@ impl FullSource {
         let (h, w) = (self.height, 2 * self.height);
         let (geometry, holes, depth) =
             splat_into(&self.source2, &self.depth2, translation, h, self.zbuffer)?;
-        let mut image = FeatureMap::zeros(3, h, w)?;
-        upsample_bilinear(learned.view(), image.view_mut())?;
+        let mut image = if learned.height() > h {
+            fit(learned, h)?
+        } else {
+            let mut up = FeatureMap::zeros(3, h, w)?;
+            upsample_bilinear(learned.view(), up.view_mut())?;
+            up
+        };
+        if let Some(tone) = self.tone {
+            for x in image.as_mut_slice() {
+                *x = tone.linear(*x);
+            }
+        }
         let alpha = feather(&holes, h, w, (w / 256).max(2))?;
         let plane = h * w;
+        // Display values stay within [0, 1]; radiance only above zero.
+        let top = if self.tone.is_some() { f32::MAX } else { 1.0 };
         for (c, out) in image.as_mut_slice().chunks_exact_mut(plane).enumerate() {
             let geo = &geometry.as_slice()[c * plane..(c + 1) * plane];
             for ((o, &g), &a) in out.iter_mut().zip(geo).zip(&alpha) {
-                *o = (a * g + (1.0 - a) * *o).clamp(0.0, 1.0);
+                *o = (a * g + (1.0 - a) * *o).clamp(0.0, top);
             }
         }
+        let (image, radiance) = match self.tone {
+            Some(_) => (self.shown(image.clone()), Some(image)),
+            None => (image, None),
+        };
         Ok(Composite {
             image,
-            geometry,
+            radiance,
+            geometry: self.shown(geometry),
             holes,
             alpha,
             depth,
@@ -401,6 +491,28 @@ pub fn panorama_from_bytes(
         }
     }
     Ok(map)
+}
+
+/// The display copy of a linear RGB panorama that the networks see, and the tone map that made
+/// it ([`ToneMap::for_image`]).
+///
+/// # Errors
+/// [`PipelineError::Geometry`] for a map that is not RGB or holds a negative or non-finite value.
+///
+/// # Examples
+/// ```
+/// let mut hall = pnvs_core::FeatureMap::zeros(3, 2, 4).unwrap();
+/// hall.as_mut_slice().fill(0.3);
+/// hall.as_mut_slice()[0] = 400.0; // a lamp
+/// let (shown, tone) = pnvs_pipeline::scene::tone_mapped(&hall).unwrap();
+/// assert!(shown.as_slice().iter().all(|&y| (0.0..=1.0).contains(&y)));
+/// assert_eq!(tone.peak(), 400.0);
+/// ```
+pub fn tone_mapped(linear: &FeatureMap) -> Result<(FeatureMap, ToneMap), PipelineError> {
+    let tone = ToneMap::for_image(linear.view())?;
+    let mut shown = FeatureMap::zeros(linear.channels(), linear.height(), linear.width())?;
+    tone.to_display(linear.view(), shown.view_mut())?;
+    Ok((shown, tone))
 }
 
 fn upsampled_2x(map: &FeatureMap) -> Result<FeatureMap, PipelineError> {
@@ -629,6 +741,7 @@ impl Scene {
         let preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
         Ok(Self {
             height,
+            radiance: None,
             full_source: if depth_given {
                 FullSource::new(&full, &depth, composite_zbuffer(true))?
             } else {
@@ -656,10 +769,47 @@ impl Scene {
         let depth = models.estimate_depth(&self.encoded, Some(&self.room))?;
         self.prepared = models.prepare(&self.encoded, depth.as_slice())?;
         self.preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
-        self.full_source =
+        let mut full_source =
             FullSource::estimated(&self.full, &depth, Some(&self.room), &self.encoded.image)?;
+        if let Some((linear, tone)) = &self.radiance {
+            full_source.set_radiance(linear, *tone)?;
+        }
+        self.full_source = full_source;
         self.depth = depth;
         Ok(())
+    }
+
+    /// Makes this scene, made from an HDR panorama's tone-mapped copy ([`tone_mapped`]), the
+    /// scene of the HDR panorama: given its linear radiance (`3 × H × W`, any 2:1 size, area
+    /// averaged to the output size) and that tone map, the full-resolution composite and the
+    /// stereo pair carry radiance (module docs); the networks, the preview and the room are
+    /// unchanged.
+    ///
+    /// # Errors
+    /// [`PipelineError::Input`] for a map that is not a 2:1 RGB panorama; the scene is then
+    /// unchanged.
+    pub fn set_radiance(
+        &mut self,
+        linear: &FeatureMap,
+        tone: ToneMap,
+    ) -> Result<(), PipelineError> {
+        check_panorama(linear)?;
+        let linear = fit(linear, self.full.height())?;
+        self.full_source.set_radiance(&linear, tone)?;
+        self.radiance = Some((linear, tone));
+        Ok(())
+    }
+
+    /// The tone map of an HDR scene ([`Scene::set_radiance`]).
+    #[must_use]
+    pub fn tone(&self) -> Option<ToneMap> {
+        self.radiance.as_ref().map(|(_, tone)| *tone)
+    }
+
+    /// The linear radiance at the output size, for an HDR scene.
+    #[must_use]
+    pub fn radiance(&self) -> Option<&FeatureMap> {
+        self.radiance.as_ref().map(|(linear, _)| linear)
     }
 
     /// The source's distance map, metres: the given one, or G_D's on the network grid over the
@@ -697,6 +847,14 @@ impl Scene {
     /// As [`FullSource::stereo`].
     pub fn stereo(&self, ipd: f64) -> Result<FeatureMap, PipelineError> {
         self.full_source.stereo(ipd)
+    }
+
+    /// [`Scene::stereo`] as linear radiance, for an HDR scene ([`FullSource::stereo_radiance`]).
+    ///
+    /// # Errors
+    /// As [`FullSource::stereo`].
+    pub fn stereo_radiance(&self, ipd: f64) -> Result<Option<FeatureMap>, PipelineError> {
+        self.full_source.stereo_radiance(ipd)
     }
 
     /// The distance map of the full-resolution composite at `height × 2·height`

@@ -125,18 +125,46 @@ pub fn straighten(
         });
     }
     let rotation = tilt.leveling();
-    let mut upright_image = FeatureMap::zeros(image.channels(), image.height(), image.width())
-        .map_err(PipelineError::Geometry)?;
-    #[cfg(feature = "rayon")]
-    pnvs_core::parallel::rotate(image.view(), upright_image.view_mut(), &rotation)
-        .map_err(PipelineError::Geometry)?;
-    #[cfg(not(feature = "rayon"))]
-    upright::rotate(image.view(), upright_image.view_mut(), &rotation)
-        .map_err(PipelineError::Geometry)?;
     Ok(Straightened {
-        image: upright_image,
+        image: rotated(&image, &rotation)?,
         rotation,
         tilt,
         source,
     })
+}
+
+/// `image` seen by a camera turned by `rotation` ([`upright::rotate`], on the rayon pool in a
+/// build with the `rayon` feature), at the same size.
+///
+/// # Errors
+/// [`PipelineError::Geometry`] when the image is not a panorama.
+pub fn rotated(image: &FeatureMap, rotation: &Rotation) -> Result<FeatureMap, PipelineError> {
+    let mut out = FeatureMap::zeros(image.channels(), image.height(), image.width())
+        .map_err(PipelineError::Geometry)?;
+    #[cfg(feature = "rayon")]
+    pnvs_core::parallel::rotate(image.view(), out.view_mut(), rotation)
+        .map_err(PipelineError::Geometry)?;
+    #[cfg(not(feature = "rayon"))]
+    upright::rotate(image.view(), out.view_mut(), rotation).map_err(PipelineError::Geometry)?;
+    Ok(out)
+}
+
+/// A per-pixel mask of a `width × height` panorama turned by `rotation` ([`rotated`]): a pixel
+/// is set where at least half of what it samples was.
+///
+/// # Errors
+/// [`PipelineError::Geometry`] when the mask is not the panorama's size.
+pub fn turned_mask(
+    mask: &[bool],
+    width: usize,
+    height: usize,
+    rotation: &Rotation,
+) -> Result<Vec<bool>, PipelineError> {
+    let values = mask.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
+    let map = FeatureMap::from_vec(values, 1, height, width).map_err(PipelineError::Geometry)?;
+    Ok(rotated(&map, rotation)?
+        .as_slice()
+        .iter()
+        .map(|&v| v >= 0.5)
+        .collect())
 }

@@ -23,6 +23,9 @@ use crate::scene::Scene;
 pub struct View {
     /// sRGB image, `3 × H × W`, values in `[0, 1]`.
     pub image: FeatureMap,
+    /// The linear radiance the camera's exposure and white balance make of the scene, before
+    /// the tone map and the sensor noise, `3 × H × W`: windows and lamps far above 1.
+    pub radiance: FeatureMap,
     /// Distance from the camera along each pixel-centre ray, metres (`H·W`).
     pub depth: Vec<f32>,
     /// Layout points in the file order (ceiling, floor per corner, polygon order).
@@ -337,6 +340,7 @@ pub fn render(
     let (w, h) = (grid.width() as usize, grid.height() as usize);
     let plane = w * h;
     let mut rgb = vec![0.0f32; 3 * plane];
+    let mut linear = vec![0.0f32; 3 * plane];
     let mut depth = vec![0.0f32; plane];
     let threads = threads.clamp(1, 64);
     let rows_per = h.div_ceil(threads);
@@ -350,7 +354,9 @@ pub fn render(
         (ll, dir, trace(scene, &room, camera, ll, dir))
     };
     // Each thread renders a band of rows into its own slices.
-    let mut bands: Vec<(usize, Vec<f32>, Vec<f32>)> = Vec::new();
+    // Per band: its first row, the colour and the radiance (interleaved RGB) and the distances.
+    type Band = (usize, Vec<f32>, Vec<f32>, Vec<f32>);
+    let mut bands: Vec<Band> = Vec::new();
     std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
             .map(|t| {
@@ -358,6 +364,7 @@ pub fn render(
                 s.spawn(move || {
                     let (j0, j1) = (t * rows_per, ((t + 1) * rows_per).min(h));
                     let mut colour = vec![0.0f32; 3 * (j1.saturating_sub(j0)) * w];
+                    let mut radiance = vec![0.0f32; 3 * (j1.saturating_sub(j0)) * w];
                     let mut dist = vec![0.0f32; (j1.saturating_sub(j0)) * w];
                     let inv = 1.0 / f64::from(samples);
                     let response = scene.camera;
@@ -398,13 +405,14 @@ pub fn render(
                                     * 2.0
                                     * response.noise;
                                 colour[3 * k + c] = (encode(x) + noise as f32).clamp(0.0, 1.0);
+                                radiance[3 * k + c] = x as f32;
                             }
                             let (_, _, centre) =
                                 trace_at(DVec2::new(i as f64 + 0.5, j as f64 + 0.5));
                             dist[k] = centre.t as f32;
                         }
                     }
-                    (j0, colour, dist)
+                    (j0, colour, radiance, dist)
                 })
             })
             .collect();
@@ -413,12 +421,17 @@ pub fn render(
             .map(|h| h.join().expect("render thread"))
             .collect();
     });
-    for (j0, colour, dist) in bands {
+    for (j0, colour, radiance, dist) in bands {
         let start = j0 * w;
         depth[start..start + dist.len()].copy_from_slice(&dist);
-        for (k, px) in colour.chunks_exact(3).enumerate() {
+        for (k, (px, lin)) in colour
+            .chunks_exact(3)
+            .zip(radiance.chunks_exact(3))
+            .enumerate()
+        {
             for c in 0..3 {
                 rgb[c * plane + start + k] = px[c];
+                linear[c * plane + start + k] = lin[c];
             }
         }
     }
@@ -428,6 +441,7 @@ pub fn render(
     room.project_corners(grid, &mut corners)?;
     Ok(View {
         image: FeatureMap::from_vec(rgb, 3, h, w)?,
+        radiance: FeatureMap::from_vec(linear, 3, h, w)?,
         depth,
         layout,
         visible: corners.iter().map(|c| c.visible).collect(),

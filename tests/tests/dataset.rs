@@ -31,6 +31,7 @@ fn spec(out: PathBuf, set: Set, grid: Equirect, scenes: usize) -> DatasetSpec {
         threads: 2,
         first_scene: 0,
         furnishing: pnvs_synth::Furnishing::WithKitchens,
+        hdr: false,
     }
 }
 

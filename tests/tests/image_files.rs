@@ -100,8 +100,8 @@ fn a_cropped_panorama_is_placed_in_its_sphere_and_whole_ones_only_are_taken_else
         "{e:#}"
     );
     // Placed: the whole sphere, the 342 rows it covers known, the rest filled.
-    let (map, _, known) = image_io::read_placed(&path).unwrap();
-    let known = known.unwrap();
+    let placed = image_io::read_placed(&path).unwrap();
+    let (map, known) = (placed.image, placed.known.unwrap());
     assert_eq!((map.width(), map.height()), (1024, 512));
     assert_eq!(known.iter().filter(|k| **k).count(), 1024 * 342);
     assert!(known[85 * 1024] && !known[84 * 1024] && known[426 * 1024 + 5] && !known[427 * 1024]);

@@ -183,13 +183,20 @@ fn one(
     if todo.is_empty() {
         return Ok(Vec::new());
     }
-    let (full, metadata) = image_io::read_panorama_with_metadata(input)?;
+    let (image, metadata) = image_io::read_panorama_with_metadata(input)?;
     let mode = if spec.depth.is_some() && spec.upright == crate::upright::Mode::Auto {
         crate::upright::Mode::Off
     } else {
         spec.upright
     };
-    let prepared = crate::upright::prepare(full, None, &metadata, mode)?;
+    // Views are written as 8-bit images: an HDR panorama's tone-mapped copy is enough.
+    let panorama = image_io::Panorama {
+        image,
+        metadata,
+        known: None,
+        hdr: None,
+    };
+    let prepared = crate::upright::prepare(panorama, mode)?;
     let full = prepared.image;
     let turn_back = (!spec.keep_upright && !prepared.rotation.is_identity())
         .then(|| prepared.rotation.inverse());

@@ -9,7 +9,8 @@
 //! DIR/source_layout/{scene}_{room}.txt layout.txt: "x y" per point, ceiling/floor per corner
 //! DIR/target_image/{scene}_{room}_{index}.png, DIR/target_camera/… (3 targets per source)
 //! extras of ours: target_depth/, target_layout/, source_visibility/, target_visibility/
-//!   (one 0/1 per corner: visible from that camera)
+//!   (one 0/1 per corner: visible from that camera); with `--hdr`, source_radiance/ and
+//!   target_radiance/ (Radiance HDR: the linear radiance before the tone map and the noise)
 //! ```
 
 use std::num::NonZeroU32;
@@ -71,6 +72,8 @@ pub struct DatasetSpec {
     pub first_scene: usize,
     /// The furniture the rooms hold.
     pub furnishing: Furnishing,
+    /// Also write each panorama's linear radiance (`{kind}_radiance/{file}.hdr`).
+    pub hdr: bool,
 }
 
 /// Targets per source view, as in PNVS.
@@ -179,6 +182,13 @@ pub fn write_plan(spec: &DatasetSpec, plan: &Plan) -> Result<()> {
             rgb = image_io::jpeg_round_trip(&rgb, quality)?;
         }
         image_io::save(&rgb.into(), &out.join(format!("{kind}_image/{file}.png")))?;
+        if spec.hdr {
+            image_io::save_radiance(
+                &view.radiance,
+                pnvs_formats::radiance::HdrFormat::Radiance,
+                &out.join(format!("{kind}_radiance/{file}.hdr")),
+            )?;
+        }
         image_io::save_depth_mm(
             &view.depth,
             spec.grid,
@@ -217,7 +227,14 @@ pub fn write(spec: &DatasetSpec) -> Result<(usize, f64)> {
         "target_camera",
         "target_layout",
         "target_visibility",
-    ] {
+    ]
+    .into_iter()
+    .chain(
+        spec.hdr
+            .then_some(["source_radiance", "target_radiance"])
+            .into_iter()
+            .flatten(),
+    ) {
         std::fs::create_dir_all(spec.out.join(dir))
             .with_context(|| format!("cannot create {}", spec.out.join(dir).display()))?;
     }

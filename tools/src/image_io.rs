@@ -1,12 +1,70 @@
-//! Image files for the command line: panoramas (PNG, JPEG, WebP; 8 or 16 bits a channel), 16-bit
-//! depth PNGs, masks, with limits.
+//! Image files for the command line: panoramas (PNG, JPEG, WebP with 8 or 16 bits a channel;
+//! Radiance HDR and OpenEXR of linear radiance), 16-bit depth PNGs, masks, with limits.
+//!
+//! An HDR panorama is read as its tone-mapped copy ([`pnvs_pipeline::scene::tone_mapped`]), what
+//! every command works on, with its radiance beside it ([`Hdr`]) for the commands whose outputs
+//! stay HDR.
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail, ensure};
 use image::{ImageDecoder, ImageReader};
+use pnvs_core::tonemap::ToneMap;
 use pnvs_core::{Equirect, FeatureMap, FeatureMapRef, Limits};
 use pnvs_formats::metadata::{self, Metadata};
+use pnvs_formats::radiance::{self, HdrFormat};
+
+/// The radiance of an HDR panorama beside the display copy the networks see.
+#[derive(Clone, Debug)]
+pub struct Hdr {
+    /// Linear radiance, `3 × H × W`.
+    pub linear: FeatureMap,
+    /// The tone map that made the display copy.
+    pub tone: ToneMap,
+    /// The file's format.
+    pub format: HdrFormat,
+}
+
+/// A panorama as read: its display values, what its file says about itself, where it covers
+/// only part of the sphere which pixels are known, and for an HDR file its radiance.
+#[derive(Clone, Debug)]
+pub struct Panorama {
+    /// `3 × H × W` in `[0, 1]`.
+    pub image: FeatureMap,
+    /// GPano XMP and EXIF orientation (already applied); empty for HDR files.
+    pub metadata: Metadata,
+    /// Which pixels the camera saw, for a panorama placed in the sphere.
+    pub known: Option<Vec<bool>>,
+    /// The radiance of an HDR file.
+    pub hdr: Option<Hdr>,
+}
+
+/// Reads an HDR file's bytes as a panorama: its radiance and the tone-mapped display copy.
+fn read_hdr(path: &Path, bytes: &[u8]) -> Result<Panorama> {
+    let decoded = radiance::decode(bytes, &Limits::DEFAULT)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let (w, h) = (decoded.image.width(), decoded.image.height());
+    grid_of(path, w as u32, h as u32)?;
+    if decoded.clamped > 0 {
+        println!(
+            "{}: {} negative values (out of gamut) read as zero",
+            path.display(),
+            decoded.clamped
+        );
+    }
+    let (image, tone) = pnvs_pipeline::scene::tone_mapped(&decoded.image)
+        .with_context(|| format!("{}", path.display()))?;
+    Ok(Panorama {
+        image,
+        metadata: Metadata::default(),
+        known: None,
+        hdr: Some(Hdr {
+            linear: decoded.image,
+            tone,
+            format: decoded.format,
+        }),
+    })
+}
 
 /// Opens and decodes an image with [`Limits::DEFAULT`]: the file size and the pixel count from
 /// the header are checked before anything is decoded, and the decoder may allocate at most
@@ -18,16 +76,33 @@ fn open(path: &Path) -> Result<image::DynamicImage> {
 /// [`open`], and the file's metadata ([`pnvs_formats::metadata`]), with its EXIF orientation
 /// applied to the image (so a phone's portrait-stored panorama comes out as it is shown).
 fn open_with_metadata(path: &Path) -> Result<(image::DynamicImage, Metadata)> {
+    let bytes = read_bytes(path)?;
+    decode_with_metadata(path, &bytes)
+}
+
+/// A file's bytes, its size checked against [`Limits::DEFAULT`] first.
+fn read_bytes(path: &Path) -> Result<Vec<u8>> {
     let limits = Limits::DEFAULT;
     crate::files::check_size(path, |bytes| limits.check_image_file(bytes))?;
-    let bytes = std::fs::read(path).with_context(|| format!("cannot open {}", path.display()))?;
-    let metadata = metadata::read(&bytes).with_context(|| {
+    std::fs::read(path).with_context(|| format!("cannot open {}", path.display()))
+}
+
+/// [`open_with_metadata`] of a file's bytes.
+fn decode_with_metadata(path: &Path, bytes: &[u8]) -> Result<(image::DynamicImage, Metadata)> {
+    let limits = Limits::DEFAULT;
+    if radiance::sniff(bytes).is_some() {
+        bail!(
+            "{} is an HDR file: this command takes PNG, JPEG or WebP",
+            path.display()
+        );
+    }
+    let metadata = metadata::read(bytes).with_context(|| {
         format!(
             "cannot decode {} (corrupt or truncated, or its metadata is)",
             path.display()
         )
     })?;
-    let mut decoder = ImageReader::new(std::io::Cursor::new(&bytes))
+    let mut decoder = ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .with_context(|| format!("cannot read {}", path.display()))?
         .into_decoder()
@@ -71,8 +146,8 @@ fn grid_of(path: &Path, width: u32, height: u32) -> Result<Equirect> {
     })
 }
 
-/// Reads an RGB panorama (PNG, JPEG or WebP; a 16-bit PNG at its full precision) as a `3 × H × W`
-/// map with values in `[0, 1]`.
+/// Reads an RGB panorama (PNG, JPEG or WebP; a 16-bit PNG at its full precision; an HDR file
+/// tone-mapped) as a `3 × H × W` map with values in `[0, 1]`.
 ///
 /// # Errors
 /// When the file cannot be read or decoded, exceeds the limits, or is not 2:1.
@@ -87,7 +162,12 @@ pub fn read_panorama(path: &Path) -> Result<FeatureMap> {
 /// As [`read_panorama`], and for metadata that is malformed or contradicts the image (a
 /// cropped area the image does not fit, angles out of range).
 pub fn read_panorama_with_metadata(path: &Path) -> Result<(FeatureMap, Metadata)> {
-    let (map, metadata, known) = read_placed(path)?;
+    let Panorama {
+        image,
+        metadata,
+        known,
+        ..
+    } = read_placed(path)?;
     if known.is_some() {
         let area = metadata
             .gpano
@@ -101,17 +181,22 @@ pub fn read_panorama_with_metadata(path: &Path) -> Result<(FeatureMap, Metadata)
             path.display()
         );
     }
-    Ok((map, metadata))
+    Ok((image, metadata))
 }
 
 /// [`read_panorama_with_metadata`], and a panorama that covers only part of the sphere (its
 /// GPano XMP says where) placed in the whole one ([`pnvs_pipeline::placement::place`]): the
-/// map of the full sphere with the unknown pixels filled, and which pixels are known.
+/// map of the full sphere with the unknown pixels filled, and which pixels are known; and an
+/// HDR file's radiance.
 ///
 /// # Errors
 /// As [`read_panorama_with_metadata`]; a full sphere over the limits.
-pub fn read_placed(path: &Path) -> Result<(FeatureMap, Metadata, Option<Vec<bool>>)> {
-    let (image, metadata) = open_with_metadata(path)?;
+pub fn read_placed(path: &Path) -> Result<Panorama> {
+    let bytes = read_bytes(path)?;
+    if radiance::sniff(&bytes).is_some() {
+        return read_hdr(path, &bytes);
+    }
+    let (image, metadata) = decode_with_metadata(path, &bytes)?;
     let (w, h) = (image.width(), image.height());
     let area = match &metadata.gpano {
         Some(gpano) => gpano
@@ -125,11 +210,84 @@ pub fn read_placed(path: &Path) -> Result<(FeatureMap, Metadata, Option<Vec<bool
     }
     let map = panorama_map(image)?;
     let Some(area) = area else {
-        return Ok((map, metadata, None));
+        return Ok(Panorama {
+            image: map,
+            metadata,
+            known: None,
+            hdr: None,
+        });
     };
     let placed = pnvs_pipeline::placement::place(&map, &area)
         .with_context(|| format!("{}: cannot place it in the sphere", path.display()))?;
-    Ok((placed.image, metadata, Some(placed.known)))
+    Ok(Panorama {
+        image: placed.image,
+        metadata,
+        known: Some(placed.known),
+        hdr: None,
+    })
+}
+
+/// Writes a view or a panorama: for a `.hdr` or `.exr` path its radiance — `radiance`, or the
+/// display values through `tone`'s inverse (a learned view, which has no radiance of its own) —
+/// and otherwise the display values as an 8-bit image.
+///
+/// # Errors
+/// An HDR path without radiance or a tone map (the input was not HDR), a file that cannot be
+/// written.
+pub fn save_view(
+    display: &FeatureMap,
+    radiance: Option<&FeatureMap>,
+    tone: Option<ToneMap>,
+    path: &Path,
+) -> Result<()> {
+    let Some(format) = HdrFormat::from_extension(&path.to_string_lossy()) else {
+        return save(
+            &image::DynamicImage::ImageRgb8(to_rgb8(display.view())?),
+            path,
+        );
+    };
+    let inverted;
+    let linear = match (radiance, tone) {
+        (Some(r), _) => r,
+        (None, Some(tone)) => {
+            let mut map = FeatureMap::zeros(3, display.height(), display.width())?;
+            tone.to_linear(display.view(), map.view_mut())?;
+            inverted = map;
+            &inverted
+        }
+        (None, None) => return Err(not_hdr(path, format)),
+    };
+    save_radiance(linear, format, path)
+}
+
+fn not_hdr(path: &Path, format: HdrFormat) -> anyhow::Error {
+    anyhow::anyhow!(
+        "{}: an HDR output ({format}) needs an HDR panorama (.hdr or .exr) as input; write PNG, \
+         JPEG or WebP",
+        path.display()
+    )
+}
+
+/// Writes linear radiance as an HDR file of `format`.
+///
+/// # Errors
+/// A map that is not RGB, a file that cannot be written.
+pub fn save_radiance(linear: &FeatureMap, format: HdrFormat, path: &Path) -> Result<()> {
+    let bytes = radiance::encode(linear.view(), format)?;
+    std::fs::write(path, bytes).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// The HDR format an output path asks for (`.hdr`, `.exr`), refused for a panorama that is not
+/// HDR (so that a command can refuse before it writes anything).
+///
+/// # Errors
+/// An HDR path for an input that is not HDR.
+pub fn hdr_output(path: &Path, input_is_hdr: bool) -> Result<Option<HdrFormat>> {
+    let format = HdrFormat::from_extension(&path.to_string_lossy());
+    match format {
+        Some(format) if !input_is_hdr => Err(not_hdr(path, format)),
+        _ => Ok(format),
+    }
 }
 
 /// An RGB map in `[0, 1]` of a decoded image: eight bits a channel as the page reads them, more

@@ -42,15 +42,13 @@ pub fn level(image: FeatureMap, tilt: Tilt) -> Result<(Rotation, FeatureMap)> {
     Ok((s.rotation, s.image))
 }
 
-/// `image` seen by a camera turned by `rotation` ([`upright::rotate`], on the rayon pool), at
-/// the same size.
+/// `image` seen by a camera turned by `rotation` ([`pnvs_pipeline::upright::rotated`], on the
+/// rayon pool), at the same size.
 ///
 /// # Errors
 /// When the image is not a panorama.
 pub fn rotated(image: &FeatureMap, rotation: &Rotation) -> Result<FeatureMap> {
-    let mut out = FeatureMap::zeros(image.channels(), image.height(), image.width())?;
-    pnvs_core::parallel::rotate(image.view(), out.view_mut(), rotation)?;
-    Ok(out)
+    Ok(pnvs_pipeline::upright::rotated(image, rotation)?)
 }
 
 /// One tilted test case: the camera's tilt and heading.
@@ -136,19 +134,22 @@ pub struct Prepared {
     pub rotation: Rotation,
     /// What was done ([`pnvs_pipeline::upright::Straightened::note`]).
     pub note: String,
+    /// An HDR panorama's radiance, turned with it.
+    pub hdr: Option<crate::image_io::Hdr>,
 }
 
-/// Straightens `image` as `mode` says ([`pnvs_pipeline::upright::straighten`], the rule the
-/// page follows too), `metadata` being what its file said.
+/// Straightens a panorama as `mode` says ([`pnvs_pipeline::upright::straighten`], the rule the
+/// page follows too), by what its file said and, for an HDR one, what its display copy shows.
 ///
 /// # Errors
 /// When the image is not a panorama, or the file's pose is out of range.
-pub fn prepare(
-    image: FeatureMap,
-    known: Option<Vec<bool>>,
-    metadata: &pnvs_formats::metadata::Metadata,
-    mode: Mode,
-) -> Result<Prepared> {
+pub fn prepare(panorama: crate::image_io::Panorama, mode: Mode) -> Result<Prepared> {
+    let crate::image_io::Panorama {
+        image,
+        metadata,
+        known,
+        hdr,
+    } = panorama;
     let s = pnvs_pipeline::upright::straighten(image, metadata.gpano.as_ref(), mode)?;
     let note = s.note();
     let known = match known {
@@ -160,30 +161,20 @@ pub fn prepare(
         )?),
         other => other,
     };
+    let hdr = match hdr {
+        Some(mut hdr) if !s.rotation.is_identity() => {
+            hdr.linear = rotated(&hdr.linear, &s.rotation)?;
+            Some(hdr)
+        }
+        other => other,
+    };
     Ok(Prepared {
         image: s.image,
         known,
         rotation: s.rotation,
         note,
+        hdr,
     })
 }
 
-/// A per-pixel mask of a `width × height` panorama, turned by `rotation` (a pixel is set where
-/// at least half of what it samples was).
-///
-/// # Errors
-/// When the mask is not the panorama's size.
-pub fn turned_mask(
-    mask: &[bool],
-    width: usize,
-    height: usize,
-    rotation: &Rotation,
-) -> Result<Vec<bool>> {
-    let values = mask.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
-    let map = FeatureMap::from_vec(values, 1, height, width)?;
-    Ok(rotated(&map, rotation)?
-        .as_slice()
-        .iter()
-        .map(|&v| v >= 0.5)
-        .collect())
-}
+pub use pnvs_pipeline::upright::turned_mask;

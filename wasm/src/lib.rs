@@ -15,7 +15,9 @@ use pnvs_core::{
 use wasm_bindgen::prelude::*;
 
 use pnvs_core::mesh::depth_mesh;
+use pnvs_formats::metadata::CroppedArea;
 use pnvs_formats::path::{self, CameraPath, Keyframe};
+use pnvs_formats::radiance::{self, HdrFormat};
 use pnvs_pipeline::scene::panorama_from_bytes;
 use pnvs_pipeline::{ModelInfo, Models, PipelineError, Scene, SceneLayout};
 
@@ -122,6 +124,7 @@ pub fn format_path(keys: &[f64], closed: bool) -> Result<String, JsError> {
 #[wasm_bindgen]
 pub struct Upright {
     rgba: Vec<u8>,
+    rotation: pnvs_core::upright::Rotation,
     tilt: pnvs_core::upright::Tilt,
     source: pnvs_pipeline::upright::Source,
     applied: bool,
@@ -174,6 +177,148 @@ impl Upright {
     pub fn rgba(&mut self) -> Vec<u8> {
         std::mem::take(&mut self.rgba)
     }
+
+    /// A per-pixel mask (`1` set) of the panorama turned as the panorama was (a copy when it
+    /// was not): which pixels the camera saw, for a placed panorama ([`Placed::known`]).
+    ///
+    /// # Errors
+    /// A mask of another size than `width × height`.
+    #[wasm_bindgen(js_name = turnedMask)]
+    pub fn turned_mask(
+        &self,
+        mask: &[u8],
+        width: usize,
+        height: usize,
+    ) -> Result<Vec<u8>, JsError> {
+        if !self.applied {
+            return Ok(mask.to_vec());
+        }
+        let bools: Vec<bool> = mask.iter().map(|&k| k != 0).collect();
+        let turned = pnvs_pipeline::upright::turned_mask(&bools, width, height, &self.rotation)
+            .map_err(js)?;
+        Ok(turned.into_iter().map(u8::from).collect())
+    }
+
+    /// An HDR panorama's radiance turned as the panorama was (a copy when it was not).
+    ///
+    /// # Errors
+    /// A radiance map of another size than the panorama that was straightened.
+    pub fn turned(&self, radiance: &Radiance) -> Result<Radiance, JsError> {
+        let mut out = radiance.clone();
+        if self.applied {
+            out.linear =
+                pnvs_pipeline::upright::rotated(&radiance.linear, &self.rotation).map_err(js)?;
+        }
+        Ok(out)
+    }
+}
+
+/// Whether a file is HDR (Radiance `.hdr` or OpenEXR, by its first bytes): the browser decodes
+/// neither, [`decode_radiance`] does.
+#[wasm_bindgen(js_name = isHdr)]
+pub fn is_hdr(file: &[u8]) -> bool {
+    radiance::sniff(file).is_some()
+}
+
+/// An HDR panorama decoded by the bindings: its linear radiance (at most
+/// [`pnvs_pipeline::scene::MAX_OUTPUT_HEIGHT`] rows, area-averaged down: the views are no
+/// larger) and the tone-mapped copy the page shows and the networks see.
+#[wasm_bindgen]
+#[derive(Clone)]
+pub struct Radiance {
+    linear: FeatureMap,
+    tone: pnvs_core::tonemap::ToneMap,
+    format: HdrFormat,
+    original: (usize, usize),
+    clamped: usize,
+}
+
+/// Decodes a Radiance HDR or OpenEXR file ([`pnvs_formats::radiance`]) with the page's limits.
+///
+/// # Errors
+/// A file over the limits, one the codec cannot decode, a NaN or infinite pixel, a panorama that
+/// is not 2:1.
+#[wasm_bindgen(js_name = decodeRadiance)]
+pub fn decode_radiance(file: &[u8]) -> Result<Radiance, JsError> {
+    let decoded = radiance::decode(file, &Limits::DEFAULT).map_err(js)?;
+    let image = decoded.image;
+    let original = (image.width(), image.height());
+    if let Err(e) = image.grid() {
+        return Err(js(format!(
+            "a {}×{} {} file: an equirectangular panorama must be 2:1 ({e})",
+            original.0, original.1, decoded.format
+        )));
+    }
+    let height = image.height().min(pnvs_pipeline::scene::MAX_OUTPUT_HEIGHT);
+    let linear = pnvs_core::resample::fit(&image, height).map_err(js)?;
+    let (_, tone) = pnvs_pipeline::scene::tone_mapped(&linear).map_err(js)?;
+    Ok(Radiance {
+        linear,
+        tone,
+        format: decoded.format,
+        original,
+        clamped: decoded.clamped,
+    })
+}
+
+#[wasm_bindgen]
+impl Radiance {
+    /// Width of the decoded radiance (the file's, or less when it had over 1024 rows).
+    #[wasm_bindgen(getter)]
+    pub fn width(&self) -> usize {
+        self.linear.width()
+    }
+
+    /// Height of the decoded radiance.
+    #[wasm_bindgen(getter)]
+    pub fn height(&self) -> usize {
+        self.linear.height()
+    }
+
+    /// The file's width.
+    #[wasm_bindgen(getter, js_name = originalWidth)]
+    pub fn original_width(&self) -> usize {
+        self.original.0
+    }
+
+    /// The file's height.
+    #[wasm_bindgen(getter, js_name = originalHeight)]
+    pub fn original_height(&self) -> usize {
+        self.original.1
+    }
+
+    /// `"Radiance HDR"` or `"OpenEXR"`.
+    #[wasm_bindgen(getter)]
+    pub fn format(&self) -> String {
+        self.format.to_string()
+    }
+
+    /// The factor the tone map puts on the radiance ([`pnvs_core::tonemap::ToneMap::exposure`]).
+    #[wasm_bindgen(getter)]
+    pub fn exposure(&self) -> f32 {
+        self.tone.exposure()
+    }
+
+    /// The brightest value of the panorama.
+    #[wasm_bindgen(getter)]
+    pub fn peak(&self) -> f32 {
+        self.tone.peak()
+    }
+
+    /// How many negative (out-of-gamut) values were read as zero.
+    #[wasm_bindgen(getter)]
+    pub fn clamped(&self) -> usize {
+        self.clamped
+    }
+
+    /// The tone-mapped copy, RGBA bytes.
+    pub fn rgba(&self) -> Result<Vec<u8>, JsError> {
+        let mut shown = FeatureMap::zeros(3, self.height(), self.width()).map_err(js)?;
+        self.tone
+            .to_display(self.linear.view(), shown.view_mut())
+            .map_err(js)?;
+        Ok(rgba(&shown))
+    }
 }
 
 /// The tilt that also lifts the straightened panorama's horizon by `lift` degrees at longitude
@@ -192,41 +337,138 @@ pub fn correct_tilt(pitch: f64, roll: f64, lon: f64, lift: f64) -> Result<Vec<f6
 }
 
 /// Checks a panorama file's metadata before it is decoded ([`pnvs_formats::metadata`]):
-/// malformed or contradictory metadata, and a panorama whose GPano XMP places it in only part
-/// of the sphere, are refused with the reason; `width × height` is its size from the header.
+/// malformed or contradictory metadata is refused with the reason; `width × height` is its size
+/// from the header. For a panorama whose GPano XMP places it in only part of the sphere, the
+/// part: `[left, top, width, height, full width, full height]` in the file's pixels (empty for a
+/// whole one).
 ///
 /// # Errors
 /// As said.
 #[wasm_bindgen(js_name = checkPlacement)]
-pub fn check_placement(file: &[u8], width: u32, height: u32) -> Result<(), JsError> {
-    placement(file, width, height).map(|_| ())
+pub fn check_placement(file: &[u8], width: u32, height: u32) -> Result<Vec<u32>, JsError> {
+    Ok(placement(file, width, height)?.1.map_or(Vec::new(), |a| {
+        vec![
+            a.left,
+            a.top,
+            a.width,
+            a.height,
+            a.full_width,
+            a.full_height,
+        ]
+    }))
 }
 
+/// A file's metadata and, for a panorama that covers part of the sphere, where it sits.
 fn placement(
     file: &[u8],
     width: u32,
     height: u32,
-) -> Result<pnvs_formats::metadata::Metadata, JsError> {
+) -> Result<(pnvs_formats::metadata::Metadata, Option<CroppedArea>), JsError> {
     let metadata = pnvs_formats::metadata::read(file).map_err(js)?;
-    if let Some(g) = &metadata.gpano {
-        if let Some(a) = g
+    let area = match &metadata.gpano {
+        Some(g) => g
             .cropped_area(width, height)
             .map_err(js)?
-            .filter(|a| !a.is_whole())
-        {
-            return Err(js(format!(
-                "this panorama covers rows {}–{} and columns {}–{} of a {}×{} sphere (its GPano \
-                 XMP): pad it to the full sphere first",
-                a.top,
-                a.top + a.height,
-                a.left,
-                a.left + a.width,
-                a.full_width,
-                a.full_height
-            )));
-        }
+            .filter(|a| !a.is_whole()),
+        None => None,
+    };
+    Ok((metadata, area))
+}
+
+/// `area` (of a `file_width`-wide file) for the file decoded at `width × height`, downscaled
+/// by the same factor: the full sphere 2:1 and large enough to hold the image, the image
+/// inside it.
+fn scaled_area(area: CroppedArea, file_width: u32, width: u32, height: u32) -> CroppedArea {
+    if width == file_width {
+        return area;
     }
-    Ok(metadata)
+    let s = f64::from(width) / f64::from(file_width);
+    let scale = |v: u32| (f64::from(v) * s).round() as u32;
+    let full_height = scale(area.full_height).max(height).max(width.div_ceil(2));
+    CroppedArea {
+        full_width: 2 * full_height,
+        full_height,
+        left: scale(area.left).min(2 * full_height - width),
+        top: scale(area.top).min(full_height - height),
+        width,
+        height,
+    }
+}
+
+/// A panorama that covers part of the sphere ([`place`]).
+#[wasm_bindgen]
+pub struct Placed {
+    rgba: Vec<u8>,
+    known: Vec<u8>,
+    area: CroppedArea,
+}
+
+#[wasm_bindgen]
+impl Placed {
+    /// Width of the full sphere.
+    #[wasm_bindgen(getter)]
+    pub fn width(&self) -> u32 {
+        self.area.full_width
+    }
+
+    /// Height of the full sphere.
+    #[wasm_bindgen(getter)]
+    pub fn height(&self) -> u32 {
+        self.area.full_height
+    }
+
+    /// The first row the image covers.
+    #[wasm_bindgen(getter)]
+    pub fn top(&self) -> u32 {
+        self.area.top
+    }
+
+    /// The rows the image covers.
+    #[wasm_bindgen(getter)]
+    pub fn rows(&self) -> u32 {
+        self.area.height
+    }
+
+    /// The full sphere's RGBA bytes, the unknown pixels filled by push–pull (taken: a second
+    /// call returns nothing).
+    pub fn rgba(&mut self) -> Vec<u8> {
+        std::mem::take(&mut self.rgba)
+    }
+
+    /// `1` where the camera saw the pixel, per pixel of the full sphere.
+    pub fn known(&self) -> Vec<u8> {
+        self.known.clone()
+    }
+}
+
+/// Places a decoded panorama (RGBA, `width × height`) that covers only part of the sphere in the
+/// whole one, where the GPano XMP of `file` (`file_width × file_height` before any downscaling)
+/// says ([`pnvs_pipeline::placement::place`]); `None` for a panorama that covers all of it.
+///
+/// # Errors
+/// A buffer of the wrong length, metadata that is malformed or contradicts the file, a full
+/// sphere over the limits.
+#[wasm_bindgen]
+pub fn place(
+    rgba: &[u8],
+    width: u32,
+    height: u32,
+    file: &[u8],
+    file_width: u32,
+    file_height: u32,
+) -> Result<Option<Placed>, JsError> {
+    let Some(area) = placement(file, file_width, file_height)?.1 else {
+        return Ok(None);
+    };
+    Limits::DEFAULT.check_image(width, height).map_err(js)?;
+    let area = scaled_area(area, file_width, width, height);
+    let image = panorama_from_bytes(rgba, 4, width as usize, height as usize).map_err(js)?;
+    let placed = pnvs_pipeline::placement::place(&image, &area).map_err(js)?;
+    Ok(Some(Placed {
+        rgba: self::rgba(&placed.image),
+        known: placed.known.iter().map(|&k| u8::from(k)).collect(),
+        area,
+    }))
 }
 
 /// Makes a decoded panorama (RGBA, 2:1, `width × height`) upright before it is opened, by the
@@ -253,7 +495,7 @@ pub fn straighten(
 ) -> Result<Upright, JsError> {
     use pnvs_pipeline::upright::{self, Mode};
     Limits::DEFAULT.check_image(width, height).map_err(js)?;
-    let metadata = placement(file, file_width, file_height)?;
+    let (metadata, _) = placement(file, file_width, file_height)?;
     let image = panorama_from_bytes(rgba, 4, width as usize, height as usize).map_err(js)?;
     image.grid().map_err(js)?;
     let mode = match (off, pitch, roll) {
@@ -271,6 +513,7 @@ pub fn straighten(
         } else {
             rgba.to_vec()
         },
+        rotation: s.rotation,
         tilt: s.tilt,
         source: s.source,
         applied,
@@ -345,12 +588,15 @@ impl Pipeline {
 
     /// Encodes a panorama: `rgba` holds `width × height` pixels, 4 bytes each (alpha ignored);
     /// `layout` is a layout file (layout.txt or HorizonNet JSON) for this image, or none to
-    /// estimate it; `camera_height` is in metres.
+    /// estimate it; `camera_height` is in metres. `known` (`1` per pixel the camera saw) marks a
+    /// panorama placed in the sphere ([`place`]): its room is estimated from what is known
+    /// ([`pnvs_pipeline::placement::scene`]) and its views mark what nobody saw
+    /// ([`Frame::unseen`]).
     ///
     /// # Errors
     /// An image that is not 2:1 or wider than [`MAX_OPEN_WIDTH`], a buffer of the wrong length, a
-    /// layout file that cannot be read or is not a room around the camera, no room fitting the
-    /// estimate.
+    /// layout file that cannot be read or is not a room around the camera, a layout file with
+    /// `known`, no room fitting the estimate.
     pub fn open(
         &self,
         rgba: &[u8],
@@ -358,6 +604,7 @@ impl Pipeline {
         height: u32,
         layout: Option<Vec<u8>>,
         camera_height: f64,
+        known: Option<Vec<u8>>,
     ) -> Result<Panorama, JsError> {
         Limits::DEFAULT.check_image(width, height).map_err(js)?;
         if width > MAX_OPEN_WIDTH {
@@ -368,6 +615,42 @@ impl Pipeline {
         let image = panorama_from_bytes(rgba, 4, width as usize, height as usize).map_err(js)?;
         let height =
             CameraHeight::new(camera_height).map_err(|e| js(format!("camera height: {e}")))?;
+        if let Some(known) = known {
+            if layout.is_some() {
+                return Err(js(
+                    "a layout file for a panorama that covers part of the sphere is not taken: \
+                     its room is estimated from what it covers",
+                ));
+            }
+            if known.len() != image.plane_len() {
+                return Err(js(format!(
+                    "a known-pixel mask of {} for a {}×{} panorama",
+                    known.len(),
+                    image.width(),
+                    image.height()
+                )));
+            }
+            let known: Vec<bool> = known.iter().map(|&k| k != 0).collect();
+            let scene = pnvs_pipeline::placement::scene(&self.models, &image, &known, height)
+                .map_err(js)?;
+            // The mask at the scene's output size (the panorama's, at most 2048 × 1024).
+            let (w, h) = (scene.source().width(), scene.source().height());
+            let known = if w == width as usize {
+                known
+            } else {
+                let mask = known.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
+                let mask =
+                    FeatureMap::from_vec(mask, 1, image.height(), image.width()).map_err(js)?;
+                let fitted = pnvs_core::resample::fit(&mask, h).map_err(js)?;
+                fitted.as_slice().iter().map(|&v| v >= 0.5).collect()
+            };
+            return Ok(Panorama {
+                models: Rc::clone(&self.models),
+                scene,
+                hdr: None,
+                known: Some(known),
+            });
+        }
         let points = match &layout {
             Some(bytes) => {
                 let grid = image.grid().map_err(js)?;
@@ -389,6 +672,8 @@ impl Pipeline {
         Ok(Panorama {
             models: Rc::clone(&self.models),
             scene,
+            hdr: None,
+            known: None,
         })
     }
 }
@@ -398,6 +683,10 @@ impl Pipeline {
 pub struct Panorama {
     models: Rc<Models>,
     scene: Scene,
+    /// The format of an HDR panorama's file, which its HDR views are written in.
+    hdr: Option<HdrFormat>,
+    /// Which pixels of the output grid the camera saw, for a panorama placed in the sphere.
+    known: Option<Vec<bool>>,
 }
 
 fn points_flat(points: &[DVec2]) -> Vec<f64> {
@@ -432,6 +721,64 @@ impl Panorama {
     #[wasm_bindgen(getter)]
     pub fn height(&self) -> usize {
         self.scene.source().height()
+    }
+
+    /// Gives the scene an HDR panorama's radiance (turned as the panorama was,
+    /// [`Upright::turned`]): the views then carry radiance, [`Panorama::view_hdr`].
+    ///
+    /// # Errors
+    /// Radiance of another shape than the panorama.
+    #[wasm_bindgen(js_name = setRadiance)]
+    pub fn set_radiance(&mut self, radiance: &Radiance) -> Result<(), JsError> {
+        if (radiance.width(), radiance.height()) != (self.width(), self.height()) {
+            return Err(js(format!(
+                "radiance of {}×{} for a {}×{} panorama",
+                radiance.width(),
+                radiance.height(),
+                self.width(),
+                self.height()
+            )));
+        }
+        self.scene
+            .set_radiance(&radiance.linear, radiance.tone)
+            .map_err(js)?;
+        self.hdr = Some(radiance.format);
+        Ok(())
+    }
+
+    /// Whether the panorama is HDR ([`Panorama::set_radiance`]).
+    #[wasm_bindgen(getter)]
+    pub fn hdr(&self) -> bool {
+        self.hdr.is_some()
+    }
+
+    /// The file extension of the HDR views (`"hdr"` or `"exr"`, the panorama's own), empty for
+    /// a panorama that is not HDR.
+    #[wasm_bindgen(getter, js_name = hdrExtension)]
+    pub fn hdr_extension(&self) -> String {
+        self.hdr.map_or("", HdrFormat::extension).to_owned()
+    }
+
+    /// The full-resolution view from the camera moved by `(x, y, z)` metres as an HDR file in
+    /// the panorama's own format: the composite's radiance (the splat of the source's radiance,
+    /// the learned fill through the inverse tone map).
+    ///
+    /// # Errors
+    /// A panorama that is not HDR, a move that leaves the room, a network failure.
+    #[wasm_bindgen(js_name = viewHdr)]
+    pub fn view_hdr(&self, x: f64, y: f64, z: f64) -> Result<Vec<u8>, JsError> {
+        let Some(format) = self.hdr else {
+            return Err(js("this panorama is not HDR: download the view as PNG"));
+        };
+        let view = self
+            .scene
+            .view(&self.models, DVec3::new(x, y, z))
+            .map_err(js)?;
+        let radiance = view
+            .composite
+            .radiance
+            .ok_or_else(|| js("the view has no radiance"))?;
+        radiance::encode(radiance.view(), format).map_err(js)
     }
 
     /// Whether the room is the networks' estimate (not a given or edited layout).
@@ -560,7 +907,7 @@ impl Panorama {
         let t = DVec3::new(x, y, z);
         let preview = self.scene.preview(t).map_err(js)?;
         let moved = self.scene.moved(t).map_err(js)?;
-        Frame::new(&preview.image, None, &preview.holes, None, &moved)
+        Frame::new(&preview.image, None, &preview.holes, None, &moved, None)
     }
 
     /// The learned full-resolution view from the camera moved by `(x, y, z)` metres.
@@ -571,6 +918,12 @@ impl Panorama {
         let t = DVec3::new(x, y, z);
         let view = self.scene.view(&self.models, t).map_err(js)?;
         let moved = self.scene.moved(t).map_err(js)?;
+        let unseen = match &self.known {
+            Some(known) => {
+                Some(pnvs_pipeline::placement::unseen(&self.scene, known, t).map_err(js)?)
+            }
+            None => None,
+        };
         let c = &view.composite;
         Frame::new(
             &c.image,
@@ -578,6 +931,7 @@ impl Panorama {
             &c.holes,
             Some(&c.depth),
             &moved,
+            unseen.as_deref(),
         )
     }
 }
@@ -603,6 +957,7 @@ pub struct Frame {
     depth: Vec<f32>,
     layout: Vec<f32>,
     corners: Vec<f64>,
+    unseen: Vec<u8>,
 }
 
 impl Frame {
@@ -612,6 +967,7 @@ impl Frame {
         holes: &[bool],
         depth: Option<&[f32]>,
         moved: &Room,
+        unseen: Option<&[bool]>,
     ) -> Result<Self, JsError> {
         let grid = image.grid().map_err(js)?;
         let layout = columns(moved, grid)?;
@@ -626,6 +982,7 @@ impl Frame {
             depth: depth.map(<[f32]>::to_vec).unwrap_or_default(),
             layout,
             corners: points_flat(&corners),
+            unseen: unseen.map_or(Vec::new(), |u| u.iter().map(|&k| u8::from(k)).collect()),
         })
     }
 }
@@ -672,5 +1029,11 @@ impl Frame {
     /// The moved room's corner points: `u, v` pairs, ceiling then floor per corner.
     pub fn corners(&self) -> Vec<f64> {
         self.corners.clone()
+    }
+
+    /// `1` where the view shows nothing the camera saw, per pixel, for a panorama placed in the
+    /// sphere ([`pnvs_pipeline::placement::unseen`]); empty otherwise.
+    pub fn unseen(&self) -> Vec<u8> {
+        self.unseen.clone()
     }
 }

@@ -203,7 +203,18 @@ test('file metadata: hostile XMP, a lying size and a cropped panorama are refuse
   wasm.checkPlacement(new Uint8Array([1, 2, 3]), 1024, 512); // not a container it reads: nothing to check
   throwsWith(() => wasm.checkPlacement(gpano('GPano:PoseRollDegrees="1e308"'), 1024, 512), /PoseRollDegrees/);
   throwsWith(() => wasm.checkPlacement(gpano('GPano:FullPanoWidthPixels="1024" GPano:FullPanoHeightPixels="512" GPano:CroppedAreaImageHeightPixels="400" GPano:CroppedAreaImageWidthPixels="1024"'), 1024, 512), /CroppedAreaImageHeightPixels says 400, the image has 512/);
-  throwsWith(() => wasm.checkPlacement(gpano('GPano:FullPanoWidthPixels="1024" GPano:FullPanoHeightPixels="512" GPano:CroppedAreaTopPixels="85" GPano:CroppedAreaImageHeightPixels="342" GPano:CroppedAreaImageWidthPixels="1024"'), 1024, 342), /covers rows 85–427/);
+  const cropped = gpano('GPano:FullPanoWidthPixels="1024" GPano:FullPanoHeightPixels="512" GPano:CroppedAreaTopPixels="85" GPano:CroppedAreaImageHeightPixels="342" GPano:CroppedAreaImageWidthPixels="1024"');
+  assert.deepEqual(Array.from(wasm.checkPlacement(cropped, 1024, 342)), [0, 85, 1024, 342, 1024, 512]);
+  assert.equal(wasm.checkPlacement(gpano('GPano:PosePitchDegrees="3"'), 1024, 512).length, 0);
+  // Placed: the sphere's 512 rows, 342 of them known; decoded at half the size, the area halves.
+  const band = new Uint8Array(1024 * 342 * 4).fill(128);
+  const placed = wasm.place(band, 1024, 342, cropped, 1024, 342);
+  assert.deepEqual([placed.width, placed.height, placed.top, placed.rows], [1024, 512, 85, 342]);
+  assert.equal(placed.known().reduce((n, k) => n + k, 0), 1024 * 342);
+  const half = wasm.place(new Uint8Array(512 * 171 * 4), 512, 171, cropped, 1024, 342);
+  assert.deepEqual([half.width, half.height, half.top, half.rows], [512, 256, 43, 171]);
+  assert.equal(wasm.place(band, 1024, 342, new Uint8Array(), 1024, 342), undefined);
+  throwsWith(() => wasm.place(band.subarray(4), 1024, 342, cropped, 1024, 342), /bytes of pixels/);
   const truncated = jpeg('<x/>').subarray(0, 12);
   throwsWith(() => wasm.checkPlacement(truncated, 1024, 512), /past the end/);
 });

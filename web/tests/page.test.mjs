@@ -293,6 +293,62 @@ test('a tilted panorama is straightened, and can be left as it is or straightene
   await shot(page, 'upright-2-level');
 }));
 
+test('an HDR panorama opens tone-mapped and its view downloads as HDR, as the native one', () => withPage({ example: 'synthetic-hdr' }, async (page) => {
+  await shot(page, 'hdr-1-open');
+  const info = await page.locator('#source-info').textContent();
+  assert.match(info, /HDR \(Radiance HDR, brightest value 4\.\d+\): the networks see it tone-mapped \(exposure ×[\d.]+\)/, info);
+  const button = page.locator('#download-hdr');
+  assert.equal(await button.isVisible(), true);
+  const [saved] = await Promise.all([page.waitForEvent('download'), button.click()]);
+  assert.match(saved.suggestedFilename(), /^Synthetic_room_1_HDR_0\.00_0\.50_0\.00\.hdr$/);
+  const file = path.join(ARTIFACTS, 'hdr_page_0_0.5_0.hdr');
+  await saved.saveAs(file);
+  const bytes = fs.readFileSync(file);
+  assert.equal(bytes.subarray(0, 10).toString('latin1'), '#?RADIANCE');
+  assert.ok(bytes.includes(Buffer.from('-Y 512 +X 1024')));
+  // The native pipeline's HDR view of the same file: the same radiance (compared tone-mapped).
+  const native = path.join(ARTIFACTS, 'hdr_native_0_0.5_0.hdr');
+  execFileSync(PNVS, ['synthesize', '--image', path.join(ROOT, 'tests/fixtures/synthetic_90000_627665.hdr'),
+    '--layout', path.join(ROOT, 'tests/fixtures/synthetic_90000_627665.layout.txt'), '--camera-height', '1.3463',
+    '--translation', '0,0.5,0', '--full-resolution', '-o', native]);
+  const { psnr } = JSON.parse(execFileSync(PNVS, ['metrics', '--reference', native, '--image', file]).toString());
+  console.log(`HDR view: page against native ${psnr.toFixed(2)} dB (tone-mapped)`);
+  assert.ok(psnr >= 40, `${psnr} dB`);
+  // A broken HDR file gets a message; a PNG panorama has no HDR download.
+  const before = await errorCount(page);
+  const whole = fs.readFileSync(path.join(ROOT, 'tests/fixtures/synthetic_90000_627665.hdr'));
+  await page.setInputFiles('#files', { name: 'broken.hdr', mimeType: 'application/octet-stream', buffer: whole.subarray(0, whole.length >> 2) });
+  await page.waitForFunction((n) => document.querySelectorAll('#errors li').length > n, before);
+  assert.match(await page.locator('#errors li').last().textContent(), /^broken\.hdr: cannot decode this Radiance HDR file/);
+  await waitView(page, () => page.click('[data-example="synthetic-1"]'));
+  assert.equal(await button.isVisible(), false);
+}));
+
+test('a panorama that covers part of the sphere is placed in it, its unseen part marked', () => withPage({}, async (page) => {
+  const cropped = fs.readFileSync(path.join(ROOT, 'tests/fixtures/bedroom_cropped_gpano.jpg'));
+  await waitView(page, () => page.setInputFiles('#files', { name: 'cropped.jpg', mimeType: 'image/jpeg', buffer: cropped }));
+  const info = await page.locator('#source-info').textContent();
+  assert.match(info, /^cropped\.jpg: 1024×342, output 1024×512; covers rows 85–427 of a 1024×512 sphere \(its GPano XMP\)/, info);
+  const share = await page.evaluate(() => {
+    const u = window.pnvs.view.unseen;
+    return u.reduce((n, k) => n + k, 0) / u.length;
+  });
+  // The 170 unknown rows are a third of the sphere; from 0.5 m forward the view sees a little
+  // more of what the camera saw.
+  console.log(`cropped bedroom: ${(100 * share).toFixed(1)} % of the view at (0, 0.5, 0) m unseen`);
+  assert.ok(share > 0.25 && share < 0.34, `${share}`);
+  await page.check('input[name="mode"][value="holes"]');
+  await shot(page, 'cropped-1-unseen');
+  // A layout file describes a whole panorama: with a cropped one it is refused.
+  const before = await errorCount(page);
+  await page.setInputFiles('#files', [
+    { name: 'cropped.jpg', mimeType: 'image/jpeg', buffer: cropped },
+    { name: 'cropped.layout.json', mimeType: 'application/json', buffer: fs.readFileSync(BEDROOM_LAYOUT) },
+  ]);
+  await page.waitForFunction((n) => document.querySelectorAll('#errors li').length > n, before);
+  assert.match(await page.locator('#errors li').last().textContent(), /layout file for a panorama that covers part of the sphere/);
+}));
+
 test('bad files get a message each and the page still works', () => withPage({ example: 'bedroom' }, async (page) => {
   const made = await page.evaluate(async () => {
     const c = new OffscreenCanvas(300, 100);
@@ -307,10 +363,9 @@ test('bad files get a message each and the page still works', () => withPage({ e
     return { wide: Array.from(wide), jpeg: Array.from(jpeg.subarray(0, jpeg.length >> 1)) };
   });
   const cases = [
-    ['corrupt.png', 'image/png', Buffer.from(Array.from({ length: 4096 }, (_, i) => (i * 7919) % 251)), /not a PNG, JPEG or WebP/],
+    ['corrupt.png', 'image/png', Buffer.from(Array.from({ length: 4096 }, (_, i) => (i * 7919) % 251)), /not a PNG, JPEG, WebP, Radiance HDR or OpenEXR/],
     ['truncated.jpg', 'image/jpeg', Buffer.from(made.jpeg), /truncated/],
     ['wide.png', 'image/png', Buffer.from(made.wide), /300×100 \(3\.00:1\).*CroppedAreaTopPixels/],
-    ['cropped.jpg', 'image/jpeg', fs.readFileSync(path.join(ROOT, 'tests/fixtures/bedroom_cropped_gpano.jpg')), /covers rows 85–427 .* pad it to the full sphere/],
     ['huge.png', 'image/png', pngHeader(20000, 10000), /20000×10000.*up to 16384×8192/],
   ];
   for (const [name, mimeType, buffer, expected] of cases) {

@@ -48,6 +48,10 @@ pub struct DatasetArgs {
     /// shipped networks' training data).
     #[arg(long, value_enum, default_value_t = FurnishingArg::WithKitchens)]
     pub furnishing: FurnishingArg,
+    /// Also write each panorama's linear radiance as Radiance HDR (source_radiance/,
+    /// target_radiance/): the scene before the tone map and the camera's noise.
+    #[arg(long)]
+    pub hdr: bool,
 }
 
 /// `--furnishing` values.
@@ -79,6 +83,7 @@ pub fn run(args: DatasetArgs) -> Result<()> {
             FurnishingArg::Living => Furnishing::Living,
             FurnishingArg::WithKitchens => Furnishing::WithKitchens,
         },
+        hdr: args.hdr,
     };
     let (panoramas, seconds) = dataset::write(&spec)?;
     println!(

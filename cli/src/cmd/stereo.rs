@@ -9,7 +9,7 @@ use crate::common::{DEFAULT_CAMERA_HEIGHT, UprightArgs, open_scene};
 
 #[derive(clap::Args)]
 pub struct StereoArgs {
-    /// Source panorama (PNG/JPEG, any 2:1 size).
+    /// Source panorama (PNG, JPEG, WebP, Radiance HDR or OpenEXR; any 2:1 size).
     #[arg(long)]
     pub image: PathBuf,
     /// Layout file (layout.txt or HorizonNet JSON); default: estimated by the networks.
@@ -24,7 +24,8 @@ pub struct StereoArgs {
     /// Networks folder [default: the trained networks built into pnvs].
     #[arg(long)]
     pub models: Option<PathBuf>,
-    /// Output image: W × 2H, the left eye's panorama above the right eye's.
+    /// Output image: W × 2H, the left eye's panorama above the right eye's; `.hdr` or `.exr`
+    /// (for an HDR panorama) keeps the radiance.
     #[arg(short, long)]
     pub out: PathBuf,
     #[command(flatten)]
@@ -43,13 +44,23 @@ pub fn run(args: StereoArgs) -> Result<()> {
         args.camera_height,
         args.upright.upright,
     )?;
-    let pair = scene
-        .stereo(args.ipd / 1000.0)
-        .with_context(|| format!("--ipd {} mm: within (0, 1000]", args.ipd))?;
-    image_io::save(
-        &image::DynamicImage::ImageRgb8(image_io::to_rgb8(pair.view())?),
-        &args.out,
-    )?;
+    let hdr = image_io::hdr_output(&args.out, scene.tone().is_some())?;
+    let ipd = || format!("--ipd {} mm: within (0, 1000]", args.ipd);
+    let pair = match hdr {
+        Some(format) => {
+            let pair = scene
+                .stereo_radiance(args.ipd / 1000.0)
+                .with_context(ipd)?
+                .context("the scene has no radiance")?;
+            image_io::save_radiance(&pair, format, &args.out)?;
+            pair
+        }
+        None => {
+            let pair = scene.stereo(args.ipd / 1000.0).with_context(ipd)?;
+            image_io::save_view(&pair, None, None, &args.out)?;
+            pair
+        }
+    };
     println!(
         "wrote {} ({}×{}: left eye on top, IPD {} mm)",
         args.out.display(),

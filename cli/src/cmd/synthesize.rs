@@ -11,13 +11,13 @@ use pnvs_tools::shard::Shard;
 use pnvs_tools::{cycle, files, image_io, warp};
 
 use crate::common::{
-    DEFAULT_CAMERA_HEIGHT, UprightArgs, load_models, parse_vec3, read_upright, threads,
+    DEFAULT_CAMERA_HEIGHT, UprightArgs, load_models, parse_vec3, read_upright, threads, with_hdr,
 };
 
 #[derive(clap::Args)]
 pub struct SynthesizeArgs {
-    /// Source panorama (PNG/JPEG, any 2:1 size); or a folder of them, or a PNVS split (its
-    /// source_image/), for a batch.
+    /// Source panorama (PNG, JPEG, WebP, Radiance HDR or OpenEXR; any 2:1 size); or a folder of
+    /// them, or a PNVS split (its source_image/), for a batch.
     #[arg(long)]
     pub image: PathBuf,
     /// Camera translation X,Y,Z in metres (X right, Y forward, Z up); repeat for several views
@@ -45,8 +45,10 @@ pub struct SynthesizeArgs {
     /// networks' 256×128.
     #[arg(long)]
     pub full_resolution: bool,
-    /// Output image; for a batch the output folder (OUT/{stem}_x{X}_y{Y}_z{Z}.png; views already
-    /// there are skipped, so a stopped batch resumes).
+    /// Output image; `.hdr` or `.exr` for an HDR panorama keeps the radiance (with
+    /// --full-resolution the composite splats it; the learned view goes through the inverse tone
+    /// map). For a batch the output folder (OUT/{stem}_x{X}_y{Y}_z{Z}.png; views already there
+    /// are skipped, so a stopped batch resumes).
     #[arg(short, long)]
     pub out: PathBuf,
     /// Also synthesize back at the source (OUT's stem + `_back.png`) and report the PSNR over
@@ -93,6 +95,8 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
     let models = load_models(args.models.as_deref())?;
     let as_given = args.layout.is_some() || args.depth.is_some();
     let prepared = read_upright(&args.image, args.upright.upright, as_given)?;
+    image_io::hdr_output(&args.out, prepared.hdr.is_some())?;
+    let hdr = prepared.hdr;
     let full = prepared.image;
     // What is written goes back into the input's orientation unless asked to stay upright.
     let turn_back = (!args.keep_upright && !prepared.rotation.is_identity())
@@ -118,43 +122,45 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
          (leave out --layout, --depth and --cycle)",
         args.image.display()
     );
-    let scene = if let Some(known) = &known {
-        pnvs_pipeline::placement::scene(&models, &full, known, height)
-            .with_context(|| format!("{}: cannot prepare the panorama", args.image.display()))?
-    } else {
-        batch::scene(&models, &full, layout, depth.as_ref(), height).with_context(|| {
-            format!(
-                "{}: {}",
-                args.image.display(),
-                if points.is_some() {
-                    "the layout does not describe a room around the camera"
-                } else {
-                    "cannot prepare the panorama"
-                }
-            )
-        })?
-    };
-    let save = |map: &FeatureMap, path: &Path| -> Result<()> {
-        let turned = turn_back
-            .as_ref()
-            .map(|r| pnvs_tools::upright::rotated(map, r))
-            .transpose()?;
-        let map = turned.as_ref().unwrap_or(map);
-        image_io::save(
-            &image::DynamicImage::ImageRgb8(image_io::to_rgb8(map.view())?),
-            path,
-        )
+    let scene = with_hdr(
+        if let Some(known) = &known {
+            pnvs_pipeline::placement::scene(&models, &full, known, height)
+                .with_context(|| format!("{}: cannot prepare the panorama", args.image.display()))?
+        } else {
+            batch::scene(&models, &full, layout, depth.as_ref(), height).with_context(|| {
+                format!(
+                    "{}: {}",
+                    args.image.display(),
+                    if points.is_some() {
+                        "the layout does not describe a room around the camera"
+                    } else {
+                        "cannot prepare the panorama"
+                    }
+                )
+            })?
+        },
+        hdr.as_ref(),
+    )?;
+    // A view, and its radiance for an HDR scene, turned back as asked and written in the format
+    // the path names.
+    let save = |map: &FeatureMap, radiance: Option<&FeatureMap>, path: &Path| -> Result<()> {
+        let turn = |m: &FeatureMap| match &turn_back {
+            Some(r) => pnvs_tools::upright::rotated(m, r),
+            None => Ok(m.clone()),
+        };
+        let radiance = radiance.map(turn).transpose()?;
+        image_io::save_view(&turn(map)?, radiance.as_ref(), scene.tone(), path)
     };
     if let Some(path) = &args.draw_layout {
         let drawn = warp::overlay_layout(scene.room(), full.view(), Sigma::default())?;
-        save(&drawn, path)?;
+        save(&drawn, None, path)?;
     }
     let t = args.translation[0];
     if args.cycle {
         let c = cycle::of_scene(&models, &full, &scene, t)?;
-        save(&c.there.image, &args.out)?;
+        save(&c.there.image, None, &args.out)?;
         let back = files::sibling(&args.out, "back");
-        save(&c.back.image, &back)?;
+        save(&c.back.image, None, &back)?;
         println!(
             "cycle {} and back: {:.2} dB over {:.1} % of the pixels ({:.2} s); wrote {} and {}",
             Metres(t),
@@ -166,12 +172,13 @@ pub fn run(args: SynthesizeArgs) -> Result<()> {
         );
         return Ok(());
     }
-    let image = if args.full_resolution {
-        scene.view(&models, t)?.composite.image
+    let (image, radiance) = if args.full_resolution {
+        let composite = scene.view(&models, t)?.composite;
+        (composite.image, composite.radiance)
     } else {
-        scene.learned(&models, t)?.image
+        (scene.learned(&models, t)?.image, None)
     };
-    save(&image, &args.out)?;
+    save(&image, radiance.as_ref(), &args.out)?;
     if let Some(known) = &known {
         // The view's pixels that show nothing the camera saw, white, at the view's size.
         let unseen = pnvs_pipeline::placement::unseen(&scene, known, t)?;
