@@ -24,6 +24,7 @@ async function showUpright(info, bytes) {
     ? await createImageBitmap(new ImageData(new Uint8ClampedArray(u.pixels.rgba.buffer), u.pixels.width, u.pixels.height))
     : await createImageBitmap(new Blob([bytes]), { colorSpaceConversion: 'none' });
   state.upright = { applied: u.applied, pitch: u.pitch, roll: u.roll, source: u.source, ms: u.ms };
+  $('turn-back-label').hidden = !u.applied;
   const note = u.note.charAt(0).toUpperCase() + u.note.slice(1);
   $('upright-info').textContent = `${note}${u.source === 'off' ? '' : ` (${u.ms.toFixed(0)} ms)`}.`;
   // To a tenth, and what rounds to zero shown as 0, not −0.0.

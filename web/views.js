@@ -98,13 +98,29 @@ export function download(blob, name) {
   setTimeout(() => URL.revokeObjectURL(a.href), 10000);
 }
 const viewName = (t) => `${baseName()}_${t.map((v) => v.toFixed(2)).join('_')}`;
-$('download').addEventListener('click', () => {
+/** Whether downloads go back into the file's orientation: the panorama was straightened and the box is ticked. */
+const turnBack = () => Boolean(state.upright?.applied) && $('turn-back').checked;
+/** The view as shown (with its overlay), turned back as the file was taken when asked, as a PNG Blob. */
+export async function viewPng() {
+  if (!turnBack()) return new Promise((resolve) => resultCanvas.toBlob(resolve, 'image/png'));
+  const { width, height } = resultCanvas;
+  const pixels = resultCanvas.getContext('2d').getImageData(0, 0, width, height).data;
+  const { rgba } = await call('turnBack', { rgba: pixels.buffer, width, height });
+  const canvas = new OffscreenCanvas(width, height);
+  canvas.getContext('2d').putImageData(new ImageData(new Uint8ClampedArray(rgba.buffer), width, height), 0, 0);
+  return canvas.convertToBlob({ type: 'image/png' });
+}
+$('download').addEventListener('click', async () => {
   const t = state.view?.t ?? state.t;
-  resultCanvas.toBlob((blob) => download(blob, `${viewName(t)}.png`), 'image/png');
+  try {
+    download(await viewPng(), `${viewName(t)}.png`);
+  } catch (e) {
+    if (!superseded(e)) showError(e.message);
+  }
 });
 /** The learned view at `t` as an HDR file in the panorama's own format, as a Blob. */
 export async function hdrView(t) {
-  const { bytes, extension, mime } = await call('viewHdr', { t });
+  const { bytes, extension, mime } = await call('viewHdr', { t, turnBack: turnBack() });
   return { blob: new Blob([bytes], { type: mime }), name: `${viewName(t)}.${extension}` };
 }
 $('download-hdr').addEventListener('click', async () => {

@@ -21,6 +21,7 @@ let wasm = null; // the bindings module of PKG
 let pipeline = null;
 let panorama = null;
 let source = null; // the decoded panorama the current one was opened from
+let tilt = null; // the { pitch, roll } the open panorama was straightened by, if it was
 let latest = 0; // the newest generation any request carried
 let installed = 0; // the generation of the open panorama and room
 
@@ -180,6 +181,7 @@ function open(layout, cameraHeight, generation, ask) {
   }
   if (panorama) panorama.free();
   panorama = next;
+  tilt = turned.applied ? { pitch: turned.pitch, roll: turned.roll } : null;
   installed = generation;
   progress('encoder', 1, 1);
   const { rgba, radiance: _, known: __, ...about } = turned;
@@ -269,13 +271,21 @@ const handlers = {
     if (generation !== latest) throw new Superseded('a newer panorama was chosen');
     return open(layout ? new Uint8Array(layout) : undefined, cameraHeight, generation, ask);
   },
-  async viewHdr({ t, generation }) {
+  async viewHdr({ t, generation, turnBack }) {
     current(generation);
     if (!panorama.hdr) throw new Error('this panorama is not HDR: download the view as PNG');
-    const bytes = panorama.viewHdr(t[0], t[1], t[2]);
+    const back = turnBack && tilt ? tilt : {};
+    const bytes = panorama.viewHdr(t[0], t[1], t[2], back.pitch, back.roll);
     const extension = panorama.hdrExtension;
     const mime = extension === 'exr' ? 'image/x-exr' : 'image/vnd.radiance';
     return { value: { bytes, extension, mime }, transfer: [bytes.buffer] };
+  },
+  async turnBack({ rgba, width, height, generation }) {
+    // A view of the straightened panorama, turned back as the file was taken.
+    current(generation);
+    if (!tilt) return { value: { rgba: new Uint8Array(rgba) } };
+    const turned = wasm.turnBack(new Uint8Array(rgba), width, height, tilt.pitch, tilt.roll);
+    return { value: { rgba: turned }, transfer: [turned.buffer] };
   },
   async setPoints({ points, generation, base }) {
     // The room changed: only the depth network runs again, over the new room's layout depth.

@@ -102,9 +102,18 @@ pub(crate) fn expf(x: f32) -> f32 {
     libm::expf(x)
 }
 
+/// The platform's `powf` where `std` is linked (glibc's is several times faster than the
+/// portable one, and the tone map calls it for every value of a view), else `libm`'s.
 #[inline]
 pub(crate) fn powf(x: f32, y: f32) -> f32 {
-    libm::powf(x, y)
+    #[cfg(feature = "std")]
+    {
+        x.powf(y)
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::powf(x, y)
+    }
 }
 
 #[inline]

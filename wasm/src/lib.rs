@@ -213,6 +213,47 @@ impl Upright {
     }
 }
 
+/// The rotation that turns a view of a panorama straightened by `pitch`, `roll` (degrees) back
+/// into the orientation of the file it came from (the inverse of the leveling), or `None` when
+/// both are absent.
+fn turn_back_rotation(
+    pitch: Option<f64>,
+    roll: Option<f64>,
+) -> Result<Option<pnvs_core::upright::Rotation>, JsError> {
+    match (pitch, roll) {
+        (Some(p), Some(r)) => {
+            let tilt = pnvs_core::upright::Tilt::from_degrees(p, r)
+                .map_err(|e| js(format!("tilt: {e}")))?;
+            Ok(Some(tilt.leveling().inverse()))
+        }
+        (None, None) => Ok(None),
+        _ => Err(js("a turn back needs both the pitch and the roll")),
+    }
+}
+
+/// A panorama (RGBA, 2:1) made from a panorama straightened by `pitch`, `roll` (degrees), turned
+/// back into the orientation of the file it came from, as `pnvs synthesize` writes its views
+/// unless told to keep them upright.
+///
+/// # Errors
+/// A buffer of the wrong length, an image that is not 2:1, angles out of range.
+#[wasm_bindgen(js_name = turnBack)]
+pub fn turn_back(
+    rgba: &[u8],
+    width: u32,
+    height: u32,
+    pitch: f64,
+    roll: f64,
+) -> Result<Vec<u8>, JsError> {
+    Limits::DEFAULT.check_image(width, height).map_err(js)?;
+    let image = panorama_from_bytes(rgba, 4, width as usize, height as usize).map_err(js)?;
+    image.grid().map_err(js)?;
+    let rotation = turn_back_rotation(Some(pitch), Some(roll))?
+        .unwrap_or(pnvs_core::upright::Rotation::IDENTITY);
+    let turned = pnvs_pipeline::upright::rotated(&image, &rotation).map_err(js)?;
+    Ok(self::rgba(&turned))
+}
+
 /// Whether a file is HDR (Radiance `.hdr` or OpenEXR, by its first bytes): the browser decodes
 /// neither, [`decode_radiance`] does.
 #[wasm_bindgen(js_name = isHdr)]
@@ -761,12 +802,22 @@ impl Panorama {
 
     /// The full-resolution view from the camera moved by `(x, y, z)` metres as an HDR file in
     /// the panorama's own format: the composite's radiance (the splat of the source's radiance,
-    /// the learned fill through the inverse tone map).
+    /// the learned fill through the inverse tone map); with `pitch` and `roll` (degrees, the
+    /// straightening of the panorama) turned back into the file's orientation ([`turn_back`]).
     ///
     /// # Errors
-    /// A panorama that is not HDR, a move that leaves the room, a network failure.
+    /// A panorama that is not HDR, a move that leaves the room, a network failure, angles out of
+    /// range or only one of them.
     #[wasm_bindgen(js_name = viewHdr)]
-    pub fn view_hdr(&self, x: f64, y: f64, z: f64) -> Result<Vec<u8>, JsError> {
+    pub fn view_hdr(
+        &self,
+        x: f64,
+        y: f64,
+        z: f64,
+        pitch: Option<f64>,
+        roll: Option<f64>,
+    ) -> Result<Vec<u8>, JsError> {
+        let turn = turn_back_rotation(pitch, roll)?;
         let Some(format) = self.hdr else {
             return Err(js("this panorama is not HDR: download the view as PNG"));
         };
@@ -774,10 +825,13 @@ impl Panorama {
             .scene
             .view(&self.models, DVec3::new(x, y, z))
             .map_err(js)?;
-        let radiance = view
+        let mut radiance = view
             .composite
             .radiance
             .ok_or_else(|| js("the view has no radiance"))?;
+        if let Some(turn) = turn {
+            radiance = pnvs_pipeline::upright::rotated(&radiance, &turn).map_err(js)?;
+        }
         radiance::encode(radiance.view(), format).map_err(js)
     }
 

@@ -176,6 +176,12 @@ test('straightening: a given tilt turns the panorama, a blank one is taken as it
   const out = flipped.rgba();
   flipped.free();
   assert.ok(Math.abs(out[0] - 255) <= 2 && Math.abs(out[4 * (w * h - 1)]) <= 2, `${out[0]} ${out[4 * (w * h - 1)]}`);
+  // Turned back as the file was taken: the gradient again.
+  const back = wasm.turnBack(out, w, h, 0, 180);
+  let worst = 0;
+  for (let k = 0; k < back.length; k += 4) worst = Math.max(worst, Math.abs(back[k] - rows[k]));
+  assert.ok(worst <= 3, `turned back within ${worst}`);
+  throwsWith(() => wasm.turnBack(out, w, h, 0, 200), /roll/);
   const off = wasm.straighten(rows, w, h, new Uint8Array(), w, h, true, 10, 10);
   assert.equal(off.source, 'off');
   assert.equal(off.applied, false);
@@ -191,7 +197,7 @@ test('straightening: a given tilt turns the panorama, a blank one is taken as it
   throwsWith(() => wasm.straighten(new Uint8Array(300 * 100 * 4), 300, 100, new Uint8Array(), 300, 100, false), /300×100|grid|2·height/);
 });
 
-test('file metadata: hostile XMP, a lying size and a cropped panorama are refused before decoding', () => {
+test('file metadata: hostile XMP and a lying size are refused before decoding, a cropped panorama placed in its sphere', () => {
   const jpeg = (xmp) => {
     const head = new TextEncoder().encode('http://ns.adobe.com/xap/1.0/\0');
     const body = new TextEncoder().encode(xmp);

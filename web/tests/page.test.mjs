@@ -249,6 +249,30 @@ test('a tilted panorama is straightened, and can be left as it is or straightene
   // The page's straightening is HorizonNet's alignment of the same capture, as the native one is.
   const psnr = await sourcePsnr(page, 'examples/bedroom.png');
   assert.ok(psnr > 35, `${psnr} dB against the aligned bedroom`);
+  // The downloaded view goes back into the file's orientation, as pnvs synthesize writes it.
+  assert.equal(await page.locator('#turn-back-label').isVisible(), true);
+  const downloaded = async (name) => {
+    const [saved] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
+    const file = path.join(ARTIFACTS, name);
+    await saved.saveAs(file);
+    return file;
+  };
+  const turned = await downloaded('tilted_page_turned_0_0.5_0.png');
+  await page.uncheck('#turn-back');
+  const kept = await downloaded('tilted_page_upright_0_0.5_0.png');
+  await page.check('#turn-back');
+  const native = (name, extra) => {
+    const file = path.join(ARTIFACTS, name);
+    execFileSync(PNVS, ['synthesize', '--image', path.join(ROOT, 'tests/fixtures/bedroom_tilted.png'),
+      '--translation', '0,0.5,0', '--full-resolution', '-o', file, ...extra]);
+    return file;
+  };
+  const score = (a, b) => JSON.parse(execFileSync(PNVS, ['metrics', '--reference', a, '--image', b]).toString()).psnr;
+  const nativeTurned = native('tilted_native_turned_0_0.5_0.png', []);
+  const nativeUpright = native('tilted_native_upright_0_0.5_0.png', ['--keep-upright']);
+  const [both, up, crossed] = [score(nativeTurned, turned), score(nativeUpright, kept), score(nativeUpright, turned)];
+  console.log(`tilted bedroom's view: turned back ${both.toFixed(2)} dB, upright ${up.toFixed(2)} dB against native; turned against upright ${crossed.toFixed(2)} dB`);
+  assert.ok(both >= 35 && up >= 35 && crossed < 20, `${both}, ${up}, ${crossed}`);
   // Off: the panorama as it is.
   await waitView(page, () => page.click('#straighten'));
   assert.match(await info(), /^Taken as upright\.$/);
