@@ -460,8 +460,9 @@ fn the_files_gpano_pose_and_cropped_area_are_read() {
 
 /// An HDR panorama (the committed synthetic room's radiance, Radiance RGBE) moves to an HDR
 /// view: the full-resolution composite as OpenEXR and Radiance HDR keeps values far above 1,
-/// a PNG of it is the tone-mapped view, the stereo pair stays HDR; an HDR output for an 8-bit
-/// input and a broken HDR file fail with a message.
+/// a PNG of it is the tone-mapped view, the stereo pair and `pnvs upright`'s straightened
+/// panorama stay HDR; an HDR output for an 8-bit input and a broken HDR file fail with a
+/// message.
 #[test]
 fn an_hdr_panorama_moves_to_an_hdr_view() {
     let dir = scratch("hdr");
@@ -524,6 +525,14 @@ fn an_hdr_panorama_moves_to_an_hdr_view() {
     let bytes = std::fs::read(dir.join("pair.exr")).unwrap();
     let pair = pnvs_formats::radiance::decode(&bytes, &pnvs_core::Limits::DEFAULT).unwrap();
     assert_eq!((pair.image.width(), pair.image.height()), (1024, 1024));
+
+    // Straightened by given angles, the radiance turns with it.
+    let room_path = room.to_str().unwrap();
+    let args = [
+        "upright", "--image", room_path, "--pitch", "10", "--roll", "0", "-o", "up.exr",
+    ];
+    assert!(succeeded(&pnvs(&dir, &args)));
+    assert!(brightest("up.exr") > 2.0);
 
     let out = synthesize(&dir, &fixture(), "0,0.2,0", &["-o", "ldr.exr"]);
     assert!(!out.status.success());

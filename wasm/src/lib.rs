@@ -204,12 +204,15 @@ impl Upright {
     /// # Errors
     /// A radiance map of another size than the panorama that was straightened.
     pub fn turned(&self, radiance: &Radiance) -> Result<Radiance, JsError> {
-        let mut out = radiance.clone();
-        if self.applied {
-            out.linear =
-                pnvs_pipeline::upright::rotated(&radiance.linear, &self.rotation).map_err(js)?;
-        }
-        Ok(out)
+        let linear = if self.applied {
+            pnvs_pipeline::upright::rotated(&radiance.linear, &self.rotation).map_err(js)?
+        } else {
+            radiance.linear.clone()
+        };
+        Ok(Radiance {
+            linear,
+            ..*radiance
+        })
     }
 }
 
@@ -265,7 +268,6 @@ pub fn is_hdr(file: &[u8]) -> bool {
 /// [`pnvs_pipeline::scene::MAX_OUTPUT_HEIGHT`] rows, area-averaged down: the views are no
 /// larger) and the tone-mapped copy the page shows and the networks see.
 #[wasm_bindgen]
-#[derive(Clone)]
 pub struct Radiance {
     linear: FeatureMap,
     tone: pnvs_core::tonemap::ToneMap,

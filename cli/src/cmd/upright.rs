@@ -10,10 +10,11 @@ use pnvs_tools::{image_io, upright};
 
 #[derive(clap::Args)]
 pub struct UprightArgs {
-    /// Panorama (PNG or JPEG, 2:1 equirectangular).
+    /// Panorama (PNG, JPEG, WebP, Radiance HDR or OpenEXR; 2:1 equirectangular).
     #[arg(long)]
     pub image: PathBuf,
-    /// The straightened panorama (PNG or JPEG by its extension).
+    /// The straightened panorama (by its extension: PNG, JPEG, WebP, or `.hdr`/`.exr` for an
+    /// HDR panorama, whose radiance is turned).
     #[arg(short, long)]
     pub out: PathBuf,
     /// Use this pitch (degrees, the image centre's angle above the horizon) instead of the
@@ -32,7 +33,14 @@ pub struct UprightArgs {
 /// A file that cannot be read or written, a panorama without enough straight edges, an angle
 /// out of range.
 pub fn run(args: UprightArgs) -> Result<()> {
-    let image = image_io::read_panorama(&args.image)?;
+    let panorama = image_io::read_placed(&args.image)?;
+    let hdr_out = image_io::hdr_output(&args.out, panorama.hdr.is_some())?;
+    ensure!(
+        panorama.known.is_none(),
+        "{} covers only part of the sphere (its GPano XMP): straighten the whole panorama",
+        args.image.display()
+    );
+    let image = panorama.image;
     let started = Instant::now();
     let (tilt, source, rotation, image) = match (args.pitch, args.roll) {
         (Some(pitch), Some(roll)) => {
@@ -51,10 +59,14 @@ pub fn run(args: UprightArgs) -> Result<()> {
         }
     };
     let ms = started.elapsed().as_secs_f64() * 1e3;
-    image_io::save(
-        &image::DynamicImage::ImageRgb8(image_io::to_rgb8(image.view())?),
-        &args.out,
-    )?;
+    match (hdr_out, panorama.hdr) {
+        (Some(format), Some(hdr)) => {
+            // The estimate looked at the tone-mapped copy; the radiance turns the same way.
+            let linear = upright::rotated(&hdr.linear, &rotation)?;
+            image_io::save_radiance(&linear, format, &args.out)?;
+        }
+        _ => image_io::save_view(&image, None, None, &args.out)?,
+    }
     println!(
         "tilt: pitch {:.2}°, roll {:.2}° ({source}; {:.2}° from level)",
         tilt.pitch_degrees(),
