@@ -12,6 +12,43 @@ use pnvs_formats::metadata::CroppedArea;
 use crate::scene::{FullSource, SceneLayout};
 use crate::{Models, PipelineError, Scene};
 
+/// A per-pixel mask (row-major, `height × width`) as a `channels × height × width` map of ones
+/// where it is set and zeros elsewhere: what the resampling and the splat take.
+///
+/// # Errors
+/// [`PipelineError::Geometry`] when the mask is not `height × width`.
+pub fn mask_map(
+    mask: &[bool],
+    channels: usize,
+    height: usize,
+    width: usize,
+) -> Result<FeatureMap, PipelineError> {
+    let values = (0..channels)
+        .flat_map(|_| mask.iter().map(|&k| if k { 1.0 } else { 0.0 }))
+        .collect();
+    FeatureMap::from_vec(values, channels, height, width).map_err(PipelineError::Geometry)
+}
+
+/// A per-pixel mask of a `width × height` panorama brought to `rows × 2·rows` by the area
+/// average every size change uses: a pixel is set where at least half of what it covers was.
+///
+/// # Errors
+/// [`PipelineError::Geometry`] when the mask is not `height × width` or the size is not a
+/// panorama's.
+pub fn fit_mask(
+    mask: &[bool],
+    width: usize,
+    height: usize,
+    rows: usize,
+) -> Result<Vec<bool>, PipelineError> {
+    let map = mask_map(mask, 1, height, width)?;
+    Ok(pnvs_core::resample::fit(&map, rows)?
+        .as_slice()
+        .iter()
+        .map(|&v| v >= 0.5)
+        .collect())
+}
+
 /// A partial panorama in its sphere.
 #[derive(Clone, Debug)]
 pub struct Placed {
@@ -91,9 +128,7 @@ pub fn scene(
 ) -> Result<Scene, PipelineError> {
     let mut encoded = models.encode(&models.fit_image(image)?)?;
     let (h, w) = (encoded.boundary.height(), encoded.boundary.width());
-    let share = known.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
-    let share = FeatureMap::from_vec(share, 1, image.height(), image.width())
-        .map_err(PipelineError::Geometry)?;
+    let share = mask_map(known, 1, image.height(), image.width())?;
     let mut seen = FeatureMap::zeros(1, h, w).map_err(PipelineError::Geometry)?;
     downsample_area(share.view(), seen.view_mut()).map_err(PipelineError::Geometry)?;
     for map in [&mut encoded.boundary, &mut encoded.corner] {
@@ -127,10 +162,7 @@ pub fn unseen(
             known.len()
         )));
     }
-    let mask: Vec<f32> = (0..3)
-        .flat_map(|_| known.iter().map(|&k| if k { 1.0 } else { 0.0 }))
-        .collect();
-    let mask = FeatureMap::from_vec(mask, 3, h, w).map_err(PipelineError::Geometry)?;
+    let mask = mask_map(known, 3, h, w)?;
     let depth = scene.composite_depth(h)?;
     let splat = FullSource::new(&mask, &depth, crate::scene::composite_zbuffer(false))?;
     let (seen, holes) = splat.geometry(translation, crate::scene::composite_zbuffer(false))?;

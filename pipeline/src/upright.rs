@@ -160,8 +160,7 @@ pub fn turned_mask(
     height: usize,
     rotation: &Rotation,
 ) -> Result<Vec<bool>, PipelineError> {
-    let values = mask.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
-    let map = FeatureMap::from_vec(values, 1, height, width).map_err(PipelineError::Geometry)?;
+    let map = crate::placement::mask_map(mask, 1, height, width)?;
     Ok(rotated(&map, rotation)?
         .as_slice()
         .iter()

@@ -522,7 +522,7 @@ pub fn place(
 ///
 /// # Errors
 /// A buffer of the wrong length, an image that is not 2:1, angles out of range, metadata that is
-/// malformed or places the image in only part of the sphere (a cropped panorama).
+/// malformed or contradicts the file.
 #[wasm_bindgen]
 #[allow(clippy::too_many_arguments)] // the page's one call, each argument a plain value
 pub fn straighten(
@@ -681,11 +681,8 @@ impl Pipeline {
             let known = if w == width as usize {
                 known
             } else {
-                let mask = known.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
-                let mask =
-                    FeatureMap::from_vec(mask, 1, image.height(), image.width()).map_err(js)?;
-                let fitted = pnvs_core::resample::fit(&mask, h).map_err(js)?;
-                fitted.as_slice().iter().map(|&v| v >= 0.5).collect()
+                pnvs_pipeline::placement::fit_mask(&known, image.width(), image.height(), h)
+                    .map_err(js)?
             };
             return Ok(Panorama {
                 models: Rc::clone(&self.models),
