@@ -1,9 +1,12 @@
 //! Splat throughput: C = 1, 3 and 64 features (at one the time is nearly all per point), 512×1024
 //! source onto a 256×512 target, against a straightforward per-pixel reference of the same formula
-//! in the same run (and, with the `rayon` feature, the threaded splat on two threads).
+//! in the same run (and, with the `rayon` feature, the threaded splat on two threads). Then the
+//! full-resolution composite's splat, 3 channels from 512×1024 onto 512×1024: the paper's splat of
+//! the 2× upsampled source against the supersampled splat of the source itself.
 #![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use pnvs_core::splat::{SUPERSAMPLE_SPACING, splat_supersampled};
 use pnvs_core::{DVec2, DVec3, Equirect, FeatureMap, Room, SplatOptions, SplatOutput, Warp, splat};
 use std::hint::black_box;
 
@@ -161,5 +164,47 @@ fn bench_splat(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_splat);
+fn bench_composite(c: &mut Criterion) {
+    let depth = scene_depth();
+    let t = DVec3::new(0.4, 0.8, 0.0);
+    let src = features(3);
+    let (mut src2, mut depth2) = (
+        FeatureMap::zeros(3, 2 * SRC_H, 4 * SRC_H).unwrap(),
+        FeatureMap::zeros(1, 2 * SRC_H, 4 * SRC_H).unwrap(),
+    );
+    pnvs_core::upsample_nearest_2x(src.view(), src2.view_mut()).unwrap();
+    let depth1 = pnvs_core::FeatureMapRef::from_slice(&depth, 1, SRC_H, 2 * SRC_H).unwrap();
+    pnvs_core::upsample_nearest_2x(depth1, depth2.view_mut()).unwrap();
+    let mut out = FeatureMap::zeros(3, SRC_H, 2 * SRC_H).unwrap();
+    let mut weights = vec![0.0f32; SRC_H * 2 * SRC_H];
+    let mut zbuf = vec![0.0f32; SRC_H * 2 * SRC_H];
+    let mut group = c.benchmark_group("composite_512x1024");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements((SRC_H * 2 * SRC_H) as u64));
+    group.bench_function("upsampled_2x", |b| {
+        b.iter(|| {
+            let output = SplatOutput {
+                features: out.view_mut(),
+                weights: &mut weights,
+                depth: &mut zbuf,
+            };
+            let options = SplatOptions::default();
+            black_box(splat(src2.view(), depth2.as_slice(), t, output, options).unwrap())
+        });
+    });
+    group.bench_function("supersampled", |b| {
+        b.iter(|| {
+            let output = SplatOutput {
+                features: out.view_mut(),
+                weights: &mut weights,
+                depth: &mut zbuf,
+            };
+            let (options, spacing) = (SplatOptions::default(), SUPERSAMPLE_SPACING);
+            black_box(splat_supersampled(src.view(), &depth, t, output, options, spacing).unwrap())
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_splat, bench_composite);
 criterion_main!(benches);

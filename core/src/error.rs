@@ -194,6 +194,8 @@ pub enum Param {
     Temperature,
     /// The splat's ε.
     Epsilon,
+    /// The supersampled splat's largest point spacing, target pixels.
+    Spacing,
     /// The layout fit's merge distance, metres.
     MergeDistance,
     /// The layout fit's cost of a corner, a fraction of the columns.
@@ -249,7 +251,7 @@ impl Param {
             | Self::Epsilon
             | Self::MergeDistance
             | Self::CornerCost => "non-negative",
-            Self::CameraHeight | Self::DMax | Self::Temperature => "positive",
+            Self::CameraHeight | Self::DMax | Self::Temperature | Self::Spacing => "positive",
             Self::Sigma => "within (0, 64] pixels",
             Self::NmsRadius => "at least 1 column",
             Self::Factor => "a whole number ≥ 1 that divides the size, at most 16 for depth",
@@ -292,6 +294,7 @@ impl Param {
             Self::DMax => "d_max",
             Self::Temperature => "temperature",
             Self::Epsilon => "epsilon",
+            Self::Spacing => "point spacing",
             Self::MergeDistance => "merge distance",
             Self::CornerCost => "corner cost",
             Self::FitThreshold => "fit threshold",

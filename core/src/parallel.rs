@@ -78,12 +78,76 @@ pub fn splat(
         // Nothing to share out: the pipelined steps would only add their hand-overs.
         return crate::splat(source, depth, translation, out, options);
     }
+    run(splat::prepare(
+        source,
+        depth,
+        translation,
+        out,
+        options,
+        None,
+    )?)
+}
+
+/// [`crate::splat::splat_supersampled`] on the current rayon pool: the same checks, errors and
+/// results, bit for bit.
+///
+/// # Errors
+/// As [`crate::splat::splat_supersampled`].
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{FeatureMap, FeatureMapRef, SplatOptions, SplatOutput};
+/// use pnvs_core::splat::{splat_supersampled, SUPERSAMPLE_SPACING};
+/// let (h, w) = (32, 64);
+/// let image: Vec<f32> = (0..3 * h * w).map(|k| (k % 7) as f32).collect();
+/// let depth: Vec<f32> = (0..h * w).map(|k| 1.0 + (k % 5) as f32 * 0.3).collect();
+/// let source = FeatureMapRef::from_slice(&image, 3, h, w).unwrap();
+/// let t = glam::DVec3::new(0.2, 0.6, 0.0);
+/// let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+/// let run = |parallel: bool| {
+///     let mut out = FeatureMap::zeros(3, h, w).unwrap();
+///     let (mut weights, mut zbuf) = (vec![0.0; h * w], vec![0.0; h * w]);
+///     let o = SplatOutput { features: out.view_mut(), weights: &mut weights, depth: &mut zbuf };
+///     let options = SplatOptions::default();
+///     let stats = if parallel {
+///         pool.install(|| pnvs_core::parallel::splat_supersampled(source, &depth, t, o, options, SUPERSAMPLE_SPACING))
+///     } else {
+///         splat_supersampled(source, &depth, t, o, options, SUPERSAMPLE_SPACING)
+///     };
+///     (stats.unwrap(), out.into_vec(), weights)
+/// };
+/// assert_eq!(run(true), run(false));
+/// ```
+pub fn splat_supersampled(
+    source: FeatureMapRef<'_>,
+    depth: &[f32],
+    translation: DVec3,
+    out: SplatOutput<'_>,
+    options: SplatOptions,
+    spacing: f32,
+) -> Result<SplatStats, Error> {
+    if rayon::current_num_threads() == 1 {
+        return crate::splat::splat_supersampled(source, depth, translation, out, options, spacing);
+    }
+    run(splat::prepare(
+        source,
+        depth,
+        translation,
+        out,
+        options,
+        Some(spacing),
+    )?)
+}
+
+/// Runs a prepared splat on the current pool.
+fn run(prepared: Prepared<'_, '_>) -> Result<SplatStats, Error> {
     let Prepared {
         pass,
         mut target,
         weights,
         zbuf,
-    } = splat::prepare(source, depth, translation, out, options)?;
+    } = prepared;
+    let epsilon = pass.epsilon();
     let mut scratch = SCRATCH.take();
     if scratch.len() < 2 * BLOCK {
         scratch.resize(2 * BLOCK, Footprints::EMPTY);
@@ -115,7 +179,7 @@ pub fn splat(
         });
     }
     SCRATCH.set(scratch);
-    splat::finish(&mut target, weights, zbuf, options.epsilon);
+    splat::finish(&mut target, weights, zbuf, epsilon);
     Ok(stats)
 }
 

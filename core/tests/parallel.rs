@@ -1,6 +1,7 @@
 //! The threaded splat and layout maps give the single-threaded results bit for bit.
 #![cfg(feature = "rayon")]
 
+use pnvs_core::splat::{SUPERSAMPLE_SPACING, splat_supersampled};
 use pnvs_core::{
     DVec2, DVec3, FeatureMap, Room, Sigma, SplatOptions, SplatOutput, SplatStats, WeightDepth,
     ZBuffer, draw_boundaries, draw_corners, parallel, splat,
@@ -52,6 +53,7 @@ fn source(channels: usize, h: usize) -> (FeatureMap, Vec<f32>) {
     )
 }
 
+/// The splat (supersampled with a `spacing`) on the calling thread or a pool of `threaded`.
 fn run(
     threaded: Option<usize>,
     src: &FeatureMap,
@@ -59,6 +61,7 @@ fn run(
     t: DVec3,
     th: usize,
     options: SplatOptions,
+    spacing: Option<f32>,
 ) -> Splatted {
     let mut out = FeatureMap::zeros(src.channels(), th, 2 * th).unwrap();
     let (mut weights, mut zbuf) = (vec![0.0; 2 * th * th], vec![0.0; 2 * th * th]);
@@ -67,9 +70,14 @@ fn run(
         weights: &mut weights,
         depth: &mut zbuf,
     };
-    let stats = match threaded {
-        Some(n) => pool(n).install(|| parallel::splat(src.view(), depth, t, o, options)),
-        None => splat(src.view(), depth, t, o, options),
+    let source = src.view();
+    let stats = match (threaded, spacing) {
+        (Some(n), None) => pool(n).install(|| parallel::splat(source, depth, t, o, options)),
+        (None, None) => splat(source, depth, t, o, options),
+        (Some(n), Some(s)) => {
+            pool(n).install(|| parallel::splat_supersampled(source, depth, t, o, options, s))
+        }
+        (None, Some(s)) => splat_supersampled(source, depth, t, o, options, s),
     }
     .unwrap();
     (stats, out.into_vec(), weights, zbuf)
@@ -95,22 +103,27 @@ fn the_threaded_splat_matches_the_single_threaded_one_bit_for_bit() {
             ..SplatOptions::default()
         },
     ];
-    for options in options {
+    // Supersampled: 640 rows in 320 pairs, 10 column blocks of 128.
+    for (options, spacing) in options
+        .into_iter()
+        .flat_map(|o| [(o, None), (o, Some(SUPERSAMPLE_SPACING)), (o, Some(0.5))])
+    {
         for (t, th) in [
             (DVec3::new(0.6, 0.8, 0.0), 256),
             (DVec3::new(-0.3, 0.2, 0.4), 320),
         ] {
-            let reference = run(None, &src, &depth, t, th, options);
+            let reference = run(None, &src, &depth, t, th, options, spacing);
             assert!(reference.0.bad_depth > 0 && reference.0.bad_feature > 0);
             for threads in [1, 2, 3] {
-                let threaded = run(Some(threads), &src, &depth, t, th, options);
-                assert_eq!(threaded.0, reference.0, "{options:?} {threads} threads");
+                let threaded = run(Some(threads), &src, &depth, t, th, options, spacing);
+                let case = format!("{options:?} {spacing:?} {threads} threads");
+                assert_eq!(threaded.0, reference.0, "{case}");
                 for (a, b) in [
                     (&threaded.1, &reference.1),
                     (&threaded.2, &reference.2),
                     (&threaded.3, &reference.3),
                 ] {
-                    assert_eq!(bits(a), bits(b), "{options:?} {threads} threads");
+                    assert_eq!(bits(a), bits(b), "{case}");
                 }
             }
         }
@@ -124,13 +137,20 @@ fn each_channel_and_the_weights_come_out_as_splatted_alone_for_any_channel_count
     // rides in the last group.
     let t = DVec3::new(0.6, 0.8, 0.0);
     let (single, depth) = source(1, 96);
-    let alone = run(None, &single, &depth, t, 48, SplatOptions::default());
+    for spacing in [None, Some(SUPERSAMPLE_SPACING)] {
+        channels_alone(&single, &depth, t, spacing);
+    }
+}
+
+fn channels_alone(single: &FeatureMap, depth: &[f32], t: DVec3, spacing: Option<f32>) {
+    let options = SplatOptions::default();
+    let run = |threads, src: &FeatureMap| run(threads, src, depth, t, 48, options, spacing);
+    let alone = run(None, single);
     for channels in [1, 3, 4, 5, 8, 9, 12, 17] {
         let (src, _) = source(channels, 96);
         let plane = src.plane_len();
         for threads in [None, Some(2)] {
-            let (stats, features, weights, zbuf) =
-                run(threads, &src, &depth, t, 48, SplatOptions::default());
+            let (stats, features, weights, zbuf) = run(threads, &src);
             assert_eq!(bits(&weights), bits(&alone.2), "{channels} channels");
             assert_eq!(bits(&zbuf), bits(&alone.3), "{channels} channels");
             assert_eq!(stats, alone.0, "{channels} channels");
@@ -139,7 +159,7 @@ fn each_channel_and_the_weights_come_out_as_splatted_alone_for_any_channel_count
                 let mut data = src.as_slice()[c * plane..][..plane].to_vec();
                 data[7] = f32::INFINITY;
                 let one = FeatureMap::from_vec(data, 1, 96, 192).unwrap();
-                let (_, want, _, _) = run(None, &one, &depth, t, 48, SplatOptions::default());
+                let (_, want, _, _) = run(None, &one);
                 let target_plane = want.len();
                 assert_eq!(
                     bits(&features[c * target_plane..][..target_plane]),

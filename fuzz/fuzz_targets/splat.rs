@@ -1,11 +1,13 @@
 //! The splat on small grids with arbitrary depths, features, moves and options: errors only for
 //! bad options, otherwise finite outputs, non-negative weights, counts that add up, and values
-//! inside the range of the source features; the same for the ODS splat into either eye.
+//! inside the range of the source features; the same for the supersampled splat at any spacing
+//! (each pixel one to four points, as heavy as four) and for the ODS splat into either eye.
 #![no_main]
 
 use arbitrary::{Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use pnvs_core::splat::ods::{Eye, splat_ods};
+use pnvs_core::splat::splat_supersampled;
 use pnvs_core::{
     FeatureMap, FeatureMapRef, MAX_FEATURE, SplatOptions, SplatOutput, WeightDepth, ZBuffer, splat,
 };
@@ -107,6 +109,40 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
             x.is_finite() && x.abs() <= max * (1.0 + 1e-5) + f32::MIN_POSITIVE,
             "{x} beyond {max}"
         );
+    }
+    // Supersampled, at any spacing: refused exactly when it is not finite and positive.
+    let spacing = float(u, 4.0)? as f32;
+    let output = SplatOutput {
+        features: out.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
+    match splat_supersampled(source, &depth, t, output, options, spacing) {
+        Ok(super_stats) => {
+            assert!(
+                spacing.is_finite() && spacing > 0.0,
+                "spacing {spacing} accepted"
+            );
+            assert_eq!(super_stats.bad_depth, stats.bad_depth);
+            // A pixel at the camera with a bad feature is bad here (features are checked per
+            // pixel, the camera per point) and at the camera there.
+            let (bad, at_camera) = (super_stats.bad_feature, stats.at_camera);
+            assert!(bad >= stats.bad_feature && bad <= stats.bad_feature + at_camera);
+            let pixels = n - stats.bad_depth - bad;
+            let points = super_stats.splatted + super_stats.at_camera;
+            assert!(
+                points >= pixels && points <= 4 * pixels,
+                "{points} points of {pixels}"
+            );
+            assert!(weights.iter().all(|w| w.is_finite() && *w >= 0.0));
+            assert!(zbuf.iter().all(|z| z.is_finite() && *z >= 0.0));
+            let total: f32 = weights.iter().sum();
+            assert!(total <= 4.0 * pixels as f32 * (1.0 + 1e-5), "Σw {total}");
+            for x in out.as_slice() {
+                assert!(x.is_finite() && x.abs() <= max * (1.0 + 1e-5) + f32::MIN_POSITIVE);
+            }
+        }
+        Err(_) => assert!(!(spacing.is_finite() && spacing > 0.0), "spacing {spacing}"),
     }
     // The ODS splat of the same source: the same guarantees, for any interpupillary distance.
     let ipd = float(u, 2.0)?;

@@ -28,8 +28,20 @@
 //! non-positive depth, a feature that is not finite or exceeds [`MAX_FEATURE`] in magnitude, or
 //! that land on the target camera are skipped and counted in [`SplatStats`]. Source and target grids are independent `W = 2H` sizes.
 //!
+//! **Supersampling** ([`splat_supersampled`]). A point per source pixel leaves cracks where the
+//! move magnifies the surface: neighbours land two or more target pixels apart. The paper splats
+//! the 2× upsampled source, four points per pixel (at `±¼` pixel, each of the pixel's depth and
+//! features), which costs four times the points everywhere. The supersampled splat takes the
+//! source as it is and splits a pixel into those two points along an axis only where it lands
+//! more than `spacing` target pixels from its neighbours along that axis (the nearer one of the
+//! two, so a depth edge beside it does not count; across rows, the other row of its pair of
+//! rows). Unsplit, the points merge into one at the pixel's centre that carries their weights:
+//! every pixel weighs as its four points, `4·b·z(D)` in all, so the result is the 2× splat's where
+//! every pixel is split, and sums of weight (the holes) keep its scale.
+//!
 //! Nothing allocates: the caller owns every buffer, and the work runs in tiles of up to 1024
-//! source pixels of one row, so each channel is read and scattered with good locality.
+//! source pixels of one row (two rows of up to 128 pixels when supersampled), so each channel is
+//! read and scattered with good locality.
 
 use glam::DVec3;
 
@@ -224,6 +236,27 @@ fn check_options(options: &SplatOptions) -> Result<(), Error> {
     Ok(())
 }
 
+/// The spacing that [`splat_supersampled`] splits pixels beyond, target pixels: `1.5`. Below it
+/// the bilinear footprints of neighbouring points overlap by at least half a pixel, so no crack
+/// opens; the composite of `pnvs-pipeline` loses no measurable quality against splitting every
+/// pixel, with about a quarter of the pixels split (`docs/benchmarks.md`).
+///
+/// # Examples
+/// ```
+/// assert!(pnvs_core::splat::SUPERSAMPLE_SPACING > 1.0);
+/// ```
+pub const SUPERSAMPLE_SPACING: f32 = 1.5;
+
+fn check_spacing(spacing: f32) -> Result<f64, Error> {
+    if !spacing.is_finite() {
+        Err(Error::NonFinite(Param::Spacing))
+    } else if spacing <= 0.0 {
+        Err(Error::OutOfRange(Param::Spacing))
+    } else {
+        Ok(f64::from(spacing))
+    }
+}
+
 /// The checked inputs of a splat and its cleared outputs.
 pub(crate) struct Prepared<'s, 't> {
     pub(crate) pass: Pass<'s>,
@@ -252,13 +285,15 @@ pub(crate) fn check_inputs(
     Ok((src_grid, dst_grid))
 }
 
-/// Checks the inputs of [`splat`] and clears its outputs.
+/// Checks the inputs of [`splat`] (with a `spacing`, of [`splat_supersampled`]) and clears its
+/// outputs.
 pub(crate) fn prepare<'s, 't>(
     source: FeatureMapRef<'s>,
     depth: &'s [f32],
     translation: DVec3,
     out: SplatOutput<'t>,
     options: SplatOptions,
+    spacing: Option<f32>,
 ) -> Result<Prepared<'s, 't>, Error> {
     let SplatOutput {
         features: mut target,
@@ -266,6 +301,7 @@ pub(crate) fn prepare<'s, 't>(
         depth: zbuf,
     } = out;
     let (src_grid, dst_grid) = check_inputs(source, depth, &target, weights, zbuf, &options)?;
+    let spacing = spacing.map(check_spacing).transpose()?;
     let warp = Warp::new(src_grid, dst_grid, translation)?;
 
     target.as_mut_slice().fill(0.0);
@@ -278,6 +314,7 @@ pub(crate) fn prepare<'s, 't>(
         options,
         target_width: target.width(),
         target_height: target.height(),
+        spacing,
     };
     Ok(Prepared {
         pass,
@@ -343,12 +380,84 @@ pub fn splat(
     out: SplatOutput<'_>,
     options: SplatOptions,
 ) -> Result<SplatStats, Error> {
+    run(prepare(source, depth, translation, out, options, None)?)
+}
+
+/// [`splat`] supersampled where the move magnifies (module docs): each source pixel is one, two
+/// or four points, split along an axis where it lands more than `spacing` target pixels
+/// ([`SUPERSAMPLE_SPACING`]) from its neighbours. [`SplatStats::bad_depth`] and
+/// [`SplatStats::bad_feature`] count source pixels, [`SplatStats::splatted`] and
+/// [`SplatStats::at_camera`] points.
+///
+/// # Errors
+/// As [`splat`]; [`Error::NonFinite`] / [`Error::OutOfRange`] with [`Param::Spacing`] for a
+/// `spacing` that is not finite and positive.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::splat::{splat_supersampled, SUPERSAMPLE_SPACING};
+/// use pnvs_core::{splat, upsample_nearest_2x, FeatureMap, FeatureMapRef, SplatOptions, SplatOutput};
+/// let (h, w) = (32, 64);
+/// let image: Vec<f32> = (0..h * w).map(|k| (k % 5) as f32).collect();
+/// let depth = vec![1.5f32; h * w];
+/// let source = FeatureMapRef::from_slice(&image, 1, h, w).unwrap();
+/// let t = glam::DVec3::new(0.0, 0.9, 0.0); // the wall ahead comes 2.5× closer
+/// let run = |spacing: Option<f32>| {
+///     let mut out = FeatureMap::zeros(1, h, w).unwrap();
+///     let (mut weights, mut zbuf) = (vec![0.0; h * w], vec![0.0; h * w]);
+///     let o = SplatOutput { features: out.view_mut(), weights: &mut weights, depth: &mut zbuf };
+///     let stats = match spacing {
+///         Some(s) => splat_supersampled(source, &depth, t, o, SplatOptions::default(), s).unwrap(),
+///         None => {
+///             // The paper's way: the source and its depth 2× upsampled.
+///             let (mut image2, mut depth2) = (FeatureMap::zeros(1, 2 * h, 2 * w).unwrap(), FeatureMap::zeros(1, 2 * h, 2 * w).unwrap());
+///             upsample_nearest_2x(source, image2.view_mut()).unwrap();
+///             upsample_nearest_2x(FeatureMapRef::from_slice(&depth, 1, h, w).unwrap(), depth2.view_mut()).unwrap();
+///             splat(image2.view(), depth2.as_slice(), t, o, SplatOptions::default()).unwrap()
+///         }
+///     };
+///     (stats.splatted, weights)
+/// };
+/// let (all, w2) = run(None);
+/// // Every pixel split: the 2× splat's points (summed in another order).
+/// let (split, w_split) = run(Some(1e-3));
+/// assert_eq!(split, all);
+/// assert!(w_split.iter().zip(&w2).all(|(a, b)| (a - b).abs() <= 1e-5 * b));
+/// // Split only where needed: fewer points, and no pixel that the 2× splat covers is a hole,
+/// // but in the rows at the target's poles (where the quarter pixel that a split point reaches
+/// // further can cover a pixel the centre does not).
+/// let (some, w_some) = run(Some(SUPERSAMPLE_SPACING));
+/// assert!(some < all / 2);
+/// let lost = (2 * w..(h - 2) * w).filter(|&k| w_some[k] <= 0.01 && w2[k] > 0.01).count();
+/// assert_eq!(lost, 0);
+/// ```
+pub fn splat_supersampled(
+    source: FeatureMapRef<'_>,
+    depth: &[f32],
+    translation: DVec3,
+    out: SplatOutput<'_>,
+    options: SplatOptions,
+    spacing: f32,
+) -> Result<SplatStats, Error> {
+    run(prepare(
+        source,
+        depth,
+        translation,
+        out,
+        options,
+        Some(spacing),
+    )?)
+}
+
+/// Runs a prepared splat on the calling thread.
+fn run(prepared: Prepared<'_, '_>) -> Result<SplatStats, Error> {
     let Prepared {
         pass,
         mut target,
         weights,
         zbuf,
-    } = prepare(source, depth, translation, out, options)?;
+    } = prepared;
+    let epsilon = pass.epsilon();
     let mut fp = Footprints::EMPTY;
     let mut rows = Rows::EMPTY;
     let mut stats = SplatStats::default();
@@ -366,6 +475,6 @@ pub fn splat(
         scatter_all(&pass, &fp, target.as_mut_slice(), weights);
         stats += fp.stats;
     }
-    finish(&mut target, weights, zbuf, options.epsilon);
+    finish(&mut target, weights, zbuf, epsilon);
     Ok(stats)
 }

@@ -7,14 +7,21 @@ use super::*;
 /// Source pixels per tile: a row segment of up to 1024 pixels. Its geometry is computed once,
 /// then each channel is scattered for the whole tile, reading the channel's row contiguously (the
 /// planes lie a power-of-two stride apart, and switching between them per point thrashes caches).
-/// The tile's scratch takes about 124 KB of stack.
+/// A tile's scratch ([`Footprints`] and [`Rows`]) takes about 140 KB of stack.
 pub(crate) const TILE: usize = 1024;
+
+/// Columns of a supersampled splat's tile ([`super::splat_supersampled`]): two rows of up to 128
+/// source pixels, each pixel at most four points, fill a [`TILE`].
+pub(crate) const SUPERSAMPLED_COLUMNS: usize = TILE / 8;
 
 /// Per-tile scratch: where each source pixel of a tile goes, with its full weights.
 #[derive(Clone)]
 pub(crate) struct Footprints {
     /// Source pixel index (row-major) of each tile point.
     source: [u32; TILE],
+    /// The weight of each point, as a share of the 2× upsampled source's (supersampled splats:
+    /// `4 / points of its pixel`).
+    scale: [f32; TILE],
     index: [[u32; 4]; TILE],
     /// Bilinear weights, then (after [`Pass::weigh`]) the full weights `w = b·z(D)`.
     bilinear: [[f32; 4]; TILE],
@@ -38,30 +45,47 @@ pub(crate) struct Footprints {
 #[derive(Clone)]
 pub(crate) struct Rows {
     /// `sin`, `cos` of the longitudes of the column block `lon_key = (first column, source
-    /// width)`, kept from tile to tile of the block.
+    /// width, supersampled)`, kept from tile to tile of the block. Supersampled, the block's
+    /// `n` pixel centres are followed by the longitudes `¼` pixel left of them, then `¼` right.
     sin_lon: [f64; TILE],
     cos_lon: [f64; TILE],
-    lon_key: (usize, usize),
-    /// Target positions and distances of the tile's points ([`Warp::map_row`]).
+    lon_key: (usize, usize, bool),
+    /// Target positions and distances of the tile's points ([`Warp::map_row`]); supersampled,
+    /// of its pixel centres.
     u: [f64; TILE],
     v: [f64; TILE],
     distance: [f64; TILE],
+    /// Supersampled: the points' positions, distances and source depths, and the longitudes of
+    /// the split points gathered for [`Warp::map_row`].
+    point_u: [f64; TILE],
+    point_v: [f64; TILE],
+    point_distance: [f64; TILE],
+    point_depth: [f32; TILE],
+    gather_sin: [f64; TILE],
+    gather_cos: [f64; TILE],
 }
 
 impl Rows {
     pub(crate) const EMPTY: Self = Self {
         sin_lon: [0.0; TILE],
         cos_lon: [0.0; TILE],
-        lon_key: (usize::MAX, 0),
+        lon_key: (usize::MAX, 0, false),
         u: [0.0; TILE],
         v: [0.0; TILE],
         distance: [0.0; TILE],
+        point_u: [0.0; TILE],
+        point_v: [0.0; TILE],
+        point_distance: [0.0; TILE],
+        point_depth: [0.0; TILE],
+        gather_sin: [0.0; TILE],
+        gather_cos: [0.0; TILE],
     };
 }
 
 impl Footprints {
     pub(crate) const EMPTY: Self = Self {
         source: [0; TILE],
+        scale: [1.0; TILE],
         index: [[0; 4]; TILE],
         bilinear: [[0.0; 4]; TILE],
         nearest: [0; TILE],
@@ -205,6 +229,8 @@ pub(crate) struct Pass<'s> {
     pub(super) options: SplatOptions,
     pub(super) target_width: usize,
     pub(super) target_height: usize,
+    /// Supersampled ([`super::splat_supersampled`]): the spacing beyond which pixels split.
+    pub(super) spacing: Option<f64>,
 }
 
 impl Pass<'_> {
@@ -214,9 +240,18 @@ impl Pass<'_> {
         !matches!(self.options.zbuffer, ZBuffer::Soft { .. })
     }
 
+    /// The ε of the normalization.
+    pub(crate) fn epsilon(&self) -> f32 {
+        self.options.epsilon
+    }
+
     /// Number of tiles.
     pub(crate) fn tiles(&self) -> usize {
-        self.source.width().div_ceil(TILE) * self.source.height()
+        let (w, h) = (self.source.width(), self.source.height());
+        match self.spacing {
+            None => w.div_ceil(TILE) * h,
+            Some(_) => w.div_ceil(SUPERSAMPLED_COLUMNS) * h.div_ceil(2),
+        }
     }
 
     /// Where the points of `tile` land, with their full weights for [`Stage::Accumulate`] (which
@@ -230,45 +265,39 @@ impl Pass<'_> {
         zbuf: &[f32],
         stage: Stage,
     ) {
-        let (sw, sh) = (self.source.width(), self.source.height());
-        let grid = self.warp.source();
-        let (block, j) = (tile / sh, tile % sh);
-        let i0 = block * TILE;
-        let n = TILE.min(sw - i0);
-        fp.len = n;
         fp.stats = SplatStats::default();
-        if rows.lon_key != (i0, sw) {
-            for k in 0..n {
-                (rows.sin_lon[k], rows.cos_lon[k]) =
-                    math::sin_cos(grid.lon_of_u((i0 + k) as f64 + 0.5));
+        if let Some(spacing) = self.spacing {
+            let n = self.supersampled_points(tile, fp, rows, spacing, stage);
+            let (u, v) = (&rows.point_u[..n], &rows.point_v[..n]);
+            self.land(fp, (u, v), n);
+            self.validate(fp, &rows.point_distance, &rows.point_depth[..n], stage);
+        } else {
+            let (sw, sh) = (self.source.width(), self.source.height());
+            let (block, j) = (tile / sh, tile % sh);
+            let i0 = block * TILE;
+            let n = TILE.min(sw - i0);
+            fp.len = n;
+            self.longitudes(rows, i0, n, false);
+            let row = j * sw + i0;
+            let depth = &self.depth[row..row + n];
+            self.warp.map_row(
+                (&rows.sin_lon, &rows.cos_lon),
+                math::sin_cos(self.warp.source().lat_of_v(j as f64 + 0.5)),
+                depth,
+                (&mut rows.u, &mut rows.v, &mut rows.distance),
+            );
+            self.land(fp, (&rows.u, &rows.v), n);
+            for (k, source) in fp.source[..n].iter_mut().enumerate() {
+                *source = (row + k) as u32;
             }
-            rows.lon_key = (i0, sw);
-        }
-        let row = j * sw + i0;
-        let depth = &self.depth[row..row + n];
-        self.warp.map_row(
-            (&rows.sin_lon, &rows.cos_lon),
-            math::sin_cos(grid.lat_of_v(j as f64 + 0.5)),
-            depth,
-            (&mut rows.u, &mut rows.v, &mut rows.distance),
-        );
-        let (tw, th) = (self.target_width, self.target_height);
-        // `ok` marks the points whose four pixels lie inside the grid (it is set for its own
-        // purpose below).
-        for k in 0..n {
-            let (u, v) = (rows.u[k], rows.v[k]);
-            fp.nearest[k] = nearest(u, v, tw, th);
-            (fp.index[k], fp.bilinear[k], fp.ok[k]) = inner_neighbours(u, v, tw, th);
-        }
-        // Points whose four pixels cross the seam or a pole (a few columns and rows): again,
-        // with the wraps.
-        for k in 0..n {
-            if !fp.ok[k] {
-                fp.index[k] = neighbours(rows.u[k], rows.v[k], tw, th).0;
+            self.validate(fp, &rows.distance, depth, stage);
+            let before = fp.ok[..n].iter().filter(|&&ok| ok).count();
+            self.features_ok(row, &mut fp.ok[..n]);
+            if stage == Stage::Accumulate {
+                fp.stats.bad_feature += before - fp.ok[..n].iter().filter(|&&ok| ok).count();
             }
         }
-        self.validate(fp, &rows.distance, depth, row, stage);
-        self.check_features(fp, stage);
+        let n = fp.len;
         let mut live = 0;
         for (k, &ok) in fp.ok[..n].iter().enumerate() {
             fp.live[live] = k as u16;
@@ -291,21 +320,208 @@ impl Pass<'_> {
         }
     }
 
-    /// Marks the tile's points that are splatted in `fp.ok` (a depth that is finite and positive,
-    /// a point away from the target camera) and sets their z-buffer depths; the tile is the row
-    /// segment of `depth` that starts at source pixel `row`. Without branches per point.
-    fn validate(
+    /// The caches of the longitudes of the `n` columns from `i0`: their centres, and supersampled
+    /// the quarters left and right of them ([`Rows::sin_lon`]).
+    fn longitudes(&self, rows: &mut Rows, i0: usize, n: usize, supersampled: bool) {
+        let sw = self.source.width();
+        if rows.lon_key == (i0, sw, supersampled) {
+            return;
+        }
+        let grid = self.warp.source();
+        let offsets: &[f64] = if supersampled {
+            &[0.5, 0.25, 0.75]
+        } else {
+            &[0.5]
+        };
+        for (q, &offset) in offsets.iter().enumerate() {
+            for k in 0..n {
+                (rows.sin_lon[q * n + k], rows.cos_lon[q * n + k]) =
+                    math::sin_cos(grid.lon_of_u((i0 + k) as f64 + offset));
+            }
+        }
+        rows.lon_key = (i0, sw, supersampled);
+    }
+
+    /// The target pixels and bilinear weights of the tile's `n` points at `(u, v)`.
+    fn land(&self, fp: &mut Footprints, (u, v): (&[f64], &[f64]), n: usize) {
+        let (tw, th) = (self.target_width, self.target_height);
+        fp.len = n;
+        // `ok` marks the points whose four pixels lie inside the grid (it is set for its own
+        // purpose later).
+        for k in 0..n {
+            let (u, v) = (u[k], v[k]);
+            fp.nearest[k] = nearest(u, v, tw, th);
+            (fp.index[k], fp.bilinear[k], fp.ok[k]) = inner_neighbours(u, v, tw, th);
+        }
+        // Points whose four pixels cross the seam or a pole (a few columns and rows): again,
+        // with the wraps.
+        for k in 0..n {
+            if !fp.ok[k] {
+                fp.index[k] = neighbours(u[k], v[k], tw, th).0;
+            }
+        }
+    }
+
+    /// The points of supersampled `tile` (two rows of up to [`SUPERSAMPLED_COLUMNS`] source
+    /// pixels), written to `rows.point_*` and `fp.source`/`fp.scale`; returns their number. Each
+    /// pixel with a valid depth and features (the others are counted) is split along the axes
+    /// where its centre lands more than `spacing` target pixels from its neighbours' (module
+    /// docs): the unsplit centres first, then the split pixels' points, row by row.
+    fn supersampled_points(
         &self,
+        tile: usize,
         fp: &mut Footprints,
-        distance: &[f64],
-        depth: &[f32],
-        row: usize,
+        rows: &mut Rows,
+        spacing: f64,
         stage: Stage,
-    ) {
+    ) -> usize {
+        const COLUMNS: usize = SUPERSAMPLED_COLUMNS;
+        let (sw, sh) = (self.source.width(), self.source.height());
+        let grid = self.warp.source();
+        let pairs = sh.div_ceil(2);
+        let (block, pair) = (tile / pairs, tile % pairs);
+        let (i0, j0) = (block * COLUMNS, 2 * pair);
+        let n = COLUMNS.min(sw - i0);
+        let height = 2.min(sh - j0);
+        self.longitudes(rows, i0, n, true);
+        let mut good = [false; 2 * COLUMNS];
+        let (mut bad_depth, mut bad_feature) = (0, 0);
+        for r in 0..height {
+            let row = (j0 + r) * sw + i0;
+            let depth = &self.depth[row..row + n];
+            self.warp.map_row(
+                (&rows.sin_lon, &rows.cos_lon),
+                math::sin_cos(grid.lat_of_v((j0 + r) as f64 + 0.5)),
+                depth,
+                (
+                    &mut rows.u[r * n..],
+                    &mut rows.v[r * n..],
+                    &mut rows.distance[r * n..],
+                ),
+            );
+            let good = &mut good[r * n..(r + 1) * n];
+            for (ok, &d) in good.iter_mut().zip(depth) {
+                // NaN fails every comparison.
+                *ok = d > 0.0 && d < f32::INFINITY;
+            }
+            bad_depth += good.iter().filter(|&&ok| !ok).count();
+            let before = good.iter().filter(|&&ok| ok).count();
+            self.features_ok(row, good);
+            bad_feature += before - good.iter().filter(|&&ok| ok).count();
+        }
+        if stage == Stage::Accumulate {
+            fp.stats.bad_depth += bad_depth;
+            fp.stats.bad_feature += bad_feature;
+        }
+        // Squared target distances from each pixel's centre to its neighbours' along each axis:
+        // the nearer of left and right (so a depth edge on one side does not count), and the
+        // pair's other row; infinite, and then not counted, where either does not land.
+        let tw = self.target_width as f64;
+        let pixels = height * n;
+        let mut landed = [false; 2 * COLUMNS];
+        for (p, landed) in landed[..pixels].iter_mut().enumerate() {
+            *landed = good[p] & (Warp::MIN_DISTANCE..f64::INFINITY).contains(&rows.distance[p]);
+        }
+        let apart = |a: usize, b: usize| {
+            let du = (rows.u[a] - rows.u[b]).abs();
+            let du = if du > tw / 2.0 { tw - du } else { du };
+            let dv = rows.v[a] - rows.v[b];
+            let d2 = du * du + dv * dv;
+            if landed[a] & landed[b] {
+                d2
+            } else {
+                f64::INFINITY
+            }
+        };
+        let limit = spacing * spacing;
+        let mut split = [(false, false); 2 * COLUMNS];
+        for r in 0..height {
+            for k in 0..n {
+                let p = r * n + k;
+                let left = if k > 0 {
+                    apart(p, p - 1)
+                } else {
+                    f64::INFINITY
+                };
+                let right = if k + 1 < n {
+                    apart(p, p + 1)
+                } else {
+                    f64::INFINITY
+                };
+                let across = left.min(right);
+                let down = if height == 2 {
+                    apart(p, (1 - r) * n + k)
+                } else {
+                    f64::INFINITY
+                };
+                split[p] = (
+                    (across > limit) & (across < f64::INFINITY),
+                    (down > limit) & (down < f64::INFINITY),
+                );
+            }
+        }
+        // The unsplit pixels' centres.
+        let mut m = 0;
+        for p in 0..pixels {
+            let (r, k) = (p / n, p % n);
+            let source = (j0 + r) * sw + i0 + k;
+            rows.point_u[m] = rows.u[p];
+            rows.point_v[m] = rows.v[p];
+            rows.point_distance[m] = rows.distance[p];
+            rows.point_depth[m] = self.depth[source];
+            fp.source[m] = source as u32;
+            fp.scale[m] = 4.0;
+            m += usize::from(good[p] & (split[p] == (false, false)));
+        }
+        // The split pixels' points, a row of points at a time (so that neighbours follow each
+        // other): the quarter above the centre, then below it, for those split across rows,
+        // else the centre's row; in each, the quarters left and right of the centre for those
+        // split across columns, else the centre. Their longitudes and latitudes are the 2×
+        // upsampled grid's, so they land where its points do.
+        for r in 0..height {
+            let j = (j0 + r) as f64;
+            for (v, down) in [(j + 0.25, true), (j + 0.75, true), (j + 0.5, false)] {
+                let first = m;
+                for k in 0..n {
+                    let p = r * n + k;
+                    let (split_x, split_y) = split[p];
+                    if !good[p] || split_y != down || !(split_x || split_y) {
+                        continue;
+                    }
+                    let source = (j0 + r) * sw + i0 + k;
+                    let scale = if split_x && split_y { 1.0 } else { 2.0 };
+                    let columns = if split_x { [n + k, 2 * n + k] } else { [k, k] };
+                    for &c in &columns[..1 + usize::from(split_x)] {
+                        rows.gather_sin[m] = rows.sin_lon[c];
+                        rows.gather_cos[m] = rows.cos_lon[c];
+                        rows.point_depth[m] = self.depth[source];
+                        fp.source[m] = source as u32;
+                        fp.scale[m] = scale;
+                        m += 1;
+                    }
+                }
+                self.warp.map_row(
+                    (&rows.gather_sin[first..m], &rows.gather_cos[first..m]),
+                    math::sin_cos(grid.lat_of_v(v)),
+                    &rows.point_depth[first..m],
+                    (
+                        &mut rows.point_u[first..],
+                        &mut rows.point_v[first..],
+                        &mut rows.point_distance[first..],
+                    ),
+                );
+            }
+        }
+        m
+    }
+
+    /// Marks the tile's points that are splatted in `fp.ok` (a depth that is finite and positive,
+    /// a point away from the target camera) and sets their z-buffer depths from their target
+    /// `distance` or source `depth`. Without branches per point.
+    fn validate(&self, fp: &mut Footprints, distance: &[f64], depth: &[f32], stage: Stage) {
         let n = depth.len();
         let (mut bad_depth, mut at_camera) = (0, 0);
         for (k, &d) in depth.iter().enumerate() {
-            fp.source[k] = (row + k) as u32;
             let distance = distance[k];
             // NaN fails every comparison.
             let good_depth = d > 0.0 && d < f32::INFINITY;
@@ -330,15 +546,13 @@ impl Pass<'_> {
         }
     }
 
-    /// Drops the tile's points that have a feature outside `±MAX_FEATURE` (or NaN). The tile's
-    /// points are one row segment, so each channel's values are read contiguously, without
-    /// branches.
-    fn check_features(&self, fp: &mut Footprints, stage: Stage) {
+    /// Clears `ok` for the pixels of the source row segment from pixel `start` that have a
+    /// feature outside `±MAX_FEATURE` (or NaN). Each channel's values are read contiguously,
+    /// without branches.
+    fn features_ok(&self, start: usize, ok: &mut [bool]) {
         let src = self.source.as_slice();
         let plane = self.source.plane_len();
-        let n = fp.len;
-        let start = fp.source[0] as usize;
-        let before = fp.ok[..n].iter().filter(|&&ok| ok).count();
+        let n = ok.len();
         // Eight channels at a time, their rows read side by side, every test evaluated (no
         // early exit), so the loop vectorizes.
         let channels = self.source.channels();
@@ -347,15 +561,12 @@ impl Pass<'_> {
                 let c = (first + lane).min(channels - 1);
                 &src[c * plane + start..][..n]
             });
-            for (k, ok) in fp.ok[..n].iter_mut().enumerate() {
+            for (k, ok) in ok.iter_mut().enumerate() {
                 // NaN fails the comparison.
                 *ok &= rows
                     .iter()
                     .fold(true, |good, row| good & (row[k].abs() <= MAX_FEATURE));
             }
-        }
-        if stage == Stage::Accumulate {
-            fp.stats.bad_feature += before - fp.ok[..n].iter().filter(|&&ok| ok).count();
         }
     }
 
@@ -395,6 +606,14 @@ impl Pass<'_> {
                 }
             }
         }
+        if self.spacing.is_some() {
+            // Each point's share of its pixel's weight (at least 1: nothing becomes subnormal).
+            for &k in live {
+                let k = usize::from(k);
+                let scale = fp.scale[k];
+                fp.bilinear[k] = fp.bilinear[k].map(|b| b * scale);
+            }
+        }
     }
 
     /// Takes the tile's depths into the z-buffer minimum (the first pass of the hard and softmax
@@ -422,6 +641,22 @@ impl Pass<'_> {
         planes: &mut [f32],
         weights: &mut [f32],
     ) {
+        if self.spacing.is_some() {
+            self.scatter_points::<G, WEIGHTS, true>(fp, first, planes, weights);
+        } else {
+            self.scatter_points::<G, WEIGHTS, false>(fp, first, planes, weights);
+        }
+    }
+
+    /// [`Pass::scatter`], the features of point `k` read at its source pixel `fp.source[k]`
+    /// (`GATHER`: supersampled tiles) or at pixel `k` of the tile's row segment.
+    fn scatter_points<const G: usize, const WEIGHTS: bool, const GATHER: bool>(
+        &self,
+        fp: &Footprints,
+        first: usize,
+        planes: &mut [f32],
+        weights: &mut [f32],
+    ) {
         let plane = self.source.plane_len();
         let target_plane = self.target_width * self.target_height;
         let g = planes.len() / target_plane;
@@ -429,7 +664,14 @@ impl Pass<'_> {
         let Some(&k0) = live.first() else {
             return;
         };
-        let start = fp.source[usize::from(k0)] as usize - usize::from(k0);
+        let (start, len) = if GATHER {
+            (0, plane)
+        } else {
+            (
+                fp.source[usize::from(k0)] as usize - usize::from(k0),
+                fp.len,
+            )
+        };
         let src = self.source.as_slice();
         // With the weights, lane 0 holds their 1 and the channels follow.
         let skip = usize::from(WEIGHTS);
@@ -441,7 +683,7 @@ impl Pass<'_> {
             } else {
                 0
             };
-            &src[c * plane + start..][..fp.len]
+            &src[c * plane + start..][..len]
         });
         let mut flush = |i: u32, sum: [f32; G]| {
             add_pixel::<G, WEIGHTS>(planes, target_plane, weights, i as usize, sum);
@@ -455,11 +697,12 @@ impl Pass<'_> {
             let (mut s0, mut s1, mut s2, mut s3) = (above, [0.0; G], below, [0.0; G]);
             for &k in &live[a..b] {
                 let k = usize::from(k);
+                let at = if GATHER { fp.source[k] as usize } else { k };
                 let x: [f32; G] = core::array::from_fn(|lane| {
                     if WEIGHTS && lane == 0 {
                         1.0
                     } else {
-                        rows[lane][k]
+                        rows[lane][at]
                     }
                 });
                 let [w0, w1, w2, w3] = fp.bilinear[k];
