@@ -1,7 +1,8 @@
 //! Native timings of the steps the web page runs, for the browser benchmark to print beside its
 //! own: `cargo run --release -p pnvs-pipeline --example steps -- IMAGE LAYOUT X,Y,Z [RUNS]` prints
 //! JSON with the median milliseconds of loading the networks, opening the panorama (fit,
-//! encoder, room, caches), the geometry preview and the learned full-resolution view.
+//! encoder, room, caches), the geometry preview, the learned view on the networks' grid alone
+//! and the learned full-resolution view (the learned view and its composite).
 
 use std::time::Instant;
 
@@ -51,9 +52,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     });
     let scene = scene?;
     let (preview, _) = time(runs * 4, || scene.preview(t));
+    let (learned, _) = time(runs, || scene.learned(&models, t));
     let (view, _) = time(runs, || scene.view(&models, t));
     println!(
-        "{{\"load_ms\": {load:.1}, \"open_ms\": {open:.1}, \"preview_ms\": {preview:.1}, \"view_ms\": {view:.1}}}"
+        "{{\"load_ms\": {load:.1}, \"open_ms\": {open:.1}, \"preview_ms\": {preview:.1}, \"learned_ms\": {learned:.1}, \"view_ms\": {view:.1}}}"
     );
     Ok(())
 }

@@ -21,6 +21,28 @@ pub(crate) fn splat(
     pnvs_core::splat(source, depth, translation, out, options)
 }
 
+/// [`pnvs_core::splat::splat_supersampled`].
+pub(crate) fn splat_supersampled(
+    source: FeatureMapRef<'_>,
+    depth: &[f32],
+    translation: DVec3,
+    out: SplatOutput<'_>,
+    options: SplatOptions,
+    spacing: f32,
+) -> Result<SplatStats, Error> {
+    #[cfg(feature = "rayon")]
+    return pnvs_core::parallel::splat_supersampled(
+        source,
+        depth,
+        translation,
+        out,
+        options,
+        spacing,
+    );
+    #[cfg(not(feature = "rayon"))]
+    pnvs_core::splat::splat_supersampled(source, depth, translation, out, options, spacing)
+}
+
 /// [`pnvs_core::draw_boundaries`] and [`pnvs_core::draw_corners`].
 pub(crate) fn draw_layout_maps(
     room: &Room,
@@ -33,6 +55,18 @@ pub(crate) fn draw_layout_maps(
     #[cfg(not(feature = "rayon"))]
     pnvs_core::draw_boundaries(room, boundary, sigma)
         .and(pnvs_core::draw_corners(room, corner, sigma))
+}
+
+/// `a` and `b`, with the `rayon` feature side by side (`rayon::join`), without it one after the
+/// other.
+pub(crate) fn join<A: Send, B: Send>(
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    #[cfg(feature = "rayon")]
+    return rayon::join(a, b);
+    #[cfg(not(feature = "rayon"))]
+    (a(), b())
 }
 
 /// [`pnvs_core::fill::push_pull`].

@@ -14,9 +14,15 @@
 //! - [`Scene::view`]: the learned view composited at full resolution (below).
 //!
 //! **The full-resolution composite.** The output has the source's resolution, at most
-//! [`MAX_OUTPUT_HEIGHT`] rows. The source, 2× upsampled as in the paper, is splatted into it with
-//! the estimated depth (edge-aware upsampled, [`pnvs_core::resample::upsample_depth`]), or with a given
-//! one through the sharper z-buffer of [`composite_zbuffer`]; where that splat covers the target
+//! [`MAX_OUTPUT_HEIGHT`] rows. The source is splatted into it with the estimated depth
+//! (edge-aware upsampled, [`pnvs_core::resample::upsample_depth`]), supersampled where the move
+//! magnifies ([`pnvs_core::splat::splat_supersampled`]: the paper's splat of the 2× upsampled
+//! source, with the four points of a pixel merged along each axis where they would land within
+//! [`SUPERSAMPLE_SPACING`] target pixels of each other: 1.4 points per pixel instead of 4 for the
+//! real bedroom moved by (0.4, 0.8, 0) m). With a given depth the source is 2× upsampled as in
+//! the paper, every pixel four points, since the sharper z-buffer of [`composite_zbuffer`] weighs
+//! each target pixel's points against the nearest one there and needs one on every pixel. Where
+//! that splat covers the target
 //! (`Σw >` [`HOLE_WEIGHT`]) it is used, elsewhere the learned view, bilinearly upsampled. The
 //! weight of the splat, `α`, falls smoothly to zero at the holes' edges:
 //! `α = s(clamp(2·box_r(covered) − 1, 0, 1))` inside the covered area and `0` in holes, with `box_r`
@@ -30,12 +36,13 @@
 //! inverse tone map, and blends the two linearly ([`Composite::radiance`]); what it shows
 //! ([`Composite::image`], the stereo pair, the geometry) is that radiance tone-mapped again.
 
+use pnvs_core::splat::SUPERSAMPLE_SPACING;
 use pnvs_core::{
     CameraHeight, CornerOptions, DVec2, DVec3, Equirect, FeatureMap, FittedLayout, Room,
     SplatOptions, SplatOutput, ZBuffer, upsample_nearest_2x,
 };
 
-use crate::kernels::{push_pull, splat};
+use crate::kernels::{join, push_pull, splat, splat_supersampled};
 use crate::networks::check_panorama;
 use crate::pipeline::{fit_room, move_in};
 use crate::{Encoded, Estimate, LayoutInput, Models, PipelineError, Prepared, Synthesis};
@@ -148,14 +155,17 @@ pub struct Composite {
     pub depth: Vec<f32>,
 }
 
-/// What the full-resolution composite splats: the source at the output size, 2× upsampled, with
-/// its depth.
+/// What the full-resolution composite splats: the source at the output size with its depth,
+/// supersampled where the move magnifies, or 2× upsampled (module docs).
 #[derive(Clone, Debug)]
 pub struct FullSource {
     height: usize,
-    /// What is splatted: display values, or linear radiance with `tone`.
-    source2: FeatureMap,
-    depth2: Vec<f32>,
+    /// What is splatted: display values, or linear radiance with `tone`; at the output size when
+    /// `supersampled`, else 2× upsampled.
+    source: FeatureMap,
+    /// The distance map on `source`'s grid, metres.
+    depth: Vec<f32>,
+    supersampled: bool,
     zbuffer: ZBuffer,
     tone: Option<ToneMap>,
 }
@@ -176,8 +186,9 @@ impl FullSource {
         let height = source.height();
         Ok(Self {
             height,
-            source2: upsampled_2x(source)?,
-            depth2: fit_depth(depth, 2 * height)?.into_vec(),
+            source: upsampled_2x(source)?,
+            depth: fit_depth(depth, 2 * height)?.into_vec(),
+            supersampled: false,
             zbuffer,
             tone: None,
         })
@@ -185,8 +196,8 @@ impl FullSource {
 
     /// From a panorama at the output size (`3 × H × W`) and the networks' distance estimate on
     /// their grid, with the room it was refined from and the panorama on that grid, splatted
-    /// through the paper's soft z-buffer. The estimate's edges are sharpened before it is
-    /// upsampled ([`sharpen_estimate`]), so no point floats between an object and the wall
+    /// supersampled through the paper's soft z-buffer. The estimate's edges are sharpened before
+    /// it is upsampled ([`sharpen_estimate`]), so no point floats between an object and the wall
     /// behind it, and the edges follow the panorama's at the output size.
     ///
     /// # Errors
@@ -199,14 +210,11 @@ impl FullSource {
         guide: &FeatureMap,
     ) -> Result<Self, PipelineError> {
         check_panorama(source)?;
-        let height = source.height();
-        let full = sharpen_estimate(depth, room, guide, source)?;
-        let mut depth2 = FeatureMap::zeros(1, 2 * height, 4 * height)?;
-        upsample_nearest_2x(full.view(), depth2.view_mut())?;
         Ok(Self {
-            height,
-            source2: upsampled_2x(source)?,
-            depth2: depth2.into_vec(),
+            height: source.height(),
+            source: source.clone(),
+            depth: sharpen_estimate(depth, room, guide, source)?.into_vec(),
+            supersampled: true,
             zbuffer: composite_zbuffer(false),
             tone: None,
         })
@@ -231,7 +239,11 @@ impl FullSource {
                 self.height
             )));
         }
-        self.source2 = upsampled_2x(linear)?;
+        self.source = if self.supersampled {
+            linear.clone()
+        } else {
+            upsampled_2x(linear)?
+        };
         self.tone = Some(tone);
         Ok(())
     }
@@ -269,14 +281,41 @@ impl FullSource {
         translation: DVec3,
         zbuffer: ZBuffer,
     ) -> Result<(FeatureMap, Vec<bool>), PipelineError> {
-        let (image, holes, _) = splat_into(
-            &self.source2,
-            &self.depth2,
-            translation,
-            self.height,
-            zbuffer,
-        )?;
+        let (image, holes, _) = self.splat(translation, zbuffer)?;
         Ok((self.shown(image), holes))
+    }
+
+    /// The splat of the source into the camera moved by `translation` through `zbuffer`:
+    /// supersampled for the soft z-buffer; the others weigh each target pixel's points against
+    /// its nearest one, which needs points on every pixel, so they splat the 2× upsampled source.
+    fn splat(
+        &self,
+        translation: DVec3,
+        zbuffer: ZBuffer,
+    ) -> Result<(FeatureMap, Vec<bool>, Vec<f32>), PipelineError> {
+        let h = self.height;
+        if !self.supersampled {
+            return splat_into(&self.source, &self.depth, translation, h, zbuffer, None);
+        }
+        if matches!(zbuffer, ZBuffer::Soft { .. }) {
+            let spacing = Some(SUPERSAMPLE_SPACING);
+            return splat_into(&self.source, &self.depth, translation, h, zbuffer, spacing);
+        }
+        let (source, depth) = self.upsampled()?;
+        splat_into(&source, &depth, translation, h, zbuffer, None)
+    }
+
+    /// The source and its depth 2× upsampled, as the paper splats them.
+    fn upsampled(&self) -> Result<(FeatureMap, Vec<f32>), PipelineError> {
+        if !self.supersampled {
+            return Ok((self.source.clone(), self.depth.clone()));
+        }
+        let h = self.height;
+        let depth = FeatureMap::from_vec(self.depth.clone(), 1, h, 2 * h)?;
+        Ok((
+            upsampled_2x(&self.source)?,
+            upsampled_2x(&depth)?.into_vec(),
+        ))
     }
 
     /// The omnidirectional stereo pair of the source seen from its own position
@@ -308,12 +347,13 @@ impl FullSource {
         let (h, w) = (self.height, 2 * self.height);
         let plane = h * w;
         let mut out = FeatureMap::zeros(3, 2 * h, w)?;
+        let (source, depth) = self.upsampled()?;
         for (k, eye) in [Eye::Left, Eye::Right].into_iter().enumerate() {
             let mut image = FeatureMap::zeros(3, h, w)?;
             let (mut weights, mut zbuf) = (vec![0.0; plane], vec![0.0; plane]);
             splat_ods(
-                self.source2.view(),
-                &self.depth2,
+                source.view(),
+                &depth,
                 ipd,
                 eye,
                 SplatOutput {
@@ -352,9 +392,9 @@ impl FullSource {
                 2 * self.height
             )));
         }
-        let depth2 =
-            FeatureMap::from_vec(self.depth2.clone(), 1, 2 * self.height, 4 * self.height)?;
-        Ok(fit_depth(&depth2, height)?)
+        let rows = self.source.height();
+        let depth = FeatureMap::from_vec(self.depth.clone(), 1, rows, 2 * rows)?;
+        Ok(fit_depth(&depth, height)?)
     }
 
     /// Composites `learned` (any 2:1 size: upsampled bilinearly, or area-averaged down for an
@@ -370,9 +410,32 @@ impl FullSource {
         translation: DVec3,
     ) -> Result<Composite, PipelineError> {
         check_panorama(learned)?;
+        self.blend(learned, self.covered(translation)?)
+    }
+
+    /// What the composite takes from the splat alone (no learned view yet): the splat, its
+    /// holes and z-buffer, and the feathered weight `α`.
+    fn covered(&self, translation: DVec3) -> Result<Covered, PipelineError> {
         let (h, w) = (self.height, 2 * self.height);
-        let (geometry, holes, depth) =
-            splat_into(&self.source2, &self.depth2, translation, h, self.zbuffer)?;
+        let (geometry, holes, depth) = self.splat(translation, self.zbuffer)?;
+        let alpha = feather(&holes, h, w, (w / 256).max(2))?;
+        Ok(Covered {
+            geometry,
+            holes,
+            depth,
+            alpha,
+        })
+    }
+
+    /// The composite of a checked `learned` view with the splat's `covered` part.
+    fn blend(&self, learned: &FeatureMap, covered: Covered) -> Result<Composite, PipelineError> {
+        let (h, w) = (self.height, 2 * self.height);
+        let Covered {
+            geometry,
+            holes,
+            depth,
+            alpha,
+        } = covered;
         let mut image = if learned.height() > h {
             fit(learned, h)?
         } else {
@@ -385,7 +448,6 @@ impl FullSource {
                 *x = tone.linear(*x);
             }
         }
-        let alpha = feather(&holes, h, w, (w / 256).max(2))?;
         let plane = h * w;
         // Display values stay within [0, 1]; radiance only above zero.
         let top = if self.tone.is_some() { f32::MAX } else { 1.0 };
@@ -408,6 +470,14 @@ impl FullSource {
             depth,
         })
     }
+}
+
+/// The part of a composite that does not depend on the learned view ([`FullSource::covered`]).
+struct Covered {
+    geometry: FeatureMap,
+    holes: Vec<bool>,
+    depth: Vec<f32>,
+    alpha: Vec<f32>,
 }
 
 /// Radius of the neighbourhood in which [`sharpen_estimate`] looks for an edge's two sides,
@@ -522,37 +592,39 @@ fn upsampled_2x(map: &FeatureMap) -> Result<FeatureMap, PipelineError> {
 }
 
 /// Splats `source` (with `depth` on its grid) into a `3 × height × 2·height` target through
-/// `zbuffer`.
+/// `zbuffer`, supersampled with a `spacing`.
 fn splat_into(
     source: &FeatureMap,
     depth: &[f32],
     translation: DVec3,
     height: usize,
     zbuffer: ZBuffer,
+    spacing: Option<f32>,
 ) -> Result<(FeatureMap, Vec<bool>, Vec<f32>), PipelineError> {
     let mut image = FeatureMap::zeros(source.channels(), height, 2 * height)?;
     let n = image.plane_len();
     let (mut weights, mut zbuf) = (vec![0.0; n], vec![0.0; n]);
-    splat(
-        source.view(),
-        depth,
-        translation,
-        SplatOutput {
-            features: image.view_mut(),
-            weights: &mut weights,
-            depth: &mut zbuf,
-        },
-        SplatOptions {
-            zbuffer,
-            ..SplatOptions::default()
-        },
-    )?;
+    let out = SplatOutput {
+        features: image.view_mut(),
+        weights: &mut weights,
+        depth: &mut zbuf,
+    };
+    let options = SplatOptions {
+        zbuffer,
+        ..SplatOptions::default()
+    };
+    match spacing {
+        Some(spacing) => {
+            splat_supersampled(source.view(), depth, translation, out, options, spacing)
+        }
+        None => splat(source.view(), depth, translation, out, options),
+    }?;
     let holes = weights.iter().map(|&w| w <= HOLE_WEIGHT).collect();
     Ok((image, holes, zbuf))
 }
 
 /// The splat's weight `α` in the composite (module docs): `0` in holes, rising over `radius`
-/// pixels inside the covered area, `1` further in.
+/// pixels inside the covered area, `1` further in (a `radius` wider than a row counts as the row).
 ///
 /// # Errors
 /// [`PipelineError::Input`] unless `holes` has `height · width` entries.
@@ -577,40 +649,51 @@ pub fn feather(
             holes.len()
         )));
     }
-    let covered: Vec<f32> = holes.iter().map(|&h| if h { 0.0 } else { 1.0 }).collect();
-    let span = (2 * radius + 1) as f32;
-    // Horizontal box filter, wrapping across the seam: a running sum over the window.
-    let mut rows = vec![0.0f32; covered.len()];
-    for (src, dst) in covered
+    if width == 0 {
+        return Ok(Vec::new());
+    }
+    // Box sums of the covered pixels in whole numbers (exact, so running sums do not drift):
+    // across each row, wrapping at the seam, through a prefix sum of the row extended by
+    // `radius` on both sides; then down the columns, clamped at the poles, a row at a time.
+    let r = radius.min(width);
+    let mut across = vec![0u32; holes.len()];
+    let mut prefix = vec![0u32; width + 2 * r + 1];
+    for (row, out) in holes
         .chunks_exact(width)
-        .zip(rows.chunks_exact_mut(width))
+        .zip(across.chunks_exact_mut(width))
     {
-        let at = |i: isize| src[i.rem_euclid(width as isize) as usize];
-        let r = radius as isize;
-        let mut sum: f32 = (-r..=r).map(at).sum();
-        for (i, d) in dst.iter_mut().enumerate() {
-            *d = sum / span;
-            let i = i as isize;
-            sum += at(i + r + 1) - at(i - r);
+        for (k, i) in (0..width + 2 * r).enumerate() {
+            let covered = !row[(i + width - r) % width];
+            prefix[k + 1] = prefix[k] + u32::from(covered);
+        }
+        for (i, out) in out.iter_mut().enumerate() {
+            *out = prefix[i + 2 * r + 1] - prefix[i];
         }
     }
-    // Vertical box filter, clamped at the poles.
-    let mut alpha = vec![0.0f32; covered.len()];
-    for i in 0..width {
-        let at = |j: isize| rows[j.clamp(0, height as isize - 1) as usize * width + i];
-        let r = radius as isize;
-        let mut sum: f32 = (-r..=r).map(at).sum();
-        for j in 0..height {
-            let b = sum / span;
-            let k = j * width + i;
-            alpha[k] = if holes[k] {
-                0.0
-            } else {
-                let x = (2.0 * b - 1.0).clamp(0.0, 1.0);
-                x * x * (3.0 - 2.0 * x)
-            };
-            let j = j as isize;
-            sum += at(j + r + 1) - at(j - r);
+    let row = |j: isize| {
+        let j = j.clamp(0, height as isize - 1) as usize;
+        &across[j * width..(j + 1) * width]
+    };
+    let ri = r as isize;
+    let mut sum = vec![0u32; width];
+    for j in -ri..=ri {
+        for (s, &a) in sum.iter_mut().zip(row(j)) {
+            *s += a;
+        }
+    }
+    let area = ((2 * r + 1) * (2 * r + 1)) as f32;
+    let mut alpha = vec![0.0f32; holes.len()];
+    for j in 0..height {
+        let k = j * width;
+        let (out, hole) = (&mut alpha[k..k + width], &holes[k..k + width]);
+        for ((a, &s), &hole) in out.iter_mut().zip(&sum).zip(hole) {
+            let x = (2.0 * s as f32 / area - 1.0).clamp(0.0, 1.0);
+            *a = if hole { 0.0 } else { x * x * (3.0 - 2.0 * x) };
+        }
+        let j = j as isize;
+        let (add, sub) = (row(j + ri + 1), row(j - ri));
+        for ((s, &a), &b) in sum.iter_mut().zip(add).zip(sub) {
+            *s = *s + a - b;
         }
     }
     Ok(alpha)
@@ -734,24 +817,30 @@ impl Scene {
             DepthFrom::Given(d) => (d, true),
         };
         let net_depth = fit_depth(&depth, models.info().height)?;
-        let prepared = models.prepare(&encoded, net_depth.as_slice())?;
-        // The preview splats the source at its own size, one point per pixel (a quarter of the
-        // full view's 2× upsampled points): push–pull closes the cracks that leaves.
+        // The networks' caches and the composite's are independent: side by side on threads.
+        let (prepared, full_source) = join(
+            || models.prepare(&encoded, net_depth.as_slice()),
+            || {
+                if depth_given {
+                    FullSource::new(&full, &depth, composite_zbuffer(true))
+                } else {
+                    FullSource::estimated(&full, &depth, Some(&room), &encoded.image)
+                }
+            },
+        );
+        // The preview splats the source at its own size, one point per pixel (fewer than the
+        // composite's supersampled points): push–pull closes the cracks that leaves.
         let preview_source = fit(&full, PREVIEW_HEIGHT)?;
         let preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
         Ok(Self {
             height,
             radiance: None,
-            full_source: if depth_given {
-                FullSource::new(&full, &depth, composite_zbuffer(true))?
-            } else {
-                FullSource::estimated(&full, &depth, Some(&room), &encoded.image)?
-            },
+            full_source: full_source?,
+            prepared: prepared?,
             full,
             preview_source,
             preview_depth,
             encoded,
-            prepared,
             room,
             points,
             fitted,
@@ -767,10 +856,13 @@ impl Scene {
             return Ok(());
         }
         let depth = models.estimate_depth(&self.encoded, Some(&self.room))?;
-        self.prepared = models.prepare(&self.encoded, depth.as_slice())?;
+        let (prepared, full_source) = join(
+            || models.prepare(&self.encoded, depth.as_slice()),
+            || FullSource::estimated(&self.full, &depth, Some(&self.room), &self.encoded.image),
+        );
+        self.prepared = prepared?;
         self.preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
-        let mut full_source =
-            FullSource::estimated(&self.full, &depth, Some(&self.room), &self.encoded.image)?;
+        let mut full_source = full_source?;
         if let Some((linear, tone)) = &self.radiance {
             full_source.set_radiance(linear, *tone)?;
         }
@@ -941,6 +1033,7 @@ impl Scene {
             translation,
             PREVIEW_HEIGHT,
             SplatOptions::default().zbuffer,
+            None,
         )?;
         push_pull(&mut image, &holes)?;
         Ok(Preview { image, holes })
@@ -959,13 +1052,21 @@ impl Scene {
         )
     }
 
-    /// The learned view and its full-resolution composite (module docs).
+    /// The learned view and its full-resolution composite (module docs). The splat of the
+    /// composite runs beside the networks (on the pool's threads where the pipeline has them:
+    /// the networks on this grid gain little from a second thread), and the two meet in the
+    /// blend.
     ///
     /// # Errors
     /// As [`Scene::learned`].
     pub fn view(&self, models: &Models, translation: DVec3) -> Result<View, PipelineError> {
-        let learned = self.learned(models, translation)?;
-        let composite = self.full_source.composite(&learned.image, translation)?;
+        let (learned, covered) = join(
+            || self.learned(models, translation),
+            || self.full_source.covered(translation),
+        );
+        let learned = learned?;
+        check_panorama(&learned.image)?;
+        let composite = self.full_source.blend(&learned.image, covered?)?;
         Ok(View { learned, composite })
     }
 }

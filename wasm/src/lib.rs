@@ -735,18 +735,23 @@ fn points_flat(points: &[DVec2]) -> Vec<f64> {
 
 fn rgba(map: &FeatureMap) -> Vec<u8> {
     let plane = map.plane_len();
-    let data = map.as_slice();
-    let quantize = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
-    (0..plane)
-        .flat_map(|k| {
-            [
-                quantize(data[k]),
-                quantize(data[plane + k]),
-                quantize(data[2 * plane + k]),
-                255,
-            ]
-        })
-        .collect()
+    let (r, rest) = map.as_slice().split_at(plane);
+    let (g, b) = rest.split_at(plane);
+    let mut out = vec![255; 4 * plane];
+    for (((px, &r), &g), &b) in out.chunks_exact_mut(4).zip(r).zip(g).zip(&b[..plane]) {
+        px[..3].copy_from_slice(&[quantize(r), quantize(g), quantize(b)]);
+    }
+    out
+}
+
+/// `round(255·x)` of `x` clamped to `[0, 1]`, halves away from zero as `f32::round` (what the
+/// command line writes), without the call to a software `round` that wasm has no instruction
+/// for: a 1024×512 view's two images took 15–20 ms with it.
+fn quantize(x: f32) -> u8 {
+    let y = x.clamp(0.0, 1.0) * 255.0;
+    // Truncation, exact below 256 (NaN gives 0, as `round` does).
+    let whole = y as u8;
+    whole + u8::from(y - f32::from(whole) >= 0.5)
 }
 
 #[wasm_bindgen]
@@ -1088,5 +1093,26 @@ impl Frame {
     /// sphere ([`pnvs_pipeline::placement::unseen`]); empty otherwise.
     pub fn unseen(&self) -> Vec<u8> {
         self.unseen.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::quantize;
+
+    #[test]
+    fn quantizing_rounds_as_the_command_line_does() {
+        let reference = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+        // Every 97th float in [0, 1], the halves between levels and their neighbours, and values
+        // outside the range.
+        let dense = (0..=1.0f32.to_bits()).step_by(97).map(f32::from_bits);
+        let halves = (0..255).flat_map(|k| {
+            let half = (k as f32 + 0.5) / 255.0;
+            (-3..=3).map(move |ulps: i32| f32::from_bits(half.to_bits().wrapping_add_signed(ulps)))
+        });
+        let outside = [-1.0, -0.0, 1.5, f32::NAN, f32::INFINITY, f32::NEG_INFINITY];
+        for x in dense.chain(halves).chain(outside) {
+            assert_eq!(quantize(x), reference(x), "{x:e}");
+        }
     }
 }
