@@ -36,6 +36,8 @@
 //! inverse tone map, and blends the two linearly ([`Composite::radiance`]); what it shows
 //! ([`Composite::image`], the stereo pair, the geometry) is that radiance tone-mapped again.
 
+use std::borrow::Cow;
+
 use pnvs_core::splat::SUPERSAMPLE_SPACING;
 use pnvs_core::{
     CameraHeight, CornerOptions, DVec2, DVec3, Equirect, FeatureMap, FittedLayout, Room,
@@ -306,21 +308,21 @@ impl FullSource {
     }
 
     /// The source and its depth 2× upsampled, as the paper splats them.
-    fn upsampled(&self) -> Result<(FeatureMap, Vec<f32>), PipelineError> {
+    fn upsampled(&self) -> Result<(Cow<'_, FeatureMap>, Cow<'_, [f32]>), PipelineError> {
         if !self.supersampled {
-            return Ok((self.source.clone(), self.depth.clone()));
+            return Ok((Cow::Borrowed(&self.source), Cow::Borrowed(&self.depth)));
         }
         let h = self.height;
         let depth = FeatureMap::from_vec(self.depth.clone(), 1, h, 2 * h)?;
         Ok((
-            upsampled_2x(&self.source)?,
-            upsampled_2x(&depth)?.into_vec(),
+            Cow::Owned(upsampled_2x(&self.source)?),
+            Cow::Owned(upsampled_2x(&depth)?.into_vec()),
         ))
     }
 
     /// The omnidirectional stereo pair of the source seen from its own position
     /// ([`pnvs_core::splat::ods`]): each eye's panorama at the output size, the source (2×
-    /// upsampled, as the composite splats it) splatted from the eye's point on the viewing circle
+    /// upsampled, as the paper splats it) splatted from the eye's point on the viewing circle
     /// of diameter `ipd` metres, its disocclusions (the slivers behind objects one eye sees and
     /// the centre does not) filled by push–pull; top-bottom, left eye on top, `3 × 2H × W`, in
     /// `[0, 1]` (an HDR source's radiance tone-mapped).
