@@ -74,10 +74,6 @@ pub fn splat(
     out: SplatOutput<'_>,
     options: SplatOptions,
 ) -> Result<SplatStats, Error> {
-    if rayon::current_num_threads() == 1 {
-        // Nothing to share out: the pipelined steps would only add their hand-overs.
-        return crate::splat(source, depth, translation, out, options);
-    }
     run(splat::prepare(
         source,
         depth,
@@ -126,9 +122,6 @@ pub fn splat_supersampled(
     options: SplatOptions,
     spacing: f32,
 ) -> Result<SplatStats, Error> {
-    if rayon::current_num_threads() == 1 {
-        return crate::splat::splat_supersampled(source, depth, translation, out, options, spacing);
-    }
     run(splat::prepare(
         source,
         depth,
@@ -139,8 +132,12 @@ pub fn splat_supersampled(
     )?)
 }
 
-/// Runs a prepared splat on the current pool.
+/// Runs a prepared splat on the current pool; on a pool of one thread, as [`crate::splat()`]
+/// runs it (nothing to share out: the pipelined steps would only add their hand-overs).
 fn run(prepared: Prepared<'_, '_>) -> Result<SplatStats, Error> {
+    if rayon::current_num_threads() == 1 {
+        return splat::run(prepared);
+    }
     let Prepared {
         pass,
         mut target,

@@ -7,40 +7,24 @@ use pnvs_core::{SplatOptions, SplatOutput, SplatStats};
 
 use crate::PipelineError;
 
-/// [`pnvs_core::splat`].
+#[cfg(feature = "rayon")]
+use pnvs_core::parallel::{splat as plain_splat, splat_supersampled};
+#[cfg(not(feature = "rayon"))]
+use pnvs_core::{splat as plain_splat, splat::splat_supersampled};
+
+/// [`pnvs_core::splat`], or with a `spacing` [`pnvs_core::splat::splat_supersampled`].
 pub(crate) fn splat(
     source: FeatureMapRef<'_>,
     depth: &[f32],
     translation: DVec3,
     out: SplatOutput<'_>,
     options: SplatOptions,
+    spacing: Option<f32>,
 ) -> Result<SplatStats, Error> {
-    #[cfg(feature = "rayon")]
-    return pnvs_core::parallel::splat(source, depth, translation, out, options);
-    #[cfg(not(feature = "rayon"))]
-    pnvs_core::splat(source, depth, translation, out, options)
-}
-
-/// [`pnvs_core::splat::splat_supersampled`].
-pub(crate) fn splat_supersampled(
-    source: FeatureMapRef<'_>,
-    depth: &[f32],
-    translation: DVec3,
-    out: SplatOutput<'_>,
-    options: SplatOptions,
-    spacing: f32,
-) -> Result<SplatStats, Error> {
-    #[cfg(feature = "rayon")]
-    return pnvs_core::parallel::splat_supersampled(
-        source,
-        depth,
-        translation,
-        out,
-        options,
-        spacing,
-    );
-    #[cfg(not(feature = "rayon"))]
-    pnvs_core::splat::splat_supersampled(source, depth, translation, out, options, spacing)
+    match spacing {
+        Some(s) => splat_supersampled(source, depth, translation, out, options, s),
+        None => plain_splat(source, depth, translation, out, options),
+    }
 }
 
 /// [`pnvs_core::draw_boundaries`] and [`pnvs_core::draw_corners`].

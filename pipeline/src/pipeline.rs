@@ -418,6 +418,7 @@ impl Models {
                 depth: &mut zbuf,
             },
             SplatOptions::default(),
+            None,
         )?;
         let out = run(
             "synth",

@@ -44,7 +44,7 @@ use pnvs_core::{
     SplatOptions, SplatOutput, ZBuffer, upsample_nearest_2x,
 };
 
-use crate::kernels::{join, push_pull, splat, splat_supersampled};
+use crate::kernels::{join, push_pull, splat};
 use crate::networks::check_panorama;
 use crate::pipeline::{fit_room, move_in};
 use crate::{Encoded, Estimate, LayoutInput, Models, PipelineError, Prepared, Synthesis};
@@ -615,12 +615,7 @@ fn splat_into(
         zbuffer,
         ..SplatOptions::default()
     };
-    match spacing {
-        Some(spacing) => {
-            splat_supersampled(source.view(), depth, translation, out, options, spacing)
-        }
-        None => splat(source.view(), depth, translation, out, options),
-    }?;
+    splat(source.view(), depth, translation, out, options, spacing)?;
     let holes = weights.iter().map(|&w| w <= HOLE_WEIGHT).collect();
     Ok((image, holes, zbuf))
 }

@@ -450,7 +450,7 @@ pub fn splat_supersampled(
 }
 
 /// Runs a prepared splat on the calling thread.
-fn run(prepared: Prepared<'_, '_>) -> Result<SplatStats, Error> {
+pub(crate) fn run(prepared: Prepared<'_, '_>) -> Result<SplatStats, Error> {
     let Prepared {
         pass,
         mut target,
