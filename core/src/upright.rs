@@ -519,6 +519,7 @@ pub fn estimate(
         return Err(Error::OutOfRange(Param::Resolution));
     }
     let gray = mean_channels(pano, options.height)?;
+    let full = || frame_from(&blurred(&gray)?, max_tilt);
     // The first look only decides how to turn the panorama for the second, so it looks at half
     // the rows (a quarter of the work) where that leaves enough of them; a panorama whose edges
     // are too few there is looked at in full.
@@ -530,19 +531,37 @@ pub fn estimate(
     } else {
         None
     };
-    let first = match coarse {
-        Some(look) => look,
-        None => frame_from(&blurred(&gray)?, max_tilt)?,
+    let Some(coarse) = coarse else {
+        return second_look(&gray, &full()?);
     };
+    // Half the rows can leave a room with few vertical edges too little to go on: a synthetic
+    // room tilted 23° read 45° off at 256 rows, where the edges it kept agreed with the frame
+    // it found by a share of 0.32 (0.6–0.8 where it is right). Such a look, or one whose
+    // straightened panorama then shows no frame, is made again in full.
+    if coarse.share < CONFIDENT_SHARE {
+        let first = match full() {
+            Ok(look) if look.share > coarse.share => look,
+            _ => coarse,
+        };
+        return second_look(&gray, &first);
+    }
+    second_look(&gray, &coarse).or_else(|_| second_look(&gray, &full()?))
+}
+
+/// A first look at half the rows whose edges agree with its frame by less than this share is
+/// made again at all the rows.
+const CONFIDENT_SHARE: f64 = 0.5;
+
+/// The estimate from a first look: once more, on the sharp panorama turned upright by the first
+/// estimate (when it is more than a degree off). Near level, the edges that count are the ones
+/// an upright camera sees (none of them pushed towards a pole, where they are left out), so a
+/// tilted copy of a panorama gets the answer the panorama gets. The first look's blur is
+/// against aliasing (see [`blurred`]); resampling smooths a turned panorama the same way, and a
+/// level one's staircases only pull towards the Z it already has.
+fn second_look(gray: &FeatureMap, first: &Look) -> Result<UprightEstimate, Error> {
     let tilt = Tilt::from_up(vertical_of(&first.frame))?;
-    // Once more, on the sharp panorama turned upright by the first estimate (when it is more
-    // than a degree off): near level, the edges that count are the ones an upright camera sees
-    // (none of them pushed towards a pole, where they are left out), so a tilted copy of a
-    // panorama gets the answer the panorama gets. The first look's blur is against aliasing
-    // (see [`blurred`]); resampling smooths a turned panorama the same way, and a level one's
-    // staircases only pull towards the Z it already has.
     if tilt.angle() <= SECOND_LOOK {
-        let second = frame_from(&gray, SECOND_LOOK + 1f64.to_radians())?;
+        let second = frame_from(gray, SECOND_LOOK + 1f64.to_radians())?;
         return second.estimate(&Rotation::IDENTITY);
     }
     let turn = tilt.leveling();

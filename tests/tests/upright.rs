@@ -63,3 +63,39 @@ fn a_case_tilts_the_vertical_by_its_pitch_and_roll() {
         assert!((up - case.tilt.up()).length() < 1e-12);
     }
 }
+
+#[test]
+fn a_room_with_few_vertical_edges_is_found_when_half_the_rows_lose_them() {
+    // Scene 95026 of the benchmark's rooms (`docs/benchmarks.md`, "Upright alignment"): pale
+    // walls and few vertical edges. Tilted by this case (23° in all), its first look at half the
+    // rows found a vertical 45° off, and the straightened panorama then showed no frame at all.
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("upright-few-edges");
+    std::fs::create_dir_all(&dir).unwrap();
+    let grid = pnvs_core::Equirect::new(1024, 512).unwrap();
+    let spec = pnvs_tools::dataset::DatasetSpec {
+        out: dir.clone(),
+        set: pnvs_tools::dataset::Set::Hard,
+        scenes: 1,
+        seed: 2512,
+        grid,
+        shard: pnvs_tools::shard::Shard::ALL,
+        val_fraction: 0.0,
+        samples: std::num::NonZeroU32::new(2).unwrap(),
+        threads: 2,
+        first_scene: 95026,
+        furnishing: pnvs_synth::Furnishing::WithKitchens,
+        hdr: false,
+    };
+    let plan = pnvs_tools::dataset::plan(&spec, 95026).unwrap();
+    let view = pnvs_synth::render(&plan.scene_data, plan.source, grid, spec.samples, 2).unwrap();
+    let mut rgb = image_io::to_rgb8(view.image.view()).unwrap();
+    if let Some(quality) = plan.scene_data.camera.jpeg_quality {
+        rgb = image_io::jpeg_round_trip(&rgb, quality).unwrap();
+    }
+    let path = dir.join("source.png");
+    image_io::save(&rgb.into(), &path).unwrap();
+    let image = image_io::read_panorama(&path).unwrap();
+    let case = upright::cases(1, 4, 20.0)[1];
+    let error = upright::case_error(&image, &case).unwrap();
+    assert!(error.is_some_and(|e| e < 1.0), "{case:?}: error {error:?}°");
+}
