@@ -97,6 +97,8 @@ fuzz_run() {
   local target=$1 log="$scratch/$1.log"
   shift
   if ! cargo +nightly fuzz run --target-dir "$fuzz_target_dir" "$target" "$@" >"$log" 2>&1; then
+    # The panic's message comes before the long backtrace that a plain tail would show alone.
+    grep -m1 -A1 'panicked at' "$log" >&2 || true
     tail -n 40 "$log" >&2
     echo "fuzz target $target failed (input under $scratch)" >&2
     trap - EXIT

@@ -64,7 +64,9 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
         (a.min(x), b.max(x))
     });
     if map.as_slice().iter().all(|x| x.abs() < 1e30) {
-        let slack = 1e-3 * (hi - lo).abs().max(1.0);
+        // Four f32 weights sum to 1 within a few ulp, so a flat map of large values comes back
+        // off by that much of its magnitude: the slack is relative to both spread and size.
+        let slack = 1e-3 * (hi - lo).abs().max(1.0) + 1e-6 * lo.abs().max(hi.abs());
         assert!(
             out.as_slice()
                 .iter()
