@@ -286,12 +286,44 @@ impl Models {
 
     /// What the splat takes from one source whatever the camera: the features and the depth
     /// (`H × W` metres on the network grid), both 2× upsampled when the model has
-    /// `upsample.onnx`.
+    /// `upsample.onnx` ([`Models::prepare_features`], [`Models::prepare_depth`]).
     ///
     /// # Errors
     /// A depth map of the wrong size, or a network failure.
     pub fn prepare(&self, encoded: &Encoded, depth: &[f32]) -> Result<Prepared, PipelineError> {
+        Ok(Prepared {
+            depth: self.prepare_depth(depth)?,
+            features: self.prepare_features(encoded)?,
+        })
+    }
+
+    /// `F_s` as the splat takes it: the encoder's features, 2× upsampled by `upsample.onnx`
+    /// when the model has it. They depend on neither the room nor the depth, so a scene runs
+    /// this beside G_D and keeps the result when its room changes.
+    ///
+    /// # Errors
+    /// A network failure.
+    pub fn prepare_features(&self, encoded: &Encoded) -> Result<FeatureMap, PipelineError> {
         let (h, c) = (self.info.height, self.info.channels);
+        let Some(plan) = &self.upsample else {
+            return Ok(encoded.features.clone());
+        };
+        let input = self.upsample_input(&encoded.features)?;
+        let out = run("upsample", plan, tvec![tensor(input.view())?])?;
+        let first = out.first().ok_or(PipelineError::Model {
+            name: "upsample",
+            message: "no output".into(),
+        })?;
+        output("upsample", first, c, 2 * h, 4 * h)
+    }
+
+    /// `D_s` on the grid of [`Models::prepare_features`]: `depth` (`H × W` metres on the
+    /// network grid), nearest 2× upsampled when the model has `upsample.onnx`.
+    ///
+    /// # Errors
+    /// A depth map of the wrong size.
+    pub fn prepare_depth(&self, depth: &[f32]) -> Result<Vec<f32>, PipelineError> {
+        let h = self.info.height;
         let w = 2 * h;
         if depth.len() != h * w {
             return Err(PipelineError::Input(format!(
@@ -299,22 +331,12 @@ impl Models {
                 depth.len()
             )));
         }
-        let (features, depth) = match &self.upsample {
-            Some(plan) => {
-                let input = self.upsample_input(&encoded.features)?;
-                let out = run("upsample", plan, tvec![tensor(input.view())?])?;
-                let first = out.first().ok_or(PipelineError::Model {
-                    name: "upsample",
-                    message: "no output".into(),
-                })?;
-                let up = output("upsample", first, c, 2 * h, 2 * w)?;
-                let mut d2 = FeatureMap::zeros(1, 2 * h, 2 * w)?;
-                upsample_nearest_2x(FeatureMapRef::from_slice(depth, 1, h, w)?, d2.view_mut())?;
-                (up, d2.into_vec())
-            }
-            None => (encoded.features.clone(), depth.to_vec()),
-        };
-        Ok(Prepared { features, depth })
+        if self.upsample.is_none() {
+            return Ok(depth.to_vec());
+        }
+        let mut d2 = FeatureMap::zeros(1, 2 * h, 2 * w)?;
+        upsample_nearest_2x(FeatureMapRef::from_slice(depth, 1, h, w)?, d2.view_mut())?;
+        Ok(d2.into_vec())
     }
 
     /// The source room a layout input gives (fitted with the camera height, or given).

@@ -700,6 +700,8 @@ pub fn feather(
 enum RoomFrom<'a> {
     /// The room post-processing fitted to the networks' layout.
     Fitted(Box<FittedLayout>),
+    /// The room post-processing is yet to fit to the encoder's layout outputs.
+    Fit,
     /// Layout corner points on the input's grid (a file, the user).
     Points(&'a [DVec2]),
 }
@@ -710,6 +712,63 @@ enum DepthFrom {
     Network(Option<FeatureMap>),
     /// A given distance map (metres, any 2:1 size), splatted with [`GIVEN_DEPTH_ZBUFFER`].
     Given(FeatureMap),
+}
+
+/// What [`Scene::build`] makes from the room and the depth, beside the upsampled features.
+struct Geometry {
+    room: Room,
+    points: Vec<DVec2>,
+    fitted: Option<FittedLayout>,
+    depth: FeatureMap,
+    depth_given: bool,
+    full_source: FullSource,
+}
+
+impl Geometry {
+    /// The room (given, fitted or to fit), its corner points at the output size (`full`, the
+    /// output-size copy of `image`), G_D's depth over it (unless given or already estimated)
+    /// and the composite's source.
+    fn new(
+        models: &Models,
+        image: &FeatureMap,
+        full: &FeatureMap,
+        encoded: &Encoded,
+        room: RoomFrom<'_>,
+        depth: DepthFrom,
+        height: CameraHeight,
+    ) -> Result<Self, PipelineError> {
+        let fitted_room = |fitted: FittedLayout| -> Result<_, PipelineError> {
+            let points = layout_points(&fitted.room, full.grid()?)?;
+            Ok((fitted.room.clone(), points, Some(fitted)))
+        };
+        let (room, points, fitted) = match room {
+            RoomFrom::Points(given) => {
+                let scale = full.height() as f64 / image.height() as f64;
+                let points: Vec<DVec2> = given.iter().map(|&p| p * scale).collect();
+                (room_from(full.grid()?, &points, height)?, points, None)
+            }
+            RoomFrom::Fitted(fitted) => fitted_room(*fitted)?,
+            RoomFrom::Fit => fitted_room(fit_room(encoded, height)?)?,
+        };
+        let (depth, depth_given) = match depth {
+            DepthFrom::Network(Some(d)) => (d, false),
+            DepthFrom::Network(None) => (models.estimate_depth(encoded, Some(&room))?, false),
+            DepthFrom::Given(d) => (d, true),
+        };
+        let full_source = if depth_given {
+            FullSource::new(full, &depth, composite_zbuffer(true))?
+        } else {
+            FullSource::estimated(full, &depth, Some(&room), &encoded.image)?
+        };
+        Ok(Self {
+            room,
+            points,
+            fitted,
+            depth,
+            depth_given,
+            full_source,
+        })
+    }
 }
 
 impl Scene {
@@ -724,19 +783,15 @@ impl Scene {
         layout: SceneLayout<'_>,
         height: CameraHeight,
     ) -> Result<Self, PipelineError> {
-        match layout {
-            SceneLayout::Estimated => {
-                Self::from_estimate(models, image, models.estimate(image, height)?, height)
-            }
-            SceneLayout::Points(_) => {
-                let encoded = models.encode(&models.fit_image(image)?)?;
-                Self::from_encoded(models, image, encoded, None, layout, height)
-            }
-        }
+        // The same steps as `Models::estimate` for an estimated layout, but the room and G_D
+        // run beside `upsample.onnx` ([`Scene::build`]).
+        let encoded = models.encode(&models.fit_image(image)?)?;
+        Self::from_encoded(models, image, encoded, None, layout, height)
     }
 
-    /// [`Scene::new`] with the estimated layout, from the networks' [`Estimate`] of `image`
-    /// (the one way a panorama is opened on the network grid): its room and G_D's depth over it.
+    /// [`Scene::new`] with the estimated layout, from the networks' [`Estimate`] of `image` (as
+    /// the evaluation tools open it; `Scene::new` takes the same steps): its room and G_D's
+    /// depth over it.
     ///
     /// # Errors
     /// [`PipelineError::NoRoom`] when no room fits the estimate; as [`Scene::new`] otherwise.
@@ -776,7 +831,7 @@ impl Scene {
     ) -> Result<Self, PipelineError> {
         check_panorama(image)?;
         let room = match layout {
-            SceneLayout::Estimated => RoomFrom::Fitted(Box::new(fit_room(&encoded, height)?)),
+            SceneLayout::Estimated => RoomFrom::Fit,
             SceneLayout::Points(points) => RoomFrom::Points(points),
         };
         let depth = depth.map_or(DepthFrom::Network(None), |d| DepthFrom::Given(d.clone()));
@@ -794,37 +849,24 @@ impl Scene {
     ) -> Result<Self, PipelineError> {
         check_panorama(image)?;
         let full = fit(image, image.height().min(MAX_OUTPUT_HEIGHT))?;
-        let out_h = full.height();
-        let (room, points, fitted) = match room {
-            RoomFrom::Points(given) => {
-                let scale = out_h as f64 / image.height() as f64;
-                let points: Vec<DVec2> = given.iter().map(|&p| p * scale).collect();
-                let room = room_from(full.grid()?, &points, height)?;
-                (room, points, None)
-            }
-            RoomFrom::Fitted(fitted) => {
-                let room = fitted.room.clone();
-                let points = layout_points(&room, full.grid()?)?;
-                (room, points, Some(*fitted))
-            }
-        };
-        let (depth, depth_given) = match depth {
-            DepthFrom::Network(Some(d)) => (d, false),
-            DepthFrom::Network(None) => (models.estimate_depth(&encoded, Some(&room))?, false),
-            DepthFrom::Given(d) => (d, true),
-        };
-        let net_depth = fit_depth(&depth, models.info().height)?;
-        // The networks' caches and the composite's are independent: side by side on threads.
-        let (prepared, full_source) = join(
-            || models.prepare(&encoded, net_depth.as_slice()),
-            || {
-                if depth_given {
-                    FullSource::new(&full, &depth, composite_zbuffer(true))
-                } else {
-                    FullSource::estimated(&full, &depth, Some(&room), &encoded.image)
-                }
-            },
+        // The upsampled features depend on the encoder's outputs alone, so `upsample.onnx` runs
+        // beside the room, G_D and the composite's depth, each of which waits on the one before.
+        let (features, geometry) = join(
+            || models.prepare_features(&encoded),
+            || Geometry::new(models, image, &full, &encoded, room, depth, height),
         );
+        let Geometry {
+            room,
+            points,
+            fitted,
+            depth,
+            depth_given,
+            full_source,
+        } = geometry?;
+        let prepared = Prepared {
+            features: features?,
+            depth: models.prepare_depth(fit_depth(&depth, models.info().height)?.as_slice())?,
+        };
         // The preview splats the source at its own size, one point per pixel (fewer than the
         // composite's supersampled points): push–pull closes the cracks that leaves.
         let preview_source = fit(&full, PREVIEW_HEIGHT)?;
@@ -832,8 +874,8 @@ impl Scene {
         Ok(Self {
             height,
             radiance: None,
-            full_source: full_source?,
-            prepared: prepared?,
+            full_source,
+            prepared,
             full,
             preview_source,
             preview_depth,
@@ -852,14 +894,13 @@ impl Scene {
         if self.depth_given {
             return Ok(());
         }
+        // The upsampled features stay: they do not depend on the room.
         let depth = models.estimate_depth(&self.encoded, Some(&self.room))?;
-        let (prepared, full_source) = join(
-            || models.prepare(&self.encoded, depth.as_slice()),
-            || FullSource::estimated(&self.full, &depth, Some(&self.room), &self.encoded.image),
-        );
-        self.prepared = prepared?;
+        let prepared_depth = models.prepare_depth(depth.as_slice())?;
+        let mut full_source =
+            FullSource::estimated(&self.full, &depth, Some(&self.room), &self.encoded.image)?;
+        self.prepared.depth = prepared_depth;
         self.preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
-        let mut full_source = full_source?;
         if let Some((linear, tone)) = &self.radiance {
             full_source.set_radiance(linear, *tone)?;
         }

@@ -272,6 +272,49 @@ fn one_thread_and_two_give_the_same_scene_bit_for_bit() {
 }
 
 #[test]
+fn a_scene_opens_and_corrects_its_room_as_the_steps_one_by_one_do() {
+    use pnvs_core::resample as resize;
+    use pnvs_pipeline::{Scene, SceneLayout};
+    // A scene runs `upsample.onnx` beside the room and G_D, and keeps its features when the
+    // room changes: the views must be those of the plain sequence of steps, bit for bit.
+    let models = models();
+    let bedroom = image_io::read_panorama(&pnvs_tests::fixture("bedroom.png")).unwrap();
+    let image = resize::fit(&bedroom, 256).unwrap();
+    let height = CameraHeight::new(1.6).unwrap();
+    let t = DVec3::new(0.3, 0.5, 0.0);
+    let bits = |m: &FeatureMap| m.as_slice().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let same = |a: &Scene, b: &Scene| {
+        assert_eq!(a.points(), b.points());
+        let (va, vb) = (a.view(&models, t).unwrap(), b.view(&models, t).unwrap());
+        assert_eq!(bits(&va.learned.image), bits(&vb.learned.image));
+        assert_eq!(bits(&va.composite.image), bits(&vb.composite.image));
+        assert_eq!(va.composite.depth, vb.composite.depth);
+        let (pa, pb) = (a.preview(t).unwrap(), b.preview(t).unwrap());
+        assert_eq!(bits(&pa.image), bits(&pb.image));
+    };
+    let mut opened = Scene::new(&models, &image, SceneLayout::Estimated, height).unwrap();
+    let estimate = models.estimate(&image, height).unwrap();
+    same(
+        &opened,
+        &Scene::from_estimate(&models, &image, estimate, height).unwrap(),
+    );
+    // The room widened by moving its first corner's column 8 px: set on the open scene, and
+    // given to a new one.
+    let mut points = opened.points().to_vec();
+    points[0].x -= 8.0;
+    points[1].x -= 8.0;
+    let before = opened.view(&models, t).unwrap();
+    opened.set_points(&models, &points).unwrap();
+    assert_ne!(
+        before.composite.depth,
+        opened.view(&models, t).unwrap().composite.depth,
+        "the corrected room changes the depth"
+    );
+    let given = Scene::new(&models, &image, SceneLayout::Points(&points), height).unwrap();
+    same(&opened, &given);
+}
+
+#[test]
 fn the_depth_follows_the_room() {
     let models = models();
     for s in samples() {
