@@ -43,7 +43,11 @@ pub(crate) fn draw_layout_maps(
 
 /// `a` and `b`, with the `rayon` feature side by side (`rayon::join`), without it one after the
 /// other.
-pub(crate) fn join<A: Send, B: Send>(
+///
+/// ```
+/// assert_eq!(pnvs_pipeline::join(|| 1 + 1, || "two"), (2, "two"));
+/// ```
+pub fn join<A: Send, B: Send>(
     a: impl FnOnce() -> A + Send,
     b: impl FnOnce() -> B + Send,
 ) -> (A, B) {

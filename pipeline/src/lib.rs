@@ -8,8 +8,9 @@
 //! wraps it for one panorama seen from many positions — what does not depend on the camera
 //! computed once, a geometric preview, and the full-resolution composite. The same code runs
 //! natively (the CLI, the tests) and in the browser (the `pnvs-wasm` bindings). With the `rayon`
-//! feature (native only) the splat, the layout maps and the fill run on the rayon pool, with the
-//! same results. `docs/architecture.md` shows where this crate sits.
+//! feature (natively, and in the page's threaded build) the splat, the layout maps, the fill and
+//! independent steps ([`join`]) run on the rayon pool, and the networks' products on pools of more
+//! than two threads, with the same results. `docs/architecture.md` shows where this crate sits.
 
 mod error;
 mod kernels;
@@ -20,6 +21,7 @@ pub mod scene;
 pub mod upright;
 
 pub use error::{Extent, PipelineError};
+pub use kernels::join;
 pub use networks::{Models, Network};
 pub use pipeline::{DepthInput, Encoded, Estimate, LayoutInput, Prepared, Synthesis};
 pub use pnvs_formats::model::ModelInfo;

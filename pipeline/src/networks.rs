@@ -121,18 +121,32 @@ pub(crate) fn check_panorama(image: &FeatureMap) -> Result<(), PipelineError> {
     Ok(())
 }
 
+/// The most threads a rayon pool may have for tract to run each network on one of them. On two
+/// cores (`docs/benchmarks.md`, "tract on one thread beside the rest") tract splitting its
+/// products over both gained nothing natively, and opening a panorama in wasm took 1.4× as
+/// long with it: the networks run beside other work (`upsample.onnx` beside G_D, `synth.onnx`
+/// beside the composite's splat), which takes the second thread better.
+#[cfg(feature = "rayon")]
+const ONE_THREAD_TRACT_UP_TO: usize = 2;
+
 pub(crate) fn run(
     name: &'static str,
     plan: &Plan,
     inputs: TVec<TValue>,
 ) -> Result<TVec<TValue>, PipelineError> {
-    // With `rayon`, tract splits its matrix products and element-wise operations over the
-    // current rayon pool (row and panel boundaries only, so the sums are the single thread's).
+    // With `rayon` and a pool of more than `ONE_THREAD_TRACT_UP_TO` threads, tract splits its
+    // matrix products and element-wise operations over the current rayon pool (row and panel
+    // boundaries only, so the sums are the single thread's).
     #[cfg(feature = "rayon")]
-    let outputs = tract_linalg::multithread::multithread_tract_scope(
-        tract_linalg::multithread::Executor::RayonGlobal,
-        || plan.run(inputs),
-    );
+    let outputs = {
+        use tract_linalg::multithread::{Executor, multithread_tract_scope};
+        let executor = if rayon::current_num_threads() > ONE_THREAD_TRACT_UP_TO {
+            Executor::RayonGlobal
+        } else {
+            Executor::SingleThread
+        };
+        multithread_tract_scope(executor, || plan.run(inputs))
+    };
     #[cfg(not(feature = "rayon"))]
     let outputs = plan.run(inputs);
     outputs.map_err(|e| PipelineError::Model {

@@ -240,7 +240,7 @@ fn the_scene_composites_the_splat_and_the_learned_view_at_full_resolution() {
 }
 
 #[test]
-fn one_thread_and_two_give_the_same_scene_bit_for_bit() {
+fn one_two_and_four_threads_give_the_same_scene_bit_for_bit() {
     use pnvs_core::resample as resize;
     use pnvs_pipeline::{Scene, SceneLayout};
     // The networks, the splat and the fill split their work over the current rayon pool only at
@@ -262,13 +262,16 @@ fn one_thread_and_two_give_the_same_scene_bit_for_bit() {
         })
     };
     let (room1, view1, preview1) = on(1);
-    let (room2, view2, preview2) = on(2);
-    assert_eq!(room1, room2);
     let bits = |m: &FeatureMap| m.as_slice().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    assert_eq!(bits(&view1.learned.image), bits(&view2.learned.image));
-    assert_eq!(bits(&view1.composite.image), bits(&view2.composite.image));
-    assert_eq!(view1.composite.depth, view2.composite.depth);
-    assert_eq!(bits(&preview1.image), bits(&preview2.image));
+    // Two threads run each network on one of them, four split the networks' products too.
+    for threads in [2, 4] {
+        let (room, view, preview) = on(threads);
+        assert_eq!(room1, room);
+        assert_eq!(bits(&view1.learned.image), bits(&view.learned.image));
+        assert_eq!(bits(&view1.composite.image), bits(&view.composite.image));
+        assert_eq!(view1.composite.depth, view.composite.depth);
+        assert_eq!(bits(&preview1.image), bits(&preview.image));
+    }
 }
 
 #[test]

@@ -1031,11 +1031,14 @@ impl Frame {
         let layout = columns(moved, grid)?;
         let mut corners = vec![DVec2::ZERO; 2 * moved.corners().len()];
         moved.layout_points(grid, &mut corners).map_err(js)?;
+        // The view's two images side by side on the threaded build.
+        let (rgba, geometry) =
+            pnvs_pipeline::join(|| rgba(image), || geometry.map(rgba).unwrap_or_default());
         Ok(Self {
             width: image.width(),
             height: image.height(),
-            rgba: rgba(image),
-            geometry: geometry.map(rgba).unwrap_or_default(),
+            rgba,
+            geometry,
             holes: holes.iter().map(|&h| u8::from(h)).collect(),
             depth: depth.map(<[f32]>::to_vec).unwrap_or_default(),
             layout,
