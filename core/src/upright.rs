@@ -705,6 +705,79 @@ const REGION_TOLERANCE: f64 = 22.5 * math::PI / 180.0;
 /// line's direction on the sphere is ill-defined.
 const MAX_LATITUDE: f64 = 75.0 * math::PI / 180.0;
 
+/// The Sobel gradients of a gray panorama's rows, and the normals of the great circles their
+/// level lines run along ([`segments`]).
+struct Gradients<'a> {
+    pixels: &'a [f32],
+    w: usize,
+    h: usize,
+    grid: Equirect,
+    /// `(sin, cos)` of each column's longitude.
+    columns: &'a [(f64, f64)],
+    threshold: f64,
+    du: f64,
+    dv: f64,
+}
+
+impl Gradients<'_> {
+    /// Row `j`'s gradient magnitudes (0 where not an edge pixel) and normals, into `magnitude`
+    /// and `normal` (one row each); the first and last rows, and rows beyond
+    /// [`MAX_LATITUDE`], stay 0.
+    fn row(&self, j: usize, magnitude: &mut [f32], normal: &mut [[f32; 3]]) {
+        let (w, h, p) = (self.w, self.h, self.pixels);
+        let (threshold, du, dv) = (self.threshold, self.du, self.dv);
+        if j == 0 || j + 1 >= h {
+            return;
+        }
+        let lat = self.grid.lat_of_v(j as f64 + 0.5);
+        if math::abs(lat) > MAX_LATITUDE {
+            return;
+        }
+        let (st, ct) = math::sin_cos(lat);
+        let (up, mid, down) = (
+            &p[(j - 1) * w..j * w],
+            &p[j * w..(j + 1) * w],
+            &p[(j + 1) * w..(j + 2) * w],
+        );
+        for (i, &(sp, cp)) in self.columns.iter().enumerate() {
+            // Neighbours across the seam.
+            let (l, r) = (
+                if i == 0 { w - 1 } else { i - 1 },
+                if i + 1 == w { 0 } else { i + 1 },
+            );
+            let at = |row: &[f32], c: usize| f64::from(row[c]);
+            // Sobel, / 8 so that a unit step per pixel reads 1.
+            let gu = (at(up, r) + 2.0 * at(mid, r) + at(down, r)
+                - at(up, l)
+                - 2.0 * at(mid, l)
+                - at(down, l))
+                / 8.0;
+            let gv = (at(down, l) + 2.0 * at(down, i) + at(down, r)
+                - at(up, l)
+                - 2.0 * at(up, i)
+                - at(up, r))
+                / 8.0;
+            let m = math::sqrt(gu * gu + gv * gv);
+            let d = DVec3::new(ct * sp, ct * cp, st);
+            if m <= threshold {
+                continue;
+            }
+            // The level line runs along (−gv, gu) in image coordinates; on the sphere that is
+            // the tangent below, and the great circle through d along it has normal d × t.
+            let d_du = DVec3::new(ct * cp, -ct * sp, 0.0) * du;
+            let d_dv = DVec3::new(st * sp, st * cp, -ct) * dv;
+            let t = d_du * -gv + d_dv * gu;
+            let n = d.cross(t);
+            let len = n.length();
+            if len > 0.0 {
+                let n = n / len;
+                normal[i] = [n.x as f32, n.y as f32, n.z as f32];
+                magnitude[i] = m as f32;
+            }
+        }
+    }
+}
+
 /// The straight edges of a gray panorama.
 fn segments(gray: &FeatureMap) -> Result<Vec<Segment>, Error> {
     let (h, w) = (gray.height(), gray.width());
@@ -742,54 +815,33 @@ fn segments(gray: &FeatureMap) -> Result<Vec<Segment>, Error> {
     let normal_at = |n: &[[f32; 3]], k: usize| {
         DVec3::new(f64::from(n[k][0]), f64::from(n[k][1]), f64::from(n[k][2]))
     };
-    for j in 1..h.saturating_sub(1) {
-        let lat = grid.lat_of_v(j as f64 + 0.5);
-        if math::abs(lat) > MAX_LATITUDE {
-            continue;
-        }
-        let (st, ct) = math::sin_cos(lat);
-        let (up, mid, down) = (
-            &p[(j - 1) * w..j * w],
-            &p[j * w..(j + 1) * w],
-            &p[(j + 1) * w..(j + 2) * w],
-        );
-        for (i, &(sp, cp)) in columns.iter().enumerate() {
-            // Neighbours across the seam.
-            let (l, r) = (
-                if i == 0 { w - 1 } else { i - 1 },
-                if i + 1 == w { 0 } else { i + 1 },
-            );
-            let at = |row: &[f32], c: usize| f64::from(row[c]);
-            // Sobel, / 8 so that a unit step per pixel reads 1.
-            let gu = (at(up, r) + 2.0 * at(mid, r) + at(down, r)
-                - at(up, l)
-                - 2.0 * at(mid, l)
-                - at(down, l))
-                / 8.0;
-            let gv = (at(down, l) + 2.0 * at(down, i) + at(down, r)
-                - at(up, l)
-                - 2.0 * at(up, i)
-                - at(up, r))
-                / 8.0;
-            let m = math::sqrt(gu * gu + gv * gv);
-            let k = j * w + i;
-            let d = DVec3::new(ct * sp, ct * cp, st);
-            if m <= threshold {
-                continue;
-            }
-            // The level line runs along (−gv, gu) in image coordinates; on the sphere that is
-            // the tangent below, and the great circle through d along it has normal d × t.
-            let d_du = DVec3::new(ct * cp, -ct * sp, 0.0) * du;
-            let d_dv = DVec3::new(st * sp, st * cp, -ct) * dv;
-            let t = d_du * -gv + d_dv * gu;
-            let n = d.cross(t);
-            let len = n.length();
-            if len > 0.0 {
-                let n = n / len;
-                normal[k] = [n.x as f32, n.y as f32, n.z as f32];
-                magnitude[k] = m as f32;
-            }
-        }
+    let gradients = Gradients {
+        pixels: p,
+        w,
+        h,
+        grid,
+        columns: &columns,
+        threshold,
+        du,
+        dv,
+    };
+    // Rows are independent: on threads with `rayon`, the same values.
+    #[cfg(feature = "rayon")]
+    {
+        use rayon::prelude::*;
+        magnitude
+            .par_chunks_mut(w)
+            .zip(normal.par_chunks_mut(w))
+            .enumerate()
+            .for_each(|(j, (m, n))| gradients.row(j, m, n));
+    }
+    #[cfg(not(feature = "rayon"))]
+    for (j, (m, n)) in magnitude
+        .chunks_mut(w)
+        .zip(normal.chunks_mut(w))
+        .enumerate()
+    {
+        gradients.row(j, m, n);
     }
     // Strongest first, in 1024 bins (LSD's pseudo-ordering), a stable order so the result is
     // deterministic.
