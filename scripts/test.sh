@@ -7,7 +7,8 @@
 # steps, ONNX export run by tract, the splat against the core's golden files) in a Python venv it
 # creates, the web page built and tested in headless Chromium (installed from Debian when
 # missing) with its wasm bindings tested in Node, and the fuzz targets: every committed corpus
-# replayed, then each target fuzzed for FUZZ_SECONDS (default 20).
+# replayed, then each target fuzzed for FUZZ_SECONDS (default 20), FUZZ_JOBS (default: the
+# cores) targets at a time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -93,27 +94,50 @@ fuzz_target_dir=${CARGO_TARGET_DIR:-$PWD/target}/fuzz
 fuzz_seconds=${FUZZ_SECONDS:-20}
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
+# One target's fuzzing, its log in the scratch folder; a failure prints the log's end and
+# returns non-zero, leaving the input under $scratch.
 fuzz_run() {
-  local target=$1 log="$scratch/$1.log"
-  shift
+  local target=$1 log="$scratch/$1.$2.log"
+  shift 2
   if ! cargo +nightly fuzz run --target-dir "$fuzz_target_dir" "$target" "$@" >"$log" 2>&1; then
     # The panic's message comes before the long backtrace that a plain tail would show alone.
     grep -m1 -A1 'panicked at' "$log" >&2 || true
     tail -n 40 "$log" >&2
     echo "fuzz target $target failed (input under $scratch)" >&2
-    trap - EXIT
-    exit 1
+    return 1
   fi
   grep -E '^Done' "$log" | sed "s/^/$target: /"
+}
+# Replay every committed input, then explore; new inputs go to a scratch corpus, not the tree.
+fuzz_target() {
+  local target=$1
+  mkdir -p "$scratch/$target"
+  fuzz_run "$target" replay "corpus/$target" -- -runs=0 &&
+    fuzz_run "$target" explore "$scratch/$target" "corpus/$target" -- \
+      -max_total_time="$fuzz_seconds" -max_len=4096 -artifact_prefix="$scratch/"
 }
 cd fuzz
 cargo +nightly fuzz build --target-dir "$fuzz_target_dir"
 targets=$(cargo +nightly fuzz list)
+# libFuzzer runs on one thread: one target per core at a time, each for its full time.
+fuzz_jobs=${FUZZ_JOBS:-$(nproc)}
+running=0
+failed=0
 for target in $targets; do
-  # Replay every committed input, then explore; new inputs go to a scratch corpus, not the tree.
-  fuzz_run "$target" "corpus/$target" -- -runs=0
-  mkdir -p "$scratch/$target"
-  fuzz_run "$target" "$scratch/$target" "corpus/$target" -- \
-    -max_total_time="$fuzz_seconds" -max_len=4096 -artifact_prefix="$scratch/"
+  [ "$failed" = 0 ] || break
+  fuzz_target "$target" &
+  running=$((running + 1))
+  if [ "$running" -ge "$fuzz_jobs" ]; then
+    wait -n || failed=1
+    running=$((running - 1))
+  fi
 done
+while [ "$running" -gt 0 ]; do
+  wait -n || failed=1
+  running=$((running - 1))
+done
+if [ "$failed" != 0 ]; then
+  trap - EXIT
+  exit 1
+fi
 echo "fuzz: $(wc -w <<<"$targets") targets, corpora replayed, ${fuzz_seconds} s of fuzzing each"
