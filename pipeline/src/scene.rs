@@ -789,9 +789,9 @@ impl Scene {
         Self::from_encoded(models, image, encoded, None, layout, height)
     }
 
-    /// [`Scene::new`] with the estimated layout, from the networks' [`Estimate`] of `image` (as
-    /// the evaluation tools open it; `Scene::new` takes the same steps): its room and G_D's
-    /// depth over it.
+    /// [`Scene::new`] with the estimated layout, for a caller that already has the networks'
+    /// [`Estimate`] of `image` ([`Models::estimate`], as the evaluation tools open a panorama;
+    /// `Scene::new` takes the same steps): its room and G_D's depth over it.
     ///
     /// # Errors
     /// [`PipelineError::NoRoom`] when no room fits the estimate; as [`Scene::new`] otherwise.

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use pnvs_core::{CameraHeight, CornerOptions, DVec2, DVec3, FeatureMap, Room};
 use pnvs_formats::dataset::Axes;
-use pnvs_pipeline::{DepthInput, LayoutInput, ModelInfo, Models, PipelineError};
+use pnvs_pipeline::{DepthInput, LayoutInput, ModelInfo, Models, PipelineError, Preview, View};
 use pnvs_tools::{files, image_io, metrics, samples};
 
 fn models_dir() -> PathBuf {
@@ -239,16 +239,30 @@ fn the_scene_composites_the_splat_and_the_learned_view_at_full_resolution() {
     assert!(e.to_string().contains("x from "), "{e}");
 }
 
+/// The real bedroom at 256 rows, with the camera height of its layout file.
+fn small_bedroom() -> (FeatureMap, CameraHeight) {
+    let bedroom = image_io::read_panorama(&pnvs_tests::fixture("bedroom.png")).unwrap();
+    let image = pnvs_core::resample::fit(&bedroom, 256).unwrap();
+    (image, CameraHeight::new(1.6).unwrap())
+}
+
+/// Asserts that two learned views (with their composites) and two previews are the same bit
+/// for bit.
+fn assert_same_views(a: (&View, &Preview), b: (&View, &Preview)) {
+    let bits = |m: &FeatureMap| m.as_slice().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a.0.learned.image), bits(&b.0.learned.image));
+    assert_eq!(bits(&a.0.composite.image), bits(&b.0.composite.image));
+    assert_eq!(a.0.composite.depth, b.0.composite.depth);
+    assert_eq!(bits(&a.1.image), bits(&b.1.image));
+}
+
 #[test]
 fn one_two_and_four_threads_give_the_same_scene_bit_for_bit() {
-    use pnvs_core::resample as resize;
     use pnvs_pipeline::{Scene, SceneLayout};
     // The networks, the splat and the fill split their work over the current rayon pool only at
     // row and panel boundaries, so no sum changes order with the number of threads.
     let models = models();
-    let bedroom = image_io::read_panorama(&pnvs_tests::fixture("bedroom.png")).unwrap();
-    let image = resize::fit(&bedroom, 256).unwrap();
-    let height = CameraHeight::new(1.6).unwrap();
+    let (image, height) = small_bedroom();
     let on = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -262,38 +276,27 @@ fn one_two_and_four_threads_give_the_same_scene_bit_for_bit() {
         })
     };
     let (room1, view1, preview1) = on(1);
-    let bits = |m: &FeatureMap| m.as_slice().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     // Two threads run each network on one of them, four split the networks' products too.
     for threads in [2, 4] {
         let (room, view, preview) = on(threads);
         assert_eq!(room1, room);
-        assert_eq!(bits(&view1.learned.image), bits(&view.learned.image));
-        assert_eq!(bits(&view1.composite.image), bits(&view.composite.image));
-        assert_eq!(view1.composite.depth, view.composite.depth);
-        assert_eq!(bits(&preview1.image), bits(&preview.image));
+        assert_same_views((&view1, &preview1), (&view, &preview));
     }
 }
 
 #[test]
 fn a_scene_opens_and_corrects_its_room_as_the_steps_one_by_one_do() {
-    use pnvs_core::resample as resize;
     use pnvs_pipeline::{Scene, SceneLayout};
     // A scene runs `upsample.onnx` beside the room and G_D, and keeps its features when the
     // room changes: the views must be those of the plain sequence of steps, bit for bit.
     let models = models();
-    let bedroom = image_io::read_panorama(&pnvs_tests::fixture("bedroom.png")).unwrap();
-    let image = resize::fit(&bedroom, 256).unwrap();
-    let height = CameraHeight::new(1.6).unwrap();
+    let (image, height) = small_bedroom();
     let t = DVec3::new(0.3, 0.5, 0.0);
-    let bits = |m: &FeatureMap| m.as_slice().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     let same = |a: &Scene, b: &Scene| {
         assert_eq!(a.points(), b.points());
         let (va, vb) = (a.view(&models, t).unwrap(), b.view(&models, t).unwrap());
-        assert_eq!(bits(&va.learned.image), bits(&vb.learned.image));
-        assert_eq!(bits(&va.composite.image), bits(&vb.composite.image));
-        assert_eq!(va.composite.depth, vb.composite.depth);
         let (pa, pb) = (a.preview(t).unwrap(), b.preview(t).unwrap());
-        assert_eq!(bits(&pa.image), bits(&pb.image));
+        assert_same_views((&va, &pa), (&vb, &pb));
     };
     let mut opened = Scene::new(&models, &image, SceneLayout::Estimated, height).unwrap();
     let estimate = models.estimate(&image, height).unwrap();
