@@ -570,8 +570,16 @@ fn second_look(gray: &FeatureMap, first: &Look) -> Result<UprightEstimate, Error
     crate::parallel::rotate(gray.view(), level.view_mut(), &turn)?;
     #[cfg(not(feature = "rayon"))]
     rotate(gray.view(), level.view_mut(), &turn)?;
-    let second = frame_from(&level, SECOND_LOOK + 1f64.to_radians())?;
-    second.estimate(&turn.inverse())
+    let second = frame_from(&level, SECOND_LOOK + 1f64.to_radians())?.estimate(&turn.inverse())?;
+    // A first look at half the rows can be degrees off a level panorama (a synthetic room read
+    // 2°, and 0.22° after the second look at the copy turned by that): where the second look
+    // finds it level after all, the panorama as it is, unresampled, has the sharper edges.
+    if second.tilt.angle() <= SECOND_LOOK {
+        if let Ok(third) = frame_from(gray, SECOND_LOOK + 1f64.to_radians()) {
+            return third.estimate(&Rotation::IDENTITY);
+        }
+    }
+    Ok(second)
 }
 
 /// A first estimate above this tilt (radians, 1°) is checked on the straightened panorama.

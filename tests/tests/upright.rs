@@ -64,12 +64,11 @@ fn a_case_tilts_the_vertical_by_its_pitch_and_roll() {
     }
 }
 
-#[test]
-fn a_room_with_few_vertical_edges_is_found_when_half_the_rows_lose_them() {
-    // Scene 95026 of the benchmark's rooms (`docs/benchmarks.md`, "Upright alignment"): pale
-    // walls and few vertical edges. Tilted by this case (23° in all), its first look at half the
-    // rows found a vertical 45° off, and the straightened panorama then showed no frame at all.
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("upright-few-edges");
+/// Room `scene` of the benchmark's 50 (`docs/benchmarks.md`, "Upright alignment"), rendered
+/// level at 1024×512 as `pnvs dataset --set hard --seed 2512` renders its source view.
+fn benchmark_room(scene: usize) -> pnvs_core::FeatureMap {
+    let dir =
+        std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("upright-{scene}"));
     std::fs::create_dir_all(&dir).unwrap();
     let grid = pnvs_core::Equirect::new(1024, 512).unwrap();
     let spec = pnvs_tools::dataset::DatasetSpec {
@@ -82,11 +81,11 @@ fn a_room_with_few_vertical_edges_is_found_when_half_the_rows_lose_them() {
         val_fraction: 0.0,
         samples: std::num::NonZeroU32::new(2).unwrap(),
         threads: 2,
-        first_scene: 95026,
+        first_scene: scene,
         furnishing: pnvs_synth::Furnishing::WithKitchens,
         hdr: false,
     };
-    let plan = pnvs_tools::dataset::plan(&spec, 95026).unwrap();
+    let plan = pnvs_tools::dataset::plan(&spec, scene).unwrap();
     let view = pnvs_synth::render(&plan.scene_data, plan.source, grid, spec.samples, 2).unwrap();
     let mut rgb = image_io::to_rgb8(view.image.view()).unwrap();
     if let Some(quality) = plan.scene_data.camera.jpeg_quality {
@@ -94,8 +93,29 @@ fn a_room_with_few_vertical_edges_is_found_when_half_the_rows_lose_them() {
     }
     let path = dir.join("source.png");
     image_io::save(&rgb.into(), &path).unwrap();
-    let image = image_io::read_panorama(&path).unwrap();
+    image_io::read_panorama(&path).unwrap()
+}
+
+#[test]
+fn a_room_with_few_vertical_edges_is_found_when_half_the_rows_lose_them() {
+    // Scene 95026: pale walls and few vertical edges. Tilted by this case (23° in all), its
+    // first look at half the rows found a vertical 45° off, and the straightened panorama then
+    // showed no frame at all.
+    let image = benchmark_room(95026);
     let case = upright::cases(1, 4, 20.0)[1];
     let error = upright::case_error(&image, &case).unwrap();
     assert!(error.is_some_and(|e| e < 1.0), "{case:?}: error {error:?}°");
+}
+
+#[test]
+fn a_level_room_whose_first_look_is_off_by_degrees_reads_level() {
+    // Scene 95020's first look at half the rows finds a vertical 2° off, so its second look is
+    // at a resampled copy turned by that; what that look finds (0.22°) is then looked at again
+    // in the panorama as it is.
+    let image = benchmark_room(95020);
+    let own = upright::straighten(image.clone()).unwrap();
+    let tilt = own.estimate.tilt.angle().to_degrees();
+    assert!(tilt <= 0.2, "reads {tilt:.3}° from level");
+    assert!(own.rotation.is_identity());
+    assert_eq!(own.image.as_slice(), image.as_slice());
 }
