@@ -391,7 +391,6 @@ pub fn rotate(
 /// Where each pixel of a rotated panorama reads the source: [`rotate`]'s geometry, shared with
 /// its threaded form ([`crate::parallel::rotate`]) so that both give the same values.
 pub(crate) struct Resampler {
-    from: Equirect,
     to: Equirect,
     back: DMat3,
     columns: Vec<(f64, f64)>,
@@ -417,7 +416,6 @@ impl Resampler {
             .map(|i| math::sin_cos(to.lon_of_u(i as f64 + 0.5)))
             .collect();
         Ok(Some(Self {
-            from,
             to,
             back: rotation.m.transpose(),
             columns,
@@ -432,15 +430,28 @@ impl Resampler {
 
     /// The samples of output row `j` (`row` is one per column).
     pub(crate) fn row(&self, j: usize, row: &mut [Bilinear]) {
+        // Where each column reads, a block of columns at a time in a loop of plain arithmetic
+        // that the compiler vectorizes (most of the time goes to the two arc tangents), then
+        // the samples.
+        const BLOCK: usize = 64;
         let (st, ct) = math::sin_cos(self.to.lat_of_v(j as f64 + 0.5));
         let (sw, sh) = self.source;
-        for (sample, &(sp, cp)) in row.iter_mut().zip(&self.columns) {
-            let d = self.back * DVec3::new(ct * sp, ct * cp, st);
-            // `d` is a unit vector, so the plain square root cannot overflow; the branchless
-            // atan2 is within 2 ulp of libm's and the same on every target.
-            let lon = math::atan2_branchless(d.x, d.y);
-            let lat = math::atan2_branchless(d.z, math::sqrt(d.x * d.x + d.y * d.y));
-            *sample = Bilinear::new(sw, sh, self.from.u_of_lon(lon), self.from.v_of_lat(lat));
+        let (width, height) = (sw as f64, sh as f64);
+        let (mut u, mut v) = ([0.0f64; BLOCK], [0.0f64; BLOCK]);
+        for (samples, columns) in row.chunks_mut(BLOCK).zip(self.columns.chunks(BLOCK)) {
+            for ((u, v), &(sp, cp)) in u.iter_mut().zip(v.iter_mut()).zip(columns) {
+                let d = self.back * DVec3::new(ct * sp, ct * cp, st);
+                // `d` is a unit vector, so the plain square root cannot overflow; the
+                // branchless atan2 is within 2 ulp of libm's and the same on every target.
+                let lon = math::atan2_branchless(d.x, d.y);
+                let lat = math::atan2_branchless(d.z, math::sqrt(d.x * d.x + d.y * d.y));
+                // `Equirect::u_of_lon` before its wrap, which `Bilinear::new` makes.
+                *u = (lon / math::TAU + 0.5) * width;
+                *v = (0.5 - lat / math::PI) * height;
+            }
+            for ((sample, &u), &v) in samples.iter_mut().zip(&u).zip(&v) {
+                *sample = Bilinear::new(sw, sh, u, v);
+            }
         }
     }
 }
@@ -914,7 +925,7 @@ fn segments(gray: &FeatureMap) -> Result<Vec<Segment>, Error> {
                     used[q] = true;
                     region.push(q as u32);
                     sum += if c < 0.0 { -n } else { n };
-                    mean = sum.normalize_or_zero();
+                    mean = normalized_or_zero(sum);
                 }
             }
         }
@@ -1155,6 +1166,19 @@ fn support(segments: &[Segment], frame: &DMat3, window: f64) -> f64 {
         })
         .map(|s| s.length)
         .sum()
+}
+
+/// `v.normalize_or_zero()` with [`math::sqrt`]: the same bits, but glam takes `libm`'s square
+/// root, which in WebAssembly is a loop of integer steps instead of the instruction, and this is
+/// called for every edge pixel.
+#[inline]
+fn normalized_or_zero(v: DVec3) -> DVec3 {
+    let rcp = 1.0 / math::sqrt(v.dot(v));
+    if rcp.is_finite() && rcp > 0.0 {
+        v * rcp
+    } else {
+        DVec3::ZERO
+    }
 }
 
 /// The unit vector along `v`.

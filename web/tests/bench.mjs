@@ -134,6 +134,9 @@ for (const [key, openIt] of [
 await waitView(configs[0].page, () => configs[0].page.click('[data-example="bedroom-tilted"]'));
 const uprightMs = await configs[0].page.evaluate(async (runs) => {
   const s = window.pnvs;
+  // Idle first, as for the steps above: the walk view's first frames of the new panorama are
+  // drawn on the CPU here and would share the cores with the worker.
+  await new Promise((r) => setTimeout(r, 1000));
   const cameraHeight = Number(document.getElementById('camera-height').value);
   const out = [];
   for (let k = 0; k < runs; k++) {
