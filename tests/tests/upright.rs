@@ -64,8 +64,9 @@ fn a_case_tilts_the_vertical_by_its_pitch_and_roll() {
     }
 }
 
-/// Room `scene` of the benchmark's 50 (`docs/benchmarks.md`, "Upright alignment"), rendered
-/// level at 1024×512 as `pnvs dataset --set hard --seed 2512` renders its source view.
+/// The source view of room `scene` of the benchmark's 50 (`docs/benchmarks.md`, "Upright
+/// alignment": `pnvs dataset --set hard --seed 2512`), rendered level at 1024×512 with 2
+/// samples a pixel.
 fn benchmark_room(scene: usize) -> pnvs_core::FeatureMap {
     let dir =
         std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("upright-{scene}"));
@@ -110,8 +111,8 @@ fn a_room_with_few_vertical_edges_is_found_when_half_the_rows_lose_them() {
 #[test]
 fn a_level_room_whose_first_look_is_off_by_degrees_reads_level() {
     // Scene 95020's first look at half the rows finds a vertical 2° off, so its second look is
-    // at a resampled copy turned by that; what that look finds (0.22°) is then looked at again
-    // in the panorama as it is.
+    // at a copy turned by that and resampled, which reads 0.22°. Found within 1° of level
+    // there, the panorama is looked at once more as it is.
     let image = benchmark_room(95020);
     let own = upright::straighten(image.clone()).unwrap();
     let tilt = own.estimate.tilt.angle().to_degrees();
