@@ -16,7 +16,7 @@ type Plan = Arc<TypedRunnableModel>;
 /// The networks, loaded and optimized for their fixed input size.
 pub struct Models {
     pub(crate) info: ModelInfo,
-    pub(crate) encoder: Plan,
+    pub(crate) encoder: Encoder,
     pub(crate) depth: Plan,
     pub(crate) upsample: Option<Plan>,
     pub(crate) synth: Plan,
@@ -74,19 +74,69 @@ fn depth_inputs(free_floor: bool, h: usize) -> Vec<Vec<usize>> {
     shapes
 }
 
-pub(crate) fn load(
+/// `encoder.onnx` as two plans over the same image: G_F's features (its first output) and G_L's
+/// maps (the others). The two networks share nothing but their input, so where the pool has
+/// two threads each runs on one of them; in one plan tract runs them one after the other.
+pub(crate) struct Encoder {
+    features: Plan,
+    layout: Plan,
+}
+
+impl Encoder {
+    fn load(bytes: &[u8], h: usize) -> Result<Self, PipelineError> {
+        let name = "encoder";
+        let model = typed(name, bytes, &[vec![1, 3, h, 2 * h]])?;
+        let outputs = model.output_outlets().map_err(tract_error(name))?.to_vec();
+        let Some((features, layout)) = outputs.split_first().filter(|(_, rest)| !rest.is_empty())
+        else {
+            return Err(PipelineError::Model {
+                name,
+                message: format!("{} outputs, expected at least 2", outputs.len()),
+            });
+        };
+        let part = |outlets: &[OutletId]| {
+            let model = model
+                .clone()
+                .with_output_outlets(outlets)
+                .map_err(tract_error(name))?;
+            optimized(name, model)
+        };
+        Ok(Self {
+            features: part(&[*features])?,
+            layout: part(layout)?,
+        })
+    }
+
+    /// The encoder's outputs in the file's order, G_F's beside G_L's.
+    pub(crate) fn run(&self, image: TValue) -> Result<TVec<TValue>, PipelineError> {
+        let (features, layout) = crate::join(
+            || run("encoder", &self.features, tvec![image.clone()]),
+            || run("encoder", &self.layout, tvec![image.clone()]),
+        );
+        let mut outputs = features?;
+        outputs.extend(layout?);
+        Ok(outputs)
+    }
+}
+
+fn tract_error(name: &'static str) -> impl Fn(TractError) -> PipelineError {
+    move |e| PipelineError::Model {
+        name,
+        message: format!("{e:#}"),
+    }
+}
+
+/// The network in `bytes` with its inputs fixed to `inputs`, analysed into tract's typed form.
+fn typed(
     name: &'static str,
     bytes: &[u8],
     inputs: &[Vec<usize>],
-) -> Result<Plan, PipelineError> {
-    let err = |e: TractError| PipelineError::Model {
-        name,
-        message: format!("{e:#}"),
-    };
+) -> Result<TypedModel, PipelineError> {
+    let err = tract_error(name);
     let mut model = tract_onnx::onnx()
         .model_for_read(&mut &bytes[..])
-        .map_err(err)?;
-    let count = model.input_outlets().map_err(err)?.len();
+        .map_err(&err)?;
+    let count = model.input_outlets().map_err(&err)?.len();
     if count != inputs.len() {
         return Err(PipelineError::Model {
             name,
@@ -96,13 +146,27 @@ pub(crate) fn load(
     for (i, shape) in inputs.iter().enumerate() {
         model = model
             .with_input_fact(i, f32::fact(shape).into())
-            .map_err(err)?;
+            .map_err(&err)?;
     }
+    model.into_typed().map_err(err)
+}
+
+/// `model` optimized (the nodes its outputs do not need left out) and made runnable.
+fn optimized(name: &'static str, model: TypedModel) -> Result<Plan, PipelineError> {
+    let err = tract_error(name);
     model
         .into_optimized()
-        .map_err(err)?
+        .map_err(&err)?
         .into_runnable()
         .map_err(err)
+}
+
+pub(crate) fn load(
+    name: &'static str,
+    bytes: &[u8],
+    inputs: &[Vec<usize>],
+) -> Result<Plan, PipelineError> {
+    optimized(name, typed(name, bytes, inputs)?)
 }
 
 /// Checks that `image` is an RGB panorama of a 2:1 size.
@@ -224,7 +288,7 @@ impl Models {
         }
         Ok(Self {
             info,
-            encoder: load("encoder", encoder, &[vec![1, 3, h, w]])?,
+            encoder: Encoder::load(encoder, h)?,
             depth: load("depth", depth, &depth_inputs(info.free_floor, h))?,
             upsample: upsample
                 .map(|bytes| {
@@ -306,8 +370,20 @@ impl Models {
         inputs: &[FeatureMapRef<'_>],
     ) -> Result<Vec<FeatureMap>, PipelineError> {
         let name = network.name();
+        let tensors: TVec<TValue> = inputs
+            .iter()
+            .map(|&m| tensor(m))
+            .collect::<Result<_, _>>()?;
         let plan = match network {
-            Network::Encoder => &self.encoder,
+            Network::Encoder => {
+                let [image] = <[TValue; 1]>::try_from(tensors.into_vec()).map_err(|given| {
+                    PipelineError::Model {
+                        name,
+                        message: format!("{} inputs, expected 1", given.len()),
+                    }
+                })?;
+                return outputs(name, &self.encoder.run(image)?);
+            }
             Network::Depth => &self.depth,
             Network::Upsample => self.upsample.as_ref().ok_or(PipelineError::Model {
                 name,
@@ -315,20 +391,7 @@ impl Models {
             })?,
             Network::Synth => &self.synth,
         };
-        let tensors = inputs
-            .iter()
-            .map(|&m| tensor(m))
-            .collect::<Result<_, _>>()?;
-        run(name, plan, tensors)?
-            .iter()
-            .map(|value| match *value.shape() {
-                [1, c, h, w] => output(name, value, c, h, w),
-                ref shape => Err(PipelineError::Model {
-                    name,
-                    message: format!("output of shape {shape:?}, expected [1, C, H, W]"),
-                }),
-            })
-            .collect()
+        outputs(name, &run(name, plan, tensors)?)
     }
 
     /// What the networks expect.
@@ -336,4 +399,18 @@ impl Models {
     pub fn info(&self) -> ModelInfo {
         self.info
     }
+}
+
+/// A network's outputs as maps, each a finite `1 × C × H × W` tensor.
+fn outputs(name: &'static str, values: &[TValue]) -> Result<Vec<FeatureMap>, PipelineError> {
+    values
+        .iter()
+        .map(|value| match *value.shape() {
+            [1, c, h, w] => output(name, value, c, h, w),
+            ref shape => Err(PipelineError::Model {
+                name,
+                message: format!("output of shape {shape:?}, expected [1, C, H, W]"),
+            }),
+        })
+        .collect()
 }
