@@ -266,8 +266,14 @@ impl Equirect {
     /// Continuous column of a longitude, wrapped into `[0, W)`.
     #[inline]
     pub(crate) fn u_of_lon(self, lon: f64) -> f64 {
-        let w = f64::from(self.width);
-        math::rem_euclid((lon / math::TAU + 0.5) * w, w)
+        math::rem_euclid(self.u_of_lon_unwrapped(lon), f64::from(self.width))
+    }
+
+    /// [`Equirect::u_of_lon`] before the wrap: plain arithmetic, for loops that vectorize and
+    /// wrap later.
+    #[inline]
+    pub(crate) fn u_of_lon_unwrapped(self, lon: f64) -> f64 {
+        (lon / math::TAU + 0.5) * f64::from(self.width)
     }
 
     /// Continuous row of a latitude, `v = (½ − θ/π)·H`.

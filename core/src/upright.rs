@@ -391,6 +391,7 @@ pub fn rotate(
 /// Where each pixel of a rotated panorama reads the source: [`rotate`]'s geometry, shared with
 /// its threaded form ([`crate::parallel::rotate`]) so that both give the same values.
 pub(crate) struct Resampler {
+    from: Equirect,
     to: Equirect,
     back: DMat3,
     columns: Vec<(f64, f64)>,
@@ -416,6 +417,7 @@ impl Resampler {
             .map(|i| math::sin_cos(to.lon_of_u(i as f64 + 0.5)))
             .collect();
         Ok(Some(Self {
+            from,
             to,
             back: rotation.m.transpose(),
             columns,
@@ -436,7 +438,6 @@ impl Resampler {
         const BLOCK: usize = 64;
         let (st, ct) = math::sin_cos(self.to.lat_of_v(j as f64 + 0.5));
         let (sw, sh) = self.source;
-        let (width, height) = (sw as f64, sh as f64);
         let (mut u, mut v) = ([0.0f64; BLOCK], [0.0f64; BLOCK]);
         for (samples, columns) in row.chunks_mut(BLOCK).zip(self.columns.chunks(BLOCK)) {
             for ((u, v), &(sp, cp)) in u.iter_mut().zip(v.iter_mut()).zip(columns) {
@@ -445,9 +446,9 @@ impl Resampler {
                 // branchless atan2 is within 2 ulp of libm's and the same on every target.
                 let lon = math::atan2_branchless(d.x, d.y);
                 let lat = math::atan2_branchless(d.z, math::sqrt(d.x * d.x + d.y * d.y));
-                // `Equirect::u_of_lon` before its wrap, which `Bilinear::new` makes.
-                *u = (lon / math::TAU + 0.5) * width;
-                *v = (0.5 - lat / math::PI) * height;
+                // `Bilinear::new` wraps the column.
+                *u = self.from.u_of_lon_unwrapped(lon);
+                *v = self.from.v_of_lat(lat);
             }
             for ((sample, &u), &v) in samples.iter_mut().zip(&u).zip(&v) {
                 *sample = Bilinear::new(sw, sh, u, v);
@@ -571,9 +572,9 @@ const CONFIDENT_SHARE: f64 = 0.5;
 /// level one's staircases only pull towards the Z it already has.
 fn second_look(gray: &FeatureMap, first: &Look) -> Result<UprightEstimate, Error> {
     let tilt = Tilt::from_up(vertical_of(&first.frame))?;
+    let near = SECOND_LOOK + 1f64.to_radians();
     if tilt.angle() <= SECOND_LOOK {
-        let second = frame_from(gray, SECOND_LOOK + 1f64.to_radians())?;
-        return second.estimate(&Rotation::IDENTITY);
+        return frame_from(gray, near)?.estimate(&Rotation::IDENTITY);
     }
     let turn = tilt.leveling();
     let mut level = FeatureMap::zeros(1, gray.height(), gray.width())?;
@@ -581,12 +582,12 @@ fn second_look(gray: &FeatureMap, first: &Look) -> Result<UprightEstimate, Error
     crate::parallel::rotate(gray.view(), level.view_mut(), &turn)?;
     #[cfg(not(feature = "rayon"))]
     rotate(gray.view(), level.view_mut(), &turn)?;
-    let second = frame_from(&level, SECOND_LOOK + 1f64.to_radians())?.estimate(&turn.inverse())?;
+    let second = frame_from(&level, near)?.estimate(&turn.inverse())?;
     // A first look at half the rows can be degrees off a level panorama (a synthetic room read
     // 2°, and 0.22° after the second look at the copy turned by that): where the second look
     // finds it level after all, the panorama as it is, unresampled, has the sharper edges.
     if second.tilt.angle() <= SECOND_LOOK {
-        if let Ok(third) = frame_from(gray, SECOND_LOOK + 1f64.to_radians()) {
+        if let Ok(third) = frame_from(gray, near) {
             return third.estimate(&Rotation::IDENTITY);
         }
     }

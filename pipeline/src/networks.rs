@@ -108,10 +108,11 @@ impl Encoder {
     }
 
     /// The encoder's outputs in the file's order, G_F's beside G_L's.
-    pub(crate) fn run(&self, image: TValue) -> Result<TVec<TValue>, PipelineError> {
+    pub(crate) fn run(&self, inputs: TVec<TValue>) -> Result<TVec<TValue>, PipelineError> {
+        let copy = inputs.clone();
         let (features, layout) = crate::join(
-            || run("encoder", &self.features, tvec![image.clone()]),
-            || run("encoder", &self.layout, tvec![image.clone()]),
+            || run("encoder", &self.features, copy),
+            || run("encoder", &self.layout, inputs),
         );
         let mut outputs = features?;
         outputs.extend(layout?);
@@ -213,10 +214,7 @@ pub(crate) fn run(
     };
     #[cfg(not(feature = "rayon"))]
     let outputs = plan.run(inputs);
-    outputs.map_err(|e| PipelineError::Model {
-        name,
-        message: format!("{e:#}"),
-    })
+    outputs.map_err(tract_error(name))
 }
 
 pub(crate) fn tensor(map: FeatureMapRef<'_>) -> Result<TValue, PipelineError> {
@@ -375,15 +373,7 @@ impl Models {
             .map(|&m| tensor(m))
             .collect::<Result<_, _>>()?;
         let plan = match network {
-            Network::Encoder => {
-                let [image] = <[TValue; 1]>::try_from(tensors.into_vec()).map_err(|given| {
-                    PipelineError::Model {
-                        name,
-                        message: format!("{} inputs, expected 1", given.len()),
-                    }
-                })?;
-                return outputs(name, &self.encoder.run(image)?);
-            }
+            Network::Encoder => return outputs(name, &self.encoder.run(tensors)?),
             Network::Depth => &self.depth,
             Network::Upsample => self.upsample.as_ref().ok_or(PipelineError::Model {
                 name,

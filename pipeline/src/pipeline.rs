@@ -126,7 +126,7 @@ impl Models {
         let (h, c) = (self.info.height, self.info.channels);
         let w = 2 * h;
         self.check(image, 3, "the panorama")?;
-        let out = self.encoder.run(tensor(image.view())?)?;
+        let out = self.encoder.run(tvec![tensor(image.view())?])?;
         let expected = 3 + usize::from(self.info.free_floor);
         if out.len() != expected {
             return Err(PipelineError::Model {
