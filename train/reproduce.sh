@@ -3,8 +3,8 @@
 #   bash train/reproduce.sh data | init | structure | synthesis | export
 # then `continue` (stage 2 further from its committed checkpoint), `ablation`, `fitted` and
 # `continue-structure` (stage 1 further, over the fitted rooms too), `data-kitchens` (with
-# SCENES=200) and `free-floor` (stage 1 with the free floor), and `eval`: the shipped model is
-# the result of all of them in this order.
+# SCENES=200), `free-floor` (stage 1 with the free floor) and `two-blocks` (a cheaper G_S), and
+# `eval`: the shipped model is the result of all of them in this order.
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -184,8 +184,22 @@ continue)
     --synthesis "$work/runs/full/last.pt" --out "$PWD/../models")
   cp "$work/runs/full/last.pt" models/checkpoints/synthesis.pt
   ;;
+two-blocks)
+  # G_S with 2 dilated residual blocks instead of 4 (14 % fewer multiply-adds per view): the
+  # shipped networks' weights copied in by name (the first two blocks kept), G_F, Conv(Upsample)
+  # and G_S fine-tuned over the shipped stage 1 with a fresh optimizer and discriminator, 42 min
+  # of step time with two threads in float32, lr 1e-4 dropped at 80 %; exported into models/,
+  # and the run's checkpoint copied back.
+  train synthesis --data "$work/train/easy" "$work/train/hard" --out "$work/runs/two-blocks" \
+    --structure "$PWD/models/checkpoints/structure.pt" --init-onnx "$PWD/models" \
+    --synth-blocks 2 --minutes "${MINUTES:-42}" --lr 1e-4 --drop 0.8 --threads "${THREADS:-2}" \
+    --save-every 50 --resume ${BF16:+--bf16}
+  (cd train && "$py" -m pnvs_train.export --structure "$PWD/../models/checkpoints/structure.pt" \
+    --synthesis "$work/runs/two-blocks/last.pt" --out "$PWD/../models")
+  cp "$work/runs/two-blocks/last.pt" models/checkpoints/synthesis.pt
+  ;;
 *)
-  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval|fitted|continue-structure|continue|data-kitchens|kitchens|free-floor" >&2
+  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval|fitted|continue-structure|continue|data-kitchens|kitchens|free-floor|two-blocks" >&2
   exit 2
   ;;
 esac

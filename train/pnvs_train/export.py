@@ -39,7 +39,7 @@ def load(structure, synthesis=None):
         g = torch.load(synthesis, map_location="cpu", weights_only=False)
         cfg = g["config"]
         features, upsample = nets.FeatureNet(), nets.Upsample()
-        synth = nets.SynthesisNet(layout=not cfg["no_prior"])
+        synth = nets.SynthesisNet(layout=not cfg["no_prior"], blocks=cfg.get("synth_blocks", 4))
         features.load_state_dict(g["models"]["features"])
         upsample.load_state_dict(g["models"]["upsample"])
         synth.load_state_dict(g["models"]["synthesis"])

@@ -75,6 +75,8 @@ def arguments(argv=None):
                    help="fraction of samples splatted with the rendered depth (the rest: G_D's)")
     p.add_argument("--w-holes", type=float, default=2.0, help="extra L1 weight in the splat's holes")
     p.add_argument("--init-onnx", help="exported model folder to start from")
+    p.add_argument("--synth-blocks", type=int, default=4,
+                   help="G_S's dilated residual blocks (from --init-onnx, the first ones are kept)")
     p.add_argument("--init-structure", help="stage 1 checkpoint to start G_D and G_L from (a fresh optimizer)")
     p.add_argument("--w-ssim", type=float, default=1.0)
     p.add_argument("--w-adv", type=float, default=0.01)
@@ -100,7 +102,7 @@ def build(args):
     if args.stage == "synthesis":
         models["features"] = nets.FeatureNet()
         models["upsample"] = nets.Upsample()
-        models["synthesis"] = nets.SynthesisNet(layout=not args.no_prior)
+        models["synthesis"] = nets.SynthesisNet(layout=not args.no_prior, blocks=args.synth_blocks)
         models["discriminator"] = nets.PatchDiscriminator()
     return models
 
@@ -115,7 +117,7 @@ def trainable(args):
 def config(args):
     keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
             "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
-            "seed", "init_onnx", "free_floor")
+            "seed", "init_onnx", "free_floor", "synth_blocks")
     return {k: getattr(args, k) for k in keys}
 
 

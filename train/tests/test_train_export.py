@@ -109,6 +109,36 @@ def test_ablation_exports_keep_the_interface(runs, tmp_path):
     assert model.input_count() == 3
 
 
+def test_a_synthesis_net_with_fewer_blocks_starts_from_the_first_ones(sample_sets, runs, tmp_path):
+    """`--synth-blocks` with `--init-onnx`: the kept dilated blocks start as the exported G_S's
+    first ones, the checkpoint says how many there are, and the export builds that G_S."""
+    tract = pytest.importorskip("tract")
+    structure, synthesis, _ = runs
+    structure = os.path.join(structure, "last.pt")
+    four = export.load(structure, os.path.join(synthesis, "last.pt"))
+    export.export(four, str(tmp_path / "four"), (128, 256))
+    out = str(tmp_path / "two")
+    train.main(["synthesis", "--data", *sample_sets, "--size", "128x256", "--batch", "2",
+                "--threads", "2", "--out", out, "--structure", structure, "--init-onnx",
+                str(tmp_path / "four"), "--synth-blocks", "2", "--steps", "1", "--lr", "1e-12"])
+    two = export.load(structure, os.path.join(out, "last.pt"))
+    assert len(two["synthesis"].blocks) == 2 and len(four["synthesis"].blocks) == 4
+    kept = four["synthesis"].blocks.state_dict()
+    for key, value in two["synthesis"].blocks.state_dict().items():
+        # Lowered exports come back through a least-squares solve; one step at lr 1e-12.
+        assert torch.allclose(value, kept[key], rtol=0, atol=1e-5), key
+    paths = export.export(two, str(tmp_path / "exported"), (128, 256))
+    torch.manual_seed(2)
+    inputs = [torch.rand(1, 16, 128, 256), torch.rand(1, 3, 128, 256), torch.rand(1, 1, 128, 256)]
+    with torch.no_grad():
+        want = two["synthesis"](*inputs).numpy()
+    model = tract.onnx().load(paths["synth"])
+    for i, x in enumerate(inputs):
+        model.set_input_fact(i, f"{','.join(map(str, x.shape))},f32")
+    got = model.into_model().into_runnable().run([x.numpy() for x in inputs])[0].to_numpy()
+    assert float(np.abs(got - want).max()) <= 1e-3
+
+
 def test_untrained_depth_net_returns_the_layout_depth():
     """G_D predicts a residual over its prior: with its zero-initialized head it is the prior."""
     torch.manual_seed(0)
