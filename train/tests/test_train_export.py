@@ -27,6 +27,15 @@ def runs(sample_sets, tmp_path_factory):
     return structure, synthesis, no_prior
 
 
+def run_in_tract(tract, path, inputs):
+    """The outputs of the ONNX file at `path` run by tract on `inputs` (torch tensors), as
+    tract values."""
+    model = tract.onnx().load(path)
+    for i, x in enumerate(inputs):
+        model.set_input_fact(i, f"{','.join(map(str, x.shape))},f32")
+    return model.into_model().into_runnable().run([x.numpy() for x in inputs])
+
+
 def test_training_writes_resumable_checkpoints_and_curves(runs):
     structure, synthesis, _ = runs
     s = torch.load(os.path.join(structure, "last.pt"), weights_only=False)
@@ -67,11 +76,7 @@ def test_export_runs_in_tract_like_pytorch(runs, tmp_path):
     inputs = {"encoder": [image], "depth": [image, prior], "upsample": [nets.up(feats)],
               "synth": [feats, b, cm]}
     for name, path in paths.items():
-        model = tract.onnx().load(path)
-        for i, x in enumerate(inputs[name]):
-            model.set_input_fact(i, f"{','.join(map(str, x.shape))},f32")
-        plan = model.into_model().into_runnable()
-        outs = plan.run([x.numpy() for x in inputs[name]])
+        outs = run_in_tract(tract, path, inputs[name])
         assert len(outs) == len(expected[name])
         for got, want in zip(outs, expected[name]):
             got = got.to_numpy()
@@ -132,10 +137,7 @@ def test_a_synthesis_net_with_fewer_blocks_starts_from_the_first_ones(sample_set
     inputs = [torch.rand(1, 16, 128, 256), torch.rand(1, 3, 128, 256), torch.rand(1, 1, 128, 256)]
     with torch.no_grad():
         want = two["synthesis"](*inputs).numpy()
-    model = tract.onnx().load(paths["synth"])
-    for i, x in enumerate(inputs):
-        model.set_input_fact(i, f"{','.join(map(str, x.shape))},f32")
-    got = model.into_model().into_runnable().run([x.numpy() for x in inputs])[0].to_numpy()
+    got = run_in_tract(tract, paths["synth"], inputs)[0].to_numpy()
     assert float(np.abs(got - want).max()) <= 1e-3
 
 
@@ -208,10 +210,7 @@ def test_free_floor_model_trains_exports_and_runs_in_tract(sample_sets, runs, tm
                     "depth": (models["depth"](image, prior, floor),)}
     inputs = {"encoder": [image], "depth": [image, prior, floor]}
     for name in ("encoder", "depth"):
-        model = tract.onnx().load(paths[name])
-        for i, x in enumerate(inputs[name]):
-            model.set_input_fact(i, f"{','.join(map(str, x.shape))},f32")
-        outs = model.into_model().into_runnable().run([x.numpy() for x in inputs[name]])
+        outs = run_in_tract(tract, paths[name], inputs[name])
         assert len(outs) == len(expected[name]) == {"encoder": 4, "depth": 1}[name]
         for got, want in zip(outs, expected[name]):
             assert float(np.abs(got.to_numpy() - want.numpy()).max()) <= 1e-3, name
