@@ -202,6 +202,8 @@ pub enum Param {
     CornerCost,
     /// The layout fit's peak thresholds.
     FitThreshold,
+    /// The layout fit's cost of a jump in a boundary's path.
+    BoundaryJump,
     /// The layout fit's non-maximum suppression radius, columns.
     NmsRadius,
     /// A downsampling factor.
@@ -250,7 +252,8 @@ impl Param {
             | Self::ColumnTolerance
             | Self::Epsilon
             | Self::MergeDistance
-            | Self::CornerCost => "non-negative",
+            | Self::CornerCost
+            | Self::BoundaryJump => "non-negative",
             Self::CameraHeight | Self::DMax | Self::Temperature | Self::Spacing => "positive",
             Self::Sigma => "within (0, 64] pixels",
             Self::NmsRadius => "at least 1 column",
@@ -298,6 +301,7 @@ impl Param {
             Self::MergeDistance => "merge distance",
             Self::CornerCost => "corner cost",
             Self::FitThreshold => "fit threshold",
+            Self::BoundaryJump => "boundary jump cost",
             Self::NmsRadius => "non-maximum suppression radius",
             Self::Factor => "downsampling factor",
             Self::Resolution => "IoU resolution",

@@ -3,10 +3,15 @@
 //! line and the tests).
 //!
 //! Steps and parameters ([`FitOptions`], defaults in parentheses):
-//! 1. Per column, the ceiling–wall row is the maximum of B's channel 1 over the upper half and the
-//!    floor–wall row the maximum of channel 2 over the lower half, refined to sub-pixel by a
-//!    parabola through the peak and its neighbours. Columns whose floor peak is below
-//!    `min_boundary` (default 0.1) are ignored.
+//! 1. The ceiling–wall rows are the path across the columns through B's channel 1 over the upper
+//!    half with the greatest sum of values, where a step of more than two rows (at 128) between
+//!    neighbouring columns costs `boundary_jump` (default 3); the floor–wall rows the same
+//!    through channel 2 over the lower half. Each row is refined to sub-pixel by a parabola
+//!    through it and its neighbours. A boundary is a continuous curve that jumps only where one
+//!    wall hides another, so the path does not leave it for a short bright detection elsewhere
+//!    in the column (a smoke detector's rim on the real bedroom's ceiling, taken per column, was
+//!    a wall at twice the distance). Columns whose floor value is below `min_boundary` (default
+//!    0.1) are ignored.
 //! 2. Wall–wall candidates are peaks of `max_v C + max_v B₀` (corner map plus the wall–wall
 //!    channel), found with circular non-maximum suppression over `nms_radius` (default W/64, at
 //!    least 2) columns down to `min_candidate` (default 0.2), refined to sub-pixel.
@@ -82,7 +87,21 @@ pub struct FitOptions {
     /// (a corner must explain this share of badly fitted columns to be kept); `0` turns the
     /// selection off and keeps the peaks at or above `min_corner` as they are.
     pub corner_cost: f64,
+    /// Cost of a jump in a boundary's path across the columns, in units of map value per 256
+    /// columns (so the same fraction of the turn at every map size): the
+    /// ceiling–wall and floor–wall rows are the path through each half of the map with the
+    /// greatest sum of values, where a step of more than [`PATH_STEP_ROWS`] rows (at 128) between
+    /// neighbouring columns costs this much. A wall's boundary is a continuous curve that jumps
+    /// only where one wall hides another, so a short bright detection off the curve (a ceiling
+    /// lamp, a smoke detector) is not taken for a far wall. `0` takes each column's maximum.
+    pub boundary_jump: f32,
 }
+
+/// The largest row step, at a map height of 128, that a boundary's path takes between
+/// neighbouring columns for free ([`FitOptions::boundary_jump`]): a ceiling–wall curve of a
+/// wall a third of a metre from a camera a metre below the ceiling climbs about one row per
+/// column at 128×256.
+pub const PATH_STEP_ROWS: f64 = 2.0;
 
 /// The boundary whose per-column points the walls are fitted to.
 ///
@@ -110,6 +129,7 @@ impl Default for FitOptions {
             walls_from: WallsFrom::Ceiling,
             min_candidate: 0.2,
             corner_cost: 0.01,
+            boundary_jump: 3.0,
         }
     }
 }
@@ -207,6 +227,13 @@ pub fn fit_layout(
     if finite(options.corner_cost, Param::CornerCost)? < 0.0 {
         return Err(Error::OutOfRange(Param::CornerCost));
     }
+    if !(options.boundary_jump >= 0.0 && options.boundary_jump.is_finite()) {
+        return Err(if options.boundary_jump.is_finite() {
+            Error::OutOfRange(Param::BoundaryJump)
+        } else {
+            Error::NonFinite(Param::BoundaryJump)
+        });
+    }
     if !(options.min_boundary.is_finite()
         && options.min_corner.is_finite()
         && options.min_candidate.is_finite())
@@ -227,30 +254,32 @@ pub fn fit_layout(
         }
     };
 
-    // 1. Per-column boundaries.
-    let peak = |map: &[f32], i: usize, rows: core::ops::Range<usize>| -> (f64, f32) {
-        let (mut best, mut value) = (rows.start, -1.0f32);
-        for j in rows.clone() {
-            let x = clean(map[j * w + i]);
-            if x > value {
-                (best, value) = (j, x);
-            }
-        }
-        let at = |j: usize| clean(map[j * w + i]);
-        let offset = if best > rows.start && best + 1 < rows.end {
-            parabola(at(best - 1), at(best), at(best + 1))
-        } else {
-            0.0
-        };
-        (best as f64 + 0.5 + offset, value)
-    };
+    // 1. Per-column boundaries: the best path through each half, refined to sub-pixel.
     let half = h / 2;
+    let step = math::ceil(PATH_STEP_ROWS * h as f64 / 128.0) as usize;
+    let refine =
+        |map: &[f32], i: usize, best: usize, rows: &core::ops::Range<usize>| -> (f64, f32) {
+            let at = |j: usize| clean(map[j * w + i]);
+            let offset = if best > rows.start && best + 1 < rows.end {
+                parabola(at(best - 1), at(best), at(best + 1))
+            } else {
+                0.0
+            };
+            (best as f64 + 0.5 + offset, at(best))
+        };
+    let ceiling_rows = 0..half.max(1);
+    let floor_rows = half.max(1)..h;
+    // The jump's cost is per 256 columns: a detection off the curve gains in proportion to the
+    // columns it spans.
+    let jump = options.boundary_jump * w as f32 / 256.0;
+    let ceiling_path = boundary_path(ceiling_map, w, ceiling_rows.clone(), step, jump, clean);
+    let floor_path = boundary_path(floor_map, w, floor_rows.clone(), step, jump, clean);
     let mut floor_v = Vec::with_capacity(w);
     let mut ceiling_v = Vec::with_capacity(w);
     let mut strength = 0.0;
     for i in 0..w {
-        let (vf, sf) = peak(floor_map, i, half.max(1)..h);
-        let (vc, sc) = peak(ceiling_map, i, 0..half.max(1));
+        let (vf, sf) = refine(floor_map, i, floor_path[i], &floor_rows);
+        let (vc, sc) = refine(ceiling_map, i, ceiling_path[i], &ceiling_rows);
         floor_v.push((sf >= options.min_boundary && vf > 0.5 * h as f64).then_some((vf, sf)));
         ceiling_v.push((sc >= options.min_boundary && vc < 0.5 * h as f64).then_some((vc, sc)));
         strength += f64::from(sf.max(0.0) + sc.max(0.0)) * 0.5;
@@ -410,6 +439,71 @@ pub fn fit_layout(
         confidence: confidence.clamp(0.0, 1.0),
         cuboid_fallback,
     })
+}
+
+/// The row per column of the path through `rows` of a `w`-column map with the greatest sum of
+/// values, where a step of more than `step` rows between neighbouring columns costs `jump`
+/// (dynamic programming, `O(w · rows · step)`). The path starts at the column with the
+/// brightest value, so the seam where it does not wrap around is where it is surest. `jump`
+/// `0` gives each column's maximum (the first, for ties).
+fn boundary_path(
+    map: &[f32],
+    w: usize,
+    rows: core::ops::Range<usize>,
+    step: usize,
+    jump: f32,
+    clean: impl Fn(f32) -> f32,
+) -> Vec<usize> {
+    let n = rows.len();
+    let value = |i: usize, r: usize| clean(map[(rows.start + r) * w + i]);
+    let maxima: Vec<(usize, f32)> = (0..w)
+        .map(|i| argmax((0..n).map(|r| value(i, r))))
+        .collect();
+    if jump == 0.0 || n == 0 {
+        return maxima.iter().map(|m| rows.start + m.0).collect();
+    }
+    let start = argmax(maxima.iter().map(|m| m.1)).0;
+    // score[r]: the best path's sum ending at row r of the current column; back[k - 1][r]: the
+    // row it came from in the column before.
+    let mut score: Vec<f32> = (0..n).map(|r| value(start, r)).collect();
+    let mut next = alloc::vec![0.0f32; n];
+    let mut back: Vec<Vec<u32>> = Vec::with_capacity(w.saturating_sub(1));
+    for k in 1..w {
+        let i = (start + k) % w;
+        let (far, far_score) = argmax(score.iter().copied());
+        let mut from = alloc::vec![0u32; n];
+        for (r, (out, from)) in next.iter_mut().zip(&mut from).enumerate() {
+            let lo = r.saturating_sub(step);
+            let (mut best, mut best_score) = (far, far_score - jump);
+            for (q, &s) in score[lo..(r + step + 1).min(n)].iter().enumerate() {
+                if s >= best_score {
+                    (best, best_score) = (lo + q, s);
+                }
+            }
+            *out = best_score + value(i, r);
+            // Rows index a map whose size fits the grid's u32.
+            *from = best as u32;
+        }
+        core::mem::swap(&mut score, &mut next);
+        back.push(from);
+    }
+    let mut path = alloc::vec![0usize; w];
+    let mut r = argmax(score.iter().copied()).0;
+    for k in (0..w).rev() {
+        path[(start + k) % w] = rows.start + r;
+        if k > 0 {
+            r = back[k - 1][r] as usize;
+        }
+    }
+    path
+}
+
+/// The index and value of the first largest of `xs` (`(0, −∞)` when empty).
+fn argmax(xs: impl Iterator<Item = f32>) -> (usize, f32) {
+    xs.enumerate().fold(
+        (0, f32::NEG_INFINITY),
+        |(b, v), (k, x)| if x > v { (k, x) } else { (b, v) },
+    )
 }
 
 /// Steps 4–6: Manhattan lines per wall segment, alternation, corners (camera frame).

@@ -46,6 +46,10 @@ enum Degradation {
     Furniture,
     /// False wall–wall peaks (0.3–1.0) in a few columns.
     FalseCorners,
+    /// Bright ceiling fixtures: over a few spans of columns (a 24th to a 16th of the turn each)
+    /// a ceiling–wall detection (0.7) well above the true line, which is dimmed there to 0.6, as
+    /// a network draws the rim of a lamp or a smoke detector.
+    CeilingSpots,
 }
 
 fn degrade(map: &mut FeatureMap, kind: Degradation, rng: &mut Lcg, room: &Room) {
@@ -88,7 +92,25 @@ fn degrade(map: &mut FeatureMap, kind: Degradation, rng: &mut Lcg, room: &Room) 
                 }
             }
         }
-        Degradation::Furniture | Degradation::FalseCorners => {}
+        Degradation::CeilingSpots if c == 3 => {
+            let ceiling = h * w;
+            for _ in 0..3 {
+                let (start, span) = (
+                    (rng.next() * w as f32) as usize,
+                    w / 24 + (rng.next() * (w / 48) as f32) as usize,
+                );
+                let row = (0.08 + 0.08 * rng.next()) * h as f32;
+                for k in start..start + span {
+                    let i = k % w;
+                    for j in 0..h / 2 {
+                        let x = &mut map.as_mut_slice()[ceiling + j * w + i];
+                        let d = (j as f32 + 0.5 - row) / 1.5;
+                        *x = (*x * 0.6).max(0.7 * (-0.5 * d * d).exp());
+                    }
+                }
+            }
+        }
+        Degradation::Furniture | Degradation::FalseCorners | Degradation::CeilingSpots => {}
         Degradation::Noise => {
             for x in map.as_mut_slice() {
                 *x = (*x + 0.15 * (rng.next() - 0.5) * 2.0).clamp(0.0, 1.0);
@@ -280,4 +302,62 @@ fn false_corners_do_not_bend_walls() {
         ok >= 0.95 && iou3 >= 0.95 && error <= 1.0,
         "{error} {iou3} {ok}"
     );
+}
+
+#[test]
+fn a_ceiling_fixture_is_not_taken_for_a_far_wall() {
+    let per_column = FitOptions {
+        boundary_jump: 0.0,
+        ..FitOptions::default()
+    };
+    let (_, taken, _, _) = run_with(Degradation::CeilingSpots, 60, false, per_column);
+    let (error, iou3, _, ok) = run(Degradation::CeilingSpots, 60, false);
+    eprintln!(
+        "ceiling spots: median 3D IoU {iou3:.4} ({taken:.4} per column), median corner error \
+         {error:.3} px, {:.0}% fitted",
+        100.0 * ok
+    );
+    assert!(
+        ok >= 0.95 && iou3 >= 0.95 && error <= 1.0,
+        "{error} {iou3} {ok}"
+    );
+    assert!(iou3 > taken + 0.01, "{iou3} against {taken}");
+}
+
+#[test]
+fn a_bad_boundary_jump_is_refused() {
+    let room = Room::new(
+        &[
+            DVec2::new(-2.0, -1.0),
+            DVec2::new(3.0, -1.0),
+            DVec2::new(3.0, 2.5),
+            DVec2::new(-2.0, 2.5),
+        ],
+        -1.6,
+        1.2,
+    )
+    .unwrap();
+    let (b, c) = maps(&room);
+    let height = CameraHeight::new(1.6).unwrap();
+    for (jump, want) in [
+        (
+            -1.0,
+            pnvs_core::Error::OutOfRange(pnvs_core::Param::BoundaryJump),
+        ),
+        (
+            f32::NAN,
+            pnvs_core::Error::NonFinite(pnvs_core::Param::BoundaryJump),
+        ),
+        (
+            f32::INFINITY,
+            pnvs_core::Error::NonFinite(pnvs_core::Param::BoundaryJump),
+        ),
+    ] {
+        let options = FitOptions {
+            boundary_jump: jump,
+            ..FitOptions::default()
+        };
+        let got = fit_layout(b.view(), c.view(), height, options).unwrap_err();
+        assert_eq!(got, want, "{jump}");
+    }
 }
