@@ -3,8 +3,9 @@
 #   bash train/reproduce.sh data | init | structure | synthesis | export
 # then `continue` (stage 2 further from its committed checkpoint), `ablation`, `fitted` and
 # `continue-structure` (stage 1 further, over the fitted rooms too), `data-kitchens` (with
-# SCENES=200), `free-floor` (stage 1 with the free floor) and `two-blocks` (a cheaper G_S), and
-# `eval`: the shipped model is the result of all of them in this order.
+# SCENES=200), `free-floor` (stage 1 with the free floor), `two-blocks` (a cheaper G_S) and
+# `objects` (G_D alone, its loss weighted up on furniture), and `eval`: the shipped model is the
+# result of all of them in this order.
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -79,6 +80,26 @@ ablation)
 export)
   (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
     --synthesis "$work/runs/full/last.pt" --out "$PWD/../models")
+  ;;
+objects)
+  # G_D alone fine-tuned from the shipped stage 1 (G_L frozen: the room it fits does not move),
+  # its depth loss weighted 1 + W_OBJECTS on the object pixels (true depth 5 % or more in front
+  # of the true room), on the free-floor run's data, 50 min of step time with two threads, lr
+  # 1.5e-4 dropped at 80 %; then G_D interpolated half-way back to the checkpoint it started from
+  # (the run alone breaks the real bedroom's balcony doors; the midpoint keeps most of its gain
+  # on furniture), exported with the committed synthesis checkpoint into models/, and the
+  # interpolated checkpoint copied back.
+  mkdir -p "$work/runs/objects"
+  [ -f "$work/runs/objects/start.pt" ] || cp models/checkpoints/structure.pt "$work/runs/objects/start.pt"
+  train structure --data "$work/train/easy" "$work/train-kitchens/easy" "$work/train-kitchens/hard" \
+    --out "$work/runs/objects" --init-structure "$work/runs/objects/start.pt" \
+    --free-floor --depth-only --w-objects "${W_OBJECTS:-2}" --minutes "${MINUTES:-50}" \
+    --lr 1.5e-4 --drop 0.8 --threads "${THREADS:-2}" --save-every 100 --resume ${BF16:+--bf16}
+  (cd train && "$py" -m pnvs_train.interpolate "$work/runs/objects/start.pt" \
+    "$work/runs/objects/last.pt" --alpha "${ALPHA:-0.5}" --only depth --out "$work/runs/objects/mixed.pt")
+  (cd train && "$py" -m pnvs_train.export --structure "$work/runs/objects/mixed.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$PWD/../models")
+  cp "$work/runs/objects/mixed.pt" models/checkpoints/structure.pt
   ;;
 eval)
   cargo build --release --locked -p pnvs-cli

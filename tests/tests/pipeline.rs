@@ -323,6 +323,7 @@ fn a_scene_opens_and_corrects_its_room_as_the_steps_one_by_one_do() {
 #[test]
 fn the_depth_follows_the_room() {
     let models = models();
+    let mut followed = Vec::new();
     for s in samples() {
         let room = room_of(&s);
         let encoded = models
@@ -345,18 +346,20 @@ fn the_depth_follows_the_room() {
         // The prior itself grows by less than 1.3 on average (floor and ceiling near the nadir
         // and zenith do not move). G_D, trained to correct rooms that are off, follows part of
         // the change, not all of it: where the free floor is seen to end (the free-floor depth,
-        // which a room does not move) it trusts the image over a room that contradicts it, so
-        // it follows about an eighth of it (models/MODEL_CARD.md, "Known limits"); at least a
-        // tenth.
+        // which a room does not move) it trusts the image over a room that contradicts it. On
+        // the committed samples it follows 58–63 % of the prior's growth, and 7 % on the room
+        // whose floor it sees end all round (models/MODEL_CARD.md, "Known limits"): at least a
+        // twentieth on every sample, a third on average.
         let prior = mean_ratio(
             &models.layout_depth(Some(&larger)).unwrap(),
             &models.layout_depth(Some(&room)).unwrap(),
         );
         assert!(
-            prior > 1.05 && ratio - 1.0 > (prior - 1.0) / 10.0,
+            prior > 1.05 && ratio - 1.0 > (prior - 1.0) / 20.0,
             "{}: mean ratio {ratio:.3}, the prior's {prior:.3}",
             s.name
         );
+        followed.push((ratio - 1.0) / (prior - 1.0));
         // Over the true room G_D is far closer to the rendered depth than over no room.
         let truth = pnvs_core::resample::fit_depth(
             &FeatureMap::from_vec(
@@ -392,6 +395,12 @@ fn the_depth_follows_the_room() {
             abs_rel(&flat)
         );
     }
+    let mean = followed.iter().sum::<f64>() / followed.len() as f64;
+    assert!(
+        mean > 1.0 / 3.0,
+        "G_D follows {:.0} % of the room's growth on average",
+        100.0 * mean
+    );
 }
 
 #[test]

@@ -33,12 +33,25 @@ def ssim(a, b, data_range=1.0):
     return s.mean()
 
 
-def depth_loss(pred, target):
-    """L1 of log distance over pixels with a reading (target > 0)."""
+OBJECT_MARGIN = 0.05
+"""How far in front of the true room's layout depth a reading must be to be an object pixel (a
+fraction of the layout depth; `pnvs eval-structure` counts object pixels by the same rule)."""
+
+
+def depth_loss(pred, target, layout=None, w_objects=0.0):
+    """L1 of log distance over pixels with a reading (target > 0). With `layout` (the true room's
+    layout depth) and `w_objects` > 0, object pixels — furniture and clutter, the readings at least
+    `OBJECT_MARGIN` in front of the room — weigh `1 + w_objects`: they are few, and they are where
+    the layout prior is wrong and G_D has to do the work."""
     valid = target > 0
     if not valid.any():
         return pred.sum() * 0
-    return (torch.log(pred[valid]) - torch.log(target[valid])).abs().mean()
+    error = (torch.log(pred[valid]) - torch.log(target[valid])).abs()
+    if layout is None or w_objects == 0.0:
+        return error.mean()
+    objects = (target < (1.0 - OBJECT_MARGIN) * layout) & (layout > 0)
+    weight = 1.0 + w_objects * objects[valid].to(error.dtype)
+    return (error * weight).sum() / weight.sum()
 
 
 def layout_loss(boundary_logits, corner_logits, boundary, corner, corner_weight=10.0):

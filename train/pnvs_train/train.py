@@ -83,6 +83,11 @@ def arguments(argv=None):
     p.add_argument("--w-layout", type=float, default=0.1)
     p.add_argument("--free-floor", action="store_true",
                    help="structure stage: G_L marks the free floor and G_D reads its depth")
+    p.add_argument("--depth-only", action="store_true",
+                   help="structure stage: G_L frozen (weights and normalization statistics), G_D trained")
+    p.add_argument("--w-objects", type=float, default=0.0,
+                   help="structure stage: extra depth-loss weight on object pixels (true depth "
+                        f"{losses.OBJECT_MARGIN:.0%} or more in front of the true layout depth)")
     return p.parse_args(argv)
 
 
@@ -109,7 +114,7 @@ def build(args):
 
 def trainable(args):
     if args.stage == "structure":
-        return [("g", ("depth", "layout"))]
+        return [("g", ("depth",) if args.depth_only else ("depth", "layout"))]
     g = ("features", "synthesis") + (() if args.no_upsample else ("upsample",))
     return [("g", g), ("d", ("discriminator",))]
 
@@ -117,7 +122,7 @@ def trainable(args):
 def config(args):
     keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
             "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
-            "seed", "init_onnx", "free_floor", "synth_blocks")
+            "seed", "init_onnx", "free_floor", "synth_blocks", "depth_only", "w_objects")
     return {k: getattr(args, k) for k in keys}
 
 
@@ -211,11 +216,12 @@ class Run:
         return lr
 
     def structure_step(self, batch):
-        m = self.wrapped
+        m, a = self.wrapped, self.args
         # Target views are panoramas with layout too: every other step G_L trains on them.
-        view = "target" if self.step % 2 and "target_depth" in batch else "source"
+        trains_layout = not a.depth_only
+        view = "target" if trains_layout and self.step % 2 and "target_depth" in batch else "source"
         prior = choose_prior(batch, self.step)
-        with self.autocast():
+        with self.autocast(), torch.set_grad_enabled(trains_layout):
             b, c, *f = m["layout"](batch[view], logits=True)
         floor = None
         if self.args.free_floor:
@@ -223,11 +229,12 @@ class Run:
             floor = floor_prior(batch, prior, predicted, self.step)
         with self.autocast():
             depth = m["depth"](batch["source"], prior, floor)
-        ld = losses.depth_loss(depth.float(), batch["source_depth"])
+        ld = losses.depth_loss(depth.float(), batch["source_depth"],
+                               batch["source_layout_depth"], a.w_objects)
         ll = losses.layout_loss(b.float(), c.float(), batch[f"{view}_boundary"], batch[f"{view}_corner"])
         if self.args.free_floor:
             ll = ll + F.binary_cross_entropy_with_logits(f[0].float(), batch[f"{view}_free_floor"])
-        loss = ld + ll
+        loss = ld + ll if trains_layout else ld
         self.optims["g"].zero_grad(set_to_none=True)
         loss.backward()
         self.optims["g"].step()
@@ -315,8 +322,11 @@ class Run:
                    (a.steps if a.steps < 10**9 else int(budget_s)),
                    initial=self.step if a.steps < 10**9 else int(self.elapsed),
                    disable=self.rank != 0, unit="step" if a.steps < 10**9 else "s")
+        frozen = ("depth", "layout") if a.stage == "synthesis" else ("layout",) if a.depth_only else ()
         for k in self.models:
-            if k not in ("depth", "layout") or a.stage == "structure":
+            if k in frozen:
+                self.models[k].requires_grad_(False).eval()
+            else:
                 self.models[k].train()
         epoch = 0
         done = False

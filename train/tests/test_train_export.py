@@ -221,3 +221,37 @@ def test_free_floor_model_trains_exports_and_runs_in_tract(sample_sets, runs, tm
     train.init_from_onnx(fresh, plain, "structure")
     stem = fresh["depth"].encoder.stem.conv.weight
     assert stem.shape[1] == 5 and torch.count_nonzero(stem[:, 4]) == 0
+
+
+def test_depth_only_keeps_the_layout_net_and_trains_the_depth_net(sample_sets, runs, tmp_path):
+    """`--depth-only` from a stage 1 checkpoint: G_L comes out bit for bit as it went in (its
+    weights and its normalization statistics), G_D does not, and the checkpoint says so."""
+    start = os.path.join(runs[0], "last.pt")
+    out = os.path.join(tmp_path, "depth-only")
+    train.main(["structure", "--data", *sample_sets, "--size", "128x256", "--batch", "2",
+                "--threads", "2", "--out", out, "--init-structure", start, "--steps", "2",
+                "--depth-only", "--w-objects", "3", "--lr", "1e-3"])
+    before = torch.load(start, weights_only=False)["models"]
+    after = torch.load(os.path.join(out, "last.pt"), weights_only=False)
+    assert after["config"]["depth_only"] and after["config"]["w_objects"] == 3
+    for key, value in before["layout"].items():
+        assert torch.equal(value, after["models"]["layout"][key]), key
+    changed = [k for k, v in before["depth"].items() if not torch.equal(v, after["models"]["depth"][k])]
+    assert changed, "G_D was not trained"
+    assert all(np.isfinite(h["depth"]) for h in after["history"])
+
+
+def test_object_weight_counts_the_pixels_in_front_of_the_room():
+    """The depth loss with `w_objects`: a pixel 10 % in front of the room weighs 1 + w, one 2 % in
+    front (within the margin) and one on the wall weigh 1, one without a reading nothing."""
+    from pnvs_train import losses
+
+    layout = torch.full((1, 1, 1, 4), 4.0)
+    target = torch.tensor([[[[3.6, 3.92, 4.0, 0.0]]]])
+    pred = torch.tensor([[[[4.0, 4.0, 4.4, 9.0]]]])
+    e = [abs(np.log(4.0 / 3.6)), abs(np.log(4.0 / 3.92)), abs(np.log(4.4 / 4.0))]
+    plain = losses.depth_loss(pred, target)
+    weighted = losses.depth_loss(pred, target, layout, 3.0)
+    assert abs(float(plain) - sum(e) / 3) < 1e-6
+    assert abs(float(weighted) - (4 * e[0] + e[1] + e[2]) / 6) < 1e-6
+    assert float(losses.depth_loss(pred, target, layout, 0.0)) == float(plain)
