@@ -3,7 +3,8 @@
 Stage `structure`: G_D and G_L, supervised by the rendered depth and the layout maps. G_D
 refines a layout depth drawn by pnvs-core: per sample that of the true room, of a perturbed
 room or of the room fitted to G_L's maps (`choose_prior`), so it stays right when the layout is
-off.
+off. `--w-objects W` weighs the depth loss 1 + W on furniture (`losses.depth_loss`);
+`--depth-only` trains G_D alone, G_L kept as its checkpoint has it.
 Stage `synthesis`: G_D and G_L frozen; G_F, the upsampling conv, G_S and the discriminator,
 trained with L1 (weighted up in the holes of the splat) + SSIM + adversarial + layout
 consistency (BCE of G_L on the synthesized view against the target layout maps drawn by
