@@ -259,6 +259,10 @@ pub fn fit_layout(
     let step = math::ceil(PATH_STEP_ROWS * h as f64 / 128.0) as usize;
     let refine =
         |map: &[f32], i: usize, best: usize, rows: &core::ops::Range<usize>| -> (f64, f32) {
+            // A one-row map leaves the floor's half empty: nothing seen there.
+            if !rows.contains(&best) {
+                return (best as f64 + 0.5, -1.0);
+            }
             let at = |j: usize| clean(map[j * w + i]);
             let offset = if best > rows.start && best + 1 < rows.end {
                 parabola(at(best - 1), at(best), at(best + 1))

@@ -361,3 +361,37 @@ fn a_bad_boundary_jump_is_refused() {
         assert_eq!(got, want, "{jump}");
     }
 }
+
+#[test]
+fn tiny_maps_give_an_error_not_a_panic() {
+    // A one-row map has no floor half, and below 8 rows there are fewer than the 16 columns a
+    // floor needs: errors, with any map values and with or without the path across the columns.
+    // At 8 rows a flat map may give the cuboid, which must be a valid room.
+    let height = CameraHeight::new(1.6).unwrap();
+    for h in 1..=8 {
+        for value in [0.0, 0.5, 1.0] {
+            for boundary_jump in [0.0, 3.0] {
+                let mut b = FeatureMap::zeros(3, h, 2 * h).unwrap();
+                b.as_mut_slice().fill(value);
+                let mut c = FeatureMap::zeros(1, h, 2 * h).unwrap();
+                c.as_mut_slice().fill(value);
+                let options = FitOptions {
+                    boundary_jump,
+                    min_boundary: 0.0,
+                    ..FitOptions::default()
+                };
+                match fit_layout(b.view(), c.view(), height, options) {
+                    Err(pnvs_core::Error::Fit(pnvs_core::FitFault::FloorBoundary {
+                        columns,
+                        ..
+                    })) => assert!(h < 8 && columns <= 2 * h, "{h} rows: {columns}"),
+                    Ok(fit) => assert!(
+                        h == 8 && fit.room.area() > 0.0 && fit.room.ceiling_z().is_finite(),
+                        "{h} rows: {fit:?}"
+                    ),
+                    got => panic!("{h} rows, {value}: {got:?}"),
+                }
+            }
+        }
+    }
+}
