@@ -407,7 +407,13 @@ fn the_depth_follows_the_room() {
 fn the_fills_over_estimated_depths_score_below_the_true_depth_and_differ() {
     use pnvs_tools::eval::{self, EvalSpec, Method};
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/pnvs/hard");
-    let methods = vec![Method::GeometryFill, Method::LayoutFill, Method::DepthFill];
+    let methods = vec![
+        Method::GeometryFill,
+        Method::LayoutFill,
+        Method::DepthFill,
+        Method::GeometryFillFull,
+        Method::DepthFillFull,
+    ];
     let spec = EvalSpec {
         data: vec![dir],
         split: "train".into(),
@@ -419,6 +425,7 @@ fn the_fills_over_estimated_depths_score_below_the_true_depth_and_differ() {
         settings: pnvs_tools::warp::WarpSettings::default(),
         models: Some(std::sync::Arc::new(models())),
         tag: String::new(),
+        depth_oracle: None,
     };
     let (scores, bad) = eval::run(&spec, 2).unwrap();
     assert!(bad.is_empty());
@@ -434,7 +441,9 @@ fn the_fills_over_estimated_depths_score_below_the_true_depth_and_differ() {
         of(Method::LayoutFill),
         of(Method::DepthFill),
     );
+    let (truth_full, depth_full) = (of(Method::GeometryFillFull), of(Method::DepthFillFull));
     assert_eq!((layout.len(), depth.len()), (truth.len(), truth.len()));
+    assert_eq!(depth_full.len(), truth.len());
     for k in 0..truth.len() {
         // G_D puts furniture in front of the walls: a different view from the bare layout's.
         assert!(
@@ -444,5 +453,66 @@ fn the_fills_over_estimated_depths_score_below_the_true_depth_and_differ() {
         );
         assert!(truth[k] > layout[k].max(depth[k]), "target {k}");
         assert!(layout[k].min(depth[k]) > 15.0, "target {k}");
+        // The composite's splat of G_D's depth, at full resolution: below the true depth's, and
+        // not the same view as the splat at the evaluation size.
+        assert!(
+            truth_full[k] > depth_full[k] && depth_full[k] > 15.0,
+            "target {k}"
+        );
+        assert!((depth_full[k] - depth[k]).abs() > 1e-3, "target {k}");
     }
+}
+
+#[test]
+fn the_depth_oracle_closes_the_gap_to_the_true_depth_in_order() {
+    use pnvs_tools::eval::{self, EvalSpec, Method};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/pnvs/hard");
+    let models = std::sync::Arc::new(models());
+    let mean_psnr = |oracle: Option<f64>| {
+        let spec = EvalSpec {
+            data: vec![dir.clone()],
+            split: "train".into(),
+            methods: vec![Method::DepthFill],
+            axes: Axes::IDENTITY,
+            strict: true,
+            limit: None,
+            downsample: 1,
+            settings: pnvs_tools::warp::WarpSettings::default(),
+            models: Some(models.clone()),
+            tag: String::new(),
+            depth_oracle: oracle,
+        };
+        let (scores, bad) = eval::run(&spec, 2).unwrap();
+        assert!(bad.is_empty());
+        let label = spec.label(Method::DepthFill);
+        assert!(scores.iter().all(|s| s.method == label), "{label}");
+        scores.iter().map(|s| s.psnr).sum::<f64>() / scores.len() as f64
+    };
+    let (plain, worst, all) = (mean_psnr(None), mean_psnr(Some(0.05)), mean_psnr(Some(1.0)));
+    eprintln!("depth-fill {plain:.2} dB, oracle 5 % {worst:.2}, oracle 100 % {all:.2}");
+    // The worst twentieth of G_D's readings alone is worth a good part of the whole gap.
+    assert!(
+        plain < worst && worst < all && worst - plain > 0.2 * (all - plain),
+        "{plain} {worst} {all}"
+    );
+}
+
+#[test]
+fn a_depth_oracle_fraction_outside_zero_to_one_is_refused() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/pnvs/hard");
+    let mut sample = pnvs_tools::samples::read_sample(&dir, "scene_00002_405450", 0).unwrap();
+    sample.downsample(4).unwrap();
+    let mut depth = pnvs_core::FeatureMap::zeros(1, 32, 64).unwrap();
+    for bad in [0.0, -0.5, 1.5, f64::NAN] {
+        assert!(
+            pnvs_tools::eval::depth_oracle(&mut depth, &sample, bad).is_err(),
+            "{bad}"
+        );
+    }
+    let mut square = pnvs_core::FeatureMap::zeros(1, 32, 32).unwrap();
+    assert!(pnvs_tools::eval::depth_oracle(&mut square, &sample, 0.5).is_err());
+    pnvs_tools::eval::depth_oracle(&mut depth, &sample, 0.25).unwrap();
+    // A zero map is wrong everywhere by the same relative error: a quarter of it is replaced.
+    let replaced = depth.as_slice().iter().filter(|&&d| d > 0.0).count();
+    assert_eq!(replaced, depth.as_slice().len() / 4);
 }

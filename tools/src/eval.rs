@@ -32,6 +32,10 @@ pub enum Method {
     LayoutFill,
     /// The learned pipeline without G_S: G_D's depth over the fitted room → splat → push–pull.
     DepthFill,
+    /// `depth-fill` at the renders' resolution, G_D's depth sharpened and upsampled as the
+    /// composite's (`FullSource::estimated`), holes filled by push–pull there: `pnvs-full`
+    /// without G_S, scored after area-averaging to the evaluation size.
+    DepthFillFull,
     /// The learned pipeline with its own depth and layout (the paper's "ours").
     Pnvs,
     /// The learned pipeline with the ground-truth depth as input.
@@ -56,6 +60,7 @@ impl Method {
             Self::GeometryFillFull => "geometry-fill-full",
             Self::LayoutFill => "layout-fill",
             Self::DepthFill => "depth-fill",
+            Self::DepthFillFull => "depth-fill-full",
             Self::Pnvs => "pnvs",
             Self::PnvsGtDepth => "pnvs-gt-depth",
             Self::PnvsGtDepthLayout => "pnvs-gt-depth-layout",
@@ -74,13 +79,27 @@ impl Method {
                 | Self::GeometryFillFull
                 | Self::LayoutFill
                 | Self::DepthFill
+                | Self::DepthFillFull
         )
     }
 
     /// Whether the method needs the networks at all.
     #[must_use]
     pub const fn needs_models(self) -> bool {
-        self.is_learned() || matches!(self, Self::LayoutFill | Self::DepthFill)
+        self.is_learned()
+            || matches!(
+                self,
+                Self::LayoutFill | Self::DepthFill | Self::DepthFillFull
+            )
+    }
+
+    /// Whether the method splats G_D's depth (the one [`EvalSpec::depth_oracle`] corrects).
+    #[must_use]
+    pub const fn uses_estimated_depth(self) -> bool {
+        matches!(
+            self,
+            Self::DepthFill | Self::DepthFillFull | Self::Pnvs | Self::PnvsFull
+        )
     }
 
     /// Whether the method composites at the renders' full resolution.
@@ -88,7 +107,7 @@ impl Method {
     pub const fn is_full_resolution(self) -> bool {
         matches!(
             self,
-            Self::GeometryFillFull | Self::PnvsFull | Self::PnvsGtDepthFull
+            Self::GeometryFillFull | Self::DepthFillFull | Self::PnvsFull | Self::PnvsGtDepthFull
         )
     }
 
@@ -276,28 +295,88 @@ pub struct EvalSpec {
     pub models: Option<std::sync::Arc<Models>>,
     /// Appended to the learned methods' names in tables and CSV (e.g. `-no-prior`).
     pub tag: String,
+    /// An oracle analysis: the worst fraction of G_D's readings replaced by the true depth
+    /// ([`depth_oracle`]) for the methods that splat G_D's depth; `None` for the plain scores.
+    pub depth_oracle: Option<f64>,
 }
 
 impl EvalSpec {
     /// The label of `method` in tables and CSV.
     #[must_use]
     pub fn label(&self, method: Method) -> String {
+        let mut label = method.name().to_owned();
         if method.is_learned() {
-            format!("{}{}", method.name(), self.tag)
-        } else {
-            method.name().to_owned()
+            label.push_str(&self.tag);
         }
+        if let (Some(fraction), true) = (self.depth_oracle, method.uses_estimated_depth()) {
+            write!(label, "-oracle{}", 100.0 * fraction).expect("a String takes any write");
+            label.push('%');
+        }
+        label
+    }
+
+    /// What the networks make of one source, once for all its targets and methods: encoded,
+    /// its room fitted with the true camera height, and G_D's depth over it (with the oracle
+    /// analysis applied, [`EvalSpec::depth_oracle`]).
+    ///
+    /// # Errors
+    /// When a network fails or the camera height is invalid.
+    pub fn estimate(&self, models: &Models, sample: &Sample) -> Result<Estimate> {
+        let height = CameraHeight::new(sample.camera_height()).context("camera height")?;
+        let mut estimate = models.estimate(&sample.source, height)?;
+        if let Some(fraction) = self.depth_oracle {
+            depth_oracle(&mut estimate.depth, sample, fraction)?;
+        }
+        Ok(estimate)
     }
 }
 
-/// What the networks make of one source, once for all its targets and methods: encoded, its
-/// room fitted with the true camera height, and G_D's depth over it.
+/// Replaces the worst `fraction` of `depth`'s readings (a distance map of any 2:1 size, metres),
+/// ranked by their error relative to the true depth of `sample`'s source reduced to `depth`'s
+/// grid (the lower median of whole blocks, as the networks' ground truth), with that true depth.
+/// Scored, it tells how much of the gap between an estimate and the true depth lies in its worst
+/// readings (whole objects missed, silhouettes) and how much in the small errors everywhere.
 ///
 /// # Errors
-/// When a network fails or the camera height is invalid.
-pub fn estimate(models: &Models, sample: &Sample) -> Result<Estimate> {
-    let height = CameraHeight::new(sample.camera_height()).context("camera height")?;
-    Ok(models.estimate(&sample.source, height)?)
+/// For a `fraction` outside `(0, 1]`, a `depth` that is not a one-channel 2:1 map, or one the
+/// true depth cannot be reduced to.
+pub fn depth_oracle(depth: &mut FeatureMap, sample: &Sample, fraction: f64) -> Result<()> {
+    anyhow::ensure!(
+        fraction > 0.0 && fraction <= 1.0,
+        "an oracle fraction of {fraction}: it must be in (0, 1]"
+    );
+    anyhow::ensure!(
+        depth.channels() == 1 && depth.width() == 2 * depth.height(),
+        "a depth map of {} × {} × {}: one channel, twice as wide as high",
+        depth.channels(),
+        depth.height(),
+        depth.width()
+    );
+    let truth = pnvs_core::resample::fit_depth(
+        &FeatureMap::from_vec(
+            sample.source_depth.clone(),
+            1,
+            sample.source.height(),
+            sample.source.width(),
+        )?,
+        depth.height(),
+    )?;
+    let truth = truth.as_slice();
+    let depth = depth.as_mut_slice();
+    // A true distance is positive wherever the renderer hit a surface; the floor on it only
+    // keeps a degenerate reading from dividing by zero.
+    let error: Vec<f32> = depth
+        .iter()
+        .zip(truth)
+        .map(|(d, t)| (d - t).abs() / t.max(1e-3))
+        .collect();
+    let mut order: Vec<usize> = (0..error.len()).collect();
+    order.sort_unstable_by(|&a, &b| error[b].total_cmp(&error[a]));
+    let worst = ((fraction * error.len() as f64).round() as usize).min(error.len());
+    for &k in &order[..worst] {
+        depth[k] = truth[k];
+    }
+    Ok(())
 }
 
 /// The learned view of `method` (its name without `-full`) for `sample`, at the networks' size.
@@ -313,7 +392,7 @@ fn learned_view(
         .as_deref()
         .context("the learned methods need --models")?;
     if cache.is_none() {
-        *cache = Some(estimate(models, sample)?);
+        *cache = Some(spec.estimate(models, sample)?);
     }
     let encoded = cache.as_ref().context("the encoder ran")?;
     let base = match method {
@@ -354,6 +433,28 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
                 .context("kept for the full-resolution methods")?;
             let (image, missing) = Method::GeometryFill.run(original, t, &spec.settings, None)?;
             (to_size(image, size)?, missing)
+        } else if method == Method::DepthFillFull {
+            let original = original
+                .as_ref()
+                .context("kept for the full-resolution methods")?;
+            let models = spec
+                .models
+                .as_deref()
+                .context("depth-fill-full needs --models")?;
+            if cache.is_none() {
+                cache = Some(spec.estimate(models, &sample)?);
+            }
+            let estimate = cache.as_ref().context("the encoder ran")?;
+            let full = FullSource::estimated(
+                &original.source,
+                &estimate.depth,
+                estimate.room(),
+                &estimate.encoded.image,
+            )?;
+            let (mut image, holes) = full.geometry(t, composite_zbuffer(false))?;
+            push_pull(&mut image, &holes)?;
+            let missing = holes.iter().filter(|&&h| h).count() as f64 / holes.len() as f64;
+            (to_size(image, size)?, missing)
         } else if method.is_full_resolution() {
             let original = original
                 .as_ref()
@@ -393,7 +494,7 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
                 .as_deref()
                 .with_context(|| format!("{} needs --models", method.name()))?;
             if cache.is_none() {
-                cache = Some(estimate(models, &sample)?);
+                cache = Some(spec.estimate(models, &sample)?);
             }
             let source = cache.as_ref().context("the encoder ran")?;
             let grid = sample.source.grid()?;

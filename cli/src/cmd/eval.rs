@@ -55,6 +55,22 @@ pub struct EvalArgs {
     /// Suffix of the learned methods' names in the table (e.g. --tag=-no-prior for an ablation).
     #[arg(long, default_value = "", allow_hyphen_values = true)]
     pub tag: String,
+    /// Oracle analysis: replace this fraction of G_D's readings, those farthest from the true
+    /// depth (relative error on the networks' grid), by the true depth, for the methods that
+    /// splat G_D's depth (`depth-fill`, `depth-fill-full`, `pnvs`, `pnvs-full`; their names get
+    /// `-oracle<N>%`).
+    /// What the rest of the gap to the true depth costs, and what its worst readings cost.
+    #[arg(long, value_parser = oracle_fraction)]
+    pub depth_oracle: Option<f64>,
+}
+
+fn oracle_fraction(s: &str) -> Result<f64, String> {
+    let f: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if f > 0.0 && f <= 1.0 {
+        Ok(f)
+    } else {
+        Err(format!("{f} is not a fraction in (0, 1]"))
+    }
 }
 
 /// Runs `pnvs eval`: prints the table, writes the CSV.
@@ -83,6 +99,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         },
         models,
         tag: args.tag.clone(),
+        depth_oracle: args.depth_oracle,
     };
     let started = Instant::now();
     let (scores, bad) = eval::run(&spec, threads(args.threads))?;
