@@ -5,7 +5,8 @@
 # `continue-structure` (stage 1 further, over the fitted rooms too), `data-kitchens` (with
 # SCENES=200), `free-floor` (stage 1 with the free floor), `two-blocks` (a cheaper G_S) and
 # `objects` (G_D alone, its loss weighted up on furniture), and `eval`: the shipped model is the
-# result of all of them in this order.
+# result of all of them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured
+# in the model card and not shipped.
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -81,6 +82,18 @@ export)
   (cd train && "$py" -m pnvs_train.export --structure "$work/runs/structure/last.pt" \
     --synthesis "$work/runs/full/last.pt" --out "$PWD/../models")
   ;;
+berhu)
+  # Measured, not shipped: G_D from the shipped stage 1 with the reverse Huber depth loss
+  # (quadratic beyond a log error of 0.1) beside the furniture weight, 40 min of step time.
+  mkdir -p "$work/runs/berhu"
+  [ -f "$work/runs/berhu/start.pt" ] || cp models/checkpoints/structure.pt "$work/runs/berhu/start.pt"
+  train structure --data "$work/train/easy" "$work/train-kitchens/easy" "$work/train-kitchens/hard" \
+    --out "$work/runs/berhu" --init-structure "$work/runs/berhu/start.pt" \
+    --free-floor --depth-only --w-objects 2 --depth-berhu 0.1 --minutes "${MINUTES:-40}" \
+    --lr 1.5e-4 --drop 0.8 --threads "${THREADS:-2}" --save-every 100 --resume ${BF16:+--bf16}
+  (cd train && "$py" -m pnvs_train.export --structure "$work/runs/berhu/last.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/berhu")
+  ;;
 objects)
   # G_D alone fine-tuned from the shipped stage 1 (G_L frozen: the room it fits does not move),
   # its depth loss weighted 1 + W_OBJECTS on the object pixels (true depth 5 % or more in front
@@ -106,7 +119,12 @@ eval)
   # At the paper's size: the 512x1024 test renders area-averaged to 256x512.
   data=(--data "$work/test/easy" --data "$work/test/hard" --downsample 2)
   "$pnvs" eval "${data[@]}" --models models --csv "$work/eval_shipped.csv" \
-    --methods geometry,geometry-fill,geometry-fill-full,layout-fill,depth-fill,pnvs,pnvs-gt-depth,pnvs-gt-depth-layout,pnvs-full,pnvs-gt-depth-full
+    --methods geometry,geometry-fill,geometry-fill-full,layout-fill,depth-fill,depth-fill-full,pnvs,pnvs-gt-depth,pnvs-gt-depth-layout,pnvs-full,pnvs-gt-depth-full
+  # Where the gap to the true depth lies: G_D's worst readings replaced by the true depth.
+  for fraction in 0.05 0.2 1; do
+    "$pnvs" eval "${data[@]}" --models models --methods depth-fill,pnvs,pnvs-full \
+      --depth-oracle "$fraction" --csv "$work/eval_oracle_$fraction.csv"
+  done
   # The classical rows again with the composite's z-buffer (softmax, 0.1 m).
   "$pnvs" eval "${data[@]}" --methods geometry-fill,geometry-fill-full,layout-fill --models models \
     --zbuffer softmax --temperature 0.1 --csv "$work/eval_softmax.csv"

@@ -38,15 +38,19 @@ OBJECT_MARGIN = 0.05
 fraction of the layout depth; `pnvs eval-structure` counts object pixels by the same rule)."""
 
 
-def depth_loss(pred, target, layout=None, w_objects=0.0):
+def depth_loss(pred, target, layout=None, w_objects=0.0, berhu=0.0):
     """L1 of log distance over pixels with a reading (target > 0). With `layout` (the true room's
     layout depth) and `w_objects` > 0, object pixels — furniture and clutter, the readings at least
     `OBJECT_MARGIN` in front of the room — weigh `1 + w_objects`: they are few, and they are where
-    the layout prior is wrong and G_D has to do the work."""
+    the layout prior is wrong and G_D has to do the work. With `berhu` > 0 the error is the
+    reverse Huber of the log ratio: L1 up to `berhu`, quadratic beyond ((e² + c²) / 2c, continuous
+    at c), so a whole object left on the wall behind it costs more than many small errors."""
     valid = target > 0
     if not valid.any():
         return pred.sum() * 0
     error = (torch.log(pred[valid]) - torch.log(target[valid])).abs()
+    if berhu > 0.0:
+        error = torch.where(error <= berhu, error, (error * error + berhu * berhu) / (2.0 * berhu))
     if layout is None or w_objects == 0.0:
         return error.mean()
     objects = (target < (1.0 - OBJECT_MARGIN) * layout) & (layout > 0)

@@ -3,8 +3,9 @@
 Stage `structure`: G_D and G_L, supervised by the rendered depth and the layout maps. G_D
 refines a layout depth drawn by pnvs-core: per sample that of the true room, of a perturbed
 room or of the room fitted to G_L's maps (`choose_prior`), so it stays right when the layout is
-off. `--w-objects W` weighs the depth loss 1 + W on furniture (`losses.depth_loss`);
-`--depth-only` trains G_D alone, G_L kept as its checkpoint has it.
+off. `--w-objects W` weighs the depth loss 1 + W on furniture (`losses.depth_loss`),
+`--depth-berhu C` makes it quadratic beyond a log error of C; `--depth-only` trains G_D alone,
+G_L kept as its checkpoint has it.
 Stage `synthesis`: G_D and G_L frozen; G_F, the upsampling conv, G_S and the discriminator,
 trained with L1 (weighted up in the holes of the splat) + SSIM + adversarial + layout
 consistency (BCE of G_L on the synthesized view against the target layout maps drawn by
@@ -89,6 +90,9 @@ def arguments(argv=None):
     p.add_argument("--w-objects", type=float, default=0.0,
                    help="structure stage: extra depth-loss weight on object pixels (true depth "
                         f"{losses.OBJECT_MARGIN:.0%} or more in front of the true layout depth)")
+    p.add_argument("--depth-berhu", type=float, default=0.0,
+                   help="structure stage: the depth loss quadratic beyond this log-distance error "
+                        "(reverse Huber; 0: L1 everywhere)")
     return p.parse_args(argv)
 
 
@@ -123,7 +127,8 @@ def trainable(args):
 def config(args):
     keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
             "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
-            "seed", "init_onnx", "free_floor", "synth_blocks", "depth_only", "w_objects")
+            "seed", "init_onnx", "free_floor", "synth_blocks", "depth_only", "w_objects",
+            "depth_berhu")
     return {k: getattr(args, k) for k in keys}
 
 
@@ -231,7 +236,7 @@ class Run:
         with self.autocast():
             depth = m["depth"](batch["source"], prior, floor)
         ld = losses.depth_loss(depth.float(), batch["source_depth"],
-                               batch["source_layout_depth"], a.w_objects)
+                               batch["source_layout_depth"], a.w_objects, a.depth_berhu)
         ll = losses.layout_loss(b.float(), c.float(), batch[f"{view}_boundary"], batch[f"{view}_corner"])
         if self.args.free_floor:
             ll = ll + F.binary_cross_entropy_with_logits(f[0].float(), batch[f"{view}_free_floor"])

@@ -255,3 +255,22 @@ def test_object_weight_counts_the_pixels_in_front_of_the_room():
     assert abs(float(plain) - sum(e) / 3) < 1e-6
     assert abs(float(weighted) - (4 * e[0] + e[1] + e[2]) / 6) < 1e-6
     assert float(losses.depth_loss(pred, target, layout, 0.0)) == float(plain)
+
+
+def test_berhu_is_l1_up_to_its_threshold_and_quadratic_beyond():
+    """The reverse Huber depth loss: a log error below `berhu` counts as in L1, one beyond it as
+    (e² + c²) / 2c, which meets L1 at c and grows faster: a whole object left on the wall costs
+    more than in L1."""
+    from pnvs_train import losses
+
+    target = torch.tensor([[[[2.0, 2.0]]]])
+    c = 0.1
+    for ratio in (1.05, np.exp(c), 1.5):
+        pred = torch.tensor([[[[2.0 * ratio, 2.0]]]])
+        e = abs(np.log(ratio))
+        want = e if e <= c else (e * e + c * c) / (2 * c)
+        got = float(losses.depth_loss(pred, target, berhu=c))
+        assert abs(got - want / 2) < 1e-6, (ratio, got, want)
+        assert got >= float(losses.depth_loss(pred, target)) - 1e-7
+    assert float(losses.depth_loss(torch.tensor([[[[3.0, 2.0]]]]), target, berhu=0.0)) == float(
+        losses.depth_loss(torch.tensor([[[[3.0, 2.0]]]]), target))
