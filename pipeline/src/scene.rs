@@ -483,8 +483,17 @@ struct Covered {
 }
 
 /// Radius of the neighbourhood in which [`sharpen_estimate`] looks for an edge's two sides,
-/// pixels of the network grid: a network's depth ramps over 2–4 of them at a silhouette.
-pub const EDGE_RADIUS: usize = 2;
+/// pixels of the network grid, in each of its [`EDGE_PASSES`] passes.
+pub const EDGE_RADIUS: usize = 1;
+
+/// How often [`sharpen_estimate`] snaps the estimate's edges. A network's depth ramps over 2–4
+/// pixels at a silhouette; each pass of the 3×3 snap moves a ramp's readings one pixel further
+/// onto its sides, so two passes split a three-pixel ramp, while a surface two or more pixels
+/// wide between a nearer and a farther one (a chair between a table and the wall) stays, where
+/// one pass over 5×5 neighbourhoods gave it to one of them. Measured with the shipped networks:
+/// `pnvs-full` 31.21 → 31.25 dB easy, 24.07 → 24.08 hard; with the true depth on the networks'
+/// grid (`pnvs eval --depth-oracle 1`) 34.57 → 34.62 and 26.92 → 27.03.
+pub const EDGE_PASSES: usize = 2;
 
 /// The networks' distance estimate (on their grid) brought to the size of `image`, its edges
 /// sharpened: snapped to their sides relative to the room's layout depth
@@ -513,7 +522,9 @@ pub fn sharpen_estimate(
         .map(|(&d, &l)| if l > 0.0 { d / l } else { d })
         .collect();
     let mut snapped = FeatureMap::from_vec(ratio, 1, h, w)?;
-    snap_depth_edges(snapped.view_mut(), EDGE_RADIUS)?;
+    for _ in 0..EDGE_PASSES {
+        snap_depth_edges(snapped.view_mut(), EDGE_RADIUS)?;
+    }
     for (r, &l) in snapped.as_mut_slice().iter_mut().zip(layout.as_slice()) {
         if l > 0.0 {
             *r *= l;
@@ -1182,6 +1193,39 @@ mod tests {
         let paper = wall_through_pillar(false);
         assert!(paper > 0.3, "the soft z-buffer mixed in only {paper}");
         assert!(worst < 0.01, "the wall shows through the pillar at {worst}");
+    }
+
+    #[test]
+    fn a_surface_between_a_nearer_and_a_farther_one_keeps_its_depth() {
+        let (h, w) = (32, 64);
+        let square = [
+            DVec2::new(-2.0, -2.0),
+            DVec2::new(2.0, -2.0),
+            DVec2::new(2.0, 2.0),
+            DVec2::new(-2.0, 2.0),
+        ];
+        let room = Room::new(&square, -1.5, 1.0).unwrap();
+        let layout = crate::pipeline::prior_depth(Some(&room), h).unwrap();
+        // A table at 0.6 of the wall's distance over columns 20..30, a chair at 0.8 behind it
+        // over columns 30..33, then the wall: sharp edges, as the true depth has them.
+        let ratio = |i: usize| match i {
+            20..30 => 0.6,
+            30..33 => 0.8,
+            _ => 1.0,
+        };
+        let mut depth = layout.clone();
+        for (k, d) in depth.as_mut_slice().iter_mut().enumerate() {
+            *d *= ratio(k % w);
+        }
+        let mut guide = FeatureMap::zeros(3, h, w).unwrap();
+        guide.as_mut_slice()[..h * w].fill(0.5);
+        let out = sharpen_estimate(&depth, Some(&room), &guide, &guide).unwrap();
+        for j in 4..h - 4 {
+            for i in 30..33 {
+                let r = out.as_slice()[j * w + i] / layout.as_slice()[j * w + i];
+                assert!((r - 0.8).abs() < 1e-4, "row {j}, column {i}: {r}");
+            }
+        }
     }
 
     #[test]
