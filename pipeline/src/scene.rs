@@ -1195,9 +1195,9 @@ mod tests {
         assert!(worst < 0.01, "the wall shows through the pillar at {worst}");
     }
 
-    #[test]
-    fn a_surface_between_a_nearer_and_a_farther_one_keeps_its_depth() {
-        let (h, w) = (32, 64);
+    /// A 4 m square room around the camera (1.5 m above the floor, ceiling 1 m above it) and
+    /// its layout depth on the `h`-row grid.
+    fn square_room(h: usize) -> (Room, FeatureMap) {
         let square = [
             DVec2::new(-2.0, -2.0),
             DVec2::new(2.0, -2.0),
@@ -1206,6 +1206,13 @@ mod tests {
         ];
         let room = Room::new(&square, -1.5, 1.0).unwrap();
         let layout = crate::pipeline::prior_depth(Some(&room), h).unwrap();
+        (room, layout)
+    }
+
+    #[test]
+    fn a_surface_between_a_nearer_and_a_farther_one_keeps_its_depth() {
+        let (h, w) = (32, 64);
+        let (room, layout) = square_room(h);
         // A table at 0.6 of the wall's distance over columns 20..30, a chair at 0.8 behind it
         // over columns 30..33, then the wall: sharp edges, as the true depth has them.
         let ratio = |i: usize| match i {
@@ -1231,14 +1238,7 @@ mod tests {
     #[test]
     fn sharpened_estimates_have_no_readings_between_an_object_and_its_wall() {
         let (h, w) = (32, 64);
-        let square = [
-            DVec2::new(-2.0, -2.0),
-            DVec2::new(2.0, -2.0),
-            DVec2::new(2.0, 2.0),
-            DVec2::new(-2.0, 2.0),
-        ];
-        let room = Room::new(&square, -1.5, 1.0).unwrap();
-        let layout = crate::pipeline::prior_depth(Some(&room), h).unwrap();
+        let (room, layout) = square_room(h);
         // An object at 0.6 of the wall's distance over columns 24..40, its edges ramping over
         // three columns as a network's do; the rest is the room itself (floor and ceiling
         // steep near the horizon).

@@ -127,15 +127,8 @@ impl Method {
     ) -> Result<(FeatureMap, f64)> {
         let height = CameraHeight::new(sample.camera_height()).context("camera height")?;
         // The ground-truth depth on the networks' grid (the lower median of whole blocks).
-        let gt_depth = pnvs_core::resample::fit_depth(
-            &FeatureMap::from_vec(
-                sample.source_depth.clone(),
-                1,
-                sample.source.height(),
-                sample.source.width(),
-            )?,
-            models.info().height,
-        )?;
+        let gt_depth =
+            pnvs_core::resample::fit_depth(&sample.source_depth_map()?, models.info().height)?;
         let depth = match self {
             Self::Pnvs | Self::PnvsFull => DepthInput::Given(source.depth.as_slice()),
             _ => DepthInput::Given(gt_depth.as_slice()),
@@ -352,15 +345,7 @@ pub fn depth_oracle(depth: &mut FeatureMap, sample: &Sample, fraction: f64) -> R
         depth.height(),
         depth.width()
     );
-    let truth = pnvs_core::resample::fit_depth(
-        &FeatureMap::from_vec(
-            sample.source_depth.clone(),
-            1,
-            sample.source.height(),
-            sample.source.width(),
-        )?,
-        depth.height(),
-    )?;
+    let truth = pnvs_core::resample::fit_depth(&sample.source_depth_map()?, depth.height())?;
     let truth = truth.as_slice();
     let depth = depth.as_mut_slice();
     // A true distance is positive wherever the renderer hit a surface; the floor on it only
@@ -463,12 +448,7 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
             let depth = if method == Method::PnvsFull {
                 cache.as_ref().context("the encoder ran")?.depth.clone()
             } else {
-                FeatureMap::from_vec(
-                    original.source_depth.clone(),
-                    1,
-                    original.source.height(),
-                    original.source.width(),
-                )?
+                original.source_depth_map()?
             };
             let full = if method == Method::PnvsFull {
                 let estimate = cache.as_ref().context("the encoder ran")?;

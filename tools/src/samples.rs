@@ -49,6 +49,19 @@ impl Sample {
         axes.apply(self.target_camera - self.source_camera)
     }
 
+    /// The source's distance map, one channel on the source's grid, metres.
+    ///
+    /// # Errors
+    /// When the map's length is not the source's pixel count.
+    pub fn source_depth_map(&self) -> Result<FeatureMap> {
+        Ok(FeatureMap::from_vec(
+            self.source_depth.clone(),
+            1,
+            self.source.height(),
+            self.source.width(),
+        )?)
+    }
+
     /// The source camera's height above the floor, metres (its `z`).
     #[must_use]
     pub fn camera_height(&self) -> f64 {
