@@ -20,6 +20,18 @@ py=${PNVS_VENV:-$HOME/.cache/pnvs/venv}/bin/python
 pnvs=${CARGO_TARGET_DIR:-$PWD/target}/release/pnvs
 threads=${THREADS:-1}
 train() { (cd train && "$py" -m pnvs_train.train "$@"); }
+# G_D alone (G_L frozen) fine-tuned from the shipped stage 1 into runs/NAME over the free-floor
+# run's data, lr 1.5e-4 dropped at 80 %, two threads: depth_run NAME MINUTES EXTRA-FLAGS...
+depth_run() {
+  local run="$work/runs/$1" minutes=$2
+  shift 2
+  mkdir -p "$run"
+  [ -f "$run/start.pt" ] || cp models/checkpoints/structure.pt "$run/start.pt"
+  train structure --data "$work/train/easy" "$work/train-kitchens/easy" "$work/train-kitchens/hard" \
+    --out "$run" --init-structure "$run/start.pt" --free-floor --depth-only "$@" \
+    --minutes "$minutes" --lr 1.5e-4 --drop 0.8 --threads "${THREADS:-2}" --save-every 100 \
+    --resume ${BF16:+--bf16}
+}
 
 case ${1:-} in
 data)
@@ -85,12 +97,7 @@ export)
 berhu)
   # Measured, not shipped: G_D from the shipped stage 1 with the reverse Huber depth loss
   # (quadratic beyond a log error of 0.1) beside the furniture weight, 40 min of step time.
-  mkdir -p "$work/runs/berhu"
-  [ -f "$work/runs/berhu/start.pt" ] || cp models/checkpoints/structure.pt "$work/runs/berhu/start.pt"
-  train structure --data "$work/train/easy" "$work/train-kitchens/easy" "$work/train-kitchens/hard" \
-    --out "$work/runs/berhu" --init-structure "$work/runs/berhu/start.pt" \
-    --free-floor --depth-only --w-objects 2 --depth-berhu 0.1 --minutes "${MINUTES:-40}" \
-    --lr 1.5e-4 --drop 0.8 --threads "${THREADS:-2}" --save-every 100 --resume ${BF16:+--bf16}
+  depth_run berhu "${MINUTES:-40}" --w-objects 2 --depth-berhu 0.1
   (cd train && "$py" -m pnvs_train.export --structure "$work/runs/berhu/last.pt" \
     --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/berhu")
   ;;
@@ -102,12 +109,7 @@ objects)
   # (the run alone breaks the real bedroom's balcony doors; the midpoint keeps most of its gain
   # on furniture), exported with the committed synthesis checkpoint into models/, and the
   # interpolated checkpoint copied back.
-  mkdir -p "$work/runs/objects"
-  [ -f "$work/runs/objects/start.pt" ] || cp models/checkpoints/structure.pt "$work/runs/objects/start.pt"
-  train structure --data "$work/train/easy" "$work/train-kitchens/easy" "$work/train-kitchens/hard" \
-    --out "$work/runs/objects" --init-structure "$work/runs/objects/start.pt" \
-    --free-floor --depth-only --w-objects "${W_OBJECTS:-2}" --minutes "${MINUTES:-50}" \
-    --lr 1.5e-4 --drop 0.8 --threads "${THREADS:-2}" --save-every 100 --resume ${BF16:+--bf16}
+  depth_run objects "${MINUTES:-50}" --w-objects "${W_OBJECTS:-2}"
   (cd train && "$py" -m pnvs_train.interpolate "$work/runs/objects/start.pt" \
     "$work/runs/objects/last.pt" --alpha "${ALPHA:-0.5}" --only depth --out "$work/runs/objects/mixed.pt")
   (cd train && "$py" -m pnvs_train.export --structure "$work/runs/objects/mixed.pt" \

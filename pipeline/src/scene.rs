@@ -490,9 +490,8 @@ pub const EDGE_RADIUS: usize = 1;
 /// pixels at a silhouette; each pass of the 3×3 snap moves a ramp's readings one pixel further
 /// onto its sides, so two passes split a three-pixel ramp, while a surface two or more pixels
 /// wide between a nearer and a farther one (a chair between a table and the wall) stays, where
-/// one pass over 5×5 neighbourhoods gave it to one of them. Measured with the shipped networks:
-/// `pnvs-full` 31.21 → 31.25 dB easy, 24.07 → 24.08 hard; with the true depth on the networks'
-/// grid (`pnvs eval --depth-oracle 1`) 34.57 → 34.62 and 26.92 → 27.03.
+/// one pass over 5×5 neighbourhoods gave it to one of them (measured in `models/MODEL_CARD.md`,
+/// "The depth-edge snap").
 pub const EDGE_PASSES: usize = 2;
 
 /// The networks' distance estimate (on their grid) brought to the size of `image`, its edges

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 
 use crate::metrics::{psnr, ssim};
 use crate::samples::{self, BadSample, Sample};
-use crate::warp::{WarpSettings, splat_view};
+use crate::warp::{WarpSettings, hole_fraction, splat_view};
 use pnvs_core::fill::push_pull;
 use pnvs_pipeline::scene::composite_zbuffer;
 
@@ -176,8 +176,7 @@ impl Method {
             _ => &sample.source_depth,
         };
         let splatted = splat_view(&sample.source, depth, t, settings)?;
-        let missing =
-            splatted.holes.iter().filter(|&&h| h).count() as f64 / splatted.holes.len() as f64;
+        let missing = hole_fraction(&splatted.holes);
         let mut image = splatted.image;
         if matches!(
             self,
@@ -302,8 +301,7 @@ impl EvalSpec {
             label.push_str(&self.tag);
         }
         if let (Some(fraction), true) = (self.depth_oracle, method.uses_estimated_depth()) {
-            write!(label, "-oracle{}", 100.0 * fraction).expect("a String takes any write");
-            label.push('%');
+            write!(label, "-oracle{}%", 100.0 * fraction).expect("a String takes any write");
         }
         label
     }
@@ -376,16 +374,38 @@ fn learned_view(
         .models
         .as_deref()
         .context("the learned methods need --models")?;
-    if cache.is_none() {
-        *cache = Some(spec.estimate(models, sample)?);
-    }
-    let encoded = cache.as_ref().context("the encoder ran")?;
+    let encoded = cached_estimate(spec, models, cache, sample)?;
     let base = match method {
         Method::PnvsFull => Method::Pnvs,
         Method::PnvsGtDepthFull => Method::PnvsGtDepth,
         m => m,
     };
     base.run_learned(models, encoded, sample, t, spec.settings.hole_threshold)
+}
+
+/// The networks' estimate of `sample`'s source, made once per sample into `cache`
+/// ([`EvalSpec::estimate`]).
+fn cached_estimate<'a>(
+    spec: &EvalSpec,
+    models: &Models,
+    cache: &'a mut Option<Estimate>,
+    sample: &Sample,
+) -> Result<&'a Estimate> {
+    if cache.is_none() {
+        *cache = Some(spec.estimate(models, sample)?);
+    }
+    cache.as_ref().context("the encoder ran")
+}
+
+/// The composite's source for the learned pipeline: `original`'s panorama with the networks'
+/// depth `estimate` of it, sharpened and upsampled ([`FullSource::estimated`]).
+fn estimated_source(original: &Sample, estimate: &Estimate) -> Result<FullSource> {
+    Ok(FullSource::estimated(
+        &original.source,
+        &estimate.depth,
+        estimate.room(),
+        &estimate.encoded.image,
+    )?)
 }
 
 /// Brings a view to the evaluation size: area averages down, bilinear up.
@@ -426,45 +446,27 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
                 .models
                 .as_deref()
                 .context("depth-fill-full needs --models")?;
-            if cache.is_none() {
-                cache = Some(spec.estimate(models, &sample)?);
-            }
-            let estimate = cache.as_ref().context("the encoder ran")?;
-            let full = FullSource::estimated(
-                &original.source,
-                &estimate.depth,
-                estimate.room(),
-                &estimate.encoded.image,
-            )?;
+            let estimate = cached_estimate(spec, models, &mut cache, &sample)?;
+            let full = estimated_source(original, estimate)?;
             let (mut image, holes) = full.geometry(t, composite_zbuffer(false))?;
             push_pull(&mut image, &holes)?;
-            let missing = holes.iter().filter(|&&h| h).count() as f64 / holes.len() as f64;
-            (to_size(image, size)?, missing)
+            (to_size(image, size)?, hole_fraction(&holes))
         } else if method.is_full_resolution() {
             let original = original
                 .as_ref()
                 .context("kept for the full-resolution methods")?;
             let (learned, _) = learned_view(spec, method, &mut cache, &sample, t)?;
-            let depth = if method == Method::PnvsFull {
-                cache.as_ref().context("the encoder ran")?.depth.clone()
-            } else {
-                original.source_depth_map()?
-            };
             let full = if method == Method::PnvsFull {
-                let estimate = cache.as_ref().context("the encoder ran")?;
-                FullSource::estimated(
-                    &original.source,
-                    &depth,
-                    estimate.room(),
-                    &estimate.encoded.image,
-                )?
+                estimated_source(original, cache.as_ref().context("the encoder ran")?)?
             } else {
+                let depth = original.source_depth_map()?;
                 FullSource::new(&original.source, &depth, composite_zbuffer(true))?
             };
             let composite = full.composite(&learned, t)?;
-            let missing = composite.holes.iter().filter(|&&h| h).count() as f64
-                / composite.holes.len() as f64;
-            (to_size(composite.image, size)?, missing)
+            (
+                to_size(composite.image, size)?,
+                hole_fraction(&composite.holes),
+            )
         } else if method.is_learned() {
             let (image, missing) = learned_view(spec, method, &mut cache, &sample, t)?;
             (to_size(image, size)?, missing)
@@ -473,10 +475,7 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
                 .models
                 .as_deref()
                 .with_context(|| format!("{} needs --models", method.name()))?;
-            if cache.is_none() {
-                cache = Some(spec.estimate(models, &sample)?);
-            }
-            let source = cache.as_ref().context("the encoder ran")?;
+            let source = cached_estimate(spec, models, &mut cache, &sample)?;
             let grid = sample.source.grid()?;
             let depth = if method == Method::DepthFill {
                 pnvs_core::resample::fit_depth(&source.depth, grid.height() as usize)?

@@ -67,8 +67,14 @@ impl WarpOutput {
     /// The fraction of target pixels that are holes.
     #[must_use]
     pub fn hole_fraction(&self) -> f64 {
-        self.holes.iter().filter(|&&h| h).count() as f64 / self.holes.len() as f64
+        hole_fraction(&self.holes)
     }
+}
+
+/// The fraction of `holes` that are `true` (NaN for an empty mask).
+#[must_use]
+pub fn hole_fraction(holes: &[bool]) -> f64 {
+    holes.iter().filter(|&&h| h).count() as f64 / holes.len() as f64
 }
 
 /// Warps the panorama into the view of the moved camera (module docs).

@@ -58,8 +58,7 @@ pub struct EvalArgs {
     /// Oracle analysis: replace this fraction of G_D's readings, those farthest from the true
     /// depth (relative error on the networks' grid), by the true depth, for the methods that
     /// splat G_D's depth (`depth-fill`, `depth-fill-full`, `pnvs`, `pnvs-full`; their names get
-    /// `-oracle<N>%`).
-    /// What the rest of the gap to the true depth costs, and what its worst readings cost.
+    /// `-oracle<N>%`): how much of the gap to the true depth G_D's worst readings hold.
     #[arg(long, value_parser = oracle_fraction)]
     pub depth_oracle: Option<f64>,
 }
