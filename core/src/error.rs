@@ -459,6 +459,8 @@ pub enum FitFault {
     /// The general fit failed and the floor boundary is not seen in all four directions, so the
     /// cuboid fallback has no walls to place.
     NoCuboid,
+    /// [`crate::fit_layout_views`] was given no maps.
+    NoViews,
 }
 
 impl fmt::Display for Buffer {
@@ -633,6 +635,7 @@ impl fmt::Display for FitFault {
                 f,
                 "the floor boundary is not seen in all four directions, so not even a cuboid fits"
             ),
+            Self::NoViews => write!(f, "no layout maps to fit"),
         }
     }
 }

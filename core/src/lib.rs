@@ -86,7 +86,7 @@ pub use error::{Buffer, Error, FitFault, LayoutFault, LimitExceeded, Param};
 pub use glam::{DVec2, DVec3};
 pub use limits::Limits;
 #[cfg(feature = "alloc")]
-pub use postprocess::{FitOptions, FittedLayout, WallsFrom, fit_layout};
+pub use postprocess::{FitOptions, FittedLayout, WallsFrom, fit_layout, fit_layout_views};
 pub use resample::{downsample_area, downsample_depth, upsample_nearest_2x};
 pub use room::{
     CameraHeight, Clearance, ColumnLayout, CornerOptions, FloorPlan, MAX_CORNERS, MAX_EXTENT,

@@ -53,7 +53,9 @@ use alloc::vec::Vec;
 use glam::DVec2;
 
 use crate::error::{self, Buffer, FitFault, Param, finite};
-use crate::{CameraHeight, Equirect, Error, FeatureMapRef, MAX_CORNERS, Room, math};
+use crate::{
+    CameraHeight, Equirect, Error, FeatureMapRef, MAX_CORNERS, Room, layout_metrics, math,
+};
 
 /// Fewest columns that must show the floor boundary for a fit.
 const MIN_FLOOR_COLUMNS: usize = 16;
@@ -143,6 +145,9 @@ pub struct FittedLayout {
     pub confidence: f64,
     /// True when the general fit failed and the cuboid fallback was used.
     pub cuboid_fallback: bool,
+    /// For a room chosen by [`fit_layout_views`] among several views' rooms, its mean 3D IoU
+    /// with the others (how much the views agree); `None` for a single fit.
+    pub agreement: Option<f64>,
 }
 
 /// Sub-pixel offset of a peak from a parabola through three samples.
@@ -442,7 +447,84 @@ pub fn fit_layout(
         room,
         confidence: confidence.clamp(0.0, 1.0),
         cuboid_fallback,
+        agreement: None,
     })
+}
+
+/// Floor-plan samples per side of the 3D IoU with which [`fit_layout_views`] compares rooms
+/// (about 1 % of the rooms' extent).
+const CONSENSUS_RESOLUTION: usize = 128;
+
+/// Fits a room to each view's boundary and corner maps (as [`fit_layout`], the views already
+/// in one camera frame: the maps of one panorama as the layout network saw it turned or
+/// mirrored, brought back) and returns the consensus: the room with the greatest summed 3D IoU
+/// with the others' rooms (the first of equals), with [`FittedLayout::agreement`] set.
+///
+/// A network that is not equivariant to every turn of the panorama (a strided one is only to
+/// turns by multiples of its stride) reads a real photo a little differently at each, and the
+/// model selection may keep a wall split or a notch in one reading and not in the next. The
+/// room most alike to the others is the reading least owed to one sampling.
+///
+/// # Errors
+/// [`FitFault::NoViews`] for no views; when no view's maps fit a room, the first view's error
+/// from [`fit_layout`] (bad maps or options fail every view).
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{draw_boundaries, draw_corners, fit_layout_views, CameraHeight, FeatureMap, FitOptions, Room, Sigma};
+/// use glam::DVec2;
+/// let square = [DVec2::new(-2.0, -1.0), DVec2::new(3.0, -1.0), DVec2::new(3.0, 2.5), DVec2::new(-2.0, 2.5)];
+/// let room = Room::new(&square, -1.6, 1.2).unwrap();
+/// let (mut b, mut c) = (FeatureMap::zeros(3, 128, 256).unwrap(), FeatureMap::zeros(1, 128, 256).unwrap());
+/// draw_boundaries(&room, b.view_mut(), Sigma::default()).unwrap();
+/// draw_corners(&room, c.view_mut(), Sigma::default()).unwrap();
+/// let views = [(b.view(), c.view()), (b.view(), c.view())];
+/// let fit = fit_layout_views(&views, CameraHeight::new(1.6).unwrap(), FitOptions::default()).unwrap();
+/// assert_eq!(fit.room.corners().len(), 4);
+/// assert!(fit.agreement.unwrap() > 0.99);
+/// assert!(fit_layout_views(&[], CameraHeight::new(1.6).unwrap(), FitOptions::default()).is_err());
+/// ```
+pub fn fit_layout_views(
+    views: &[(FeatureMapRef<'_>, FeatureMapRef<'_>)],
+    camera_height: CameraHeight,
+    options: FitOptions,
+) -> Result<FittedLayout, Error> {
+    let mut fits = Vec::with_capacity(views.len());
+    let mut first_error = None;
+    for (boundary, corners) in views {
+        match fit_layout(*boundary, *corners, camera_height, options) {
+            Ok(fit) => fits.push(fit),
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    if fits.len() < 2 {
+        return fits
+            .pop()
+            .ok_or_else(|| first_error.unwrap_or(FitFault::NoViews.into()));
+    }
+    let n = fits.len();
+    let mut iou = alloc::vec![0.0; n * n];
+    for i in 0..n {
+        for j in i + 1..n {
+            let x =
+                layout_metrics::layout_iou(&fits[i].room, &fits[j].room, CONSENSUS_RESOLUTION)?.1;
+            iou[i * n + j] = x;
+            iou[j * n + i] = x;
+        }
+    }
+    let summed = |i: usize| iou[i * n..(i + 1) * n].iter().sum::<f64>();
+    let mut best = 0;
+    for i in 1..n {
+        if summed(i) > summed(best) {
+            best = i;
+        }
+    }
+    let agreement = summed(best) / (n - 1) as f64;
+    let mut fit = fits.swap_remove(best);
+    fit.agreement = Some(agreement);
+    Ok(fit)
 }
 
 /// The row per column of the path through `rows` of a `w`-column map with the greatest sum of

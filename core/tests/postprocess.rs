@@ -5,7 +5,7 @@ mod common;
 use pnvs_core::layout_metrics::{corner_errors, layout_iou};
 use pnvs_core::{
     CameraHeight, DVec2, Equirect, FeatureMap, FitOptions, Room, Sigma, WallsFrom, draw_boundaries,
-    draw_corners, fit_layout,
+    draw_corners, fit_layout, fit_layout_views,
 };
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::TestRunner;
@@ -394,4 +394,95 @@ fn tiny_maps_give_an_error_not_a_panic() {
             }
         }
     }
+}
+
+#[test]
+fn the_views_agree_on_the_room_most_of_them_read() {
+    // Two views read an L-shaped room, one reads a notch into its long wall: the consensus is
+    // the L whichever view comes first, and the notched view alone gives the notch.
+    let height = CameraHeight::new(1.6).unwrap();
+    let l_shape = [
+        DVec2::new(-2.0, -1.5),
+        DVec2::new(3.0, -1.5),
+        DVec2::new(3.0, 1.0),
+        DVec2::new(1.0, 1.0),
+        DVec2::new(1.0, 2.5),
+        DVec2::new(-2.0, 2.5),
+    ];
+    let notched = [
+        DVec2::new(-2.0, -1.5),
+        DVec2::new(3.0, -1.5),
+        DVec2::new(3.0, 1.0),
+        DVec2::new(1.0, 1.0),
+        DVec2::new(1.0, 2.5),
+        DVec2::new(-0.5, 2.5),
+        DVec2::new(-0.5, 3.5),
+        DVec2::new(-2.0, 3.5),
+    ];
+    let truth = Room::new(&l_shape, -1.6, 1.2).unwrap();
+    let other = Room::new(&notched, -1.6, 1.2).unwrap();
+    let (b, c) = maps(&truth);
+    let (nb, nc) = maps(&other);
+    let read = |views: &[(&FeatureMap, &FeatureMap)]| {
+        let views: Vec<_> = views.iter().map(|(b, c)| (b.view(), c.view())).collect();
+        fit_layout_views(&views, height, FitOptions::default()).unwrap()
+    };
+    for views in [
+        [(&nb, &nc), (&b, &c), (&b, &c)],
+        [(&b, &c), (&nb, &nc), (&b, &c)],
+    ] {
+        let fit = read(&views);
+        assert_eq!(fit.room.corners().len(), 6, "{fit:?}");
+        assert!(layout_iou(&truth, &fit.room, 256).unwrap().1 > 0.95);
+        let agreement = fit.agreement.unwrap();
+        let notch_iou = layout_iou(&truth, &other, 128).unwrap().1;
+        assert!(
+            agreement > notch_iou && agreement < 1.0,
+            "{agreement} {notch_iou}"
+        );
+    }
+    let alone = read(&[(&nb, &nc)]);
+    assert_eq!((alone.room.corners().len(), alone.agreement), (8, None));
+}
+
+#[test]
+fn views_that_do_not_fit_give_the_first_error() {
+    let height = CameraHeight::new(1.6).unwrap();
+    assert_eq!(
+        fit_layout_views(&[], height, FitOptions::default()).unwrap_err(),
+        pnvs_core::Error::Fit(pnvs_core::FitFault::NoViews)
+    );
+    let (b, c) = (
+        FeatureMap::zeros(3, 64, 128).unwrap(),
+        FeatureMap::zeros(1, 64, 128).unwrap(),
+    );
+    let empty = [(b.view(), c.view()), (b.view(), c.view())];
+    assert_eq!(
+        fit_layout_views(&empty, height, FitOptions::default()).unwrap_err(),
+        fit_layout(b.view(), c.view(), height, FitOptions::default()).unwrap_err()
+    );
+    // One view that fits is enough; the others' failures are not errors.
+    let room = Room::new(
+        &[
+            DVec2::new(-2.0, -1.0),
+            DVec2::new(3.0, -1.0),
+            DVec2::new(3.0, 2.5),
+            DVec2::new(-2.0, 2.5),
+        ],
+        -1.6,
+        1.2,
+    )
+    .unwrap();
+    let (rb, rc) = maps(&room);
+    let (zb, zc) = (
+        FeatureMap::zeros(3, H, W).unwrap(),
+        FeatureMap::zeros(1, H, W).unwrap(),
+    );
+    let fit = fit_layout_views(
+        &[(zb.view(), zc.view()), (rb.view(), rc.view())],
+        height,
+        FitOptions::default(),
+    )
+    .unwrap();
+    assert_eq!((fit.room.corners().len(), fit.agreement), (4, None));
 }

@@ -1,12 +1,13 @@
 //! Layout post-processing on arbitrary maps (and on drawn maps of valid rooms, perturbed): a typed
-//! error or a valid room with finite geometry and a confidence in [0, 1].
+//! error or a valid room with finite geometry and a confidence in [0, 1]; the consensus of the
+//! maps and their mirror the same.
 #![no_main]
 
 use arbitrary::{Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use pnvs_core::{
     CameraHeight, FeatureMap, FitOptions, Sigma, WallsFrom, draw_boundaries, draw_corners,
-    fit_layout,
+    fit_layout, fit_layout_views,
 };
 use pnvs_fuzz::{float, grid, room};
 
@@ -52,6 +53,22 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
         assert!(fit.room.corners().iter().all(|p| p.is_finite()) && fit.room.area() > 0.0);
         assert!(fit.room.ceiling_z().is_finite() && fit.room.ceiling_z() > 0.0);
         assert_eq!(fit.room.camera_height(), height);
+    }
+    // The consensus of two views: the same maps and their mirror.
+    let mut mb = b.clone();
+    let w = b.width();
+    for (o, i) in mb.as_mut_slice().chunks_mut(w).zip(b.as_slice().chunks(w)) {
+        o.iter_mut().zip(i.iter().rev()).for_each(|(o, &i)| *o = i);
+    }
+    if let Ok(fit) = fit_layout_views(
+        &[(b.view(), c.view()), (mb.view(), c.view())],
+        height,
+        options,
+    ) {
+        assert!(fit.room.corners().iter().all(|p| p.is_finite()) && fit.room.area() > 0.0);
+        if let Some(a) = fit.agreement {
+            assert!((0.0..=1.0).contains(&a), "{a}");
+        }
     }
     Ok(())
 }

@@ -25,7 +25,8 @@ fn bench(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("encoder", |b| b.iter(|| models.encode(&image).unwrap()));
     let encoded = models.encode(&image).unwrap();
-    let room = pnvs_pipeline::pipeline::fit_room(&encoded, height)
+    let room = models
+        .fit_room(&encoded, height)
         .expect("a room fits the bedroom")
         .room;
     group.bench_function("depth", |b| {

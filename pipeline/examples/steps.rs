@@ -2,7 +2,8 @@
 //! own: `cargo run --release -p pnvs-pipeline --example steps -- IMAGE LAYOUT X,Y,Z [RUNS]` prints
 //! JSON with the median milliseconds of loading the networks, opening the panorama (fit,
 //! encoder, room, caches), the geometry preview, the learned view on the networks' grid alone
-//! and the learned full-resolution view (the learned view and its composite).
+//! and the learned full-resolution view (the learned view and its composite). LAYOUT `-` opens
+//! with the estimated room, as the page does for a panorama without a layout file.
 
 use std::time::Instant;
 
@@ -41,15 +42,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rgb = image::open(image)?.into_rgb8();
     let (w, h) = (rgb.width() as usize, rgb.height() as usize);
     let pano = pnvs_pipeline::scene::panorama_from_bytes(rgb.as_raw(), 3, w, h)?;
-    let file =
-        pnvs_formats::layout::parse(&std::fs::read(layout)?, pano.grid()?, &Limits::DEFAULT)?;
+    let file = match layout.as_str() {
+        "-" => None,
+        path => Some(pnvs_formats::layout::parse(
+            &std::fs::read(path)?,
+            pano.grid()?,
+            &Limits::DEFAULT,
+        )?),
+    };
+    let layout = file
+        .as_ref()
+        .map_or(SceneLayout::Estimated, |f| SceneLayout::Points(&f.points));
     let height = CameraHeight::new(1.6)?;
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models");
     let (load, models) = time(runs, || Models::load_dir(&dir));
     let models = models?;
-    let (open, scene) = time(runs, || {
-        Scene::new(&models, &pano, SceneLayout::Points(&file.points), height)
-    });
+    let (open, scene) = time(runs, || Scene::new(&models, &pano, layout, height));
     let scene = scene?;
     let (preview, _) = time(runs * 4, || scene.preview(t));
     let (learned, _) = time(runs, || scene.learned(&models, t));

@@ -118,6 +118,11 @@ impl Encoder {
         outputs.extend(layout?);
         Ok(outputs)
     }
+
+    /// G_L's outputs alone (the file's outputs after the first).
+    pub(crate) fn layout(&self, inputs: TVec<TValue>) -> Result<TVec<TValue>, PipelineError> {
+        run("encoder", &self.layout, inputs)
+    }
 }
 
 fn tract_error(name: &'static str) -> impl Fn(TractError) -> PipelineError {

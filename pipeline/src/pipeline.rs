@@ -6,7 +6,7 @@
 
 use pnvs_core::{
     CameraHeight, DVec3, FeatureMap, FeatureMapRef, FitOptions, FittedLayout, Room, Sigma,
-    SplatOptions, SplatOutput, fit_layout, upsample_nearest_2x,
+    SplatOptions, SplatOutput, fit_layout_views, upsample_nearest_2x,
 };
 use tract_onnx::prelude::*;
 
@@ -78,6 +78,39 @@ pub struct Encoded {
     /// G_L's free-floor mask, `1 × H × W` in `[0, 1]`, for a model that has one
     /// ([`crate::ModelInfo::free_floor`]).
     pub free_floor: Option<FeatureMap>,
+}
+
+/// The turn, in columns of a `w`-column network grid, of the second view G_L reads for the
+/// room: `w / 32` (8 at 256). The encoder downsamples by 16, so it reads a panorama turned by a
+/// multiple of 16 columns the same (to float rounding); half of that samples it the most
+/// differently.
+#[must_use]
+pub fn layout_turn(w: usize) -> usize {
+    w / 32
+}
+
+/// `map` with its columns mirrored (`i → W − 1 − i`: longitude `φ → −φ`).
+fn mirrored(map: &FeatureMap) -> FeatureMap {
+    let mut out = map.clone();
+    let w = map.width();
+    for (o, i) in out
+        .as_mut_slice()
+        .chunks_mut(w)
+        .zip(map.as_slice().chunks(w))
+    {
+        o.iter_mut().zip(i.iter().rev()).for_each(|(o, &i)| *o = i);
+    }
+    out
+}
+
+/// `map` turned by `columns` (column `i` moves to `i + columns`, around the seam).
+fn turned(map: &FeatureMap, columns: usize) -> FeatureMap {
+    let mut out = map.clone();
+    let w = map.width();
+    for o in out.as_mut_slice().chunks_mut(w) {
+        o.rotate_right(columns % w);
+    }
+    out
 }
 
 /// The result of [`Models::synthesize`].
@@ -253,7 +286,7 @@ impl Models {
         depth: DepthInput<'_>,
         layout: LayoutInput<'_>,
     ) -> Result<Synthesis, PipelineError> {
-        let source = Self::source_layout(encoded, layout)?;
+        let source = self.source_layout(encoded, layout)?;
         let estimated;
         let depth = match depth {
             DepthInput::Network => {
@@ -341,12 +374,13 @@ impl Models {
 
     /// The source room a layout input gives (fitted with the camera height, or given).
     fn source_layout(
+        &self,
         encoded: &Encoded,
         layout: LayoutInput<'_>,
     ) -> Result<SourceLayout, PipelineError> {
         Ok(match layout {
             LayoutInput::Network(height) => {
-                let fitted = fit_room(encoded, height)?;
+                let fitted = self.fit_room(encoded, height)?;
                 SourceLayout {
                     room: Some(fitted.room.clone()),
                     fitted: Some(fitted),
@@ -354,7 +388,7 @@ impl Models {
                     strict: true,
                 }
             }
-            LayoutInput::NetworkIfFits(height) => match fit_room(encoded, height) {
+            LayoutInput::NetworkIfFits(height) => match self.fit_room(encoded, height) {
                 Ok(fitted) => SourceLayout {
                     room: Some(fitted.room.clone()),
                     fitted: Some(fitted),
@@ -388,7 +422,7 @@ impl Models {
         translation: DVec3,
         layout: LayoutInput<'_>,
     ) -> Result<Synthesis, PipelineError> {
-        let source = Self::source_layout(encoded, layout)?;
+        let source = self.source_layout(encoded, layout)?;
         self.synthesize_with(prepared, translation, source)
     }
 
@@ -531,18 +565,59 @@ fn keep_base_in_holes(image: &mut FeatureMap, warped: &FeatureMap) -> Result<(),
     Ok(())
 }
 
-/// The room post-processing fits to the encoder's boundary and corner maps.
-///
-/// # Errors
-/// [`PipelineError::NoRoom`] with the core's reason when none fits.
-pub fn fit_room(encoded: &Encoded, height: CameraHeight) -> Result<FittedLayout, PipelineError> {
-    fit_layout(
-        encoded.boundary.view(),
-        encoded.corner.view(),
-        height,
-        FitOptions::default(),
-    )
-    .map_err(PipelineError::NoRoom)
+impl Models {
+    /// G_L's boundary and corner maps of the panorama of `encoded` mirrored left–right and
+    /// turned by [`layout_turn`] columns, each brought back to the panorama's frame: the views
+    /// [`Models::fit_room`] takes the consensus of beside the encoder's own. Two G_L passes,
+    /// side by side on the pool.
+    ///
+    /// # Errors
+    /// [`PipelineError::Model`] when tract fails or the outputs are not finite.
+    pub fn layout_views(
+        &self,
+        encoded: &Encoded,
+    ) -> Result<[(FeatureMap, FeatureMap); 2], PipelineError> {
+        let image = &encoded.image;
+        self.check(image, 3, "the panorama")?;
+        let (h, w) = (image.height(), image.width());
+        let turn = layout_turn(w);
+        let read = |view: FeatureMap, back: &(dyn Fn(&FeatureMap) -> FeatureMap + Sync)| {
+            let out = self.encoder.layout(tvec![tensor(view.view())?])?;
+            let (Some(boundary), Some(corner)) = (out.first(), out.get(1)) else {
+                return Err(PipelineError::Model {
+                    name: "encoder",
+                    message: format!("{} layout outputs, expected at least 2", out.len()),
+                });
+            };
+            Ok((
+                back(&output("encoder", boundary, 3, h, w)?),
+                back(&output("encoder", corner, 1, h, w)?),
+            ))
+        };
+        let (mirror, turn_view) = crate::join(
+            || read(mirrored(image), &mirrored),
+            || read(turned(image, turn), &|m| turned(m, w - turn)),
+        );
+        Ok([mirror?, turn_view?])
+    }
+
+    /// The room post-processing fits to G_L's maps with the camera `height`: the consensus of
+    /// the rooms fitted to the encoder's maps and to [`Models::layout_views`]
+    /// ([`pnvs_core::fit_layout_views`]).
+    ///
+    /// # Errors
+    /// [`PipelineError::NoRoom`] with the core's reason when none fits; a network failure.
+    pub fn fit_room(
+        &self,
+        encoded: &Encoded,
+        height: CameraHeight,
+    ) -> Result<FittedLayout, PipelineError> {
+        let others = self.layout_views(encoded)?;
+        let views: Vec<_> = core::iter::once((encoded.boundary.view(), encoded.corner.view()))
+            .chain(others.iter().map(|(b, c)| (b.view(), c.view())))
+            .collect();
+        fit_layout_views(&views, height, FitOptions::default()).map_err(PipelineError::NoRoom)
+    }
 }
 
 /// What the networks make of one panorama on their grid, whatever the camera: the encoder's
@@ -580,7 +655,7 @@ impl Models {
         height: CameraHeight,
     ) -> Result<(Encoded, Result<FittedLayout, PipelineError>), PipelineError> {
         let encoded = self.encode(&self.fit_image(image)?)?;
-        let fitted = fit_room(&encoded, height);
+        let fitted = self.fit_room(&encoded, height);
         Ok((encoded, fitted))
     }
 

@@ -46,7 +46,7 @@ use pnvs_core::{
 
 use crate::kernels::{join, push_pull, splat};
 use crate::networks::check_panorama;
-use crate::pipeline::{fit_room, move_in};
+use crate::pipeline::move_in;
 use crate::{Encoded, Estimate, LayoutInput, Models, PipelineError, Prepared, Synthesis};
 use pnvs_core::resample::{
     fit, fit_depth, snap_depth_edges, upsample_bilinear, upsample_depth_guided,
@@ -758,7 +758,7 @@ impl Geometry {
                 (room_from(full.grid()?, &points, height)?, points, None)
             }
             RoomFrom::Fitted(fitted) => fitted_room(*fitted)?,
-            RoomFrom::Fit => fitted_room(fit_room(encoded, height)?)?,
+            RoomFrom::Fit => fitted_room(models.fit_room(encoded, height)?)?,
         };
         let (depth, depth_given) = match depth {
             DepthFrom::Network(Some(d)) => (d, false),
