@@ -13,6 +13,21 @@ use proptest::test_runner::TestRunner;
 const H: usize = 256;
 const W: usize = 512;
 
+/// A 5 m × 3.5 m room around the camera.
+fn rectangle() -> Room {
+    Room::new(
+        &[
+            DVec2::new(-2.0, -1.0),
+            DVec2::new(3.0, -1.0),
+            DVec2::new(3.0, 2.5),
+            DVec2::new(-2.0, 2.5),
+        ],
+        -1.6,
+        1.2,
+    )
+    .unwrap()
+}
+
 fn maps(room: &Room) -> (FeatureMap, FeatureMap) {
     let mut b = FeatureMap::zeros(3, H, W).unwrap();
     let mut c = FeatureMap::zeros(1, H, W).unwrap();
@@ -326,17 +341,7 @@ fn a_ceiling_fixture_is_not_taken_for_a_far_wall() {
 
 #[test]
 fn a_bad_boundary_jump_is_refused() {
-    let room = Room::new(
-        &[
-            DVec2::new(-2.0, -1.0),
-            DVec2::new(3.0, -1.0),
-            DVec2::new(3.0, 2.5),
-            DVec2::new(-2.0, 2.5),
-        ],
-        -1.6,
-        1.2,
-    )
-    .unwrap();
+    let room = rectangle();
     let (b, c) = maps(&room);
     let height = CameraHeight::new(1.6).unwrap();
     for (jump, want) in [
@@ -462,17 +467,7 @@ fn views_that_do_not_fit_give_the_first_error() {
         fit_layout(b.view(), c.view(), height, FitOptions::default()).unwrap_err()
     );
     // One view that fits is enough; the others' failures are not errors.
-    let room = Room::new(
-        &[
-            DVec2::new(-2.0, -1.0),
-            DVec2::new(3.0, -1.0),
-            DVec2::new(3.0, 2.5),
-            DVec2::new(-2.0, 2.5),
-        ],
-        -1.6,
-        1.2,
-    )
-    .unwrap();
+    let room = rectangle();
     let (rb, rc) = maps(&room);
     let (zb, zc) = (
         FeatureMap::zeros(3, H, W).unwrap(),

@@ -516,3 +516,37 @@ fn a_depth_oracle_fraction_outside_zero_to_one_is_refused() {
     let replaced = depth.as_slice().iter().filter(|&&d| d > 0.0).count();
     assert_eq!(replaced, depth.as_slice().len() / 4);
 }
+
+#[test]
+fn each_reading_of_the_layout_fits_the_room_in_the_panorama_frame() {
+    // The mirrored and turned readings are brought back to the panorama's frame before their
+    // fit: each fits the sample's room about as well as the encoder's own reading (a view left
+    // mirrored or turned would put its walls elsewhere), and the consensus is one of them.
+    let models = models();
+    let s = &samples()[0];
+    let truth = room_of(s);
+    let height = CameraHeight::new(s.camera_height()).unwrap();
+    let encoded = models.encode(&s.source).unwrap();
+    let mut rooms = vec![
+        pnvs_core::fit_layout(
+            encoded.boundary.view(),
+            encoded.corner.view(),
+            height,
+            pnvs_core::FitOptions::default(),
+        )
+        .unwrap()
+        .room,
+    ];
+    for (b, c) in &models.layout_views(&encoded).unwrap() {
+        assert_ne!(b.as_slice(), encoded.boundary.as_slice());
+        let fit = pnvs_core::fit_layout(b.view(), c.view(), height, Default::default()).unwrap();
+        rooms.push(fit.room);
+    }
+    for room in &rooms {
+        let iou = pnvs_core::layout_metrics::layout_iou(&truth, room, 256).unwrap().1;
+        assert!(iou > 0.8, "{iou}");
+    }
+    let fit = models.fit_room(&encoded, height).unwrap();
+    assert!(fit.agreement.unwrap() > 0.8, "{fit:?}");
+    assert!(rooms.iter().any(|r| r.corners() == fit.room.corners()));
+}
