@@ -7,6 +7,12 @@ import { $, bindings, busy, call, setProgress, showError, state, superseded } fr
 import { fields, plan, showRoom } from './camera.js';
 import { baseName, download, showLook } from './views.js';
 
+// How much the layout network's readings agree on the estimated room: a real photo's room the
+// readings disagree on is the one to check corner by corner.
+function agreementNote(agreement) {
+  return agreement == null ? '' : ` (its three readings of the panorama agree to ${Math.round(100 * agreement)} %)`;
+}
+
 /**
  * How the panorama is to be made upright: off, by the pitch and roll typed in (after Apply), or
  * by the file's pose or the estimate (a new panorama always starts there).
@@ -86,7 +92,7 @@ export async function openPanorama(bytes, layoutBytes, name, cameraHeight) {
     $('download-hdr').hidden = !info.hdr;
     $('download-hdr').disabled = true;
     if (info.downscaled) notes.push(`downscaled from ${info.originalWidth}×${info.originalHeight} to ${info.decodedWidth}×${info.decodedHeight} for processing`);
-    notes.push(info.estimated ? 'layout estimated by the networks' : 'layout from the file');
+    notes.push(info.estimated ? `layout estimated by the networks${agreementNote(info.agreement)}` : 'layout from the file');
     $('source-info').textContent = `${name}: ${info.originalWidth}×${info.originalHeight}, output ${info.width}×${info.height}; ${notes.join('; ')}. Encoded in ${info.ms.toFixed(0)} ms. Drag a corner to correct the layout, or drag elsewhere up or down to level the horizon there.`;
     setProgress(1, 'Ready', { done: true });
     for (const id of ['tx', 'ty', 'tz', 'height-slider', 'download-layout', 'estimate', 'ipd', 'download-stereo']) $(id).disabled = false;

@@ -125,6 +125,7 @@ function describe() {
     floorZ: panorama.floorZ,
     ceilingZ: panorama.ceilingZ,
     estimated: panorama.estimated,
+    agreement: panorama.agreement,
     boundary: Array.from(panorama.boundary()),
   };
 }

@@ -543,7 +543,9 @@ fn each_reading_of_the_layout_fits_the_room_in_the_panorama_frame() {
         rooms.push(fit.room);
     }
     for room in &rooms {
-        let iou = pnvs_core::layout_metrics::layout_iou(&truth, room, 256).unwrap().1;
+        let iou = pnvs_core::layout_metrics::layout_iou(&truth, room, 256)
+            .unwrap()
+            .1;
         assert!(iou > 0.8, "{iou}");
     }
     let fit = models.fit_room(&encoded, height).unwrap();

@@ -153,6 +153,9 @@ pub struct ReferenceScore {
     pub prior_abs_rel: f64,
     /// The fitted room, if one fits.
     pub room: Option<Room>,
+    /// How much the layout network's readings agree on the fitted room
+    /// ([`pnvs_core::FittedLayout::agreement`]).
+    pub agreement: Option<f64>,
 }
 
 /// Scores G_L (through the post-processing) and G_D on `image` against the reference layout
@@ -195,6 +198,7 @@ pub fn reference_scores(
         ),
         prior_abs_rel: score(&models.layout_depth(fitted)?),
         room: fitted.cloned(),
+        agreement: estimate.fitted.as_ref().ok().and_then(|f| f.agreement),
     })
 }
 

@@ -845,6 +845,14 @@ impl Panorama {
         self.scene.fitted().is_some()
     }
 
+    /// For an estimated room, how much the layout network's readings of the panorama agree on
+    /// it (the mean 3D IoU of the room kept with the others', in `[0, 1]`); `undefined` for a
+    /// given or edited layout.
+    #[wasm_bindgen(getter)]
+    pub fn agreement(&self) -> Option<f64> {
+        self.scene.fitted().and_then(|f| f.agreement)
+    }
+
     /// The layout's corner points on the output grid: `u, v` pairs, ceiling then floor per
     /// corner, in polygon order.
     pub fn points(&self) -> Vec<f64> {

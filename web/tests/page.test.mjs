@@ -310,7 +310,7 @@ test('a tilted panorama is straightened, and can be left as it is or straightene
   assert.equal(webp.subarray(8, 12).toString(), 'WEBP');
   await waitView(page, () => page.setInputFiles('#files', { name: 'tilted.webp', mimeType: 'image/webp', buffer: webp }));
   assert.match(await info(), /^Straightened: pitch -29\.\d\d°/);
-  assert.match(await page.locator('#source-info').textContent(), /^tilted\.webp: 1024×512/);
+  assert.match(await page.locator('#source-info').textContent(), /^tilted\.webp: 1024×512.*layout estimated by the networks \(its three readings of the panorama agree to \d+ %\)/);
   // A level panorama with its layout file is taken as it is.
   await waitView(page, () => page.click('[data-example="bedroom"]'));
   assert.match(await info(), /^Taken as upright, as its layout file describes it\.$/);

@@ -62,6 +62,9 @@ pub fn run(args: EvalReferenceArgs) -> Result<()> {
         None => println!("corner error: no room fits the estimated layout"),
     }
     println!("3D IoU: {:.4}", s.iou_3d);
+    if let Some(a) = s.agreement {
+        println!("the layout network's readings agree on the room: mean 3D IoU {a:.4}");
+    }
     println!(
         "depth AbsRel against the reference layout depth (upper half): G_D over the fitted room \
          {:.4}, G_D over the reference room {:.4}, the fitted room's layout depth {:.4}",
