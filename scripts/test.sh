@@ -13,7 +13,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 
-step() { printf '\n== %s\n' "$*"; }
+# Each step says when it began, so a slow run shows where its time went.
+step() { printf '\n== %s (at %d s)\n' "$*" "$SECONDS"; }
 
 step "toolchain"
 installed_targets=$(rustup target list --installed)
@@ -72,11 +73,12 @@ step "tests and doctests"
 cargo test --workspace --locked
 
 step "metrics against scikit-image"
-cargo build --locked -p pnvs-cli
-"$venv/bin/python" tests/python/check_metrics.py "${CARGO_TARGET_DIR:-target}/debug/pnvs"
+# The release CLI, which the training package and the page's tests run too: a debug build here
+# would compile tract once more, about 11 minutes of a cold run on two cores.
+cargo build --release --locked -p pnvs-cli
+"$venv/bin/python" tests/python/check_metrics.py "${CARGO_TARGET_DIR:-$PWD/target}/release/pnvs"
 
 step "training package"
-cargo build --release --locked -p pnvs-cli
 PNVS_BIN="${CARGO_TARGET_DIR:-$PWD/target}/release/pnvs" \
   "$venv/bin/python" -m pytest -q -p no:warnings -p no:cacheprovider train
 
