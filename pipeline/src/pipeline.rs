@@ -93,13 +93,7 @@ pub fn layout_turn(w: usize) -> usize {
 fn mirrored(map: &FeatureMap) -> FeatureMap {
     let mut out = map.clone();
     let w = map.width();
-    for (o, i) in out
-        .as_mut_slice()
-        .chunks_mut(w)
-        .zip(map.as_slice().chunks(w))
-    {
-        o.iter_mut().zip(i.iter().rev()).for_each(|(o, &i)| *o = i);
-    }
+    out.as_mut_slice().chunks_mut(w).for_each(<[f32]>::reverse);
     out
 }
 
