@@ -1,13 +1,14 @@
 //! The splat on small grids with arbitrary depths, features, moves and options: errors only for
 //! bad options, otherwise finite outputs, non-negative weights, counts that add up, and values
 //! inside the range of the source features; the same for the supersampled splat at any spacing
-//! (each pixel one to four points, as heavy as four) and for the ODS splat into either eye.
+//! (each pixel one to four points, as heavy as four) and for the ODS splat into either eye; its
+//! holes looked up in the source along an arbitrary surface fill with values in the same range.
 #![no_main]
 
 use arbitrary::{Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use pnvs_core::splat::ods::{Eye, splat_ods};
-use pnvs_core::splat::splat_supersampled;
+use pnvs_core::splat::{fill_from_source, splat_supersampled};
 use pnvs_core::{
     FeatureMap, FeatureMapRef, MAX_FEATURE, SplatOptions, SplatOutput, WeightDepth, ZBuffer, splat,
 };
@@ -167,6 +168,50 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
         for x in out.as_slice() {
             assert!(x.is_finite() && x.abs() <= max * (1.0 + 1e-5) + f32::MIN_POSITIVE);
         }
+    }
+    // Looking the holes up in the source along an arbitrary surface: refused exactly for a bad
+    // tolerance or move; a filled pixel was a hole and gets values within the source's range,
+    // the rest is left as it was.
+    let tolerance = float(u, 1.5)?;
+    let mut surface = Vec::with_capacity(th * tw);
+    for _ in 0..th * tw {
+        surface.push(float(u, 20.0)? as f32);
+    }
+    let mut holes = Vec::with_capacity(th * tw);
+    for _ in 0..th * tw {
+        holes.push(bool::arbitrary(u)?);
+    }
+    let (before, was) = (out.clone(), holes.clone());
+    match fill_from_source(
+        source,
+        &depth,
+        &surface,
+        t,
+        tolerance,
+        out.view_mut(),
+        &mut holes,
+    ) {
+        Ok(filled) => {
+            assert!((0.0..1.0).contains(&tolerance) && t.is_finite());
+            let now = was.iter().zip(&holes).filter(|(w, h)| **w && !**h).count();
+            assert_eq!(filled, now);
+            assert!(
+                was.iter().zip(&holes).all(|(w, h)| *w || !*h),
+                "a pixel became a hole"
+            );
+            for (k, (&a, &b)) in before.as_slice().iter().zip(out.as_slice()).enumerate() {
+                let p = k % (th * tw);
+                if was[p] && !holes[p] {
+                    assert!(
+                        b.is_finite() && b.abs() <= max * (1.0 + 1e-5) + f32::MIN_POSITIVE,
+                        "{b} beyond {max}"
+                    );
+                } else {
+                    assert!(a == b || (a.is_nan() && b.is_nan()), "pixel {p} changed");
+                }
+            }
+        }
+        Err(_) => assert!(!((0.0..1.0).contains(&tolerance) && t.is_finite())),
     }
     Ok(())
 }

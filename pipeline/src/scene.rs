@@ -21,8 +21,11 @@
 //! [`SUPERSAMPLE_SPACING`] target pixels of each other: 1.4 points per pixel instead of 4 for the
 //! real bedroom moved by (0.4, 0.8, 0) m). With a given depth the source is 2× upsampled as in
 //! the paper, every pixel four points, since the sharper z-buffer of [`composite_zbuffer`] weighs
-//! each target pixel's points against the nearest one there and needs one on every pixel. Where
-//! that splat covers the target
+//! each target pixel's points against the nearest one there and needs one on every pixel; its
+//! holes round the target's zenith and nadir, surface the source saw but too few points for the
+//! rows the target stretches round the panorama, are looked up along the room
+//! ([`FullSource::with_room`], [`pnvs_core::splat::fill_from_source`]). Where that splat covers
+//! the target
 //! (`Σw >` [`HOLE_WEIGHT`]) it is used, elsewhere the learned view, bilinearly upsampled. The
 //! weight of the splat, `α`, falls smoothly to zero at the holes' edges:
 //! `α = s(clamp(2·box_r(covered) − 1, 0, 1))` inside the covered area and `0` in holes, with `box_r`
@@ -170,6 +173,9 @@ pub struct FullSource {
     supersampled: bool,
     zbuffer: ZBuffer,
     tone: Option<ToneMap>,
+    /// The room the splat's holes look back into the source along
+    /// ([`pnvs_core::splat::fill_from_source`]), when known.
+    room: Option<Room>,
 }
 
 impl FullSource {
@@ -193,7 +199,17 @@ impl FullSource {
             supersampled: false,
             zbuffer,
             tone: None,
+            room: None,
         })
+    }
+
+    /// The same source with `room` (source camera frame) to fill the splat's holes from where
+    /// the source sees its surface ([`pnvs_core::splat::fill_from_source`]); `None` leaves them
+    /// to the learned view.
+    #[must_use]
+    pub fn with_room(mut self, room: Option<&Room>) -> Self {
+        self.room = room.cloned();
+        self
     }
 
     /// From a panorama at the output size (`3 × H × W`) and the networks' distance estimate on
@@ -219,6 +235,10 @@ impl FullSource {
             supersampled: true,
             zbuffer: composite_zbuffer(false),
             tone: None,
+            // The supersampled splat leaves few holes but disocclusions, and at their edges the
+            // estimate is least sure which side a pixel belongs to: looking back along the room
+            // moved `pnvs-full` by −0.01 dB (`models/MODEL_CARD.md`), so only a given depth does.
+            room: None,
         })
     }
 
@@ -296,15 +316,58 @@ impl FullSource {
         zbuffer: ZBuffer,
     ) -> Result<(FeatureMap, Vec<bool>, Vec<f32>), PipelineError> {
         let h = self.height;
-        if !self.supersampled {
-            return splat_into(&self.source, &self.depth, translation, h, zbuffer, None);
-        }
-        if matches!(zbuffer, ZBuffer::Soft { .. }) {
+        let mut out = if !self.supersampled {
+            splat_into(&self.source, &self.depth, translation, h, zbuffer, None)?
+        } else if matches!(zbuffer, ZBuffer::Soft { .. }) {
             let spacing = Some(SUPERSAMPLE_SPACING);
-            return splat_into(&self.source, &self.depth, translation, h, zbuffer, spacing);
+            splat_into(&self.source, &self.depth, translation, h, zbuffer, spacing)?
+        } else {
+            let (source, depth) = self.upsampled()?;
+            splat_into(&source, &depth, translation, h, zbuffer, None)?
+        };
+        self.fill_seen_holes(translation, &mut out)?;
+        Ok(out)
+    }
+
+    /// Fills the holes of a splat that the source sees on the room's surface (module docs):
+    /// their colours looked up in the source, their z-buffer the room's distance.
+    fn fill_seen_holes(
+        &self,
+        translation: DVec3,
+        (image, holes, zbuffer): &mut (FeatureMap, Vec<bool>, Vec<f32>),
+    ) -> Result<(), PipelineError> {
+        let Some(room) = &self.room else {
+            return Ok(());
+        };
+        if !holes.contains(&true) {
+            return Ok(());
         }
-        let (source, depth) = self.upsampled()?;
-        splat_into(&source, &depth, translation, h, zbuffer, None)
+        // A move out of the room has no surface to look along; the callers refuse it first.
+        let Ok(moved) = room.moved(translation) else {
+            return Ok(());
+        };
+        let mut surface = FeatureMap::zeros(1, image.height(), image.width())?;
+        moved.layout_depth(surface.view_mut())?;
+        let before = holes.clone();
+        pnvs_core::splat::fill_from_source(
+            self.source.view(),
+            &self.depth,
+            surface.as_slice(),
+            translation,
+            pnvs_core::splat::FILL_TOLERANCE,
+            image.view_mut(),
+            holes,
+        )?;
+        for ((z, (&was, &is)), &d) in zbuffer
+            .iter_mut()
+            .zip(before.iter().zip(holes.iter()))
+            .zip(surface.as_slice())
+        {
+            if was && !is {
+                *z = d;
+            }
+        }
+        Ok(())
     }
 
     /// The source and its depth 2× upsampled, as the paper splats them.
@@ -766,7 +829,7 @@ impl Geometry {
             DepthFrom::Given(d) => (d, true),
         };
         let full_source = if depth_given {
-            FullSource::new(full, &depth, composite_zbuffer(true))?
+            FullSource::new(full, &depth, composite_zbuffer(true))?.with_room(Some(&room))
         } else {
             FullSource::estimated(full, &depth, Some(&room), &encoded.image)?
         };
@@ -1206,6 +1269,53 @@ mod tests {
         let room = Room::new(&square, -1.5, 1.0).unwrap();
         let layout = crate::pipeline::prior_depth(Some(&room), h).unwrap();
         (room, layout)
+    }
+
+    #[test]
+    fn the_holes_of_a_given_depth_look_back_along_the_room() {
+        // The square room's own layout depth, its ceiling coloured by where it is; moved 1 m,
+        // the 2× upsampled splat cannot cover the stretched rows round the target's zenith and
+        // nadir. With the room those holes get the source's colours of the surface they see.
+        let (h, w) = (32, 64);
+        let (room, layout) = square_room(h);
+        let plane = h * w;
+        let mut source = FeatureMap::zeros(3, h, w).unwrap();
+        for k in 0..plane {
+            let (i, j) = ((k % w) as f32, (k / w) as f32);
+            source.as_mut_slice()[k] = i / w as f32;
+            source.as_mut_slice()[plane + k] = j / h as f32;
+            source.as_mut_slice()[2 * plane + k] = 0.5;
+        }
+        let learned = FeatureMap::from_vec(vec![0.0; 3 * plane], 3, h, w).unwrap();
+        let t = DVec3::new(1.0, 0.0, 0.0);
+        let plain = FullSource::new(&source, &layout, composite_zbuffer(true)).unwrap();
+        let without = plain.clone().composite(&learned, t).unwrap();
+        let with = plain.with_room(Some(&room)).composite(&learned, t).unwrap();
+        let count = |holes: &[bool]| holes.iter().filter(|&&x| x).count();
+        assert!(count(&without.holes) > w, "{} holes", count(&without.holes));
+        assert!(
+            count(&with.holes) * 10 < count(&without.holes),
+            "{} of {} holes left",
+            count(&with.holes),
+            count(&without.holes)
+        );
+        // A filled pixel has the blue of the room's surface (the learned view is black) and the
+        // room's distance in the z-buffer.
+        let moved = room.moved(t).unwrap();
+        let surface = crate::pipeline::prior_depth(Some(&moved), h).unwrap();
+        let filled: Vec<usize> = (0..plane)
+            .filter(|&k| without.holes[k] && !with.holes[k])
+            .collect();
+        for &k in &filled {
+            assert!((with.geometry.as_slice()[2 * plane + k] - 0.5).abs() < 1e-5);
+            assert!((with.depth[k] - surface.as_slice()[k]).abs() < 1e-5);
+        }
+        // Inside the covered area nothing changes.
+        let deep: Vec<usize> = (0..plane).filter(|&k| without.alpha[k] == 1.0).collect();
+        assert!(
+            deep.iter()
+                .all(|&k| with.image.as_slice()[k] == without.image.as_slice()[k])
+        );
     }
 
     #[test]

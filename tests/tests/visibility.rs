@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use pnvs_core::{DVec2, FeatureMap, Warp};
+use pnvs_core::splat::{FILL_TOLERANCE, fill_from_source};
+use pnvs_core::{DVec2, DVec3, FeatureMap, Warp};
 use pnvs_formats::dataset::Axes;
 use pnvs_tools::samples;
 use pnvs_tools::{eval::SplitError, files};
@@ -110,4 +111,99 @@ fn an_unmoved_camera_sees_everything_and_its_error_splits_exactly() {
         (plane.div_ceil(2), plane / 2)
     );
     assert!(SplitError::of(&grey, &sample.target, &half[1..]).is_err());
+}
+
+#[test]
+fn looking_back_along_the_true_surface_gives_the_target_where_the_source_sees() {
+    let axes = Axes::IDENTITY;
+    let mut checked = 0;
+    for sample in hard_samples() {
+        let seen = sample.seen(&axes).unwrap().unwrap();
+        let target_depth = sample.target_depth.as_ref().unwrap();
+        let (w, h) = (sample.target.width(), sample.target.height());
+        let plane = w * h;
+        let mut image = FeatureMap::zeros(3, h, w).unwrap();
+        let mut holes = vec![true; plane];
+        let filled = fill_from_source(
+            sample.source.view(),
+            &sample.source_depth,
+            target_depth,
+            sample.translation(&axes),
+            FILL_TOLERANCE,
+            image.view_mut(),
+            &mut holes,
+        )
+        .unwrap();
+        assert_eq!(filled, holes.iter().filter(|&&x| !x).count());
+        // What the evaluation calls seen is filled (its tolerance is the stricter one) ...
+        let seen_filled = (0..plane).filter(|&k| seen[k] && !holes[k]).count();
+        let seen_count = seen.iter().filter(|&&s| s).count();
+        assert!(
+            seen_filled * 100 >= seen_count * 99,
+            "{}: {seen_filled} of {seen_count}",
+            sample.name
+        );
+        // ... with the target's colours, and most of what it calls unseen stays a hole.
+        let unseen_count = plane - seen_count;
+        let unseen_filled = (0..plane).filter(|&k| !seen[k] && !holes[k]).count();
+        assert!(
+            unseen_filled * 2 < unseen_count,
+            "{}: {unseen_filled} of {unseen_count}",
+            sample.name
+        );
+        let mut error = 0.0f64;
+        for k in (0..plane).filter(|&k| !holes[k]) {
+            for c in 0..3 {
+                let d = image.as_slice()[c * plane + k] - sample.target.as_slice()[c * plane + k];
+                error += f64::from(d * d);
+            }
+        }
+        let psnr = -10.0 * (error / (3 * filled) as f64).log10();
+        assert!(
+            psnr > 24.0,
+            "{}: {psnr:.2} dB over the filled pixels",
+            sample.name
+        );
+        checked += 1;
+    }
+    assert!(checked >= 3);
+}
+
+#[test]
+fn looking_back_refuses_what_does_not_fit() {
+    let sample = hard_samples().swap_remove(0);
+    let (w, h) = (sample.target.width(), sample.target.height());
+    let depth = &sample.source_depth;
+    let t = sample.translation(&Axes::IDENTITY);
+    let run = |image: &mut FeatureMap, surface: &[f32], holes: &mut [bool], t, tolerance| {
+        fill_from_source(
+            sample.source.view(),
+            depth,
+            surface,
+            t,
+            tolerance,
+            image.view_mut(),
+            holes,
+        )
+    };
+    let mut image = FeatureMap::zeros(3, h, w).unwrap();
+    let mut holes = vec![true; w * h];
+    assert!(run(&mut image, &depth[1..], &mut holes, t, 0.05).is_err());
+    assert!(run(&mut image, depth, &mut holes[1..], t, 0.05).is_err());
+    assert!(run(&mut image, depth, &mut holes, DVec3::NAN, 0.05).is_err());
+    assert!(run(&mut image, depth, &mut holes, t, 1.0).is_err());
+    assert!(run(&mut image, depth, &mut holes, t, -0.1).is_err());
+    let mut grey = FeatureMap::zeros(1, h, w).unwrap();
+    assert!(run(&mut grey, depth, &mut holes, t, 0.05).is_err());
+    // Nothing was written, and pixels that are no holes are never touched.
+    assert!(holes.iter().all(|&x| x) && image.as_slice().iter().all(|&x| x == 0.0));
+    let mut none = vec![false; w * h];
+    assert_eq!(run(&mut image, depth, &mut none, t, 0.05).unwrap(), 0);
+    assert!(image.as_slice().iter().all(|&x| x == 0.0));
+    // A surface the source sees nothing of (nearer readings everywhere: it lies beyond them).
+    let beyond: Vec<f32> = depth.iter().map(|&d| 10.0 * d.max(1.0)).collect();
+    assert_eq!(
+        run(&mut image, &beyond, &mut holes, DVec3::ZERO, 0.05).unwrap(),
+        0
+    );
 }

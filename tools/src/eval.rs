@@ -460,7 +460,8 @@ fn score(spec: &EvalSpec, dir: &Path, set: &str, source: &str, index: usize) -> 
                 estimated_source(original, cache.as_ref().context("the encoder ran")?)?
             } else {
                 let depth = original.source_depth_map()?;
-                FullSource::new(&original.source, &depth, composite_zbuffer(true))?
+                let room = cache.as_ref().and_then(Estimate::room);
+                FullSource::new(&original.source, &depth, composite_zbuffer(true))?.with_room(room)
             };
             let composite = full.composite(&learned, t)?;
             (

@@ -30,7 +30,8 @@ pub struct SynthesizeArgs {
     /// Distance map of the panorama (16-bit PNG in millimetres, 0 = no reading, the panorama's
     /// size: a depth sensor's or a renderer's) in place of the depth network's estimate; for a
     /// batch, a folder of them named like the panoramas (a PNVS split's source_depth/). The
-    /// full-resolution composite then splats with a sharper z-buffer (softmax, 0.1 m).
+    /// full-resolution composite then splats with a sharper z-buffer (softmax, 0.1 m) and looks
+    /// the splat's holes up in the source along the room where the source sees it.
     #[arg(long)]
     pub depth: Option<PathBuf>,
     /// Camera height above the floor, metres.

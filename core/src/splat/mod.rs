@@ -56,7 +56,7 @@ mod visibility;
 pub(crate) use tiles::{Footprints, Pass, Rows, Stage, neighbours, scatter_all};
 #[cfg(feature = "rayon")]
 pub(crate) use tiles::{GROUP, scatter_group, weights_ride_along};
-pub use visibility::{SEEN_TOLERANCE, seen_by_source};
+pub use visibility::{FILL_TOLERANCE, SEEN_TOLERANCE, fill_from_source, seen_by_source};
 
 /// The z-buffer that resolves many source points landing on one target pixel.
 ///
