@@ -6,7 +6,7 @@
 # SCENES=200), `free-floor` (stage 1 with the free floor), `two-blocks` (a cheaper G_S) and
 # `objects` (G_D alone, its loss weighted up on furniture), and `eval`: the shipped model is the
 # result of all of them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured
-# in the model card and not shipped.
+# in the model card and not shipped; so is `wide-depth` (a deeper, wider G_D from the shipped one).
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -115,6 +115,31 @@ objects)
   (cd train && "$py" -m pnvs_train.export --structure "$work/runs/objects/mixed.pt" \
     --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$PWD/../models")
   cp "$work/runs/objects/mixed.pt" models/checkpoints/structure.pt
+  ;;
+wide-depth)
+  # A deeper, wider G_D (levels 8-16-32-96-128, two residual blocks at the coarsest) widened from
+  # the shipped one so that it starts as the same function (`nets.widen_depth`), G_L frozen,
+  # trained alone like `objects` but over the hard living rooms too, MINUTES of step time with two
+  # threads; exported with the committed synthesis checkpoint into $work/models/wide-depth, with
+  # G_D interpolated half-way back to its widened start beside it ($work/models/wide-depth-mixed).
+  run="$work/runs/wide-depth"
+  mkdir -p "$run"
+  wide=(structure --data "$work/train/easy" "$work/train/hard" "$work/train-kitchens/easy"
+    "$work/train-kitchens/hard" --out "$run" --init-structure "$PWD/models/checkpoints/structure.pt"
+    --free-floor --depth-only --depth-widths 8,16,32,96,128 --depth-blocks 2
+    --w-objects "${W_OBJECTS:-2}" --threads "${THREADS:-2}" --save-every 100 --resume ${BF16:+--bf16})
+  if [ ! -f "$run/start.pt" ]; then
+    # The widened start, kept for the interpolation (one step at a vanishing learning rate).
+    train "${wide[@]}" --steps 1 --lr 1e-12
+    cp "$run/last.pt" "$run/start.pt"
+  fi
+  train "${wide[@]}" --minutes "${MINUTES:-50}" --lr 1.5e-4 --drop 0.8
+  (cd train && "$py" -m pnvs_train.export --structure "$run/last.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/wide-depth")
+  (cd train && "$py" -m pnvs_train.interpolate "$run/start.pt" "$run/last.pt" \
+    --alpha "${ALPHA:-0.5}" --only depth --out "$run/mixed.pt")
+  (cd train && "$py" -m pnvs_train.export --structure "$run/mixed.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/wide-depth-mixed")
   ;;
 eval)
   cargo build --release --locked -p pnvs-cli

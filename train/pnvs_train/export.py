@@ -22,7 +22,7 @@ import os
 import torch
 
 from . import lowering, nets
-from .train import parse_size
+from .train import depth_shape, parse_size
 
 OPSET = 17
 
@@ -31,7 +31,9 @@ def load(structure, synthesis=None):
     """The models of a structure checkpoint and (optionally) a synthesis checkpoint, in eval mode."""
     s = torch.load(structure, map_location="cpu", weights_only=False)
     ff = bool(s["config"].get("free_floor", False))
-    depth, layout = nets.DepthNet(free_floor=ff), nets.LayoutNet(free_floor=ff)
+    widths, blocks = depth_shape(s["config"])
+    depth = nets.DepthNet(widths, free_floor=ff, blocks=blocks)
+    layout = nets.LayoutNet(free_floor=ff)
     depth.load_state_dict(s["models"]["depth"])
     layout.load_state_dict(s["models"]["layout"])
     out = {"depth": depth.eval(), "layout": layout.eval(), "config": {"structure": s["config"]}}

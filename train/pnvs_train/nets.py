@@ -102,15 +102,23 @@ class Decoder(nn.Module):
         return x, outs[::-1]
 
 
+DEPTH_WIDTHS = (8, 16, 32, 64, 96)
+
+
 class DepthNet(nn.Module):
     """G_D: image (N, 3, H, W) in [0, 1] and layout depth (N, 1, H, W), metres -> distance
     (N, 1, H, W), metres: `layout * exp(residual)`. The residual head starts at zero, so an
-    untrained G_D returns the layout depth."""
+    untrained G_D returns the layout depth. `blocks` residual blocks at the coarsest level start
+    as the identity (their last convolution at zero)."""
 
-    def __init__(self, widths=(8, 16, 32, 64, 96), free_floor=False):
+    def __init__(self, widths=DEPTH_WIDTHS, free_floor=False, blocks=0):
         super().__init__()
         self.free_floor = free_floor
         self.encoder = Encoder(5 if free_floor else 4, widths)
+        self.blocks = nn.Sequential(*[ResBlock(widths[-1]) for _ in range(blocks)])
+        for block in self.blocks:
+            nn.init.zeros_(block.b.conv.weight)
+            nn.init.zeros_(block.b.conv.bias)
         self.decoder = Decoder(widths)
         self.head = Conv(widths[0], 1, act=False)
         nn.init.zeros_(self.head.conv.weight)
@@ -121,8 +129,44 @@ class DepthNet(nn.Module):
         inputs = [image, log_prior - 1.0]
         if self.free_floor:
             inputs.append(torch.log(floor_depth.clamp(0.05, 100.0)) - 1.0)
-        x, _ = self.decoder(self.encoder(torch.cat(inputs, dim=1)))
+        skips = self.encoder(torch.cat(inputs, dim=1))
+        skips[-1] = self.blocks(skips[-1])
+        x, _ = self.decoder(skips)
         return torch.exp(log_prior + self.head(x).clamp(-3.0, 3.0))
+
+
+def widen_depth(net, weights, widths):
+    """Copies the state `weights` of a G_D with the level `widths` into the wider (or as wide)
+    G_D `net`, so that `net` computes the same function: each convolution keeps the old weights
+    for the old channels, its new input channels get zero weights and its new output channels
+    keep their initialization (they feed only zero weights, and learn from there). A decoder
+    level's input is [upsampled coarser level, skip], so the new channels of each part sit after
+    that part's old ones. Weights `net` has and `weights` lacks (new residual blocks) keep their
+    initialization. Returns how many tensors were copied."""
+    new = net.decoder.widths
+    if len(new) != len(widths) or any(a < b for a, b in zip(new, widths)):
+        raise ValueError(f"G_D widths {tuple(new)} do not widen {tuple(widths)}")
+    copied = 0
+    with torch.no_grad():
+        for key, param in net.state_dict().items():
+            w = weights.get(key)
+            if w is None:
+                continue
+            if w.dim() == 4:
+                old_in = torch.arange(w.shape[1])
+                if key.startswith("decoder.levels."):
+                    i = int(key.split(".")[2])
+                    coarse = torch.arange(widths[i + 1])
+                    skip = torch.arange(widths[i]) + new[i + 1]
+                    old_in = torch.cat((coarse, skip))
+                fresh = param.clone()
+                param.zero_()
+                param[w.shape[0]:] = fresh[w.shape[0]:]
+                param[: w.shape[0], old_in] = w
+            else:
+                param[: w.shape[0]] = w
+            copied += 1
+    return copied
 
 
 class LayoutNet(nn.Module):

@@ -83,6 +83,11 @@ def arguments(argv=None):
     p.add_argument("--w-ssim", type=float, default=1.0)
     p.add_argument("--w-adv", type=float, default=0.01)
     p.add_argument("--w-layout", type=float, default=0.1)
+    p.add_argument("--depth-widths", type=parse_widths, default=nets.DEPTH_WIDTHS,
+                   help="G_D's level widths, comma-separated (a wider G_D starts from a narrower "
+                        "--init-structure computing the same function)")
+    p.add_argument("--depth-blocks", type=int, default=0,
+                   help="residual blocks at G_D's coarsest level (new ones start as the identity)")
     p.add_argument("--free-floor", action="store_true",
                    help="structure stage: G_L marks the free floor and G_D reads its depth")
     p.add_argument("--depth-only", action="store_true",
@@ -94,6 +99,18 @@ def arguments(argv=None):
                    help="structure stage: the depth loss quadratic beyond this log-distance error "
                         "(reverse Huber; 0: L1 everywhere)")
     return p.parse_args(argv)
+
+
+def parse_widths(text):
+    widths = tuple(int(v) for v in text.split(","))
+    if len(widths) != len(nets.DEPTH_WIDTHS) or min(widths) < 1:
+        raise argparse.ArgumentTypeError(f"{len(nets.DEPTH_WIDTHS)} positive widths expected")
+    return widths
+
+
+def depth_shape(config):
+    """G_D's widths and residual blocks in a run's configuration (older runs: the defaults)."""
+    return tuple(config.get("depth_widths") or nets.DEPTH_WIDTHS), int(config.get("depth_blocks", 0))
 
 
 def uses_free_floor(args):
@@ -108,7 +125,13 @@ def uses_free_floor(args):
 def build(args):
     """The models of a run, by name."""
     ff = uses_free_floor(args)
-    models = {"depth": nets.DepthNet(free_floor=ff), "layout": nets.LayoutNet(free_floor=ff)}
+    if args.stage == "structure":
+        widths, blocks = args.depth_widths, args.depth_blocks
+    else:
+        widths, blocks = depth_shape(torch.load(args.structure, map_location="cpu",
+                                                weights_only=False)["config"])
+    models = {"depth": nets.DepthNet(widths, free_floor=ff, blocks=blocks),
+              "layout": nets.LayoutNet(free_floor=ff)}
     if args.stage == "synthesis":
         models["features"] = nets.FeatureNet()
         models["upsample"] = nets.Upsample()
@@ -128,7 +151,7 @@ def config(args):
     keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
             "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
             "seed", "init_onnx", "free_floor", "synth_blocks", "depth_only", "w_objects",
-            "depth_berhu")
+            "depth_berhu", "depth_widths", "depth_blocks")
     return {k: getattr(args, k) for k in keys}
 
 
@@ -435,8 +458,15 @@ def init_from_structure(models, path):
     """Starts G_D and G_L from a stage 1 checkpoint's weights (`copy_weights`: a free-floor run
     from a checkpoint without the free floor keeps everything but its new head and input)."""
     state = torch.load(path, map_location="cpu", weights_only=False)
-    weights = {f"{k}.{p}": w for k in ("depth", "layout") for p, w in state["models"][k].items()}
-    copied = copy_weights({k: models[k] for k in ("depth", "layout")}, weights)
+    widths, _ = depth_shape(state["config"])
+    copied = 0
+    if tuple(models["depth"].decoder.widths) != widths:
+        copied += nets.widen_depth(models["depth"], state["models"]["depth"], widths)
+        kinds = ("layout",)
+    else:
+        kinds = ("depth", "layout")
+    weights = {f"{k}.{p}": w for k in kinds for p, w in state["models"][k].items()}
+    copied += copy_weights({k: models[k] for k in kinds}, weights)
     print(f"initialized {copied} tensors from {path}")
 
 

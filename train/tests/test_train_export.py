@@ -274,3 +274,67 @@ def test_berhu_is_l1_up_to_its_threshold_and_quadratic_beyond():
         assert got >= float(losses.depth_loss(pred, target)) - 1e-7
     assert float(losses.depth_loss(torch.tensor([[[[3.0, 2.0]]]]), target, berhu=0.0)) == float(
         losses.depth_loss(torch.tensor([[[[3.0, 2.0]]]]), target))
+
+
+def test_a_widened_depth_net_starts_as_the_one_it_came_from(tmp_path):
+    """`widen_depth` copies a G_D into a wider, deeper one that computes the same function (new
+    channels feed zero weights, new residual blocks are the identity), which then trains: its
+    new weights get gradients. A narrower target is refused."""
+    torch.manual_seed(3)
+    small = nets.DepthNet(free_floor=True)
+    with torch.no_grad():
+        for p in small.parameters():
+            # Small enough that the residual stays inside G_D's clamp (gradients flow).
+            p.copy_(0.05 * torch.randn(p.shape))
+    wide = nets.DepthNet((8, 16, 32, 96, 128), free_floor=True, blocks=2)
+    assert nets.widen_depth(wide, small.state_dict(), nets.DEPTH_WIDTHS) == len(small.state_dict())
+    image, prior = torch.rand(2, 3, 32, 64), 0.5 + 5.0 * torch.rand(2, 1, 32, 64)
+    floor = prior * 0.8
+    with torch.no_grad():
+        want, got = small.eval()(image, prior, floor), wide.eval()(image, prior, floor)
+    assert float((got - want).abs().max()) <= 1e-5 * float(want.abs().max())
+    # A wrong channel mapping would change the function: shifting the skip part of a decoder
+    # level's input by one channel does.
+    broken = nets.DepthNet((8, 16, 32, 96, 128), free_floor=True, blocks=2)
+    nets.widen_depth(broken, small.state_dict(), nets.DEPTH_WIDTHS)
+    with torch.no_grad():
+        w = broken.decoder.levels[3].conv.weight
+        w.copy_(torch.roll(w, 1, dims=1))
+        assert float((broken.eval()(image, prior, floor) - want).abs().max()) > 1e-3
+    wide.train()
+    torch.log(wide(image, prior, floor)).mean().backward()
+    # The zero weights out of the new channels (the coarser part of the first level whose width
+    # did not change) are where the new capacity starts to learn.
+    out_of_new = wide.decoder.levels[2].conv.weight.grad[:, 64:96]
+    assert float(out_of_new.abs().max()) > 0
+    assert float(wide.blocks[0].b.conv.weight.grad.abs().max()) > 0
+    with pytest.raises(ValueError):
+        nets.widen_depth(nets.DepthNet(free_floor=True), wide.state_dict(), (8, 16, 32, 96, 128))
+
+
+def test_a_wider_depth_net_trains_from_a_narrower_checkpoint_and_exports(sample_sets, runs, tmp_path):
+    """`--depth-widths` and `--depth-blocks` from a checkpoint of the default G_D: the run starts
+    from the widened weights, its checkpoint names the shape, and the export builds that shape
+    (tract equal to PyTorch)."""
+    tract = pytest.importorskip("tract")
+    common = ["--data", *sample_sets, "--size", "128x256", "--batch", "2", "--threads", "2",
+              "--free-floor"]
+    start = os.path.join(tmp_path, "start")
+    train.main(["structure", *common, "--out", start, "--steps", "1"])
+    wide = os.path.join(tmp_path, "wide")
+    train.main(["structure", *common, "--out", wide, "--steps", "1", "--depth-only",
+                "--init-structure", os.path.join(start, "last.pt"),
+                "--depth-widths", "8,16,32,96,128", "--depth-blocks", "1"])
+    s = torch.load(os.path.join(wide, "last.pt"), weights_only=False)
+    assert tuple(s["config"]["depth_widths"]) == (8, 16, 32, 96, 128) and s["config"]["depth_blocks"] == 1
+    models = export.load(os.path.join(wide, "last.pt"))
+    assert models["depth"].decoder.widths == [8, 16, 32, 96, 128] and len(models["depth"].blocks) == 1
+    paths = export.export({**export.load(os.path.join(wide, "last.pt"), os.path.join(runs[1], "last.pt"))},
+                          os.path.join(tmp_path, "models"), (128, 256))
+    torch.manual_seed(2)
+    image = torch.rand(1, 3, 128, 256)
+    prior, floor = 1.0 + 4.0 * torch.rand(1, 1, 128, 256), 1.0 + 4.0 * torch.rand(1, 1, 128, 256)
+    with torch.no_grad():
+        want = models["depth"](image, prior, floor).numpy()
+    got = run_in_tract(tract, paths["depth"], [image, prior, floor])[0].to_numpy()
+    assert float(np.abs(got - want).max()) <= 1e-3
