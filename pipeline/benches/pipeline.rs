@@ -1,13 +1,16 @@
 //! Latency of the learned pipeline on the shipped networks (`models/`), natively, one thread:
 //! the encoder, G_D alone over a room's layout depth (what a layout edit costs), and a whole
 //! synthesis (encoder, post-processing, upsampling, splat, layout maps,
-//! synthesis network) with estimated depth and layout, on the real bedroom panorama.
+//! synthesis network) with estimated depth and layout, on the real bedroom panorama; and the
+//! full-resolution composite of the estimate at the panorama's 1024×512 with, beside it, the
+//! share of the learned view it weighs per pixel (`scene::share_by_parallax`).
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pnvs_core::{CameraHeight, DVec3};
+use pnvs_pipeline::scene::{ESTIMATE_ERROR, FullSource, share_by_parallax};
 use pnvs_pipeline::{DepthInput, LayoutInput, Models};
 
 fn bench(c: &mut Criterion) {
@@ -42,6 +45,29 @@ fn bench(c: &mut Criterion) {
                     LayoutInput::Network(height),
                 )
                 .unwrap()
+        });
+    });
+    group.finish();
+
+    let t = DVec3::new(0.0, 1.0, 0.0);
+    let depth = models.estimate_depth(&encoded, Some(&room)).unwrap();
+    let full = FullSource::estimated(&pano, &depth, Some(&room), &image).unwrap();
+    let learned = models
+        .synthesize(&image, t, DepthInput::Network, LayoutInput::Network(height))
+        .unwrap()
+        .image;
+    let mut group = c.benchmark_group(format!("composite_{w}x{}", w / 2));
+    group.sample_size(10);
+    group.bench_function("composite", |b| {
+        b.iter(|| full.composite(&learned, t).unwrap());
+    });
+    let out = full.composite(&learned, t).unwrap();
+    let grid = out.image.grid().unwrap();
+    group.bench_function("share_by_parallax", |b| {
+        b.iter(|| {
+            let mut alpha = out.alpha.clone();
+            share_by_parallax(&mut alpha, &out.depth, t, ESTIMATE_ERROR, grid).unwrap();
+            alpha
         });
     });
     group.finish();

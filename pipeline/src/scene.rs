@@ -33,6 +33,16 @@
 //! poles) and `s` the smoothstep — a ramp `r` px wide on the covered side of each hole edge, so no
 //! rim of the splat's frayed border survives. `out = α·splat + (1 − α)·learned`.
 //!
+//! **Detail the estimate cannot place.** With the networks' estimate, `α` is also scaled by how
+//! far the estimate's likely error would shift the splat's points: a point at distance `d` seen at
+//! an angle `θ` from the move `t` shifts by `e·|t|·sin θ / d` radians when its distance is off by
+//! the fraction `e` ([`ESTIMATE_ERROR`]), `σ` output pixels. A sharp detail shifted by a pixel or
+//! more costs twice its contrast in squared error, where the learned view, drawn from the same
+//! depth on the networks' grid, is smooth; so the splat keeps the share
+//! `m + (1 − m) / (1 + σ²)` of the covered area, `m` [`LEAST_SPLAT_SHARE`]. After a short move
+//! and along the move's axis the splat keeps nearly all of it; after a metre at 1024×512, about
+//! half of what is seen across the move. A given depth is taken as exact.
+//!
 //! **HDR panoramas.** The networks see a tone-mapped copy ([`pnvs_core::tonemap`],
 //! [`tone_mapped`]); [`Scene::set_radiance`] gives the scene the linear radiance too. The
 //! composite then splats the radiance, brings the learned view back to radiance through the
@@ -75,6 +85,16 @@ pub use pnvs_core::splat::HOLE_WEIGHT;
 /// estimated depth keeps the paper's ([`composite_zbuffer`]; the figures are in
 /// `models/MODEL_CARD.md`, the evaluation of `GIVEN_DEPTH_ZBUFFER`).
 pub const GIVEN_DEPTH_ZBUFFER: ZBuffer = ZBuffer::Softmax { temperature: 0.1 };
+
+/// The relative error of the networks' distance estimate that the composite allows for (module
+/// docs, detail the estimate cannot place). Chosen on the held-out sets with
+/// [`LEAST_SPLAT_SHARE`] (`models/MODEL_CARD.md`, "Detail the estimate cannot place"); G_D's
+/// AbsRel there is 0.04–0.05, and its worst twentieth is off by 13 % or more.
+pub const ESTIMATE_ERROR: f64 = 0.1;
+
+/// The least share of the splat in the composite of the networks' estimate, where its likely
+/// error shifts the splat's points by many pixels (module docs).
+pub const LEAST_SPLAT_SHARE: f32 = 0.5;
 
 /// The composite's z-buffer: [`GIVEN_DEPTH_ZBUFFER`] for a given depth map, the paper's soft one
 /// for the networks' estimate.
@@ -176,6 +196,9 @@ pub struct FullSource {
     /// The room the splat's holes look back into the source along
     /// ([`pnvs_core::splat::fill_from_source`]), when known.
     room: Option<Room>,
+    /// The relative error of the depth, for the splat's share of the composite (module docs);
+    /// `None` for a depth taken as exact.
+    depth_error: Option<f64>,
 }
 
 impl FullSource {
@@ -200,6 +223,7 @@ impl FullSource {
             zbuffer,
             tone: None,
             room: None,
+            depth_error: None,
         })
     }
 
@@ -216,7 +240,9 @@ impl FullSource {
     /// their grid, with the room it was refined from and the panorama on that grid, splatted
     /// supersampled through the paper's soft z-buffer. The estimate's edges are sharpened before
     /// it is upsampled ([`sharpen_estimate`]), so no point floats between an object and the wall
-    /// behind it, and the edges follow the panorama's at the output size.
+    /// behind it, and the edges follow the panorama's at the output size. The composite gives
+    /// the learned view a share where the estimate's likely error would misplace the splat's
+    /// detail (module docs).
     ///
     /// # Errors
     /// [`PipelineError::Input`] for maps that are not 2:1 panoramas or a `guide` whose size is
@@ -239,6 +265,7 @@ impl FullSource {
             // estimate is least sure which side a pixel belongs to: looking back along the room
             // moved `pnvs-full` by −0.01 dB (`models/MODEL_CARD.md`), so only a given depth does.
             room: None,
+            depth_error: Some(ESTIMATE_ERROR),
         })
     }
 
@@ -483,7 +510,10 @@ impl FullSource {
     fn covered(&self, translation: DVec3) -> Result<Covered, PipelineError> {
         let (h, w) = (self.height, 2 * self.height);
         let (geometry, holes, depth) = self.splat(translation, self.zbuffer)?;
-        let alpha = feather(&holes, h, w, (w / 256).max(2))?;
+        let mut alpha = feather(&holes, h, w, (w / 256).max(2))?;
+        if let Some(error) = self.depth_error {
+            share_by_parallax(&mut alpha, &depth, translation, error, geometry.grid()?)?;
+        }
         Ok(Covered {
             geometry,
             holes,
@@ -691,6 +721,99 @@ fn splat_into(
     splat(source.view(), depth, translation, out, options, spacing)?;
     let holes = weights.iter().map(|&w| w <= HOLE_WEIGHT).collect();
     Ok((image, holes, zbuf))
+}
+
+/// Scales the splat's weight `alpha` by the share it keeps where a distance error of the fraction
+/// `error` would shift its points (module docs, detail the estimate cannot place): `depth` is the
+/// splat's z-buffer on `grid` (metres; pixels without a positive distance keep their weight),
+/// `translation` the move. What the composite of [`FullSource::estimated`] runs, with
+/// [`ESTIMATE_ERROR`].
+///
+/// # Errors
+/// [`PipelineError::Input`] for maps that are not of `grid`'s size, a non-finite move or an
+/// error that is not finite and non-negative; `alpha` is then unchanged.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::{DVec3, FeatureMap};
+/// use pnvs_pipeline::scene::{LEAST_SPLAT_SHARE, share_by_parallax};
+/// let grid = FeatureMap::zeros(1, 32, 64).unwrap().grid().unwrap();
+/// let (mut alpha, depth) = (vec![1.0; 32 * 64], vec![1.0; 32 * 64]);
+/// share_by_parallax(&mut alpha, &depth, DVec3::new(1.0, 0.0, 0.0), 0.1, grid).unwrap();
+/// // Seen across the move (column 32 looks along +y) the splat gives way, along it (48) not.
+/// assert!(alpha[16 * 64 + 32] < 0.8 && alpha[16 * 64 + 48] > 0.99);
+/// assert!(alpha.iter().all(|&a| a >= LEAST_SPLAT_SHARE));
+/// assert!(share_by_parallax(&mut alpha, &depth[1..], DVec3::X, 0.1, grid).is_err());
+/// ```
+pub fn share_by_parallax(
+    alpha: &mut [f32],
+    depth: &[f32],
+    translation: DVec3,
+    error: f64,
+    grid: Equirect,
+) -> Result<(), PipelineError> {
+    let (w, h) = (grid.width() as usize, grid.height() as usize);
+    if alpha.len() != w * h || depth.len() != w * h {
+        return Err(PipelineError::Input(format!(
+            "weights of {} and distances of {} pixels for a {w}×{h} grid",
+            alpha.len(),
+            depth.len()
+        )));
+    }
+    if !translation.is_finite() || !error.is_finite() || error < 0.0 {
+        return Err(PipelineError::Input(format!(
+            "a move by {translation} with a distance error of {error}"
+        )));
+    }
+    let length = translation.length();
+    if length == 0.0 {
+        return Ok(());
+    }
+    let axis = translation / length;
+    // Radians to output pixels, and the spread of a unit distance error in pixels.
+    let spread = error * length * w as f64 / core::f64::consts::TAU;
+    let lon = (0..w)
+        .map(|i| {
+            Ok(grid
+                .uv_to_lonlat(DVec2::new(i as f64 + 0.5, 0.5 * h as f64))?
+                .lon())
+        })
+        .collect::<Result<Vec<f64>, PipelineError>>()?;
+    let (sin_lon, cos_lon): (Vec<f64>, Vec<f64>) = lon.iter().map(|l| l.sin_cos()).unzip();
+    let least = f64::from(LEAST_SPLAT_SHARE);
+    let has = |d: f32| d > 0.0;
+    // The nearest distance around (i, j), across the seam, for a pixel the z-buffer left empty.
+    let around = |i: usize, j: usize| {
+        let mut nearest = f32::INFINITY;
+        for y in j.saturating_sub(1)..(j + 2).min(h) {
+            for x in [(i + w - 1) % w, i, (i + 1) % w] {
+                let d = depth[y * w + x];
+                if has(d) && d < nearest {
+                    nearest = d;
+                }
+            }
+        }
+        nearest.is_finite().then_some(nearest)
+    };
+    for (j, row_alpha) in alpha.chunks_exact_mut(w).enumerate() {
+        let lat = grid.uv_to_lonlat(DVec2::new(0.5, j as f64 + 0.5))?.lat();
+        let (st, ct) = lat.sin_cos();
+        for (i, a) in row_alpha.iter_mut().enumerate() {
+            if *a == 0.0 {
+                continue;
+            }
+            let d = depth[j * w + i];
+            let Some(d) = (if has(d) { Some(d) } else { around(i, j) }) else {
+                *a *= LEAST_SPLAT_SHARE;
+                continue;
+            };
+            // The direction (cos θ sin φ, cos θ cos φ, sin θ) against the move's axis.
+            let along = ct * sin_lon[i] * axis.x + ct * cos_lon[i] * axis.y + st * axis.z;
+            let sigma = spread * (1.0 - along * along).max(0.0).sqrt() / f64::from(d);
+            *a *= (least + (1.0 - least) / (1.0 + sigma * sigma)) as f32;
+        }
+    }
+    Ok(())
 }
 
 /// The splat's weight `α` in the composite (module docs): `0` in holes, rising over `radius`
@@ -1216,6 +1339,53 @@ mod tests {
             "column 0 is next to the hole across the seam"
         );
         assert!(alpha[w / 2] == 1.0);
+    }
+
+    #[test]
+    fn the_splat_gives_way_where_the_estimate_would_misplace_it() {
+        // Everything 1 m away on a 64-column grid, moved 1 m along x: a tenth of the distance
+        // off shifts a point seen across the move by 64 / 2π ≈ 1.02 px, along it by nothing.
+        let (h, w) = (32, 64);
+        let grid = FeatureMap::zeros(1, h, w).unwrap().grid().unwrap();
+        let share = |d: f32, t: DVec3| {
+            let mut alpha = vec![1.0; h * w];
+            alpha[0] = 0.0;
+            let mut depth = vec![d; h * w];
+            // The z-buffer's empty pixels: one beside others, and a block of 3×3 and more.
+            depth[1] = 0.0;
+            for j in 20..25 {
+                depth[j * w + 4..j * w + 9].fill(f32::NAN);
+            }
+            share_by_parallax(&mut alpha, &depth, t, 0.1, grid).unwrap();
+            alpha
+        };
+        let row = (h / 2) * w;
+        let near = share(1.0, DVec3::X);
+        // Column 48 looks along +x, column 16 along −x, column 32 along +y (across the move).
+        assert!(near[row + 48] > 0.99 && near[row + 16] > 0.99);
+        let across = 0.5 + 0.5 / (1.0 + 1.02 * 1.02);
+        assert!((near[row + 32] - across).abs() < 0.01, "{}", near[row + 32]);
+        assert!(
+            near.iter()
+                .skip(2)
+                .all(|a| (LEAST_SPLAT_SHARE..=1.0).contains(a))
+        );
+        // A hole stays one; an empty pixel takes its neighbours' distance, and one with none
+        // around it the least share.
+        assert_eq!(near[0], 0.0);
+        assert!((near[1] - near[2]).abs() < 1e-3, "{} {}", near[1], near[2]);
+        assert_eq!(near[22 * w + 6], LEAST_SPLAT_SHARE);
+        assert!((near[22 * w + 4] - near[22 * w + 3]).abs() < 0.05);
+        // Far away or not moved, the splat keeps all of it.
+        let far = share(100.0, DVec3::X);
+        assert!(
+            far.iter()
+                .skip(1)
+                .all(|&a| a > 0.999 || a == LEAST_SPLAT_SHARE)
+        );
+        assert!(share(1.0, DVec3::ZERO).iter().skip(1).all(|&a| a == 1.0));
+        // Twice the move, twice the shift: less of the splat.
+        assert!(share(1.0, 2.0 * DVec3::X)[row + 32] < near[row + 32] - 0.1);
     }
 
     #[test]

@@ -208,14 +208,16 @@ fn the_scene_composites_the_splat_and_the_learned_view_at_full_resolution() {
                 // Holes are the learned view alone.
                 assert_eq!(c.alpha[k], 0.0);
                 assert!((out - net.clamp(0.0, 1.0)).abs() < 1e-6);
-            } else if c.alpha[k] == 1.0 {
-                assert!((out - geo.clamp(0.0, 1.0)).abs() < 1e-6);
             }
+            // Everywhere the blend is the one its weight says.
+            let a = c.alpha[k];
+            assert!((out - (a * geo + (1.0 - a) * net).clamp(0.0, 1.0)).abs() < 1e-5);
         }
         holes += usize::from(c.holes[k]);
-        inner += usize::from(c.alpha[k] == 1.0);
+        // Covered, outside the feather: at least the least share of the splat.
+        inner += usize::from(c.alpha[k] >= pnvs_pipeline::scene::LEAST_SPLAT_SHARE);
     }
-    // A 0.8 m move forward opens holes, and most of the view is the sharp splat.
+    // A 0.8 m move forward opens holes, and the splat has its share of most of the view.
     assert!(
         holes > plane / 200 && inner > plane / 2,
         "{holes} holes, {inner} inner"
