@@ -772,14 +772,6 @@ pub fn share_by_parallax(
     let axis = translation / length;
     // Radians to output pixels, and the spread of a unit distance error in pixels.
     let spread = error * length * w as f64 / core::f64::consts::TAU;
-    let lon = (0..w)
-        .map(|i| {
-            Ok(grid
-                .uv_to_lonlat(DVec2::new(i as f64 + 0.5, 0.5 * h as f64))?
-                .lon())
-        })
-        .collect::<Result<Vec<f64>, PipelineError>>()?;
-    let (sin_lon, cos_lon): (Vec<f64>, Vec<f64>) = lon.iter().map(|l| l.sin_cos()).unzip();
     let least = f64::from(LEAST_SPLAT_SHARE);
     let has = |d: f32| d > 0.0;
     // The nearest distance around (i, j), across the seam, for a pixel the z-buffer left empty.
@@ -796,8 +788,6 @@ pub fn share_by_parallax(
         nearest.is_finite().then_some(nearest)
     };
     for (j, row_alpha) in alpha.chunks_exact_mut(w).enumerate() {
-        let lat = grid.uv_to_lonlat(DVec2::new(0.5, j as f64 + 0.5))?.lat();
-        let (st, ct) = lat.sin_cos();
         for (i, a) in row_alpha.iter_mut().enumerate() {
             if *a == 0.0 {
                 continue;
@@ -807,8 +797,9 @@ pub fn share_by_parallax(
                 *a *= LEAST_SPLAT_SHARE;
                 continue;
             };
-            // The direction (cos θ sin φ, cos θ cos φ, sin θ) against the move's axis.
-            let along = ct * sin_lon[i] * axis.x + ct * cos_lon[i] * axis.y + st * axis.z;
+            let along = grid
+                .uv_to_direction(DVec2::new(i as f64 + 0.5, j as f64 + 0.5))?
+                .dot(axis);
             let sigma = spread * (1.0 - along * along).max(0.0).sqrt() / f64::from(d);
             *a *= (least + (1.0 - least) / (1.0 + sigma * sigma)) as f32;
         }
