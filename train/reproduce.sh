@@ -4,8 +4,9 @@
 # then `continue` (stage 2 further from its committed checkpoint), `ablation`, `fitted` and
 # `continue-structure` (stage 1 further, over the fitted rooms too), `data-kitchens` (with
 # SCENES=200), `free-floor` (stage 1 with the free floor), `two-blocks` (a cheaper G_S) and
-# `objects` (G_D alone, its loss weighted up on furniture), and `eval`: the shipped model is the
-# result of all of them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured
+# `objects` (G_D alone, its loss weighted up on furniture), `photometric-depth` (a wider G_D
+# trained with photometric augmentation, from `objects`' result) and `eval`: the shipped model is
+# the result of all of them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured
 # in the model card and not shipped; so is `wide-depth` (a deeper, wider G_D from the shipped one).
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
@@ -122,12 +123,18 @@ wide-depth)
   # trained alone like `objects` but over the hard living rooms too, MINUTES of step time with two
   # threads; exported with the committed synthesis checkpoint into $work/models/wide-depth, with
   # G_D interpolated half-way back to its widened start beside it ($work/models/wide-depth-mixed).
-  run="$work/runs/wide-depth"
-  mkdir -p "$run"
+  # PHOTOMETRIC=1: the same with random exposure, white balance, gamma, contrast and noise on the
+  # images (`data.photometric`), into wide-depth-photometric and wide-depth-photometric-mixed.
+  name="wide-depth${PHOTOMETRIC:+-photometric}"
+  # Both start from the stage 1 that shipped before this G_D (commit WIDE_FROM).
+  run="$work/runs/$name"
+  mkdir -p "$run" "$work/init"
+  git show "${WIDE_FROM:-154a96d}:models/checkpoints/structure.pt" > "$work/init/structure-before-wide.pt"
   wide=(structure --data "$work/train/easy" "$work/train/hard" "$work/train-kitchens/easy"
-    "$work/train-kitchens/hard" --out "$run" --init-structure "$PWD/models/checkpoints/structure.pt"
+    "$work/train-kitchens/hard" --out "$run" --init-structure "$work/init/structure-before-wide.pt"
     --free-floor --depth-only --depth-widths 8,16,32,96,128 --depth-blocks 2
-    --w-objects "${W_OBJECTS:-2}" --threads "${THREADS:-2}" --save-every 100 --resume ${BF16:+--bf16})
+    --w-objects "${W_OBJECTS:-2}" --threads "${THREADS:-2}" --save-every 100 --resume ${BF16:+--bf16}
+    ${PHOTOMETRIC:+--photometric})
   if [ ! -f "$run/start.pt" ]; then
     # The widened start, kept for the interpolation (one step at a vanishing learning rate).
     train "${wide[@]}" --steps 1 --lr 1e-12
@@ -135,11 +142,19 @@ wide-depth)
   fi
   train "${wide[@]}" --minutes "${MINUTES:-50}" --lr 1.5e-4 --drop 0.8
   (cd train && "$py" -m pnvs_train.export --structure "$run/last.pt" \
-    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/wide-depth")
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/$name")
   (cd train && "$py" -m pnvs_train.interpolate "$run/start.pt" "$run/last.pt" \
     --alpha "${ALPHA:-0.5}" --only depth --out "$run/mixed.pt")
   (cd train && "$py" -m pnvs_train.export --structure "$run/mixed.pt" \
-    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/wide-depth-mixed")
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/$name-mixed")
+  ;;
+photometric-depth)
+  # This release's G_D: `wide-depth` with PHOTOMETRIC=1, 45 min of step time with two threads
+  # (7 730 steps), the run itself (not interpolated back) exported with the committed synthesis
+  # checkpoint into models/, and its checkpoint copied back.
+  PHOTOMETRIC=1 MINUTES="${MINUTES:-45}" bash "$0" wide-depth
+  cp "$work/models/wide-depth-photometric/depth.onnx" "$work/models/wide-depth-photometric/model.json" models/
+  cp "$work/runs/wide-depth-photometric/last.pt" models/checkpoints/structure.pt
   ;;
 eval)
   cargo build --release --locked -p pnvs-cli

@@ -152,9 +152,11 @@ class PanoramaPairs(torch.utils.data.Dataset):
     `source_free_floor`, `target_free_floor` (`free_floor_mask`).
     """
 
-    def __init__(self, folders, split, size, axes=AXES_IDENTITY, augment=False, limit=None, seed=0):
+    def __init__(self, folders, split, size, axes=AXES_IDENTITY, augment=False, limit=None, seed=0,
+                 photometric=False):
         self.size = tuple(size)
         self.augment = augment
+        self.photometric = photometric
         self.rng = np.random.default_rng(seed)
         self.items = []
         self._sources = {}
@@ -213,6 +215,8 @@ class PanoramaPairs(torch.utils.data.Dataset):
             k = int(self.rng.integers(self.size[1]))
             flip = bool(self.rng.integers(2))
             item = augment(item, k, flip)
+        if self.photometric:
+            item = photometric(item, self.rng)
         return item
 
 
@@ -242,4 +246,34 @@ def augment(item, roll, flip):
         t[0] = x * math.cos(delta) + y * math.sin(delta)
         t[1] = y * math.cos(delta) - x * math.sin(delta)
     out["translation"] = t
+    return out
+
+
+PHOTOMETRIC_KEYS = ("source", "target")
+
+
+def photometric(item, rng):
+    """The source and target images of `item` as another camera might have taken them: one
+    exposure gain, white balance, gamma and contrast for both (they show the same room under the
+    same light), then sensor noise of its own for each, clamped to [0, 1]. The maps the losses
+    read (depth, layout, masks) are left as they are. For the structure stage: G_D and G_L
+    should read a room's shape, not the renderer's exact colours; the synthesis stage's target
+    is the ground truth and must not be changed."""
+    gain = math.exp(rng.uniform(-0.3, 0.3))
+    balance = np.exp(rng.uniform(-0.08, 0.08, size=3)).astype(np.float32)
+    gamma = math.exp(rng.uniform(-0.25, 0.25))
+    contrast = math.exp(rng.uniform(-0.2, 0.2))
+    noise = rng.uniform(0.0, 0.015) if rng.random() < 0.5 else 0.0
+    out = dict(item)
+    for key in PHOTOMETRIC_KEYS:
+        if key not in out:
+            continue
+        x = out[key].clamp(0.0, 1.0) ** gamma
+        x = x * gain * torch.from_numpy(balance)[:, None, None]
+        mean = x.mean()
+        x = mean + contrast * (x - mean)
+        if noise > 0.0:
+            generator = torch.Generator().manual_seed(int(rng.integers(2**31)))
+            x = x + noise * torch.randn(x.shape, generator=generator)
+        out[key] = x.clamp(0.0, 1.0)
     return out

@@ -98,7 +98,13 @@ def arguments(argv=None):
     p.add_argument("--depth-berhu", type=float, default=0.0,
                    help="structure stage: the depth loss quadratic beyond this log-distance error "
                         "(reverse Huber; 0: L1 everywhere)")
-    return p.parse_args(argv)
+    p.add_argument("--photometric", action="store_true",
+                   help="structure stage: random exposure, white balance, gamma, contrast and noise "
+                        "on the images (data.photometric)")
+    a = p.parse_args(argv)
+    if a.photometric and a.stage != "structure":
+        p.error("--photometric changes the target images: structure stage only")
+    return a
 
 
 def parse_widths(text):
@@ -151,7 +157,7 @@ def config(args):
     keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
             "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
             "seed", "init_onnx", "free_floor", "synth_blocks", "depth_only", "w_objects",
-            "depth_berhu", "depth_widths", "depth_blocks")
+            "depth_berhu", "depth_widths", "depth_blocks", "photometric")
     return {k: getattr(args, k) for k in keys}
 
 
@@ -341,7 +347,8 @@ class Run:
     def train(self):
         a = self.args
         train = data.PanoramaPairs(a.data, "train", a.size, data.parse_axes(a.axes), augment=True,
-                                   limit=a.limit, seed=a.seed + self.rank)
+                                   limit=a.limit, seed=a.seed + self.rank,
+                                   photometric=a.photometric)
         sampler = (torch.utils.data.distributed.DistributedSampler(train) if self.distributed else None)
         loader = torch.utils.data.DataLoader(train, batch_size=a.batch, shuffle=sampler is None,
                                              sampler=sampler, drop_last=True, num_workers=0)

@@ -78,3 +78,31 @@ def test_downsampling_matches_the_core(factor):
     with np.errstate(all="ignore"):
         mean = np.nanmean(valid, axis=(1, 3))
     assert np.nanmax(np.abs(np.nan_to_num(mean) - expected)) > 0.1
+
+
+def test_photometric_changes_the_images_only(sample_sets):
+    item = data.PanoramaPairs(sample_sets[:1], "train", (128, 256), limit=1)[0]
+    rng = np.random.default_rng(3)
+    changed = [data.photometric(item, rng) for _ in range(8)]
+    for out in changed:
+        for key in ("source", "target"):
+            assert 0.0 <= float(out[key].min()) and float(out[key].max()) <= 1.0
+            assert out[key].shape == item[key].shape
+        for key in ("source_depth", "source_boundary", "target_corner"):
+            assert torch.equal(out[key], item[key])
+    # Each draw is another camera; the same seed draws the same ones.
+    diffs = [float((out["source"] - item["source"]).abs().mean()) for out in changed]
+    assert min(diffs) > 1e-3 and max(diffs) > 0.02
+    again = data.photometric(item, np.random.default_rng(3))
+    assert torch.equal(again["source"], changed[0]["source"])
+    # Source and target share the exposure: their mean brightness moves the same way.
+    gain = [float(out["source"].mean() / item["source"].mean()) for out in changed]
+    gain_t = [float(out["target"].mean() / item["target"].mean()) for out in changed]
+    assert np.corrcoef(gain, gain_t)[0, 1] > 0.9
+
+
+def test_photometric_is_for_the_structure_stage_only():
+    from pnvs_train import train
+    with pytest.raises(SystemExit):
+        train.arguments(["synthesis", "--data", "x", "--out", "y", "--photometric"])
+    assert train.arguments(["structure", "--data", "x", "--out", "y", "--photometric"]).photometric
