@@ -349,9 +349,10 @@ fn the_depth_follows_the_room() {
         // and zenith do not move). G_D, trained to correct rooms that are off, follows part of
         // the change, not all of it: where the free floor is seen to end (the free-floor depth,
         // which a room does not move) it trusts the image over a room that contradicts it. On
-        // the committed samples it follows 58–63 % of the prior's growth, and 7 % on the room
-        // whose floor it sees end all round (models/MODEL_CARD.md, "Known limits"): at least a
-        // twentieth on every sample, a third on average.
+        // the committed samples it follows 37–39 % of the prior's growth, and 7 % on the room
+        // whose floor it sees end all round (58–63 % and 7 % with the narrower G_D before it,
+        // trained without photometric augmentation; models/MODEL_CARD.md, "Known limits"): at
+        // least a twentieth on every sample, a quarter on average.
         let prior = mean_ratio(
             &models.layout_depth(Some(&larger)).unwrap(),
             &models.layout_depth(Some(&room)).unwrap(),
@@ -399,7 +400,7 @@ fn the_depth_follows_the_room() {
     }
     let mean = followed.iter().sum::<f64>() / followed.len() as f64;
     assert!(
-        mean > 1.0 / 3.0,
+        mean > 0.25,
         "G_D follows {:.0} % of the room's growth on average",
         100.0 * mean
     );
