@@ -17,7 +17,7 @@ engine more than they need to:
 
 Both rewrites keep the circular padding in width and the zero padding in height. The results
 equal the training graphs' up to float rounding (the summed taps): `lower` returns a network
-computing the same function, which `export` writes.
+computing the same function, in the dtype of the one it is given, which `export` writes.
 """
 
 import copy
@@ -49,7 +49,7 @@ class Down(nn.Module):
         o, c = w.shape[:2]
         # w[o, c, 2a + dy, 2b + dx] -> w2[o, 4c + 2dy + dx, a, b] (pixel_unshuffle's channel order)
         w2 = w.reshape(o, c, 2, 2, 2, 2).permute(0, 1, 3, 5, 2, 4).reshape(o, 4 * c, 2, 2)
-        self.conv = nn.Conv2d(4 * c, o, 2)
+        self.conv = nn.Conv2d(4 * c, o, 2, dtype=w.dtype)
         self.conv.weight.data.copy_(w2)
         self.conv.bias.data.copy_(conv.conv.bias.detach())
         self.act = conv.act
@@ -70,10 +70,11 @@ class UpLevel(nn.Module):
         w = k.weight.detach()
         o, cx = w.shape[0], upsampled_channels
         # phases[o, py, px, c, a, b] = sum_kl taps[py][a, k] w[o, c, k, l] taps[px][b, l]
-        phases = torch.einsum("pak,ockl,qbl->opqcab", PHASE_TAPS, w[:, :cx], PHASE_TAPS)
-        self.up = nn.Conv2d(cx, 4 * o, 2, bias=False)
+        taps = PHASE_TAPS.to(w.dtype)
+        phases = torch.einsum("pak,ockl,qbl->opqcab", taps, w[:, :cx], taps)
+        self.up = nn.Conv2d(cx, 4 * o, 2, bias=False, dtype=w.dtype)
         self.up.weight.data.copy_(phases.reshape(4 * o, cx, 2, 2))
-        self.rest = nn.Conv2d(w.shape[1] - cx, o, 3)
+        self.rest = nn.Conv2d(w.shape[1] - cx, o, 3, dtype=w.dtype)
         self.rest.weight.data.copy_(w[:, cx:])
         self.rest.bias.data.copy_(k.bias.detach())
         self.out_channels = o

@@ -6,11 +6,14 @@ from pnvs_train import lowering, nets
 
 
 def randomized(module, seed):
-    """`module` with every parameter random (the heads start at zero, which would hide errors)."""
+    """`module` with every parameter random (the heads start at zero, which would hide errors),
+    scaled by its fan-in so that activations stay of order one: with larger weights they grow
+    by layer and every clamped or sigmoid output saturates, which hides errors as well."""
     g = torch.Generator().manual_seed(seed)
     with torch.no_grad():
         for p in module.parameters():
-            p.copy_(0.2 * torch.randn(p.shape, generator=g))
+            fan_in = p[0].numel() if p.dim() > 1 else 100
+            p.copy_(torch.randn(p.shape, generator=g) / fan_in**0.5)
     return module.eval()
 
 
@@ -25,8 +28,11 @@ def cases():
 
 
 def test_lowered_networks_equal_the_training_ones():
+    # In float64: the rewrite is exact algebra, so the two graphs agree to its rounding, whatever
+    # order the CPU's kernels sum in (in float32 that order alone moves outputs by ~1e-5).
     for k, (name, module, inputs) in enumerate(cases()):
-        module = randomized(module, k)
+        module = randomized(module, k).double()
+        inputs = tuple(x.double() for x in inputs)
         lowered = lowering.lower(module).eval()
         kinds = {type(m) for m in lowered.modules()}
         assert lowering.Down in kinds and lowering.UpLevel in kinds and nets.Decoder not in kinds
@@ -37,7 +43,8 @@ def test_lowered_networks_equal_the_training_ones():
         for w, g in zip(want, got):
             assert g.shape == w.shape
             scale = float(w.abs().max())
-            assert float((g - w).abs().max()) <= 1e-5 * max(scale, 1.0), name
+            assert g.dtype == torch.float64
+            assert float((g - w).abs().max()) <= 1e-10 * max(scale, 1.0), name
 
 
 def test_a_wrong_tap_is_seen():
@@ -45,7 +52,8 @@ def test_a_wrong_tap_is_seen():
     lowered = lowering.lower(module).eval()
     with torch.no_grad():
         lowered.decoder.levels[0].up.weight[5, 2, 1, 0] += 0.01
-    feats, b, c = torch.rand(1, 16, 32, 64), torch.rand(1, 3, 32, 64), torch.rand(1, 1, 32, 64)
+    g = torch.Generator().manual_seed(5)
+    feats, b, c = (torch.rand(1, n, 32, 64, generator=g) for n in (16, 3, 1))
     with torch.no_grad():
         assert float((module(feats, b, c) - lowered(feats, b, c)).abs().max()) > 1e-4
 
