@@ -7,7 +7,8 @@
 # `objects` (G_D alone, its loss weighted up on furniture), `photometric-depth` (a wider G_D
 # trained with photometric augmentation, from `objects`' result) and `eval`: the shipped model is
 # the result of all of them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured
-# in the model card and not shipped; so is `wide-depth` (a deeper, wider G_D from the shipped one).
+# in the model card and not shipped; so are `wide-depth` (a deeper, wider G_D from the shipped one)
+# and `continue-depth` (the shipped G_D's run trained further).
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -155,6 +156,27 @@ photometric-depth)
   PHOTOMETRIC=1 MINUTES="${MINUTES:-45}" bash "$0" wide-depth
   cp "$work/models/wide-depth-photometric/depth.onnx" "$work/models/wide-depth-photometric/model.json" models/
   cp "$work/runs/wide-depth-photometric/last.pt" models/checkpoints/structure.pt
+  ;;
+continue-depth)
+  # Measured in the model card and not shipped: the `photometric-depth` run resumed from its
+  # state (commit DEPTH_FROM) to MINUTES of step time in all (the state holds 45), lr back at
+  # 1.5e-4 and dropped at 85 %, in bfloat16 autocast (0.13 s a step on an AMD EPYC with AVX-512
+  # bf16; the float32 run took 0.35 s on one with AVX2 only); then G_D interpolated ALPHA of the
+  # way from that state to the run's end, exported with the committed synthesis checkpoint into
+  # $work/models/continue-depth.
+  run="$work/runs/continue-depth"
+  mkdir -p "$run"
+  [ -f "$run/start.pt" ] || git show "${DEPTH_FROM:-aa79ffe}:models/checkpoints/structure.pt" > "$run/start.pt"
+  [ -f "$run/last.pt" ] || cp "$run/start.pt" "$run/last.pt"
+  train structure --data "$work/train/easy" "$work/train/hard" "$work/train-kitchens/easy" \
+    "$work/train-kitchens/hard" --out "$run" --init-structure "$run/start.pt" --free-floor \
+    --depth-only --depth-widths 8,16,32,96,128 --depth-blocks 2 --w-objects 2 --photometric \
+    --threads "${THREADS:-2}" --save-every 100 --resume --bf16 --minutes "${MINUTES:-80}" \
+    --lr 1.5e-4 --drop 0.85
+  (cd train && "$py" -m pnvs_train.interpolate "$run/start.pt" "$run/last.pt" \
+    --alpha "${ALPHA:-0.5}" --only depth --out "$run/mixed.pt")
+  (cd train && "$py" -m pnvs_train.export --structure "$run/mixed.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/continue-depth")
   ;;
 eval)
   cargo build --release --locked -p pnvs-cli
