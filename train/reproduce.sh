@@ -35,6 +35,20 @@ depth_run() {
     --resume ${BF16:+--bf16}
 }
 
+# G_D of RUN's last.pt interpolated ALPHA (default half) of the way from its start.pt
+# (pnvs_train.interpolate, into RUN/mixed.pt), exported with the committed synthesis checkpoint
+# into OUT: depth_mixed RUN OUT
+depth_mixed() {
+  (cd train && "$py" -m pnvs_train.interpolate "$1/start.pt" "$1/last.pt" \
+    --alpha "${ALPHA:-0.5}" --only depth --out "$1/mixed.pt")
+  (cd train && "$py" -m pnvs_train.export --structure "$1/mixed.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$2")
+}
+# The wider G_D's data (the living and kitchen rooms, easy and hard) and shape.
+wide_depth=(--data "$work/train/easy" "$work/train/hard" "$work/train-kitchens/easy"
+  "$work/train-kitchens/hard" --free-floor --depth-only --depth-widths 8,16,32,96,128
+  --depth-blocks 2)
+
 case ${1:-} in
 data)
   cargo build --release --locked -p pnvs-cli
@@ -112,10 +126,7 @@ objects)
   # on furniture), exported with the committed synthesis checkpoint into models/, and the
   # interpolated checkpoint copied back.
   depth_run objects "${MINUTES:-50}" --w-objects "${W_OBJECTS:-2}"
-  (cd train && "$py" -m pnvs_train.interpolate "$work/runs/objects/start.pt" \
-    "$work/runs/objects/last.pt" --alpha "${ALPHA:-0.5}" --only depth --out "$work/runs/objects/mixed.pt")
-  (cd train && "$py" -m pnvs_train.export --structure "$work/runs/objects/mixed.pt" \
-    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$PWD/../models")
+  depth_mixed "$work/runs/objects" "$PWD/models"
   cp "$work/runs/objects/mixed.pt" models/checkpoints/structure.pt
   ;;
 wide-depth)
@@ -131,9 +142,7 @@ wide-depth)
   run="$work/runs/$name"
   mkdir -p "$run" "$work/init"
   git show "${WIDE_FROM:-154a96d}:models/checkpoints/structure.pt" > "$work/init/structure-before-wide.pt"
-  wide=(structure --data "$work/train/easy" "$work/train/hard" "$work/train-kitchens/easy"
-    "$work/train-kitchens/hard" --out "$run" --init-structure "$work/init/structure-before-wide.pt"
-    --free-floor --depth-only --depth-widths 8,16,32,96,128 --depth-blocks 2
+  wide=(structure "${wide_depth[@]}" --out "$run" --init-structure "$work/init/structure-before-wide.pt"
     --w-objects "${W_OBJECTS:-2}" --threads "${THREADS:-2}" --save-every 100 --resume ${BF16:+--bf16}
     ${PHOTOMETRIC:+--photometric})
   if [ ! -f "$run/start.pt" ]; then
@@ -144,10 +153,7 @@ wide-depth)
   train "${wide[@]}" --minutes "${MINUTES:-50}" --lr 1.5e-4 --drop 0.8
   (cd train && "$py" -m pnvs_train.export --structure "$run/last.pt" \
     --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/$name")
-  (cd train && "$py" -m pnvs_train.interpolate "$run/start.pt" "$run/last.pt" \
-    --alpha "${ALPHA:-0.5}" --only depth --out "$run/mixed.pt")
-  (cd train && "$py" -m pnvs_train.export --structure "$run/mixed.pt" \
-    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/$name-mixed")
+  depth_mixed "$run" "$work/models/$name-mixed"
   ;;
 photometric-depth)
   # This release's G_D: `wide-depth` with PHOTOMETRIC=1, 45 min of step time with two threads
@@ -168,15 +174,10 @@ continue-depth)
   mkdir -p "$run"
   [ -f "$run/start.pt" ] || git show "${DEPTH_FROM:-aa79ffe}:models/checkpoints/structure.pt" > "$run/start.pt"
   [ -f "$run/last.pt" ] || cp "$run/start.pt" "$run/last.pt"
-  train structure --data "$work/train/easy" "$work/train/hard" "$work/train-kitchens/easy" \
-    "$work/train-kitchens/hard" --out "$run" --init-structure "$run/start.pt" --free-floor \
-    --depth-only --depth-widths 8,16,32,96,128 --depth-blocks 2 --w-objects 2 --photometric \
-    --threads "${THREADS:-2}" --save-every 100 --resume --bf16 --minutes "${MINUTES:-80}" \
-    --lr 1.5e-4 --drop 0.85
-  (cd train && "$py" -m pnvs_train.interpolate "$run/start.pt" "$run/last.pt" \
-    --alpha "${ALPHA:-0.5}" --only depth --out "$run/mixed.pt")
-  (cd train && "$py" -m pnvs_train.export --structure "$run/mixed.pt" \
-    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/continue-depth")
+  train structure "${wide_depth[@]}" --out "$run" --init-structure "$run/start.pt" --w-objects 2 \
+    --photometric --threads "${THREADS:-2}" --save-every 100 --resume --bf16 \
+    --minutes "${MINUTES:-80}" --lr 1.5e-4 --drop 0.85
+  depth_mixed "$run" "$work/models/continue-depth"
   ;;
 eval)
   cargo build --release --locked -p pnvs-cli

@@ -208,6 +208,27 @@ impl Models {
         Ok(depth)
     }
 
+    /// What `depth.onnx` (G_D) reads beside the panorama, in its input order: the layout depth
+    /// of `room` ([`Models::layout_depth`]) and, for a free-floor model, its free-floor depth
+    /// ([`Models::free_floor_depth`]).
+    ///
+    /// # Errors
+    /// [`PipelineError::Geometry`] when the room cannot be drawn, [`PipelineError::Input`]
+    /// when a free-floor model's `encoded` has no free-floor mask.
+    pub fn depth_priors(
+        &self,
+        encoded: &Encoded,
+        room: Option<&Room>,
+    ) -> Result<Vec<FeatureMap>, PipelineError> {
+        let prior = self.layout_depth(room)?;
+        let free_floor = if self.info.free_floor {
+            Some(self.free_floor_depth(encoded, room, &prior)?)
+        } else {
+            None
+        };
+        Ok(std::iter::once(prior).chain(free_floor).collect())
+    }
+
     /// Runs `depth.onnx` (G_D): the source's distance map on the network grid, metres, refined
     /// from the layout depth of `room` ([`Models::layout_depth`]) and, for a free-floor model,
     /// its free-floor depth ([`Models::free_floor_depth`]). Cheap next to the encoder, so a
@@ -222,12 +243,9 @@ impl Models {
     ) -> Result<FeatureMap, PipelineError> {
         let h = self.info.height;
         self.check(&encoded.image, 3, "the panorama")?;
-        let prior = self.layout_depth(room)?;
-        let mut inputs = tvec![tensor(encoded.image.view())?, tensor(prior.view())?];
-        if self.info.free_floor {
-            inputs.push(tensor(
-                self.free_floor_depth(encoded, room, &prior)?.view(),
-            )?);
+        let mut inputs = tvec![tensor(encoded.image.view())?];
+        for prior in self.depth_priors(encoded, room)? {
+            inputs.push(tensor(prior.view())?);
         }
         let out = run("depth", &self.depth, inputs)?;
         let first = out.first().ok_or(PipelineError::Model {

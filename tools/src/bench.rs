@@ -265,16 +265,8 @@ pub fn run(spec: &BenchSpec<'_>) -> Result<String> {
     let (encoded, fitted) = models.encode_and_fit(&full, CameraHeight::new(1.6)?)?;
     let fitted = fitted.ok();
     let image = &encoded.image;
-    let room = fitted.as_ref().map(|f| &f.room);
-    let prior = models.layout_depth(room)?;
-    // A free-floor G_D reads the free floor's depth as its third input.
-    let free_floor = if models.info().free_floor {
-        Some(models.free_floor_depth(&encoded, room, &prior)?)
-    } else {
-        None
-    };
-    let mut depth_inputs = vec![image, &prior];
-    depth_inputs.extend(free_floor.as_ref());
+    let priors = models.depth_priors(&encoded, fitted.as_ref().map(|f| &f.room))?;
+    let depth_inputs: Vec<&FeatureMap> = std::iter::once(image).chain(&priors).collect();
     let upsampled = models.upsample_input(&encoded.features)?;
     let inputs: [(Network, Vec<&FeatureMap>); 4] = [
         (Network::Encoder, vec![&image]),
