@@ -7,8 +7,9 @@
 # `objects` (G_D alone, its loss weighted up on furniture), `photometric-depth` (a wider G_D
 # trained with photometric augmentation, from `objects`' result) and `eval`: the shipped model is
 # the result of all of them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured
-# in the model card and not shipped; so are `wide-depth` (a deeper, wider G_D from the shipped one)
-# and `continue-depth` (the shipped G_D's run trained further).
+# in the model card and not shipped; so are `wide-depth` (a deeper, wider G_D from the shipped one),
+# `continue-depth` (the shipped G_D's run trained further) and `trusted-depth` (that G_D told
+# whether its room is given or estimated).
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -156,7 +157,7 @@ wide-depth)
   depth_mixed "$run" "$work/models/$name-mixed"
   ;;
 photometric-depth)
-  # This release's G_D: `wide-depth` with PHOTOMETRIC=1, 45 min of step time with two threads
+  # The release before's G_D: `wide-depth` with PHOTOMETRIC=1, 45 min of step time with two threads
   # (7 730 steps), the run itself (not interpolated back) exported with the committed synthesis
   # checkpoint into models/, and its checkpoint copied back.
   PHOTOMETRIC=1 MINUTES="${MINUTES:-45}" bash "$0" wide-depth
@@ -178,6 +179,30 @@ continue-depth)
     --photometric --threads "${THREADS:-2}" --save-every 100 --resume --bf16 \
     --minutes "${MINUTES:-80}" --lr 1.5e-4 --drop 0.85
   depth_mixed "$run" "$work/models/continue-depth"
+  ;;
+trusted-depth)
+  # G_D that reads whether its room is given or estimated (`--room-trust`, `train.trust_room`):
+  # the shipped G_D with the new input at zero (the same function), a fresh optimizer, in
+  # bfloat16 autocast (0.11 s a step on an AMD EPYC with AVX-512 bf16), lr 1.5e-4. The given
+  # rooms were first the true and the perturbed ones (12 500 steps, 32 min), then half of them
+  # the true room with its walls moved by e^±0.3 (`--trusted-scale`), to MINUTES of step time
+  # in all with the lr dropped at 85 %; exported with the committed synthesis checkpoint into
+  # $work/models/trusted-depth (measured in the model card, not shipped); SHIP=1 also copies it
+  # into models/ and its checkpoint back.
+  run="$work/runs/trusted-depth"
+  mkdir -p "$run"
+  [ -f "$run/start.pt" ] || git show "${DEPTH_FROM:-aa79ffe}:models/checkpoints/structure.pt" > "$run/start.pt"
+  trusted=(structure "${wide_depth[@]}" --out "$run" --init-structure "$run/start.pt" --w-objects 2
+    --photometric --room-trust --threads "${THREADS:-2}" --save-every 100 --resume --bf16
+    --lr 1.5e-4)
+  train "${trusted[@]}" --steps 12500 --drop 1.0
+  train "${trusted[@]}" --trusted-scale 0.3 --minutes "${MINUTES:-70}" --drop 0.85
+  (cd train && "$py" -m pnvs_train.export --structure "$run/last.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/trusted-depth")
+  if [ -n "${SHIP:-}" ]; then
+    cp "$work/models/trusted-depth/depth.onnx" "$work/models/trusted-depth/model.json" models/
+    cp "$run/last.pt" models/checkpoints/structure.pt
+  fi
   ;;
 eval)
   cargo build --release --locked -p pnvs-cli

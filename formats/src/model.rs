@@ -23,6 +23,10 @@ pub struct ModelInfo {
     /// Whether the encoder also outputs a free-floor mask and `depth.onnx` also takes the
     /// free-floor depth (`pnvs_core::free_floor`; `"free_floor": true`); absent in older files.
     pub free_floor: bool,
+    /// Whether `depth.onnx` also takes the room's trust, a map that is 1 where the room is given
+    /// (a layout file, a person's correction: G_D follows it) and 0 where it is the estimate
+    /// (G_D corrects it) (`"room_trust": true`); absent in older files.
+    pub room_trust: bool,
 }
 
 /// What is wrong with a `model.json`, or with the files beside it.
@@ -96,7 +100,10 @@ impl ModelInfo {
     /// let info = parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "core_upsampling": true}"#).unwrap();
     /// assert!(info.core_upsampling && !info.free_floor);
     /// let info = parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "free_floor": true}"#).unwrap();
-    /// assert!(info.free_floor);
+    /// assert!(info.free_floor && !info.room_trust);
+    /// let info = parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "room_trust": true}"#).unwrap();
+    /// assert!(info.room_trust);
+    /// assert!(parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "room_trust": 1}"#).is_err());
     /// assert!(parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "free_floor": "yes"}"#).is_err());
     /// assert!(parse(r#"{"height": 128, "width": 256, "channels": 16, "upsample": true, "core_upsampling": 1}"#).is_err());
     /// assert!(parse(r#"{"height": 128, "width": 200, "channels": 16, "upsample": true}"#).is_err());
@@ -134,12 +141,14 @@ impl ModelInfo {
             .unwrap_or(Ok(false))
             .map_err(fault)?;
         let free_floor = flag("free_floor").unwrap_or(Ok(false)).map_err(fault)?;
+        let room_trust = flag("room_trust").unwrap_or(Ok(false)).map_err(fault)?;
         Ok(Self {
             height,
             channels,
             upsample,
             core_upsampling: upsample && core_upsampling,
             free_floor,
+            room_trust,
         })
     }
 

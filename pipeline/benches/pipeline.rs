@@ -11,7 +11,7 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use pnvs_core::{CameraHeight, DVec3};
 use pnvs_pipeline::scene::{ESTIMATE_ERROR, FullSource, share_by_parallax};
-use pnvs_pipeline::{DepthInput, LayoutInput, Models};
+use pnvs_pipeline::{DepthInput, LayoutInput, Models, RoomTrust};
 
 fn bench(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -33,7 +33,11 @@ fn bench(c: &mut Criterion) {
         .expect("a room fits the bedroom")
         .room;
     group.bench_function("depth", |b| {
-        b.iter(|| models.estimate_depth(&encoded, Some(&room)).unwrap());
+        b.iter(|| {
+            models
+                .estimate_depth(&encoded, Some(&room), RoomTrust::Estimated)
+                .unwrap()
+        });
     });
     group.bench_function("synthesize", |b| {
         b.iter(|| {
@@ -50,7 +54,9 @@ fn bench(c: &mut Criterion) {
     group.finish();
 
     let t = DVec3::new(0.0, 1.0, 0.0);
-    let depth = models.estimate_depth(&encoded, Some(&room)).unwrap();
+    let depth = models
+        .estimate_depth(&encoded, Some(&room), RoomTrust::Estimated)
+        .unwrap();
     let full = FullSource::estimated(&pano, &depth, Some(&room), &image).unwrap();
     let learned = models
         .synthesize(&image, t, DepthInput::Network, LayoutInput::Network(height))

@@ -23,6 +23,6 @@ pub mod upright;
 pub use error::{Extent, PipelineError};
 pub use kernels::join;
 pub use networks::{Models, Network};
-pub use pipeline::{DepthInput, Encoded, Estimate, LayoutInput, Prepared, Synthesis};
+pub use pipeline::{DepthInput, Encoded, Estimate, LayoutInput, Prepared, RoomTrust, Synthesis};
 pub use pnvs_formats::model::ModelInfo;
 pub use scene::{Composite, FullSource, Preview, Scene, SceneLayout, View};

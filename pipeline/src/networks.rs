@@ -64,13 +64,12 @@ impl Network {
     }
 }
 
-/// The input shapes of `depth.onnx`: the image and the layout depth, and the free-floor depth
-/// for a free-floor model.
-fn depth_inputs(free_floor: bool, h: usize) -> Vec<Vec<usize>> {
+/// The input shapes of `depth.onnx`: the image and the layout depth, then the free-floor depth
+/// for a free-floor model and the room's trust for a model that reads it.
+fn depth_inputs(info: &ModelInfo, h: usize) -> Vec<Vec<usize>> {
     let mut shapes = vec![vec![1, 3, h, 2 * h], vec![1, 1, h, 2 * h]];
-    if free_floor {
-        shapes.push(vec![1, 1, h, 2 * h]);
-    }
+    let maps = usize::from(info.free_floor) + usize::from(info.room_trust);
+    shapes.extend(std::iter::repeat_n(vec![1, 1, h, 2 * h], maps));
     shapes
 }
 
@@ -292,7 +291,7 @@ impl Models {
         Ok(Self {
             info,
             encoder: Encoder::load(encoder, h)?,
-            depth: load("depth", depth, &depth_inputs(info.free_floor, h))?,
+            depth: load("depth", depth, &depth_inputs(&info, h))?,
             upsample: upsample
                 .map(|bytes| {
                     let shape = if info.core_upsampling {

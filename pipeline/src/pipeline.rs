@@ -14,6 +14,21 @@ use crate::kernels::{draw_layout_maps, splat};
 use crate::networks::{check_panorama, output, run, tensor};
 use crate::{Extent, Models, PipelineError};
 
+/// What G_D is to do with the room it refines, for a model that reads the room's trust
+/// ([`crate::ModelInfo::room_trust`]; others read every room as an estimate).
+///
+/// An estimated room is wrong in places (a corner missed, a wall placed on the furniture), and
+/// G_D, trained to correct such rooms, trusts the image over it where the two disagree. A room
+/// from a layout file or a person's correction is to be followed: with it, G_D puts the walls
+/// where the room says and leaves the furniture where the image shows it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RoomTrust {
+    /// The room post-processing fitted to G_L's maps.
+    Estimated,
+    /// A room from a layout file or a person's correction.
+    Given,
+}
+
 /// Where the source depth comes from.
 #[derive(Clone, Copy, Debug)]
 pub enum DepthInput<'a> {
@@ -209,8 +224,10 @@ impl Models {
     }
 
     /// What `depth.onnx` (G_D) reads beside the panorama, in its input order: the layout depth
-    /// of `room` ([`Models::layout_depth`]) and, for a free-floor model, its free-floor depth
-    /// ([`Models::free_floor_depth`]).
+    /// of `room` ([`Models::layout_depth`]), for a free-floor model its free-floor depth
+    /// ([`Models::free_floor_depth`]) and, for a model that reads it
+    /// ([`crate::ModelInfo::room_trust`]), the room's trust: 1 everywhere for a given room, 0 for
+    /// an estimated one or none (a flat prior is nothing to follow).
     ///
     /// # Errors
     /// [`PipelineError::Geometry`] when the room cannot be drawn, [`PipelineError::Input`]
@@ -219,6 +236,7 @@ impl Models {
         &self,
         encoded: &Encoded,
         room: Option<&Room>,
+        trust: RoomTrust,
     ) -> Result<Vec<FeatureMap>, PipelineError> {
         let prior = self.layout_depth(room)?;
         let free_floor = if self.info.free_floor {
@@ -226,13 +244,26 @@ impl Models {
         } else {
             None
         };
-        Ok(std::iter::once(prior).chain(free_floor).collect())
+        let trust = if self.info.room_trust {
+            let given = room.is_some() && trust == RoomTrust::Given;
+            let mut map = FeatureMap::zeros(1, prior.height(), prior.width())?;
+            map.as_mut_slice().fill(if given { 1.0 } else { 0.0 });
+            Some(map)
+        } else {
+            None
+        };
+        Ok(std::iter::once(prior)
+            .chain(free_floor)
+            .chain(trust)
+            .collect())
     }
 
     /// Runs `depth.onnx` (G_D): the source's distance map on the network grid, metres, refined
     /// from the layout depth of `room` ([`Models::layout_depth`]) and, for a free-floor model,
-    /// its free-floor depth ([`Models::free_floor_depth`]). Cheap next to the encoder, so a
-    /// corrected room only re-runs this.
+    /// its free-floor depth ([`Models::free_floor_depth`]), following a given room and
+    /// correcting an estimated one where the model reads the room's `trust`
+    /// ([`Models::depth_priors`]). Cheap next to the encoder, so a corrected room only re-runs
+    /// this.
     ///
     /// # Errors
     /// [`PipelineError::Model`] when tract fails or the output is not finite.
@@ -240,11 +271,12 @@ impl Models {
         &self,
         encoded: &Encoded,
         room: Option<&Room>,
+        trust: RoomTrust,
     ) -> Result<FeatureMap, PipelineError> {
         let h = self.info.height;
         self.check(&encoded.image, 3, "the panorama")?;
         let mut inputs = tvec![tensor(encoded.image.view())?];
-        for prior in self.depth_priors(encoded, room)? {
+        for prior in self.depth_priors(encoded, room, trust)? {
             inputs.push(tensor(prior.view())?);
         }
         let out = run("depth", &self.depth, inputs)?;
@@ -302,7 +334,13 @@ impl Models {
         let estimated;
         let depth = match depth {
             DepthInput::Network => {
-                estimated = self.estimate_depth(encoded, source.room.as_ref())?;
+                // A fitted room is the estimate; a room passed in is given.
+                let trust = if source.fitted.is_some() {
+                    RoomTrust::Estimated
+                } else {
+                    RoomTrust::Given
+                };
+                estimated = self.estimate_depth(encoded, source.room.as_ref(), trust)?;
                 estimated.as_slice()
             }
             DepthInput::Given(d) => d,
@@ -681,7 +719,8 @@ impl Models {
         height: CameraHeight,
     ) -> Result<Estimate, PipelineError> {
         let (encoded, fitted) = self.encode_and_fit(image, height)?;
-        let depth = self.estimate_depth(&encoded, fitted.as_ref().ok().map(|f| &f.room))?;
+        let room = fitted.as_ref().ok().map(|f| &f.room);
+        let depth = self.estimate_depth(&encoded, room, RoomTrust::Estimated)?;
         Ok(Estimate {
             encoded,
             fitted,

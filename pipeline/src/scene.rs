@@ -60,7 +60,9 @@ use pnvs_core::{
 use crate::kernels::{join, push_pull, splat};
 use crate::networks::check_panorama;
 use crate::pipeline::move_in;
-use crate::{Encoded, Estimate, LayoutInput, Models, PipelineError, Prepared, Synthesis};
+use crate::{
+    Encoded, Estimate, LayoutInput, Models, PipelineError, Prepared, RoomTrust, Synthesis,
+};
 use pnvs_core::resample::{
     fit, fit_depth, snap_depth_edges, upsample_bilinear, upsample_depth_guided,
 };
@@ -138,7 +140,11 @@ pub struct Scene {
     prepared: Prepared,
     room: Room,
     points: Vec<DVec2>,
+    /// The fitted room while it is the scene's room (`None` once corrected or given).
     fitted: Option<FittedLayout>,
+    /// The fitted room and its points, kept through corrections: a correction undone to those
+    /// points is the estimate again.
+    estimate: Option<(Vec<DVec2>, FittedLayout)>,
     /// The source's distance map, metres (given, or G_D's on the network grid).
     depth: FeatureMap,
     /// Whether `depth` was given (it then does not change with the room).
@@ -928,6 +934,11 @@ impl Geometry {
             let points = layout_points(&fitted.room, full.grid()?)?;
             Ok((fitted.room.clone(), points, Some(fitted)))
         };
+        // A room from points (a file, a person) is given; a fitted one is the estimate.
+        let trust = match room {
+            RoomFrom::Points(_) => RoomTrust::Given,
+            RoomFrom::Fitted(_) | RoomFrom::Fit => RoomTrust::Estimated,
+        };
         let (room, points, fitted) = match room {
             RoomFrom::Points(given) => {
                 let scale = full.height() as f64 / image.height() as f64;
@@ -939,7 +950,9 @@ impl Geometry {
         };
         let (depth, depth_given) = match depth {
             DepthFrom::Network(Some(d)) => (d, false),
-            DepthFrom::Network(None) => (models.estimate_depth(encoded, Some(&room))?, false),
+            DepthFrom::Network(None) => {
+                (models.estimate_depth(encoded, Some(&room), trust)?, false)
+            }
             DepthFrom::Given(d) => (d, true),
         };
         let full_source = if depth_given {
@@ -1058,6 +1071,7 @@ impl Scene {
         // composite's supersampled points): push–pull closes the cracks that leaves.
         let preview_source = fit(&full, PREVIEW_HEIGHT)?;
         let preview_depth = fit_depth(&depth, PREVIEW_HEIGHT)?.into_vec();
+        let estimate = fitted.clone().map(|f| (points.clone(), f));
         Ok(Self {
             height,
             radiance: None,
@@ -1070,6 +1084,7 @@ impl Scene {
             room,
             points,
             fitted,
+            estimate,
             depth,
             depth_given,
         })
@@ -1082,7 +1097,12 @@ impl Scene {
             return Ok(());
         }
         // The upsampled features stay: they do not depend on the room.
-        let depth = models.estimate_depth(&self.encoded, Some(&self.room))?;
+        let trust = if self.fitted.is_some() {
+            RoomTrust::Estimated
+        } else {
+            RoomTrust::Given
+        };
+        let depth = models.estimate_depth(&self.encoded, Some(&self.room), trust)?;
         let prepared_depth = models.prepare_depth(depth.as_slice())?;
         let mut full_source =
             FullSource::estimated(&self.full, &depth, Some(&self.room), &self.encoded.image)?;
@@ -1220,21 +1240,32 @@ impl Scene {
     }
 
     /// Replaces the room with the one `points` (on the output grid, file order) describe — a
-    /// corrected layout — and re-estimates the depth over it (G_D only: the encoder's outputs
-    /// do not depend on the room); the scene is unchanged when they describe none.
+    /// corrected layout, which G_D follows ([`RoomTrust::Given`]) — and re-estimates the depth
+    /// over it (G_D only: the encoder's outputs do not depend on the room); the scene is
+    /// unchanged when they describe none. The fitted room's own points restore it, read as the
+    /// estimate again.
     ///
     /// # Errors
     /// [`PipelineError::Geometry`] with the core's reason when the points are not a room around
     /// the camera; a network failure.
     pub fn set_points(&mut self, models: &Models, points: &[DVec2]) -> Result<(), PipelineError> {
         let room = room_from(self.grid()?, points, self.height)?;
-        let previous = std::mem::replace(&mut self.room, room);
+        // A corrected room is given: G_D follows it ([`RoomTrust::Given`]). The estimate's own
+        // points (a correction undone) are the estimate again.
+        let fitted = self
+            .estimate
+            .as_ref()
+            .filter(|(p, _)| p.as_slice() == points)
+            .map(|(_, f)| f.clone());
+        let previous = (
+            std::mem::replace(&mut self.room, room),
+            std::mem::replace(&mut self.fitted, fitted),
+        );
         if let Err(e) = self.refresh_depth(models) {
-            self.room = previous;
+            (self.room, self.fitted) = previous;
             return Err(e);
         }
         self.points = points.to_vec();
-        self.fitted = None;
         Ok(())
     }
 

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use pnvs_core::{CameraHeight, CornerOptions, DVec2, DVec3, FeatureMap, Room};
 use pnvs_formats::dataset::Axes;
-use pnvs_pipeline::{DepthInput, LayoutInput, ModelInfo, Models, PipelineError, Preview, View};
+use pnvs_pipeline::{
+    DepthInput, LayoutInput, ModelInfo, Models, PipelineError, Preview, RoomTrust, View,
+};
 use pnvs_tools::{files, image_io, metrics, samples};
 
 fn models_dir() -> PathBuf {
@@ -308,7 +310,8 @@ fn a_scene_opens_and_corrects_its_room_as_the_steps_one_by_one_do() {
     );
     // The room widened by moving its first corner's column 8 px: set on the open scene, and
     // given to a new one.
-    let mut points = opened.points().to_vec();
+    let estimated = opened.points().to_vec();
+    let mut points = estimated.clone();
     points[0].x -= 8.0;
     points[1].x -= 8.0;
     let before = opened.view(&models, t).unwrap();
@@ -320,22 +323,39 @@ fn a_scene_opens_and_corrects_its_room_as_the_steps_one_by_one_do() {
     );
     let given = Scene::new(&models, &image, SceneLayout::Points(&points), height).unwrap();
     same(&opened, &given);
+    assert!(opened.fitted().is_none() && given.fitted().is_none());
+    // The correction undone: the estimate again, G_D reading it as the estimate.
+    opened.set_points(&models, &estimated).unwrap();
+    let fresh = Scene::new(&models, &image, SceneLayout::Estimated, height).unwrap();
+    same(&opened, &fresh);
+    assert!(opened.fitted().is_some());
+}
+
+/// The share of a given room's growth G_D must follow on each committed sample and on average.
+/// A G_D that reads the room's trust measured 62–102 % (mean 83 %); one that reads every room as
+/// an estimate, as the shipped one does, 7–39 % (models/MODEL_CARD.md, "Known limits").
+fn given_follows(info: &ModelInfo) -> (f64, f64) {
+    if info.room_trust {
+        (0.5, 0.7)
+    } else {
+        (0.05, 0.25)
+    }
 }
 
 #[test]
-fn the_depth_follows_the_room() {
+fn the_depth_follows_a_given_room() {
     let models = models();
+    let (least, least_mean) = given_follows(&models.info());
     let mut followed = Vec::new();
     for s in samples() {
         let room = room_of(&s);
         let encoded = models
             .encode(&models.fit_image(&s.source).unwrap())
             .unwrap();
-        let depth = models.estimate_depth(&encoded, Some(&room)).unwrap();
-        // The same room 30 % larger around the camera: G_D's walls move out with it.
+        // The same room 30 % larger around the camera, as a person's correction would give it:
+        // G_D's walls move out with it.
         let larger: Vec<DVec2> = room.corners().iter().map(|&p| p * 1.3).collect();
         let larger = Room::new(&larger, room.floor_z(), room.ceiling_z()).unwrap();
-        let moved = models.estimate_depth(&encoded, Some(&larger)).unwrap();
         let mean_ratio = |b: &FeatureMap, a: &FeatureMap| -> f64 {
             b.as_slice()
                 .iter()
@@ -344,26 +364,44 @@ fn the_depth_follows_the_room() {
                 .sum::<f64>()
                 / a.as_slice().len() as f64
         };
-        let ratio = mean_ratio(&moved, &depth);
         // The prior itself grows by less than 1.3 on average (floor and ceiling near the nadir
-        // and zenith do not move). G_D, trained to correct rooms that are off, follows part of
-        // the change, not all of it: where the free floor is seen to end (the free-floor depth,
-        // which a room does not move) it trusts the image over a room that contradicts it. On
-        // the committed samples it follows 37–39 % of the prior's growth, and 7 % on the room
-        // whose floor it sees end all round (58–63 % and 7 % with the narrower G_D before it,
-        // trained without photometric augmentation; models/MODEL_CARD.md, "Known limits"): at
-        // least a twentieth on every sample, a quarter on average.
+        // and zenith do not move).
         let prior = mean_ratio(
             &models.layout_depth(Some(&larger)).unwrap(),
             &models.layout_depth(Some(&room)).unwrap(),
         );
-        assert!(
-            prior > 1.05 && ratio - 1.0 > (prior - 1.0) / 20.0,
-            "{}: mean ratio {ratio:.3}, the prior's {prior:.3}",
-            s.name
+        assert!(prior > 1.05, "{}: the prior grows by {prior:.3}", s.name);
+        let follows = |trust: RoomTrust| {
+            let depth = models.estimate_depth(&encoded, Some(&room), trust).unwrap();
+            let moved = models
+                .estimate_depth(&encoded, Some(&larger), trust)
+                .unwrap();
+            (mean_ratio(&moved, &depth) - 1.0) / (prior - 1.0)
+        };
+        let (given, estimated) = (follows(RoomTrust::Given), follows(RoomTrust::Estimated));
+        eprintln!(
+            "{}: G_D follows {:.1} % of the prior's growth given, {:.1} % estimated",
+            s.name,
+            100.0 * given,
+            100.0 * estimated
         );
-        followed.push((ratio - 1.0) / (prior - 1.0));
+        // Given, the room is followed; estimated, G_D (trained to correct rooms that are off)
+        // trusts the image where the two disagree: where the free floor is seen to end, which a
+        // room does not move (models/MODEL_CARD.md, "Known limits").
+        assert!(
+            given > least,
+            "{}: a given room followed {:.1} %",
+            s.name,
+            100.0 * given
+        );
+        if models.info().room_trust {
+            assert!(given > estimated, "{}", s.name);
+        }
+        followed.push(given);
         // Over the true room G_D is far closer to the rendered depth than over no room.
+        let depth = models
+            .estimate_depth(&encoded, Some(&room), RoomTrust::Given)
+            .unwrap();
         let truth = pnvs_core::resample::fit_depth(
             &FeatureMap::from_vec(
                 s.source_depth.clone(),
@@ -389,7 +427,9 @@ fn the_depth_follows_the_room() {
                 .sum::<f64>()
                 / pairs.len() as f64
         };
-        let flat = models.estimate_depth(&encoded, None).unwrap();
+        let flat = models
+            .estimate_depth(&encoded, None, RoomTrust::Estimated)
+            .unwrap();
         assert!(
             abs_rel(&depth) < 0.5 * abs_rel(&flat),
             "{}: AbsRel {:.3} over the room, {:.3} over none",
@@ -400,8 +440,8 @@ fn the_depth_follows_the_room() {
     }
     let mean = followed.iter().sum::<f64>() / followed.len() as f64;
     assert!(
-        mean > 0.25,
-        "G_D follows {:.0} % of the room's growth on average",
+        mean > least_mean,
+        "G_D follows {:.0} % of a given room's growth on average",
         100.0 * mean
     );
 }

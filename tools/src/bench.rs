@@ -21,7 +21,7 @@ use anyhow::{Context, Result};
 use pnvs_core::{
     CameraHeight, DVec2, DVec3, FeatureMap, Room, Sigma, SplatOptions, SplatOutput, parallel,
 };
-use pnvs_pipeline::{Models, Network};
+use pnvs_pipeline::{Models, Network, RoomTrust};
 use serde_json::json;
 
 /// Source height of the splat (the width is twice it).
@@ -265,7 +265,11 @@ pub fn run(spec: &BenchSpec<'_>) -> Result<String> {
     let (encoded, fitted) = models.encode_and_fit(&full, CameraHeight::new(1.6)?)?;
     let fitted = fitted.ok();
     let image = &encoded.image;
-    let priors = models.depth_priors(&encoded, fitted.as_ref().map(|f| &f.room))?;
+    let priors = models.depth_priors(
+        &encoded,
+        fitted.as_ref().map(|f| &f.room),
+        RoomTrust::Estimated,
+    )?;
     let depth_inputs: Vec<&FeatureMap> = std::iter::once(image).chain(&priors).collect();
     let upsampled = models.upsample_input(&encoded.features)?;
     let inputs: [(Network, Vec<&FeatureMap>); 4] = [

@@ -1,14 +1,15 @@
 //! `pnvs eval-structure`: the quality of the learned pipeline's depth (G_D) and layout (G_L
 //! through the post-processing) estimates on a PNVS-format dataset, per source and summarized.
 //! G_D refines a layout depth; it is scored over the room fitted to G_L's maps (what the
-//! pipeline runs) and over the true room, next to the bare layout depths it starts from.
+//! pipeline runs) and over the true room given as a layout file is, next to the bare layout
+//! depths it starts from.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
 use pnvs_core::{CameraHeight, CornerOptions, Room, layout_metrics};
-use pnvs_pipeline::Models;
+use pnvs_pipeline::{Models, RoomTrust};
 
 use crate::samples;
 
@@ -21,7 +22,7 @@ pub struct StructureScore {
     pub abs_rel: f64,
     /// √ mean (D − D*)², metres, G_D over the fitted room.
     pub rmse: f64,
-    /// AbsRel of G_D over the true room.
+    /// AbsRel of G_D over the true room, given ([`RoomTrust::Given`]).
     pub abs_rel_true_layout: f64,
     /// AbsRel of the fitted room's bare layout depth (G_D's input).
     pub prior_abs_rel: f64,
@@ -79,8 +80,12 @@ pub fn structure_scores(
         let fitted_room = estimate.room();
         let gt = &sample.source_depth;
         let (abs_rel, rmse) = depth_errors(estimate.depth.as_slice(), gt);
-        let (abs_rel_true_layout, _) =
-            depth_errors(models.estimate_depth(encoded, Some(&truth))?.as_slice(), gt);
+        let (abs_rel_true_layout, _) = depth_errors(
+            models
+                .estimate_depth(encoded, Some(&truth), RoomTrust::Given)?
+                .as_slice(),
+            gt,
+        );
         let (prior_abs_rel, _) = depth_errors(models.layout_depth(fitted_room)?.as_slice(), gt);
         let true_layout = models.layout_depth(Some(&truth))?;
         let (true_prior_abs_rel, _) = depth_errors(true_layout.as_slice(), gt);
@@ -193,9 +198,11 @@ pub fn reference_scores(
         corner_error,
         iou_3d,
         depth_abs_rel: score(&estimate.depth),
-        depth_abs_rel_reference: score(
-            &models.estimate_depth(&estimate.encoded, Some(&truth_full))?,
-        ),
+        depth_abs_rel_reference: score(&models.estimate_depth(
+            &estimate.encoded,
+            Some(&truth_full),
+            RoomTrust::Given,
+        )?),
         prior_abs_rel: score(&models.layout_depth(fitted)?),
         room: fitted.cloned(),
         agreement: estimate.fitted.as_ref().ok().and_then(|f| f.agreement),

@@ -7,7 +7,9 @@ writes `encoder.onnx` (image (1, 3, H, W) -> features (1, C, H, W), boundary (1,
 corner (1, 1, H, W): G_F and G_L), `depth.onnx` (image, layout depth (1, 1, H, W), metres ->
 depth (1, 1, H, W), metres: G_D, which the pipeline re-runs alone when the room changes; a
 free-floor model's encoder also outputs the free-floor mask (1, 1, H, W) and its G_D also reads
-the free-floor depth, `model.json` says `"free_floor": true`),
+the free-floor depth, `model.json` says `"free_floor": true`; one that reads the room's trust
+also reads `room_trust` (1, 1, H, W), 1 where the room is given and 0 where it is estimated,
+`"room_trust": true`),
 `upsample.onnx` (the nearest 2x upsampling of the features, which pnvs-core
 computes, (1, C, 2H, 2W) -> (1, C, 2H, 2W): the convolution of Conv(Upsample(F_s)); omitted for a
 model trained without upsampling; `model.json` says `"core_upsampling": true`) and `synth.onnx` (features (1, C, H, W), boundary,
@@ -32,7 +34,8 @@ def load(structure, synthesis=None):
     s = torch.load(structure, map_location="cpu", weights_only=False)
     ff = bool(s["config"].get("free_floor", False))
     widths, blocks = depth_shape(s["config"])
-    depth = nets.DepthNet(widths, free_floor=ff, blocks=blocks)
+    depth = nets.DepthNet(widths, free_floor=ff, blocks=blocks,
+                          room_trust=bool(s["config"].get("room_trust", False)))
     layout = nets.LayoutNet(free_floor=ff)
     depth.load_state_dict(s["models"]["depth"])
     layout.load_state_dict(s["models"]["layout"])
@@ -88,9 +91,12 @@ def export(models, out, size):
         _export(enc, (image,), ["image"], ["features", "boundary", "corner"] + ["free_floor"] * ff,
                 paths["encoder"])
         paths["depth"] = os.path.join(out, "depth.onnx")
+        rt = models["depth"].room_trust
         priors = tuple(1.0 + 4.0 * torch.rand(1, 1, h, w) for _ in range(1 + ff))
-        _export(lowering.lower(models["depth"]), (image, *priors),
-                ["image", "layout_depth"] + ["free_floor_depth"] * ff, ["depth"], paths["depth"])
+        trust = (torch.ones(1, 1, h, w),) * rt
+        _export(lowering.lower(models["depth"]), (image, *priors, *trust),
+                ["image", "layout_depth"] + ["free_floor_depth"] * ff + ["room_trust"] * rt,
+                ["depth"], paths["depth"])
         if not models["config"]["synthesis"]["no_upsample"]:
             paths["upsample"] = os.path.join(out, "upsample.onnx")
             # Over features already upsampled: the nearest 2x upsampling is exact, so pnvs-core
@@ -105,7 +111,7 @@ def export(models, out, size):
     meta = {"height": h, "width": w, "channels": c, "upsample": "upsample" in paths,
             "core_upsampling": "upsample" in paths,
             "layout_prior": not models["config"]["synthesis"]["no_prior"], "opset": OPSET,
-            "free_floor": ff,
+            "free_floor": ff, "room_trust": rt,
             "training": models["config"]}
     with open(os.path.join(out, "model.json"), "w") as f:
         json.dump(meta, f, indent=2, sort_keys=True)

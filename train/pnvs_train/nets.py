@@ -109,12 +109,16 @@ class DepthNet(nn.Module):
     """G_D: image (N, 3, H, W) in [0, 1] and layout depth (N, 1, H, W), metres -> distance
     (N, 1, H, W), metres: `layout * exp(residual)`. The residual head starts at zero, so an
     untrained G_D returns the layout depth. `blocks` residual blocks at the coarsest level start
-    as the identity (their last convolution at zero)."""
+    as the identity (their last convolution at zero). With `room_trust` it also reads a map
+    (N, 1, H, W) that is 1 where the room is given (a layout file, a person's correction) and
+    to be followed, 0 where it is the estimate G_D corrects; it is the last input channel, so a
+    G_D without it widens to one with it that computes the same function."""
 
-    def __init__(self, widths=DEPTH_WIDTHS, free_floor=False, blocks=0):
+    def __init__(self, widths=DEPTH_WIDTHS, free_floor=False, blocks=0, room_trust=False):
         super().__init__()
         self.free_floor = free_floor
-        self.encoder = Encoder(5 if free_floor else 4, widths)
+        self.room_trust = room_trust
+        self.encoder = Encoder(4 + int(free_floor) + int(room_trust), widths)
         self.blocks = nn.Sequential(*[ResBlock(widths[-1]) for _ in range(blocks)])
         for block in self.blocks:
             nn.init.zeros_(block.b.conv.weight)
@@ -124,11 +128,13 @@ class DepthNet(nn.Module):
         nn.init.zeros_(self.head.conv.weight)
         nn.init.zeros_(self.head.conv.bias)
 
-    def forward(self, image, layout_depth, floor_depth=None):
+    def forward(self, image, layout_depth, floor_depth=None, trust=None):
         log_prior = torch.log(layout_depth.clamp(0.05, 100.0))
         inputs = [image, log_prior - 1.0]
         if self.free_floor:
             inputs.append(torch.log(floor_depth.clamp(0.05, 100.0)) - 1.0)
+        if self.room_trust:
+            inputs.append(trust.to(image.dtype))
         skips = self.encoder(torch.cat(inputs, dim=1))
         skips[-1] = self.blocks(skips[-1])
         x, _ = self.decoder(skips)

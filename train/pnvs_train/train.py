@@ -5,7 +5,9 @@ refines a layout depth drawn by pnvs-core: per sample that of the true room, of 
 room or of the room fitted to G_L's maps (`choose_prior`), so it stays right when the layout is
 off. `--w-objects W` weighs the depth loss 1 + W on furniture (`losses.depth_loss`),
 `--depth-berhu C` makes it quadratic beyond a log error of C; `--depth-only` trains G_D alone,
-G_L kept as its checkpoint has it.
+G_L kept as its checkpoint has it. With `--room-trust` G_D also reads whether its room is given
+(a layout file, a person's correction: followed) or estimated (corrected), and a share of the
+samples is given, their target the scene moved to that room (`trust_room`).
 Stage `synthesis`: G_D and G_L frozen; G_F, the upsampling conv, G_S and the discriminator,
 trained with L1 (weighted up in the holes of the splat) + SSIM + adversarial + layout
 consistency (BCE of G_L on the synthesized view against the target layout maps drawn by
@@ -98,6 +100,12 @@ def arguments(argv=None):
     p.add_argument("--depth-berhu", type=float, default=0.0,
                    help="structure stage: the depth loss quadratic beyond this log-distance error "
                         "(reverse Huber; 0: L1 everywhere)")
+    p.add_argument("--room-trust", action="store_true",
+                   help="structure stage: G_D reads whether its room is given (to be followed) or "
+                        "estimated (to be corrected); a share of the samples is given (trust_room)")
+    p.add_argument("--trusted-scale", type=float, default=0.0,
+                   help="structure stage, with --room-trust: half the given rooms are the true room "
+                        "with its walls moved by a factor e^±this (0: none)")
     p.add_argument("--photometric", action="store_true",
                    help="structure stage: random exposure, white balance, gamma, contrast and noise "
                         "on the images (data.photometric)")
@@ -119,24 +127,26 @@ def depth_shape(config):
     return tuple(config.get("depth_widths") or nets.DEPTH_WIDTHS), int(config.get("depth_blocks", 0))
 
 
-def uses_free_floor(args):
-    """Whether the run's G_L and G_D are the free-floor ones: the flag in stage 1, the stage 1
+def structure_flag(args, name):
+    """A stage 1 flag of the run (`free_floor`: G_L and G_D are the free-floor ones;
+    `room_trust`: G_D reads the room's trust): the flag itself in stage 1, the stage 1
     checkpoint's configuration in stage 2."""
     if args.stage == "structure":
-        return args.free_floor
+        return getattr(args, name)
     state = torch.load(args.structure, map_location="cpu", weights_only=False)
-    return bool(state["config"].get("free_floor", False))
+    return bool(state["config"].get(name, False))
 
 
 def build(args):
     """The models of a run, by name."""
-    ff = uses_free_floor(args)
+    ff = structure_flag(args, "free_floor")
     if args.stage == "structure":
         widths, blocks = args.depth_widths, args.depth_blocks
     else:
         widths, blocks = depth_shape(torch.load(args.structure, map_location="cpu",
                                                 weights_only=False)["config"])
-    models = {"depth": nets.DepthNet(widths, free_floor=ff, blocks=blocks),
+    models = {"depth": nets.DepthNet(widths, free_floor=ff, blocks=blocks,
+                                     room_trust=structure_flag(args, "room_trust")),
               "layout": nets.LayoutNet(free_floor=ff)}
     if args.stage == "synthesis":
         models["features"] = nets.FeatureNet()
@@ -157,7 +167,7 @@ def config(args):
     keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
             "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
             "seed", "init_onnx", "free_floor", "synth_blocks", "depth_only", "w_objects",
-            "depth_berhu", "depth_widths", "depth_blocks", "photometric")
+            "depth_berhu", "depth_widths", "depth_blocks", "photometric", "room_trust", "trusted_scale")
     return {k: getattr(args, k) for k in keys}
 
 
@@ -256,6 +266,10 @@ class Run:
         trains_layout = not a.depth_only
         view = "target" if trains_layout and self.step % 2 and "target_depth" in batch else "source"
         prior = choose_prior(batch, self.step)
+        target, layout, trust = batch["source_depth"], batch["source_layout_depth"], None
+        if self.models["depth"].room_trust:
+            prior, target, layout, trust = trust_room(batch, prior, self.step,
+                                                      scale=a.trusted_scale)
         with self.autocast(), torch.set_grad_enabled(trains_layout):
             b, c, *f = m["layout"](batch[view], logits=True)
         floor = None
@@ -263,9 +277,8 @@ class Run:
             predicted = torch.sigmoid(f[0].detach().float()) if view == "source" else None
             floor = floor_prior(batch, prior, predicted, self.step)
         with self.autocast():
-            depth = m["depth"](batch["source"], prior, floor)
-        ld = losses.depth_loss(depth.float(), batch["source_depth"],
-                               batch["source_layout_depth"], a.w_objects, a.depth_berhu)
+            depth = m["depth"](batch["source"], prior, floor, trust)
+        ld = losses.depth_loss(depth.float(), target, layout, a.w_objects, a.depth_berhu)
         ll = losses.layout_loss(b.float(), c.float(), batch[f"{view}_boundary"], batch[f"{view}_corner"])
         if self.args.free_floor:
             ll = ll + F.binary_cross_entropy_with_logits(f[0].float(), batch[f"{view}_free_floor"])
@@ -290,7 +303,9 @@ class Run:
                         mask = self.models["layout"](source)[2].float()
                         floor = nets.free_floor_depth(prior, nets.free_floor_rows(mask),
                                                       batch["camera_height"])
-                    estimate = self.models["depth"](source, prior, floor).float()
+                    # The pipeline's estimate runs over the fitted room: not a given one.
+                    trust = torch.zeros_like(prior) if self.models["depth"].room_trust else None
+                    estimate = self.models["depth"](source, prior, floor, trust).float()
                 n = source.shape[0]
                 use_gt = (torch.rand(n, 1, 1, 1, generator=self._depth_rng) < a.gt_depth_fraction)
                 # Where the rendered depth has no reading (0), the estimate stands in.
@@ -365,7 +380,8 @@ class Run:
             else:
                 self.models[k].train()
         epoch = 0
-        done = False
+        # A run resumed at its budget's end takes no further step.
+        done = self.step >= a.steps or self.elapsed >= budget_s
         while not done:
             if sampler is not None:
                 sampler.set_epoch(epoch)
@@ -417,6 +433,60 @@ def choose_prior(batch, step):
         out = torch.where(pick & ~valid, true, out)
         lo = hi
     return out
+
+
+TRUSTED_SHARE = 0.25
+"""The share of samples whose room G_D is told is given (`trust_room`)."""
+
+
+def scaled_room_depth(layout, camera_height, scale):
+    """The layout depth (N, 1, H, W) of the room of `layout` (a room's layout depth, metres,
+    along each pixel's ray) with its walls moved `scale` (N,) times as far from the camera and
+    its floor and ceiling where they are, as a person widening or narrowing a room would give
+    it: each column's wall distance read at the horizon, the ceiling height at the top row."""
+    n, _, h, w = layout.shape
+    v = torch.arange(h, device=layout.device, dtype=layout.dtype) + 0.5
+    lat = ((0.5 - v / h) * math.pi).view(1, 1, h, 1)
+    mid = slice(h // 2 - 1, h // 2 + 1)
+    wall = (layout[:, :, mid] * torch.cos(lat[:, :, mid])).mean(dim=2, keepdim=True)
+    ceiling = (layout[:, :, :1] * torch.sin(lat[:, :, :1])).mean(dim=-1, keepdim=True)
+    plane = torch.where(lat < 0, camera_height.view(n, 1, 1, 1) / torch.sin(-lat).clamp(min=1e-4),
+                        ceiling / torch.sin(lat).clamp(min=1e-4))
+    return torch.minimum(scale.view(n, 1, 1, 1) * wall / torch.cos(lat), plane)
+
+
+def trust_room(batch, prior, step, share=TRUSTED_SHARE, scale=0.0):
+    """For a G_D that reads the room's trust: a `share` of the samples is told that its room is
+    given (a layout file, a person's correction), to be followed, and the rest keep `prior` and
+    are told it is the estimate, to be corrected. A given room is the true one (a third) or a
+    perturbed one (two thirds); with `scale` > 0 half of the given rooms are instead the true
+    room with its walls moved by a factor e^±`scale` (`scaled_room_depth`), which the image
+    contradicts as a person's larger correction would. Its target is the rendered scene with the
+    room moved to it:
+    the room's own surfaces (readings within `losses.OBJECT_MARGIN` of the true room's layout
+    depth) scaled by the given room's layout depth over the true room's, and what stands in
+    front of them kept where it stands, no farther than the given room. So G_D learns to put the
+    walls where a given room says, and to leave the furniture where the image shows it.
+    Returns (prior, target, object layout for `losses.depth_loss`, trust map); deterministic in
+    the step."""
+    true, depth = batch["source_layout_depth"], batch["source_depth"]
+    n = true.shape[0]
+    g = torch.Generator().manual_seed(1_000_037 * step + 13)
+    u = torch.rand(n, generator=g).view(n, 1, 1, 1).to(true.device)
+    trusted = u < share
+    perturbed = batch.get("source_perturbed_depth", true)
+    given = torch.where((u < share * 2.0 / 3.0) & (perturbed > 0), perturbed, true)
+    if scale > 0.0:
+        s = torch.exp((torch.rand(n, generator=g) * 2.0 - 1.0) * scale).to(true.device)
+        scaled = scaled_room_depth(true, batch["camera_height"].to(true.dtype), s)
+        given = torch.where(u < share / 2.0, scaled, given)
+    given = torch.where(given > 0, given, true)
+    ratio = torch.where(true > 0, given / true.clamp(min=1e-3), torch.ones_like(true))
+    surface = depth >= (1.0 - losses.OBJECT_MARGIN) * true
+    moved = torch.where(surface, depth * ratio, torch.minimum(depth, given))
+    moved = torch.where(depth > 0, moved, depth)
+    return (torch.where(trusted, given, prior), torch.where(trusted, moved, depth),
+            torch.where(trusted, given, true), trusted.to(true.dtype).expand_as(true).contiguous())
 
 
 def floor_prior(batch, prior, predicted, step):

@@ -338,3 +338,85 @@ def test_a_wider_depth_net_trains_from_a_narrower_checkpoint_and_exports(sample_
         want = models["depth"](image, prior, floor).numpy()
     got = run_in_tract(tract, paths["depth"], [image, prior, floor])[0].to_numpy()
     assert float(np.abs(got - want).max()) <= 1e-3
+
+
+def test_a_given_room_moves_the_walls_and_keeps_the_furniture():
+    """`trust_room`: a given room's target is the scene with its surfaces moved to that room
+    (scaled by the given over the true layout depth) and what stands in front of them kept, no
+    farther than the given room; a sample told its room is estimated keeps its prior and the
+    rendered depth, and the trust map says which is which."""
+    true = torch.full((2, 1, 1, 4), 4.0)
+    depth = torch.tensor([[[[4.0, 3.9, 2.0, 0.0]]], [[[4.0, 3.9, 2.0, 0.0]]]])
+    perturbed = torch.tensor([[[[5.0, 5.0, 5.0, 5.0]]], [[[3.0, 3.0, 1.5, 3.0]]]])
+    batch = {"source_layout_depth": true, "source_depth": depth, "source_perturbed_depth": perturbed}
+    estimate = torch.full_like(true, 3.3)
+    prior, target, layout, trust = train.trust_room(batch, estimate, step=0, share=0.0)
+    assert torch.equal(prior, estimate) and torch.equal(target, depth) and torch.equal(layout, true)
+    assert float(trust.abs().max()) == 0.0
+    for step in range(40):
+        prior, target, layout, trust = train.trust_room(batch, estimate, step=step, share=1.0)
+        assert float(trust.min()) == 1.0 and torch.equal(prior, layout)
+        for i in range(2):
+            if torch.equal(prior[i], true[i]):
+                assert torch.equal(target[i], depth[i])
+                continue
+            assert torch.equal(prior[i], perturbed[i])
+            ratio = perturbed[i, 0, 0, :2] / 4.0
+            assert torch.allclose(target[i, 0, 0, :2], depth[i, 0, 0, :2] * ratio)
+            # The object 2 m away stays, unless the given room is nearer; no reading stays none.
+            assert float(target[i, 0, 0, 2]) == min(2.0, float(perturbed[i, 0, 0, 2]))
+            assert float(target[i, 0, 0, 3]) == 0.0
+
+
+def test_a_depth_net_that_reads_the_rooms_trust_trains_and_exports(sample_sets, runs, tmp_path):
+    """`--room-trust` from a checkpoint without it: the run starts with the new input at zero
+    (G_D's function unchanged), its checkpoint says so, and the export takes `room_trust` as
+    its last input (tract equal to PyTorch, with the room given and estimated)."""
+    tract = pytest.importorskip("tract")
+    common = ["--data", *sample_sets, "--size", "128x256", "--batch", "2", "--threads", "2",
+              "--free-floor"]
+    start = os.path.join(tmp_path, "start")
+    train.main(["structure", *common, "--out", start, "--steps", "1"])
+    trusted = os.path.join(tmp_path, "trusted")
+    train.main(["structure", *common, "--out", trusted, "--steps", "1", "--depth-only",
+                "--init-structure", os.path.join(start, "last.pt"), "--room-trust", "--lr", "1e-12"])
+    s = torch.load(os.path.join(trusted, "last.pt"), weights_only=False)
+    assert s["config"]["room_trust"]
+    stem = s["models"]["depth"]["encoder.stem.conv.weight"]
+    assert stem.shape[1] == 6 and float(stem[:, 5].abs().max()) < 1e-9
+    models = export.load(os.path.join(trusted, "last.pt"), os.path.join(runs[1], "last.pt"))
+    assert models["depth"].room_trust
+    out = os.path.join(tmp_path, "models")
+    paths = export.export(models, out, (128, 256))
+    assert json.load(open(os.path.join(out, "model.json")))["room_trust"]
+    torch.manual_seed(4)
+    image = torch.rand(1, 3, 128, 256)
+    prior, floor = 1.0 + 4.0 * torch.rand(1, 1, 128, 256), 1.0 + 4.0 * torch.rand(1, 1, 128, 256)
+    with torch.no_grad():
+        models["depth"].encoder.stem.conv.weight[:, 5] = 0.5
+    paths = export.export(models, out, (128, 256))
+    outs = []
+    for value in (0.0, 1.0):
+        trust = torch.full((1, 1, 128, 256), value)
+        with torch.no_grad():
+            want = models["depth"](image, prior, floor, trust).numpy()
+        got = run_in_tract(tract, paths["depth"], [image, prior, floor, trust])[0].to_numpy()
+        assert float(np.abs(got - want).max()) <= 1e-3
+        outs.append(want)
+    assert float(np.abs(outs[0] - outs[1]).max()) > 1e-3
+
+
+def test_a_run_resumed_at_its_end_takes_no_step(sample_sets, runs, tmp_path):
+    """`--resume` of a run whose budget is spent leaves it as it is: no step at the dropped
+    learning rate (a second stage with other flags resumes where the first ended)."""
+    import shutil
+
+    run = os.path.join(tmp_path, "structure")
+    shutil.copytree(runs[0], run)
+    before = torch.load(os.path.join(run, "last.pt"), weights_only=False)
+    train.main(["structure", "--data", *sample_sets, "--size", "128x256", "--batch", "2",
+                "--threads", "2", "--out", run, "--steps", str(before["step"]), "--resume"])
+    after = torch.load(os.path.join(run, "last.pt"), weights_only=False)
+    assert after["step"] == before["step"] and len(after["history"]) == len(before["history"])
+    for key, value in before["models"]["depth"].items():
+        assert torch.equal(value, after["models"]["depth"][key]), key
