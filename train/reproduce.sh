@@ -185,7 +185,9 @@ trusted-depth)
   # the shipped G_D with the new input at zero (the same function), a fresh optimizer, in
   # bfloat16 autocast (0.11 s a step on an AMD EPYC with AVX-512 bf16), lr 1.5e-4. The given
   # rooms were first the true and the perturbed ones (12 500 steps, 32 min), then half of them
-  # the true room with its walls moved by e^±0.3 (`--trusted-scale`), to MINUTES of step time
+  # the true room with its walls moved by up to e^±0.3 (`--scaled-rooms`: `source_scaled_depth`,
+  # which `data`'s layout-maps draws; the measured run drew the factor per step in Python, so a
+  # rerun differs there), to MINUTES of step time
   # in all with the lr dropped at 85 %; exported with the committed synthesis checkpoint into
   # $work/models/trusted-depth (measured in the model card, not shipped); SHIP=1 also copies it
   # into models/ and its checkpoint back.
@@ -196,7 +198,7 @@ trusted-depth)
     --photometric --room-trust --threads "${THREADS:-2}" --save-every 100 --resume --bf16
     --lr 1.5e-4)
   train "${trusted[@]}" --steps 12500 --drop 1.0
-  train "${trusted[@]}" --trusted-scale 0.3 --minutes "${MINUTES:-70}" --drop 0.85
+  train "${trusted[@]}" --scaled-rooms --minutes "${MINUTES:-70}" --drop 0.85
   (cd train && "$py" -m pnvs_train.export --structure "$run/last.pt" \
     --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/trusted-depth")
   if [ -n "${SHIP:-}" ]; then

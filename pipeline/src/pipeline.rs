@@ -29,6 +29,21 @@ pub enum RoomTrust {
     Given,
 }
 
+impl RoomTrust {
+    /// The trust of a room by where it came from: the room fitted to G_L's maps is the
+    /// estimate, any other is given.
+    ///
+    /// ```
+    /// use pnvs_pipeline::RoomTrust;
+    /// assert_eq!(RoomTrust::of(true), RoomTrust::Estimated);
+    /// assert_eq!(RoomTrust::of(false), RoomTrust::Given);
+    /// ```
+    #[must_use]
+    pub const fn of(fitted: bool) -> Self {
+        if fitted { Self::Estimated } else { Self::Given }
+    }
+}
+
 /// Where the source depth comes from.
 #[derive(Clone, Copy, Debug)]
 pub enum DepthInput<'a> {
@@ -246,9 +261,9 @@ impl Models {
         };
         let trust = if self.info.room_trust {
             let given = room.is_some() && trust == RoomTrust::Given;
-            let mut map = FeatureMap::zeros(1, prior.height(), prior.width())?;
-            map.as_mut_slice().fill(if given { 1.0 } else { 0.0 });
-            Some(map)
+            let value = if given { 1.0 } else { 0.0 };
+            let (h, w) = (prior.height(), prior.width());
+            Some(FeatureMap::from_vec(vec![value; h * w], 1, h, w)?)
         } else {
             None
         };
@@ -334,12 +349,7 @@ impl Models {
         let estimated;
         let depth = match depth {
             DepthInput::Network => {
-                // A fitted room is the estimate; a room passed in is given.
-                let trust = if source.fitted.is_some() {
-                    RoomTrust::Estimated
-                } else {
-                    RoomTrust::Given
-                };
+                let trust = RoomTrust::of(source.fitted.is_some());
                 estimated = self.estimate_depth(encoded, source.room.as_ref(), trust)?;
                 estimated.as_slice()
             }

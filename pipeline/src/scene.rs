@@ -934,11 +934,6 @@ impl Geometry {
             let points = layout_points(&fitted.room, full.grid()?)?;
             Ok((fitted.room.clone(), points, Some(fitted)))
         };
-        // A room from points (a file, a person) is given; a fitted one is the estimate.
-        let trust = match room {
-            RoomFrom::Points(_) => RoomTrust::Given,
-            RoomFrom::Fitted(_) | RoomFrom::Fit => RoomTrust::Estimated,
-        };
         let (room, points, fitted) = match room {
             RoomFrom::Points(given) => {
                 let scale = full.height() as f64 / image.height() as f64;
@@ -951,6 +946,7 @@ impl Geometry {
         let (depth, depth_given) = match depth {
             DepthFrom::Network(Some(d)) => (d, false),
             DepthFrom::Network(None) => {
+                let trust = RoomTrust::of(fitted.is_some());
                 (models.estimate_depth(encoded, Some(&room), trust)?, false)
             }
             DepthFrom::Given(d) => (d, true),
@@ -1097,11 +1093,7 @@ impl Scene {
             return Ok(());
         }
         // The upsampled features stay: they do not depend on the room.
-        let trust = if self.fitted.is_some() {
-            RoomTrust::Estimated
-        } else {
-            RoomTrust::Given
-        };
+        let trust = RoomTrust::of(self.fitted.is_some());
         let depth = models.estimate_depth(&self.encoded, Some(&self.room), trust)?;
         let prepared_depth = models.prepare_depth(depth.as_slice())?;
         let mut full_source =

@@ -12,7 +12,10 @@
 //! ceiling, the prior the depth network refines — as 16-bit millimetre PNGs:
 //! `source_layout_depth/` from the true room and `source_perturbed_depth/` from the room with its
 //! walls shifted and its ceiling moved (a fitted layout's typical errors, drawn deterministically
-//! from the view's name), so the network learns to trust the layout only where it is right.
+//! from the view's name), so the network learns to trust the layout only where it is right, and
+//! `source_scaled_depth/` from the room with its walls moved by a factor of up to e^±0.3 (drawn
+//! from the same stream: a large correction a person might give, for a G_D that reads the
+//! room's trust).
 //! With [`write_fitted()`], also `source_fitted_depth/`: the layout depth of the room fitted to
 //! G_L's maps of the source (the networks' own estimate, post-processed by the core with the
 //! true camera height; a flat prior where no room fits), the prior G_D meets in the pipeline.
@@ -107,6 +110,17 @@ pub fn perturbed(room: &Room, rng: &mut Rng, amount: f64) -> Room {
     room.clone()
 }
 
+/// `room` with its walls moved `e^u` times as far from the camera, `u` drawn in
+/// `[-amount, amount]`, the floor and the ceiling kept: a room as a person widening or narrowing
+/// it would give it, which the image contradicts; `room` itself when the scaled polygon is not a
+/// room.
+#[must_use]
+pub fn scaled(room: &Room, rng: &mut Rng, amount: f64) -> Room {
+    let factor = rng.range(-amount, amount).exp();
+    let corners: Vec<DVec2> = room.corners().iter().map(|&p| p * factor).collect();
+    Room::new(&corners, room.floor_z(), room.ceiling_z()).unwrap_or_else(|_| room.clone())
+}
+
 /// A deterministic stream for a view name.
 fn name_rng(name: &str) -> Rng {
     let hash = name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
@@ -180,7 +194,13 @@ fn sources_of(dir: &Path) -> Result<BTreeMap<String, Vec<usize>>> {
 pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
     let targets = sources_of(spec.dir)?;
     for kind in ["source", "target"] {
-        for what in ["boundary", "corner", "layout_depth", "perturbed_depth"] {
+        for what in [
+            "boundary",
+            "corner",
+            "layout_depth",
+            "perturbed_depth",
+            "scaled_depth",
+        ] {
             if kind == "target" && what.ends_with("depth") {
                 continue;
             }
@@ -205,12 +225,16 @@ pub fn write(spec: &MapsSpec<'_>) -> Result<usize> {
             spec.grid,
             &path("source", "layout_depth", source),
         )?;
-        let off = perturbed(&room, &mut name_rng(source), 0.15);
-        image_io::save_depth_mm(
-            prior_depth(Some(&off), spec.grid.height() as usize)?.as_slice(),
-            spec.grid,
-            &path("source", "perturbed_depth", source),
-        )?;
+        let mut rng = name_rng(source);
+        let off = perturbed(&room, &mut rng, 0.15);
+        let wider = scaled(&room, &mut rng, 0.3);
+        for (what, room) in [("perturbed_depth", &off), ("scaled_depth", &wider)] {
+            image_io::save_depth_mm(
+                prior_depth(Some(room), spec.grid.height() as usize)?.as_slice(),
+                spec.grid,
+                &path("source", what, source),
+            )?;
+        }
         written += 1;
         for index in indices {
             let name = format!("{source}_{index}");
@@ -301,6 +325,22 @@ mod tests {
         }
         assert!((a.ceiling_z() - 1.0).abs() <= 0.075 + 1e-12);
         assert_eq!(a.floor_z(), room.floor_z());
+        // Scaled: every corner moved along its ray by one factor within e^±0.3, floor and
+        // ceiling kept, the same for a name.
+        let wider = scaled(&room, &mut name_rng("scene_00001_123456"), 0.3);
+        assert_eq!(
+            wider,
+            scaled(&room, &mut name_rng("scene_00001_123456"), 0.3)
+        );
+        let factor = wider.corners()[0].length() / room.corners()[0].length();
+        assert!(factor != 1.0 && ((-0.3f64).exp()..=0.3f64.exp()).contains(&factor));
+        for (p, q) in wider.corners().iter().zip(room.corners()) {
+            assert!((*p - *q * factor).length() < 1e-9, "{p} vs {q}");
+        }
+        assert_eq!(
+            (wider.floor_z(), wider.ceiling_z()),
+            (room.floor_z(), room.ceiling_z())
+        );
     }
 
     #[test]

@@ -5,7 +5,8 @@ A set folder holds `train.txt` / `val.txt` ("scene room index" lines), `source_i
 `target_camera/` ("x y z", millimetres), `target_image/`, and the layout maps that
 `pnvs layout-maps` draws with pnvs-core: `source_boundary/`, `source_corner/`,
 `target_boundary/`, `target_corner/` (8-bit PNGs), and the layout depth of each source: of the
-true room (`source_layout_depth/`), of a perturbed one (`source_perturbed_depth/`) and, when
+true room (`source_layout_depth/`), of a perturbed one (`source_perturbed_depth/`), of one with
+its walls moved out or in (`source_scaled_depth/`) and, when
 `pnvs layout-maps --fitted` drew it, of the room fitted to G_L's maps (`source_fitted_depth/`),
 all 16-bit millimetre PNGs. The maps are never recomputed here: the geometry lives in the Rust
 core only.
@@ -147,7 +148,8 @@ class PanoramaPairs(torch.utils.data.Dataset):
     `source_boundary` (3, H, W), `source_corner` (1, H, W), `target` (3, H, W),
     `target_depth` (1, H, W) when the set has it, `target_boundary`, `target_corner`, and
     `translation` (3,), metres, in the source camera frame, and the source's layout depths
-    `source_layout_depth`, `source_perturbed_depth`, `source_fitted_depth` (1, H, W) where the
+    `source_layout_depth`, `source_perturbed_depth`, `source_scaled_depth`,
+    `source_fitted_depth` (1, H, W) where the
     set has them, and the free floor of the source and (with its depth) the target,
     `source_free_floor`, `target_free_floor` (`free_floor_mask`).
     """
@@ -220,7 +222,7 @@ class PanoramaPairs(torch.utils.data.Dataset):
         return item
 
 
-PRIORS = ("layout_depth", "perturbed_depth", "fitted_depth")
+PRIORS = ("layout_depth", "perturbed_depth", "scaled_depth", "fitted_depth")
 IMAGE_KEYS = ("source", "source_depth", "source_boundary", "source_corner", "source_free_floor",
               "target", "target_depth", "target_boundary", "target_corner",
               "target_free_floor") + tuple(f"source_{p}" for p in PRIORS)

@@ -103,9 +103,9 @@ def arguments(argv=None):
     p.add_argument("--room-trust", action="store_true",
                    help="structure stage: G_D reads whether its room is given (to be followed) or "
                         "estimated (to be corrected); a share of the samples is given (trust_room)")
-    p.add_argument("--trusted-scale", type=float, default=0.0,
+    p.add_argument("--scaled-rooms", action="store_true",
                    help="structure stage, with --room-trust: half the given rooms are the true room "
-                        "with its walls moved by a factor e^±this (0: none)")
+                        "with its walls moved by up to e^±0.3 (source_scaled_depth, pnvs layout-maps)")
     p.add_argument("--photometric", action="store_true",
                    help="structure stage: random exposure, white balance, gamma, contrast and noise "
                         "on the images (data.photometric)")
@@ -167,7 +167,7 @@ def config(args):
     keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
             "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
             "seed", "init_onnx", "free_floor", "synth_blocks", "depth_only", "w_objects",
-            "depth_berhu", "depth_widths", "depth_blocks", "photometric", "room_trust", "trusted_scale")
+            "depth_berhu", "depth_widths", "depth_blocks", "photometric", "room_trust", "scaled_rooms")
     return {k: getattr(args, k) for k in keys}
 
 
@@ -269,7 +269,7 @@ class Run:
         target, layout, trust = batch["source_depth"], batch["source_layout_depth"], None
         if self.models["depth"].room_trust:
             prior, target, layout, trust = trust_room(batch, prior, self.step,
-                                                      scale=a.trusted_scale)
+                                                      scaled=a.scaled_rooms)
         with self.autocast(), torch.set_grad_enabled(trains_layout):
             b, c, *f = m["layout"](batch[view], logits=True)
         floor = None
@@ -439,31 +439,14 @@ TRUSTED_SHARE = 0.25
 """The share of samples whose room G_D is told is given (`trust_room`)."""
 
 
-def scaled_room_depth(layout, camera_height, scale):
-    """The layout depth (N, 1, H, W) of the room of `layout` (a room's layout depth, metres,
-    along each pixel's ray) with its walls moved `scale` (N,) times as far from the camera and
-    its floor and ceiling where they are, as a person widening or narrowing a room would give
-    it: each column's wall distance read at the horizon, the ceiling height at the top row."""
-    n, _, h, w = layout.shape
-    v = torch.arange(h, device=layout.device, dtype=layout.dtype) + 0.5
-    lat = ((0.5 - v / h) * math.pi).view(1, 1, h, 1)
-    mid = slice(h // 2 - 1, h // 2 + 1)
-    wall = (layout[:, :, mid] * torch.cos(lat[:, :, mid])).mean(dim=2, keepdim=True)
-    ceiling = (layout[:, :, :1] * torch.sin(lat[:, :, :1])).mean(dim=-1, keepdim=True)
-    plane = torch.where(lat < 0, camera_height.view(n, 1, 1, 1) / torch.sin(-lat).clamp(min=1e-4),
-                        ceiling / torch.sin(lat).clamp(min=1e-4))
-    return torch.minimum(scale.view(n, 1, 1, 1) * wall / torch.cos(lat), plane)
-
-
-def trust_room(batch, prior, step, share=TRUSTED_SHARE, scale=0.0):
+def trust_room(batch, prior, step, share=TRUSTED_SHARE, scaled=False):
     """For a G_D that reads the room's trust: a `share` of the samples is told that its room is
     given (a layout file, a person's correction), to be followed, and the rest keep `prior` and
     are told it is the estimate, to be corrected. A given room is the true one (a third) or a
-    perturbed one (two thirds); with `scale` > 0 half of the given rooms are instead the true
-    room with its walls moved by a factor e^±`scale` (`scaled_room_depth`), which the image
-    contradicts as a person's larger correction would. Its target is the rendered scene with the
-    room moved to it:
-    the room's own surfaces (readings within `losses.OBJECT_MARGIN` of the true room's layout
+    perturbed one (two thirds); with `scaled` half of the given rooms are instead the true room
+    with its walls moved by a factor of up to e^±0.3 (`source_scaled_depth`, drawn by `pnvs
+    layout-maps`), which the image contradicts as a person's larger correction would. Its target
+    is the rendered scene with the room moved to it: the room's own surfaces (readings within `losses.OBJECT_MARGIN` of the true room's layout
     depth) scaled by the given room's layout depth over the true room's, and what stands in
     front of them kept where it stands, no farther than the given room. So G_D learns to put the
     walls where a given room says, and to leave the furniture where the image shows it.
@@ -476,10 +459,8 @@ def trust_room(batch, prior, step, share=TRUSTED_SHARE, scale=0.0):
     trusted = u < share
     perturbed = batch.get("source_perturbed_depth", true)
     given = torch.where((u < share * 2.0 / 3.0) & (perturbed > 0), perturbed, true)
-    if scale > 0.0:
-        s = torch.exp((torch.rand(n, generator=g) * 2.0 - 1.0) * scale).to(true.device)
-        scaled = scaled_room_depth(true, batch["camera_height"].to(true.dtype), s)
-        given = torch.where(u < share / 2.0, scaled, given)
+    if scaled:
+        given = torch.where(u < share / 2.0, batch["source_scaled_depth"], given)
     given = torch.where(given > 0, given, true)
     ratio = torch.where(true > 0, given / true.clamp(min=1e-3), torch.ones_like(true))
     surface = depth >= (1.0 - losses.OBJECT_MARGIN) * true

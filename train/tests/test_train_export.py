@@ -366,6 +366,13 @@ def test_a_given_room_moves_the_walls_and_keeps_the_furniture():
             # The object 2 m away stays, unless the given room is nearer; no reading stays none.
             assert float(target[i, 0, 0, 2]) == min(2.0, float(perturbed[i, 0, 0, 2]))
             assert float(target[i, 0, 0, 3]) == 0.0
+    # With the scaled rooms `pnvs layout-maps` draws, half of the given rooms are those.
+    batch["source_scaled_depth"] = torch.full_like(true, 5.2)
+    picked = set()
+    for step in range(40):
+        prior, _, _, _ = train.trust_room(batch, estimate, step=step, share=1.0, scaled=True)
+        picked.update(float(p) for p in prior[:, 0, 0, 0])
+    assert 5.2 in {round(p, 4) for p in picked} and 4.0 in picked
 
 
 def test_a_depth_net_that_reads_the_rooms_trust_trains_and_exports(sample_sets, runs, tmp_path):
