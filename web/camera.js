@@ -7,7 +7,7 @@ import { FloorPlan } from './floorplan.js';
 import { $, call, setProgress, showError, state, superseded } from './state.js';
 import { drawSource } from './editor.js';
 import { drawResult, frameImage, showLook } from './views.js';
-import { EDGE, FAST_MS, FINE_MESH_ROWS, MESH_ROWS, WalkViewer } from './walk.js';
+import { EDGE, FAST_MS, FINE_MESH_ROWS, MESH_ROWS, STRONG_EDGE, WalkViewer } from './walk.js';
 
 export const plan = new FloorPlan($('plan'), (t, final) => onMove(t, final), cameraClear);
 
@@ -26,7 +26,7 @@ export async function refreshMesh(rows) {
   if (!walk || !state.sourceBitmap || !state.info) return;
   const fit = (r) => Math.min(r, 2 * state.info.height);
   try {
-    const mesh = await call('mesh', { rows: fit(rows ?? MESH_ROWS), edge: EDGE });
+    const mesh = await call('mesh', { rows: fit(rows ?? MESH_ROWS), edge: EDGE, strong: STRONG_EDGE });
     walk.setSource(state.sourceBitmap, mesh, mesh.rows);
     if (state.preview) walk.setBackground(frameImage(state.preview, 'result'), state.preview.t);
     const ms = walk.frameTime(3);

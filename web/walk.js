@@ -4,13 +4,15 @@
 // The mesh (made by the core, pnvs_core::mesh, through the bindings) has one vertex per pixel
 // centre of a MESH_ROWS × 2·MESH_ROWS grid (plus the poles and the seam column again, so the
 // texture wraps), at the distance the composite splats, with the source at full resolution as
-// its texture. A triangle whose vertices' depth, relative to the room's layout depth, differs by
-// more than EDGE is not drawn: across an object's
-// silhouette the mesh would otherwise stretch the object onto the wall behind it. (Smaller jumps
-// are kept: the stretch they make is small, and the estimated depth has steps of a few per cent
-// inside objects that, cut, would tear them into fragments.) What shows through the cuts is the
-// background: the filled view of the room made nearest the camera (the push–pull preview of each
-// position, the learned view where the camera rested) on a sphere at infinity around it.
+// its texture. A triangle across which the depth, relative to the room's layout depth, jumps by
+// more than STRONG_EDGE is not drawn, nor one that jumps by more than EDGE where it continues such
+// a jump (hysteresis, pnvs_core::mesh::Cut): across an object's silhouette the mesh would
+// otherwise stretch the object onto the wall behind it. (Steps of EDGE to STRONG_EDGE alone are
+// kept: the stretch they make is small, and the estimated depth has such steps on the panels of
+// a wardrobe, in a mirror's reflection, on the front of a chest of drawers, which cut would tear
+// them into fragments with the background showing between them.) What shows through the cuts
+// is the background: the filled view of the room made nearest the camera (the push–pull preview
+// of each position, the learned view where the camera rested) on a sphere at infinity around it.
 //
 // When the camera rests, the page asks the worker for the learned view at that position; it
 // fades in over the mesh (`showLearned`) and fades out as soon as the camera moves again.
@@ -26,8 +28,11 @@ export const MESH_ROWS = 256;
 export const FINE_MESH_ROWS = 512;
 /** The coarse mesh's frame time, ms, below which the four times finer one keeps 60 frames/s. */
 export const FAST_MS = 4;
-/** Relative jump of depth over layout depth between a triangle's vertices that cuts it. */
+/** Relative jump of depth over layout depth within a triangle that cuts it where it continues a
+ * jump over STRONG_EDGE. */
 export const EDGE = 0.1;
+/** Relative jump of depth over layout depth within a triangle that cuts it wherever it is. */
+export const STRONG_EDGE = 0.5;
 /** How long the learned view takes to fade in or out, ms. */
 const FADE_MS = 250;
 /** Walking speed, metres per second, and turning speed of the arrow keys, radians per second. */

@@ -300,9 +300,9 @@ const handlers = {
     current(generation);
     return { value: panorama.layoutJson() };
   },
-  async mesh({ rows, edge, generation }) {
+  async mesh({ rows, edge, strong, generation }) {
     current(generation);
-    const mesh = panorama.mesh(rows, edge);
+    const mesh = panorama.mesh(rows, edge, strong);
     const value = { positions: mesh.positions(), uvs: mesh.uvs(), indices: mesh.indices(), cut: mesh.cut, rows };
     mesh.free();
     return { value, transfer: [value.positions.buffer, value.uvs.buffer, value.indices.buffer] };

@@ -218,6 +218,8 @@ pub enum Param {
     FieldOfView,
     /// The relative depth jump at which [`crate::mesh::depth_mesh`] cuts a triangle.
     MeshEdge,
+    /// The relative depth jump at which [`crate::mesh::depth_mesh`] always cuts.
+    MeshStrong,
     /// A rotation matrix ([`crate::upright::Rotation`]).
     Rotation,
     /// A camera's pitch, radians: its forward direction's angle above the horizon.
@@ -263,6 +265,7 @@ impl Param {
             Self::Clearance => "within [0, 10] metres",
             Self::FieldOfView => "within (0, π) radians",
             Self::MeshEdge => "positive",
+            Self::MeshStrong => "a number at least the mesh edge threshold",
             Self::Rotation => "orthonormal with determinant +1 (to 1e-6)",
             Self::Pitch => "within [−π/2, π/2]",
             Self::Roll => "within [−π, π]",
@@ -308,6 +311,7 @@ impl Param {
             Self::SeenTolerance => "visibility tolerance",
             Self::FieldOfView => "field of view",
             Self::MeshEdge => "mesh edge threshold",
+            Self::MeshStrong => "mesh strong-edge threshold",
             Self::Rotation => "rotation",
             Self::Pitch => "pitch",
             Self::Roll => "roll",

@@ -21,12 +21,18 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
             };
         }
     }
-    let edge = if bool::arbitrary(u)? {
-        float(u, 2.0)? as f32
+    let cut = if bool::arbitrary(u)? {
+        mesh::Cut {
+            edge: float(u, 2.0)? as f32,
+            strong: float(u, 2.0)? as f32,
+        }
     } else {
-        0.1
+        mesh::Cut {
+            edge: 0.1,
+            strong: 0.5,
+        }
     };
-    let Ok(m) = mesh::depth_mesh(maps[0].view(), maps[1].view(), edge) else {
+    let Ok(m) = mesh::depth_mesh(maps[0].view(), maps[1].view(), cut) else {
         return Ok(());
     };
     let vertices = (h + 2) * (w + 1);

@@ -146,16 +146,17 @@ test('camera paths: sampled and written as pnvs render-path samples and reads th
 });
 
 test('the walk mesh: the core mesh over the open panorama, bad sizes and thresholds refused', () => {
-  const mesh = panorama.mesh(64, 0.1);
+  const mesh = panorama.mesh(64, 0.1, 0.5);
   const [positions, uvs, indices] = [mesh.positions(), mesh.uvs(), mesh.indices()];
   assert.equal(positions.length, 3 * 66 * 129);
   assert.equal(uvs.length, 2 * 66 * 129);
   assert.equal(indices.length / 3 + mesh.cut, 2 * 65 * 128);
   assert.ok(positions.every(Number.isFinite) && indices.every((k) => k < 66 * 129));
   mesh.free();
-  throwsWith(() => panorama.mesh(0, 0.1), /rows|range|size|grid/i);
-  throwsWith(() => panorama.mesh(64, -1), /mesh edge threshold/);
-  throwsWith(() => panorama.mesh(64, NaN), /mesh edge threshold/);
+  throwsWith(() => panorama.mesh(0, 0.1, 0.5), /rows|range|size|grid/i);
+  throwsWith(() => panorama.mesh(64, -1, 0.5), /mesh edge threshold/);
+  throwsWith(() => panorama.mesh(64, NaN, 0.5), /mesh edge threshold/);
+  throwsWith(() => panorama.mesh(64, 0.1, 0.05), /mesh strong-edge threshold/);
 });
 
 test('straightening: a given tilt turns the panorama, a blank one is taken as it is, bad input is refused', () => {
