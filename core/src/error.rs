@@ -220,6 +220,8 @@ pub enum Param {
     MeshEdge,
     /// The relative depth jump at which [`crate::mesh::depth_mesh`] always cuts.
     MeshStrong,
+    /// The window radius of [`crate::resample::open_far_islands`], pixels.
+    IslandRadius,
     /// A rotation matrix ([`crate::upright::Rotation`]).
     Rotation,
     /// A camera's pitch, radians: its forward direction's angle above the horizon.
@@ -266,6 +268,7 @@ impl Param {
             Self::FieldOfView => "within (0, π) radians",
             Self::MeshEdge => "positive",
             Self::MeshStrong => "a number at least the mesh edge threshold",
+            Self::IslandRadius => "at most 64 pixels",
             Self::Rotation => "orthonormal with determinant +1 (to 1e-6)",
             Self::Pitch => "within [−π/2, π/2]",
             Self::Roll => "within [−π, π]",
@@ -312,6 +315,7 @@ impl Param {
             Self::FieldOfView => "field of view",
             Self::MeshEdge => "mesh edge threshold",
             Self::MeshStrong => "mesh strong-edge threshold",
+            Self::IslandRadius => "island radius",
             Self::Rotation => "rotation",
             Self::Pitch => "pitch",
             Self::Roll => "roll",

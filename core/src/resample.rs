@@ -566,6 +566,91 @@ pub fn snap_depth_edges(mut depth: FeatureMapMut<'_>, radius: usize) -> Result<(
     Ok(())
 }
 
+#[cfg(feature = "alloc")]
+/// The largest radius [`open_far_islands`] takes: a 129 × 129 window.
+pub const MAX_ISLAND_RADIUS: usize = 64;
+
+#[cfg(feature = "alloc")]
+/// Brings the far islands of an estimated distance map forward, in place: a grey-scale opening
+/// over `(2r + 1)²` windows (the largest of the window minima around a pixel; columns wrap, rows
+/// clamp), so a reading farther than all of its surroundings within a window takes the
+/// surroundings' distance. A reading never moves away, and a far region that holds a whole
+/// window (a wall behind an object, a door's opening) stays as it is.
+///
+/// An estimate reads parts of one object at the distance of the wall behind it (a door's
+/// panels, a mirror's reflection, the front of a chest of drawers), in islands a few pixels
+/// across; splatted or meshed from a moved camera, each opens a hole in the object with the
+/// wall showing through. Readings that are not finite and positive are left alone and ignored.
+///
+/// # Errors
+/// [`Error::Channels`] for more than one channel, [`Error::OutOfRange`]
+/// ([`Param::IslandRadius`]) for a radius over [`MAX_ISLAND_RADIUS`].
+///
+/// # Examples
+/// ```
+/// use pnvs_core::FeatureMap;
+/// // A door 1 m away across columns 2..7 of 8, one reading of it at the wall's 3 m.
+/// let row = [3.0f32, 3.0, 1.0, 1.0, 1.0, 1.0, 1.0, 3.0];
+/// let mut depth = FeatureMap::from_vec(row.repeat(5), 1, 5, 8).unwrap();
+/// depth.as_mut_slice()[2 * 8 + 4] = 3.0;
+/// pnvs_core::resample::open_far_islands(depth.view_mut(), 1).unwrap();
+/// assert_eq!(depth.as_slice()[2 * 8 + 4], 1.0);
+/// // The wall, three columns wide across the seam, holds a whole window and stays.
+/// assert_eq!(&depth.as_slice()[2 * 8..3 * 8], &row);
+/// assert!(pnvs_core::resample::open_far_islands(depth.view_mut(), 65).is_err());
+/// ```
+pub fn open_far_islands(mut depth: FeatureMapMut<'_>, radius: usize) -> Result<(), Error> {
+    error::channels(Buffer::Depth, depth.channels(), 1)?;
+    if radius > MAX_ISLAND_RADIUS {
+        return Err(Error::OutOfRange(Param::IslandRadius));
+    }
+    let (h, w) = (depth.height(), depth.width());
+    if h == 0 || w == 0 || radius == 0 {
+        return Ok(());
+    }
+    let valid = |d: f32| d.is_finite() && d > 0.0;
+    let src: Vec<f32> = depth
+        .as_slice()
+        .iter()
+        .map(|&d| if valid(d) { d } else { f32::NAN })
+        .collect();
+    // `f32::min` and `max` pass over a NaN, so unknown readings take no part.
+    let nearest = extremes(&src, w, h, radius, f32::min);
+    let opened = extremes(&nearest, w, h, radius, f32::max);
+    for (d, &o) in depth.as_mut_slice().iter_mut().zip(&opened) {
+        if valid(*d) && o < *d {
+            *d = o;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(feature = "alloc")]
+/// `pick` (`f32::min` or `f32::max`) over each pixel's `(2r + 1)²` window of `map` (`w × h`),
+/// separably: over the row window (columns wrapping), then over the column window (rows
+/// clamped). NaN where a window holds no number.
+fn extremes(map: &[f32], w: usize, h: usize, r: usize, pick: fn(f32, f32) -> f32) -> Vec<f32> {
+    let reach = r.min(w / 2);
+    let mut rows = vec![f32::NAN; h * w];
+    for j in 0..h {
+        let line = &map[j * w..(j + 1) * w];
+        for i in 0..w {
+            rows[j * w + i] = (0..=2 * reach)
+                .map(|d| line[(i + w + d - reach) % w])
+                .fold(f32::NAN, pick);
+        }
+    }
+    let mut out = vec![f32::NAN; h * w];
+    for j in 0..h {
+        for i in 0..w {
+            out[j * w + i] = (j.saturating_sub(r)..(j + r + 1).min(h))
+                .map(|jj| rows[jj * w + i])
+                .fold(f32::NAN, pick);
+        }
+    }
+    out
+}
+
 /// Where a bilinear sample of a panorama (`W × H`) at continuous image position `(u, v)` reads,
 /// for every channel alike: the splat's four neighbours and weights
 /// ([`crate::splat::neighbours`]), columns wrapping across the seam and rows beyond a pole
@@ -666,6 +751,49 @@ pub fn fit_depth(map: &FeatureMap, height: usize) -> Result<FeatureMap, Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn far_islands_only_come_forward_and_unknown_readings_stay() {
+        // A pseudo-random map of readings in (0.5, 4.5) m with unknown ones among them.
+        let (h, w) = (9, 18);
+        let mut state = 12_345u32;
+        let values: Vec<f32> = (0..h * w)
+            .map(|k| {
+                state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                match k % 17 {
+                    0 => f32::NAN,
+                    5 => 0.0,
+                    _ => 0.5 + 4.0 * (state >> 8) as f32 / (1u32 << 24) as f32,
+                }
+            })
+            .collect();
+        let mut map = FeatureMap::from_vec(values.clone(), 1, h, w).unwrap();
+        open_far_islands(map.view_mut(), 2).unwrap();
+        let mut moved = 0;
+        for (&before, &after) in values.iter().zip(map.as_slice()) {
+            if before.is_finite() && before > 0.0 {
+                assert!(after <= before && after > 0.0, "{before} → {after}");
+                moved += usize::from(after < before);
+            } else {
+                assert!(before.to_bits() == after.to_bits(), "{before} → {after}");
+            }
+        }
+        assert!(moved > 0, "a noisy map has far readings to bring forward");
+        // Opening twice changes nothing more (bit for bit: the unknown readings are NaN).
+        let bits = |m: &FeatureMap| m.as_slice().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let once = bits(&map);
+        open_far_islands(map.view_mut(), 2).unwrap();
+        assert_eq!(bits(&map), once);
+        let mut two = FeatureMap::zeros(2, h, w).unwrap();
+        assert!(matches!(
+            open_far_islands(two.view_mut(), 1),
+            Err(Error::Channels { .. })
+        ));
+        assert_eq!(
+            open_far_islands(map.view_mut(), MAX_ISLAND_RADIUS + 1),
+            Err(Error::OutOfRange(Param::IslandRadius))
+        );
+    }
 
     #[test]
     fn whole_factor_is_the_block_mean_and_general_factor_keeps_the_mean() {

@@ -64,7 +64,7 @@ use crate::{
     Encoded, Estimate, LayoutInput, Models, PipelineError, Prepared, RoomTrust, Synthesis,
 };
 use pnvs_core::resample::{
-    fit, fit_depth, snap_depth_edges, upsample_bilinear, upsample_depth_guided,
+    fit, fit_depth, open_far_islands, snap_depth_edges, upsample_bilinear, upsample_depth_guided,
 };
 use pnvs_core::splat::ods::{Eye, splat_ods};
 use pnvs_core::tonemap::ToneMap;
@@ -593,10 +593,19 @@ pub const EDGE_RADIUS: usize = 1;
 /// "The depth-edge snap").
 pub const EDGE_PASSES: usize = 2;
 
+/// Radius of the windows in which [`sharpen_estimate`] brings the estimate's far islands
+/// forward, pixels of the network grid (5×5, about 7° at 128×256). G_D reads parts of one
+/// object at the wall behind it, a few pixels across (a door's panels, a mirror's reflection);
+/// each opened a hole in the object from a metre away, in the composite and in the walk view's
+/// mesh. Scored on the validation rooms with radius 1, 2, 3 and 5: `pnvs-full` within 0.05 dB of
+/// none (measured in `models/MODEL_CARD.md`).
+pub const ISLAND_RADIUS: usize = 2;
+
 /// The networks' distance estimate (on their grid) brought to the size of `image`, its edges
 /// sharpened: snapped to their sides relative to the room's layout depth
 /// ([`pnvs_core::resample::snap_depth_edges`] of `depth / layout depth`, so a floor or a wall
-/// seen at a grazing angle, steep but smooth, is left as it is), then upsampled guided by
+/// seen at a grazing angle, steep but smooth, is left as it is), its far islands brought forward
+/// ([`pnvs_core::resample::open_far_islands`], [`ISLAND_RADIUS`]), then upsampled guided by
 /// `image` ([`pnvs_core::resample::upsample_depth_guided`], `guide` being the panorama on the
 /// estimate's grid). Without a room the estimate is snapped as it is.
 ///
@@ -623,6 +632,7 @@ pub fn sharpen_estimate(
     for _ in 0..EDGE_PASSES {
         snap_depth_edges(snapped.view_mut(), EDGE_RADIUS)?;
     }
+    open_far_islands(snapped.view_mut(), ISLAND_RADIUS)?;
     for (r, &l) in snapped.as_mut_slice().iter_mut().zip(layout.as_slice()) {
         if l > 0.0 {
             *r *= l;
