@@ -182,14 +182,14 @@ continue-depth)
   ;;
 trusted-depth)
   # G_D that reads whether its room is given or estimated (`--room-trust`, `train.trust_room`):
-  # the shipped G_D with the new input at zero (the same function), a fresh optimizer, in
+  # the G_D before it with the new input at zero (the same function), a fresh optimizer, in
   # bfloat16 autocast (0.11 s a step on an AMD EPYC with AVX-512 bf16), lr 1.5e-4. The given
   # rooms were first the true and the perturbed ones (12 500 steps, 32 min), then half of them
   # the true room with its walls moved by up to e^±0.3 (`--scaled-rooms`: `source_scaled_depth`,
   # which `data`'s layout-maps draws; the measured run drew the factor per step in Python, so a
   # rerun differs there), to MINUTES of step time
   # in all with the lr dropped at 85 %; exported with the committed synthesis checkpoint into
-  # $work/models/trusted-depth (measured in the model card, not shipped); SHIP=1 also copies it
+  # $work/models/trusted-depth (this release's G_D, in the model card); SHIP=1 also copies it
   # into models/ and its checkpoint back.
   run="$work/runs/trusted-depth"
   mkdir -p "$run"

@@ -12,7 +12,7 @@ import path from 'node:path';
 import { ROOT, serve, launch, openPage, waitReady, waitView } from './harness.mjs';
 
 const ARTIFACTS = path.join(ROOT, 'out/web-test');
-// The fast (mesh) and quality (learned view) videos of one path: alike, not equal (31.7 dB on
+// The fast (mesh) and quality (learned view) videos of one path: alike, not equal (30.9 dB on
 // the bedroom's forward path).
 const QUALITY_PSNR = [28, 50];
 let server;
