@@ -1539,6 +1539,41 @@ mod tests {
     }
 
     #[test]
+    fn an_objects_far_islands_come_forward_and_a_gap_to_the_wall_stays() {
+        let (h, w) = (32, 64);
+        let (room, layout) = square_room(h);
+        // Two objects at 0.6 of the wall's distance over columns 8..24 and 30..46, the wall
+        // between them six columns wide; inside the first, a 2 × 2 island read at the wall.
+        let ratio = |j: usize, i: usize| match (j, i) {
+            (14..16, 14..16) => 1.0,
+            (_, 8..24 | 30..46) => 0.6,
+            _ => 1.0,
+        };
+        let mut depth = layout.clone();
+        for (k, d) in depth.as_mut_slice().iter_mut().enumerate() {
+            *d *= ratio(k / w, k % w);
+        }
+        let mut guide = FeatureMap::zeros(3, h, w).unwrap();
+        guide.as_mut_slice()[..h * w].fill(0.5);
+        let out = sharpen_estimate(&depth, Some(&room), &guide, &guide).unwrap();
+        let r = |j: usize, i: usize| out.as_slice()[j * w + i] / layout.as_slice()[j * w + i];
+        for (j, i) in [(14, 14), (15, 15)] {
+            assert!(
+                (r(j, i) - 0.6).abs() < 1e-4,
+                "the island at ({j}, {i}): {}",
+                r(j, i)
+            );
+        }
+        for i in 24..30 {
+            assert!(
+                (r(15, i) - 1.0).abs() < 1e-4,
+                "the gap, column {i}: {}",
+                r(15, i)
+            );
+        }
+    }
+
+    #[test]
     fn sharpened_estimates_have_no_readings_between_an_object_and_its_wall() {
         let (h, w) = (32, 64);
         let (room, layout) = square_room(h);
