@@ -529,38 +529,15 @@ pub fn snap_depth_edges(mut depth: FeatureMapMut<'_>, radius: usize) -> Result<(
         return Ok(());
     }
     let valid = |d: f32| d.is_finite() && d > 0.0;
-    let src = depth.as_slice().to_vec();
-    // Separable extremes: over the row window first, then over the column window.
-    let r = radius.min(w / 2);
-    let mut lo_row = vec![f32::INFINITY; h * w];
-    let mut hi_row = vec![f32::NEG_INFINITY; h * w];
-    for j in 0..h {
-        for i in 0..w {
-            for d in 0..=2 * r {
-                let x = src[j * w + (i + w + d - r) % w];
-                if valid(x) {
-                    lo_row[j * w + i] = lo_row[j * w + i].min(x);
-                    hi_row[j * w + i] = hi_row[j * w + i].max(x);
-                }
-            }
-        }
-    }
-    let out = depth.as_mut_slice();
-    for j in 0..h {
-        for i in 0..w {
-            let x = src[j * w + i];
-            if !valid(x) {
-                continue;
-            }
-            let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-            for jj in j.saturating_sub(radius)..(j + radius + 1).min(h) {
-                lo = lo.min(lo_row[jj * w + i]);
-                hi = hi.max(hi_row[jj * w + i]);
-            }
-            if hi - lo > DEPTH_EDGE * lo {
-                // Closer in log distance: compare x² with lo·hi.
-                out[j * w + i] = if x * x < lo * hi { lo } else { hi };
-            }
+    let src = valid_or_nan(depth.as_slice());
+    let lo = extremes(&src, w, h, radius, f32::min);
+    let hi = extremes(&src, w, h, radius, f32::max);
+    for ((d, &lo), &hi) in depth.as_mut_slice().iter_mut().zip(&lo).zip(&hi) {
+        let x = *d;
+        // A valid reading lies in its own window, so `lo` and `hi` are numbers there.
+        if valid(x) && hi - lo > DEPTH_EDGE * lo {
+            // Closer in log distance: compare x² with lo·hi.
+            *d = if x * x < lo * hi { lo } else { hi };
         }
     }
     Ok(())
@@ -609,12 +586,7 @@ pub fn open_far_islands(mut depth: FeatureMapMut<'_>, radius: usize) -> Result<(
         return Ok(());
     }
     let valid = |d: f32| d.is_finite() && d > 0.0;
-    let src: Vec<f32> = depth
-        .as_slice()
-        .iter()
-        .map(|&d| if valid(d) { d } else { f32::NAN })
-        .collect();
-    // `f32::min` and `max` pass over a NaN, so unknown readings take no part.
+    let src = valid_or_nan(depth.as_slice());
     let nearest = extremes(&src, w, h, radius, f32::min);
     let opened = extremes(&nearest, w, h, radius, f32::max);
     for (d, &o) in depth.as_mut_slice().iter_mut().zip(&opened) {
@@ -623,6 +595,22 @@ pub fn open_far_islands(mut depth: FeatureMapMut<'_>, radius: usize) -> Result<(
         }
     }
     Ok(())
+}
+
+#[cfg(feature = "alloc")]
+/// A distance map's readings with NaN for those that are not finite and positive: `f32::min`
+/// and `max` pass over a NaN, so in [`extremes`] unknown readings take no part.
+fn valid_or_nan(depth: &[f32]) -> Vec<f32> {
+    depth
+        .iter()
+        .map(|&d| {
+            if d.is_finite() && d > 0.0 {
+                d
+            } else {
+                f32::NAN
+            }
+        })
+        .collect()
 }
 
 #[cfg(feature = "alloc")]

@@ -1465,6 +1465,24 @@ mod tests {
         (room, layout)
     }
 
+    /// An estimate to sharpen in the square room, `h × 2h`: its layout depth times
+    /// `ratio(row, column)`, with a flat grey guide. Returns the room, its layout depth, the
+    /// estimate and the guide.
+    fn square_room_estimate(
+        h: usize,
+        ratio: impl Fn(usize, usize) -> f32,
+    ) -> (Room, FeatureMap, FeatureMap, FeatureMap) {
+        let (room, layout) = square_room(h);
+        let w = 2 * h;
+        let mut depth = layout.clone();
+        for (k, d) in depth.as_mut_slice().iter_mut().enumerate() {
+            *d *= ratio(k / w, k % w);
+        }
+        let mut guide = FeatureMap::zeros(3, h, w).unwrap();
+        guide.as_mut_slice()[..h * w].fill(0.5);
+        (room, layout, depth, guide)
+    }
+
     #[test]
     fn the_holes_of_a_given_depth_look_back_along_the_room() {
         // The square room's own layout depth, its ceiling coloured by where it is; moved 1 m,
@@ -1515,20 +1533,13 @@ mod tests {
     #[test]
     fn a_surface_between_a_nearer_and_a_farther_one_keeps_its_depth() {
         let (h, w) = (32, 64);
-        let (room, layout) = square_room(h);
         // A table at 0.6 of the wall's distance over columns 20..30, a chair at 0.8 behind it
         // over columns 30..33, then the wall: sharp edges, as the true depth has them.
-        let ratio = |i: usize| match i {
+        let (room, layout, depth, guide) = square_room_estimate(h, |_, i| match i {
             20..30 => 0.6,
             30..33 => 0.8,
             _ => 1.0,
-        };
-        let mut depth = layout.clone();
-        for (k, d) in depth.as_mut_slice().iter_mut().enumerate() {
-            *d *= ratio(k % w);
-        }
-        let mut guide = FeatureMap::zeros(3, h, w).unwrap();
-        guide.as_mut_slice()[..h * w].fill(0.5);
+        });
         let out = sharpen_estimate(&depth, Some(&room), &guide, &guide).unwrap();
         for j in 4..h - 4 {
             for i in 30..33 {
@@ -1541,20 +1552,13 @@ mod tests {
     #[test]
     fn an_objects_far_islands_come_forward_and_a_gap_to_the_wall_stays() {
         let (h, w) = (32, 64);
-        let (room, layout) = square_room(h);
         // Two objects at 0.6 of the wall's distance over columns 8..24 and 30..46, the wall
         // between them six columns wide; inside the first, a 2 × 2 island read at the wall.
-        let ratio = |j: usize, i: usize| match (j, i) {
+        let (room, layout, depth, guide) = square_room_estimate(h, |j, i| match (j, i) {
             (14..16, 14..16) => 1.0,
             (_, 8..24 | 30..46) => 0.6,
             _ => 1.0,
-        };
-        let mut depth = layout.clone();
-        for (k, d) in depth.as_mut_slice().iter_mut().enumerate() {
-            *d *= ratio(k / w, k % w);
-        }
-        let mut guide = FeatureMap::zeros(3, h, w).unwrap();
-        guide.as_mut_slice()[..h * w].fill(0.5);
+        });
         let out = sharpen_estimate(&depth, Some(&room), &guide, &guide).unwrap();
         let r = |j: usize, i: usize| out.as_slice()[j * w + i] / layout.as_slice()[j * w + i];
         for (j, i) in [(14, 14), (15, 15)] {
@@ -1576,20 +1580,13 @@ mod tests {
     #[test]
     fn sharpened_estimates_have_no_readings_between_an_object_and_its_wall() {
         let (h, w) = (32, 64);
-        let (room, layout) = square_room(h);
         // An object at 0.6 of the wall's distance over columns 24..40, its edges ramping over
         // three columns as a network's do; the rest is the room itself (floor and ceiling
         // steep near the horizon).
-        let ramp = |i: usize| -> f32 {
+        let (room, _, depth, guide) = square_room_estimate(h, |_, i| {
             let d = |a: f32, b: f32| ((i as f32 - a) / (b - a)).clamp(0.0, 1.0);
             1.0 - 0.4 * d(21.0, 24.0) * (1.0 - d(40.0, 43.0))
-        };
-        let mut depth = layout.clone();
-        for (k, d) in depth.as_mut_slice().iter_mut().enumerate() {
-            *d *= ramp(k % w);
-        }
-        let mut guide = FeatureMap::zeros(3, h, w).unwrap();
-        guide.as_mut_slice()[..h * w].fill(0.5);
+        });
         let image = fit(&guide, 2 * h).unwrap();
         let out = sharpen_estimate(&depth, Some(&room), &guide, &image).unwrap();
         let big_layout = crate::pipeline::prior_depth(Some(&room), 2 * h).unwrap();

@@ -312,15 +312,22 @@ def test_a_widened_depth_net_starts_as_the_one_it_came_from(tmp_path):
         nets.widen_depth(nets.DepthNet(free_floor=True), wide.state_dict(), (8, 16, 32, 96, 128))
 
 
+def free_floor_start(sample_sets, tmp_path):
+    """The flags of a one-step free-floor structure run on the sample sets, and the folder of
+    such a run made in `tmp_path/start`, for a run to start from."""
+    common = ["--data", *sample_sets, "--size", "128x256", "--batch", "2", "--threads", "2",
+              "--free-floor"]
+    start = os.path.join(tmp_path, "start")
+    train.main(["structure", *common, "--out", start, "--steps", "1"])
+    return common, start
+
+
 def test_a_wider_depth_net_trains_from_a_narrower_checkpoint_and_exports(sample_sets, runs, tmp_path):
     """`--depth-widths` and `--depth-blocks` from a checkpoint of the default G_D: the run starts
     from the widened weights, its checkpoint names the shape, and the export builds that shape
     (tract equal to PyTorch)."""
     tract = pytest.importorskip("tract")
-    common = ["--data", *sample_sets, "--size", "128x256", "--batch", "2", "--threads", "2",
-              "--free-floor"]
-    start = os.path.join(tmp_path, "start")
-    train.main(["structure", *common, "--out", start, "--steps", "1"])
+    common, start = free_floor_start(sample_sets, tmp_path)
     wide = os.path.join(tmp_path, "wide")
     train.main(["structure", *common, "--out", wide, "--steps", "1", "--depth-only",
                 "--init-structure", os.path.join(start, "last.pt"),
@@ -380,10 +387,7 @@ def test_a_depth_net_that_reads_the_rooms_trust_trains_and_exports(sample_sets, 
     (G_D's function unchanged), its checkpoint says so, and the export takes `room_trust` as
     its last input (tract equal to PyTorch, with the room given and estimated)."""
     tract = pytest.importorskip("tract")
-    common = ["--data", *sample_sets, "--size", "128x256", "--batch", "2", "--threads", "2",
-              "--free-floor"]
-    start = os.path.join(tmp_path, "start")
-    train.main(["structure", *common, "--out", start, "--steps", "1"])
+    common, start = free_floor_start(sample_sets, tmp_path)
     trusted = os.path.join(tmp_path, "trusted")
     train.main(["structure", *common, "--out", trusted, "--steps", "1", "--depth-only",
                 "--init-structure", os.path.join(start, "last.pt"), "--room-trust", "--lr", "1e-12"])
