@@ -553,6 +553,23 @@ pub fn art(rng: &mut Rng) -> Material {
     m
 }
 
+/// A mirror's frame: wood, black, white or brass, a little glossy.
+pub fn frame(rng: &mut Rng) -> Material {
+    let base = match rng.below(4) {
+        0 => colour(
+            rng.range(0.05, 0.1),
+            rng.range(0.4, 0.7),
+            rng.range(0.15, 0.55),
+        ),
+        1 => [0.03, 0.03, 0.03],
+        2 => [0.8, 0.8, 0.78],
+        _ => colour(0.12, 0.6, rng.range(0.45, 0.7)),
+    };
+    let mut m = matte(Pattern::Paint, base, scale(base, 0.8), rng.next_u64());
+    m.gloss = rng.range(0.1, 0.5);
+    m
+}
+
 /// A rug material: bold carpet, stripes or blots.
 pub fn rug(rng: &mut Rng) -> Material {
     let base = colour(rng.unit(), rng.range(0.2, 0.9), rng.range(0.15, 0.85));

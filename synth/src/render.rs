@@ -7,7 +7,8 @@
 //! `1 / (1 + d²)` falloff, Lambert's cosine, soft shadows (one shadow ray per sample towards a
 //! point of the light's sphere, stratified across the pixel's samples) and Blinn–Phong
 //! highlights on glossy materials; ambient occlusion where walls meet each other, the floor and
-//! the ceiling and on the floor around furniture; windows and lamps emissive. The camera's
+//! the ceiling and on the floor around furniture; windows and lamps emissive; a mirror's glass
+//! shows what its reflected ray meets, while the distance map keeps the mirror's. The camera's
 //! exposure and white balance scale the linear radiance, which is tone-mapped, encoded as sRGB
 //! and given the camera's sensor noise.
 
@@ -16,7 +17,7 @@ use std::num::NonZeroU32;
 use pnvs_core::{DVec2, DVec3, Equirect, Error, FeatureMap, LonLat, ProjectedCorner, Room};
 
 use crate::material::Rgb;
-use crate::scene::Scene;
+use crate::scene::{OpeningKind, Scene};
 
 /// A rendered view.
 #[derive(Clone, Debug)]
@@ -83,10 +84,56 @@ fn trace(scene: &Scene, room: &Room, camera: DVec3, ll: LonLat, dir: DVec3) -> H
             };
         }
     }
+    nearest_box(scene, camera, dir, best)
+}
+
+/// Ray from any point inside the room (world frame; a mirror's reflection) against the walls,
+/// floor, ceiling and boxes.
+fn trace_from(scene: &Scene, origin: DVec3, dir: DVec3) -> Hit {
+    let mut best = Hit {
+        t: f64::INFINITY,
+        surface: Surface::Floor,
+    };
+    let (o, d) = (origin.truncate(), dir.truncate());
+    let n = scene.polygon.len();
+    for k in 0..n {
+        let (a, b) = (scene.polygon[k], scene.polygon[(k + 1) % n]);
+        let e = b - a;
+        let denom = d.perp_dot(e);
+        if denom.abs() < 1e-12 {
+            continue;
+        }
+        // origin + t·dir meets a + u·(b − a) on the plan.
+        let ao = a - o;
+        let (t, u) = (ao.perp_dot(e) / denom, ao.perp_dot(d) / denom);
+        if t > 0.0 && (0.0..=1.0).contains(&u) && t < best.t {
+            best = Hit {
+                t,
+                surface: Surface::Wall(k),
+            };
+        }
+    }
+    let plane = if dir.z > 0.0 {
+        Some(((scene.height - origin.z) / dir.z, Surface::Ceiling))
+    } else if dir.z < 0.0 {
+        Some((-origin.z / dir.z, Surface::Floor))
+    } else {
+        None
+    };
+    if let Some((t, surface)) = plane {
+        if t < best.t {
+            best = Hit { t, surface };
+        }
+    }
+    nearest_box(scene, origin, dir, best)
+}
+
+/// `best`, or the nearest box face the ray from `origin` along `dir` enters before it.
+fn nearest_box(scene: &Scene, origin: DVec3, dir: DVec3, mut best: Hit) -> Hit {
     let inv = dir.recip();
     for (index, b) in scene.boxes.iter().enumerate() {
-        let t0 = (b.min - camera) * inv;
-        let t1 = (b.max - camera) * inv;
+        let t0 = (b.min - origin) * inv;
+        let t1 = (b.max - origin) * inv;
         let near = t0.min(t1);
         let far = t0.max(t1);
         let enter = near.max_element();
@@ -158,9 +205,26 @@ fn plane_occlusion(scene: &Scene, p: DVec3, floor: bool) -> f64 {
     occlusion
 }
 
-/// Linear RGB radiance leaving the hit point towards the camera; `jitter` (two numbers in
-/// `[0, 1)`) picks the point of each light its shadow ray goes to.
-fn shade(scene: &Scene, camera: DVec3, dir: DVec3, hit: &Hit, jitter: [f64; 2]) -> Rgb {
+/// Share of the light a mirror's silvered glass reflects.
+const MIRROR_REFLECTANCE: f64 = 0.86;
+
+/// Width of a mirror's frame, metres.
+const MIRROR_FRAME: f64 = 0.04;
+
+/// How many mirrors a ray may bounce off: a mirror seen in a mirror shows its frame's material.
+const MIRROR_BOUNCES: u32 = 2;
+
+/// Linear RGB radiance leaving the hit point towards `camera`, the ray's origin; `jitter` (two
+/// numbers in `[0, 1)`) picks the point of each light its shadow ray goes to; the ray reflects
+/// off `bounces` more mirrors.
+fn shade(
+    scene: &Scene,
+    camera: DVec3,
+    dir: DVec3,
+    hit: &Hit,
+    jitter: [f64; 2],
+    bounces: u32,
+) -> Rgb {
     let p = camera + dir * hit.t;
     let n = scene.polygon.len();
     let (material, s, t, normal, occlusion) = match hit.surface {
@@ -192,6 +256,22 @@ fn shade(scene: &Scene, camera: DVec3, dir: DVec3, hit: &Hit, jitter: [f64; 2]) 
                 o.wall == k && s >= o.s[0] && s <= o.s[1] && p.z >= o.z[0] && p.z <= o.z[1]
             });
             match opening {
+                Some(o)
+                    if o.kind == OpeningKind::Mirror
+                        && bounces > 0
+                        && s >= o.s[0] + MIRROR_FRAME
+                        && s <= o.s[1] - MIRROR_FRAME
+                        && p.z >= o.z[0] + MIRROR_FRAME
+                        && p.z <= o.z[1] - MIRROR_FRAME =>
+                {
+                    // The glass: what the reflected ray sees, a little darker. The distance map
+                    // keeps the mirror's own distance, as a depth sensor would measure it.
+                    let reflected = dir - 2.0 * dir.dot(normal) * normal;
+                    let start = p + normal * 1e-6;
+                    let seen = trace_from(scene, start, reflected);
+                    let c = shade(scene, start, reflected, &seen, jitter, bounces - 1);
+                    return c.map(|x| x * MIRROR_REFLECTANCE);
+                }
                 Some(o) => (
                     o.material,
                     (s - o.s[0]) / (o.s[1] - o.s[0]),
@@ -384,7 +464,7 @@ pub fn render(
                                         ((f64::from(a) + 0.5) * inv + rotation[0]).fract(),
                                         ((f64::from(b) + 0.5) * inv + rotation[1]).fract(),
                                     ];
-                                    let c = shade(scene, camera, dir, &hit, jitter);
+                                    let c = shade(scene, camera, dir, &hit, jitter, MIRROR_BOUNCES);
                                     for k in 0..3 {
                                         sum[k] += c[k];
                                     }
@@ -452,6 +532,165 @@ pub fn render(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::material;
+    use crate::scene::Opening;
+
+    /// A scene of seed 3 without furniture or openings, and a camera at 1.5 m, `back` metres in
+    /// front of the middle of wall `k`, with that wall's inward normal.
+    fn bare_scene_facing_wall(k: usize, back: f64) -> (Scene, DVec3, DVec3) {
+        let mut scene = Scene::generate(3);
+        scene.boxes.clear();
+        scene.openings.clear();
+        let n = scene.polygon.len();
+        let (a, b) = (scene.polygon[k], scene.polygon[(k + 1) % n]);
+        let along = (b - a).normalize();
+        let normal = DVec2::new(-along.y, along.x);
+        let camera = (0.5 * (a + b) + normal * back).extend(1.5);
+        (scene, camera, normal.extend(0.0))
+    }
+
+    #[test]
+    fn a_ray_from_any_point_meets_what_the_cameras_ray_meets() {
+        let (scene, camera, _) = bare_scene_facing_wall(0, 1.2);
+        let mut scene = scene;
+        scene.boxes = Scene::generate(3).boxes;
+        let room = scene.room_from(camera).unwrap();
+        let grid = Equirect::new(96, 48).unwrap();
+        for j in 0..48 {
+            for i in 0..96 {
+                let uv = DVec2::new(i as f64 + 0.37, j as f64 + 0.61);
+                let ll = grid.uv_to_lonlat(uv).unwrap();
+                let dir = ll.direction();
+                let (a, b) = (
+                    trace(&scene, &room, camera, ll, dir),
+                    trace_from(&scene, camera, dir),
+                );
+                assert!(
+                    (a.t - b.t).abs() <= 1e-9 * a.t,
+                    "({i}, {j}): {} vs {}",
+                    a.t,
+                    b.t
+                );
+                assert_eq!(a.surface, b.surface, "({i}, {j})");
+            }
+        }
+    }
+
+    #[test]
+    fn a_mirror_shows_the_window_opposite_it_and_keeps_the_walls_distance() {
+        let k = 0;
+        let (mut scene, camera, normal) = bare_scene_facing_wall(k, 1.0);
+        let wall = |scene: &Scene, k: usize| {
+            let n = scene.polygon.len();
+            let (a, b) = (scene.polygon[k], scene.polygon[(k + 1) % n]);
+            (a, (b - a).length())
+        };
+        // The window: on the wall the mirror's normal meets, round that point.
+        let mid = camera.truncate().extend(1.5) - normal * 1.0;
+        let Surface::Wall(m) = trace_from(&scene, mid + normal * 1e-6, normal).surface else {
+            panic!("the normal meets a wall");
+        };
+        let hit = mid + normal * trace_from(&scene, mid + normal * 1e-6, normal).t;
+        let (a, len) = wall(&scene, m);
+        let s = (hit.truncate() - a).length();
+        let window = scene.materials.len();
+        scene
+            .materials
+            .push(material::window(&mut crate::rng::Rng::stream(1, 1), 4.0));
+        scene.openings.push(Opening {
+            wall: m,
+            s: [(s - 1.2).max(0.05), (s + 1.2).min(len - 0.05)],
+            z: [0.6, 2.3],
+            kind: OpeningKind::Window,
+            material: window,
+        });
+        let grid = Equirect::new(128, 64).unwrap();
+        let plain = render(&scene, camera, grid, NonZeroU32::MIN, 2).unwrap();
+        let (a, len) = wall(&scene, k);
+        let frame = scene.materials.len();
+        scene
+            .materials
+            .push(material::frame(&mut crate::rng::Rng::stream(1, 2)));
+        let glass = [0.5 * len - 0.45, 0.5 * len + 0.45];
+        scene.openings.push(Opening {
+            wall: k,
+            s: glass,
+            z: [1.0, 2.0],
+            kind: OpeningKind::Mirror,
+            material: frame,
+        });
+        let mirrored = render(&scene, camera, grid, NonZeroU32::MIN, 2).unwrap();
+        assert_eq!(plain.depth, mirrored.depth);
+        // Each glass pixel that reflects the window's pane shows its daylight, dimmed by the
+        // glass and turned into the camera's response as every pixel is.
+        let room = scene.room_from(camera).unwrap();
+        let plane = 128 * 64;
+        let response = scene.camera;
+        let pane = scene.openings[0];
+        let (mut glass_pixels, mut panes) = (0, 0);
+        for j in 0..64 {
+            for i in 0..128 {
+                let ll = grid
+                    .uv_to_lonlat(DVec2::new(i as f64 + 0.5, j as f64 + 0.5))
+                    .unwrap();
+                let dir = ll.direction();
+                let h = trace(&scene, &room, camera, ll, dir);
+                let p = camera + dir * h.t;
+                let along = (p.truncate() - a).length();
+                if h.surface != Surface::Wall(k)
+                    || along < glass[0] + MIRROR_FRAME
+                    || along > glass[1] - MIRROR_FRAME
+                    || !(1.0 + MIRROR_FRAME..2.0 - MIRROR_FRAME).contains(&p.z)
+                {
+                    continue;
+                }
+                glass_pixels += 1;
+                let reflected = dir - 2.0 * dir.dot(normal) * normal;
+                let seen = trace_from(&scene, p, reflected);
+                let q = p + reflected * seen.t;
+                let (w0, _) = wall(&scene, m);
+                let (s, z) = ((q.truncate() - w0).length(), q.z);
+                if seen.surface != Surface::Wall(m) || s < pane.s[0] || s > pane.s[1] {
+                    continue;
+                }
+                let Some(e) = scene.materials[window].emitted(
+                    (s - pane.s[0]) / (pane.s[1] - pane.s[0]),
+                    (z - pane.z[0]) / (pane.z[1] - pane.z[0]),
+                ) else {
+                    continue;
+                };
+                panes += 1;
+                let e = e.map(|x| x * MIRROR_REFLECTANCE);
+                let luma = 0.2126 * e[0] + 0.7152 * e[1] + 0.0722 * e[2];
+                for (c, &e) in e.iter().enumerate() {
+                    let want = (luma + response.saturation * (e - luma))
+                        * response.exposure
+                        * response.white_balance[c];
+                    let got = f64::from(mirrored.radiance.as_slice()[c * plane + j * 128 + i]);
+                    assert!(
+                        (got - want).abs() <= 1e-5 * want,
+                        "({i}, {j}) {c}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+        assert!(
+            panes >= 20,
+            "{panes} of {glass_pixels} glass pixels show the pane"
+        );
+        let luma = |v: &View, p: usize| {
+            let x = v.radiance.as_slice();
+            0.2126 * x[p] + 0.7152 * x[plane + p] + 0.0722 * x[2 * plane + p]
+        };
+        // Elsewhere the views agree but for the light the mirror sends back into the room.
+        let differing = (0..128 * 64)
+            .filter(|&p| (luma(&plain, p) - luma(&mirrored, p)).abs() > 1e-6)
+            .count();
+        assert!(
+            differing <= glass_pixels + 80,
+            "{differing} pixels changed, {glass_pixels} of them glass"
+        );
+    }
 
     #[test]
     fn depth_matches_the_layout_where_no_furniture_is_seen() {

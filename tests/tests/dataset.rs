@@ -31,6 +31,7 @@ fn spec(out: PathBuf, set: Set, grid: Equirect, scenes: usize) -> DatasetSpec {
         threads: 2,
         first_scene: 0,
         furnishing: pnvs_synth::Furnishing::WithKitchens,
+        mirrors: false,
         hdr: false,
     }
 }
@@ -212,4 +213,47 @@ fn written_files_read_back() {
         }
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// With mirrors every room, camera, depth map and layout is the one it is without them, and
+/// the panoramas show their glass.
+#[test]
+fn mirrors_change_the_pictures_and_nothing_else() {
+    let grid = Equirect::new(128, 64).unwrap();
+    let (plain, mirrored) = (
+        spec(PathBuf::new(), Set::Easy, grid, 3),
+        DatasetSpec {
+            mirrors: true,
+            ..spec(PathBuf::new(), Set::Easy, grid, 3)
+        },
+    );
+    let mut changed = 0;
+    for index in 0..3 {
+        let (a, b) = (
+            dataset::plan(&plain, index).unwrap(),
+            dataset::plan(&mirrored, index).unwrap(),
+        );
+        assert_eq!((a.source, &a.targets), (b.source, &b.targets));
+        assert_eq!(a.scene_data.boxes, b.scene_data.boxes);
+        let mirrors = b.scene_data.openings.len() - a.scene_data.openings.len();
+        assert!(
+            (1..=3).contains(&mirrors),
+            "scene {index}: {mirrors} mirrors"
+        );
+        let (u, v) = (
+            render(&a.scene_data, a.source, grid, TWO, 2).unwrap(),
+            render(&b.scene_data, b.source, grid, TWO, 2).unwrap(),
+        );
+        assert_eq!(u.depth, v.depth);
+        assert_eq!(u.layout, v.layout);
+        changed += u
+            .image
+            .as_slice()
+            .iter()
+            .zip(v.image.as_slice())
+            .filter(|(x, y)| (*x - *y).abs() > 0.02)
+            .count();
+    }
+    // Three rooms with one to three mirrors each: hundreds of the 3 × 8 192 values change.
+    assert!(changed >= 300, "{changed} values changed");
 }

@@ -33,6 +33,7 @@ fn a_moved_hdr_panorama_keeps_its_radiance() {
         threads: 2,
         first_scene: 90000,
         furnishing: pnvs_synth::Furnishing::WithKitchens,
+        mirrors: false,
         hdr: true,
     };
     let mut plan = dataset::plan(&spec, 90000).unwrap();

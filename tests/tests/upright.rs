@@ -84,6 +84,7 @@ fn benchmark_room(scene: usize) -> pnvs_core::FeatureMap {
         threads: 2,
         first_scene: scene,
         furnishing: pnvs_synth::Furnishing::WithKitchens,
+        mirrors: false,
         hdr: false,
     };
     let plan = pnvs_tools::dataset::plan(&spec, scene).unwrap();

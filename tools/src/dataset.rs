@@ -72,6 +72,9 @@ pub struct DatasetSpec {
     pub first_scene: usize,
     /// The furniture the rooms hold.
     pub furnishing: Furnishing,
+    /// Hang one to three mirrors in every room ([`Scene::with_mirrors`]; the rest of each room is
+    /// the one it is without them).
+    pub mirrors: bool,
     /// Also write each panorama's linear radiance (`{kind}_radiance/{file}.hdr`).
     pub hdr: bool,
 }
@@ -107,6 +110,11 @@ pub struct Plan {
 pub fn plan(spec: &DatasetSpec, index: usize) -> Result<Plan> {
     let scene_seed = Rng::stream(spec.seed, index as u64).next_u64();
     let scene = Scene::generate_with(scene_seed, spec.furnishing);
+    let scene = if spec.mirrors {
+        scene.with_mirrors(scene_seed)
+    } else {
+        scene
+    };
     let mut rng = Rng::stream(scene_seed, 1 + spec.set as u64);
     let room = format!("{:06}", Rng::stream(scene_seed, 99).next_u64() % 1_000_000);
     let val = Rng::stream(scene_seed, 7).unit() < spec.val_fraction;

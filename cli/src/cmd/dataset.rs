@@ -48,6 +48,11 @@ pub struct DatasetArgs {
     /// shipped networks' training data).
     #[arg(long, value_enum, default_value_t = FurnishingArg::WithKitchens)]
     pub furnishing: FurnishingArg,
+    /// Hang one to three framed mirrors on the walls of every room: their glass shows the room
+    /// reflected and the depth map keeps the wall's distance there (each room is otherwise the
+    /// one it is without them).
+    #[arg(long)]
+    pub mirrors: bool,
     /// Also write each panorama's linear radiance as Radiance HDR (source_radiance/,
     /// target_radiance/): the scene before the tone map and the camera's noise.
     #[arg(long)]
@@ -83,6 +88,7 @@ pub fn run(args: DatasetArgs) -> Result<()> {
             FurnishingArg::Living => Furnishing::Living,
             FurnishingArg::WithKitchens => Furnishing::WithKitchens,
         },
+        mirrors: args.mirrors,
         hdr: args.hdr,
     };
     let (panoramas, seconds) = dataset::write(&spec)?;

@@ -40,6 +40,9 @@ pub enum OpeningKind {
     Window,
     /// A framed picture hanging on the wall.
     Picture,
+    /// A framed mirror on the wall ([`Scene::add_mirrors`]): its glass shows the room reflected,
+    /// and the distance map keeps the wall's distance there.
+    Mirror,
 }
 
 /// A rug: a rectangle on the floor with its own material.
@@ -261,6 +264,27 @@ impl Scene {
         scene.add_rugs(&mut rng);
         scene.add_lights(&mut rng, daylight);
         scene
+    }
+
+    /// `self` with one to three framed mirrors on its walls, drawn from a stream of their own
+    /// from `seed`, so the rest of the scene is the one it was. The renderer reflects the
+    /// room in their glass and keeps the wall's distance there, as a depth sensor measures a
+    /// mirror.
+    ///
+    /// # Examples
+    /// ```
+    /// use pnvs_synth::scene::{OpeningKind, Scene};
+    /// let plain = Scene::generate(4);
+    /// let mirrored = plain.clone().with_mirrors(4);
+    /// let mirrors = mirrored.openings.iter().filter(|o| o.kind == OpeningKind::Mirror).count();
+    /// assert!((1..=3).contains(&mirrors), "{mirrors}");
+    /// assert_eq!(mirrored.boxes, plain.boxes);
+    /// assert_eq!(mirrored.openings.len(), plain.openings.len() + mirrors);
+    /// ```
+    #[must_use]
+    pub fn with_mirrors(mut self, seed: u64) -> Self {
+        self.add_mirrors(&mut Rng::stream(seed, 60));
+        self
     }
 
     /// Whether a plan point (world frame) is strictly inside the room.

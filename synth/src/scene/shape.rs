@@ -116,6 +116,80 @@ impl Scene {
         (self.polygon[k], self.polygon[(k + 1) % self.polygon.len()])
     }
 
+    /// A span `width` long on wall `k` (`len` long), 0.2 m from its ends and from the openings
+    /// already on it, if the draw finds one.
+    fn free_span(&self, rng: &mut Rng, k: usize, len: f64, width: f64) -> Option<[f64; 2]> {
+        if len < width + 0.4 {
+            return None;
+        }
+        let s0 = rng.range(0.2, len - width - 0.2);
+        let s = [s0, s0 + width];
+        let taken = self
+            .openings
+            .iter()
+            .any(|o| o.wall == k && o.s[0] < s[1] + 0.2 && s[0] < o.s[1] + 0.2);
+        (!taken).then_some(s)
+    }
+
+    /// Whether furniture stands in front of the rectangle `s` along wall `k`, `z` above the
+    /// floor (within 0.4 m of the wall and higher than its bottom edge).
+    fn hidden(&self, k: usize, s: [f64; 2], z: [f64; 2]) -> bool {
+        let (a, b) = self.wall_ends(k);
+        let along = (b - a).normalize();
+        let normal = DVec2::new(-along.y, along.x);
+        let (p, q) = (a + along * s[0], a + along * s[1] + normal * 0.4);
+        let (lo, hi) = (p.min(q), p.max(q));
+        self.boxes.iter().any(|b| {
+            b.min.x < hi.x
+                && b.max.x > lo.x
+                && b.min.y < hi.y
+                && b.max.y > lo.y
+                && b.max.z > z[0] + 0.05
+                && b.min.z < z[1]
+        })
+    }
+
+    /// Hangs one to three framed mirrors on free stretches of wall: full length, above a
+    /// dresser's height, or wide, as bedrooms, halls and bathrooms have them.
+    pub(super) fn add_mirrors(&mut self, rng: &mut Rng) {
+        let n = self.polygon.len();
+        for _ in 0..1 + rng.below(3) {
+            for _attempt in 0..30 {
+                let k = rng.below(n);
+                let (a, b) = self.wall_ends(k);
+                let len = (b - a).length();
+                let kind = rng.unit();
+                let (width, z) = if kind < 0.3 {
+                    let bottom = rng.range(0.05, 0.3);
+                    (rng.range(0.45, 0.8), [bottom, bottom + rng.range(1.4, 1.9)])
+                } else if kind < 0.8 {
+                    let bottom = rng.range(0.8, 1.2);
+                    (rng.range(0.6, 1.5), [bottom, bottom + rng.range(0.7, 1.2)])
+                } else {
+                    let bottom = rng.range(0.8, 1.0);
+                    (rng.range(1.5, 2.5), [bottom, bottom + rng.range(0.9, 1.2)])
+                };
+                let z = [z[0], z[1].min(self.height - 0.15)];
+                let Some(s) = self.free_span(rng, k, len, width) else {
+                    continue;
+                };
+                if self.hidden(k, s, z) {
+                    continue;
+                }
+                let material = self.materials.len();
+                self.materials.push(material::frame(rng));
+                self.openings.push(Opening {
+                    wall: k,
+                    s,
+                    z,
+                    kind: OpeningKind::Mirror,
+                    material,
+                });
+                break;
+            }
+        }
+    }
+
     pub(super) fn add_openings(&mut self, rng: &mut Rng, daylight: f64) {
         let n = self.polygon.len();
         let doors = 1 + rng.below(2);
@@ -143,7 +217,7 @@ impl Scene {
                                 [sill, (sill + rng.range(1.0, 1.5)).min(self.height - 0.2)],
                             )
                         }
-                        OpeningKind::Picture => {
+                        OpeningKind::Picture | OpeningKind::Mirror => {
                             let bottom = rng.range(1.1, 1.5);
                             (
                                 rng.range(0.35, 1.2),
@@ -154,23 +228,14 @@ impl Scene {
                             )
                         }
                     };
-                    if len < width + 0.4 {
+                    let Some(s) = self.free_span(rng, k, len, width) else {
                         continue;
-                    }
-                    let s0 = rng.range(0.2, len - width - 0.2);
-                    let s = [s0, s0 + width];
-                    if self
-                        .openings
-                        .iter()
-                        .any(|o| o.wall == k && o.s[0] < s[1] + 0.2 && s[0] < o.s[1] + 0.2)
-                    {
-                        continue;
-                    }
+                    };
                     let material = self.materials.len();
                     self.materials.push(match kind {
                         OpeningKind::Door => material::door(rng),
                         OpeningKind::Window => material::window(rng, daylight),
-                        OpeningKind::Picture => material::art(rng),
+                        OpeningKind::Picture | OpeningKind::Mirror => material::art(rng),
                     });
                     self.openings.push(Opening {
                         wall: k,
