@@ -5,11 +5,13 @@
 # `continue-structure` (stage 1 further, over the fitted rooms too), `data-kitchens` (with
 # SCENES=200), `free-floor` (stage 1 with the free floor), `two-blocks` (a cheaper G_S) and
 # `objects` (G_D alone, its loss weighted up on furniture), `photometric-depth` (a wider G_D
-# trained with photometric augmentation, from `objects`' result) and `eval`: the shipped model is
-# the result of all of them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured
-# in the model card and not shipped; so are `wide-depth` (a deeper, wider G_D from the shipped one),
-# `continue-depth` (the shipped G_D's run trained further) and `trusted-depth` (that G_D told
-# whether its room is given or estimated).
+# trained with photometric augmentation, from `objects`' result), `trusted-depth` (that G_D told
+# whether its room is given or estimated) and `eval`: the shipped model is the result of all of
+# them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured in the model card
+# and not shipped; so are `wide-depth` (a deeper, wider G_D from the shipped one),
+# `continue-depth` (the photometric G_D's run trained further) and `more-depth` (the trusted G_D
+# trained on over the rooms of `data-more` and `data-mirrors`: more rooms, and rooms with
+# mirrors).
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -34,6 +36,25 @@ depth_run() {
     --out "$run" --init-structure "$run/start.pt" --free-floor --depth-only "$@" \
     --minutes "$minutes" --lr 1.5e-4 --drop 0.8 --threads "${THREADS:-2}" --save-every 100 \
     --resume ${BF16:+--bf16}
+}
+
+# Fresh rooms for G_D at the networks' size with their layout maps and the rooms the shipped G_L
+# fits to them: SCENES living rooms per set into $work/NAME/{easy,hard} and half as many with
+# kitchens into $work/NAME-kitchens/{easy,hard}: extra_rooms NAME SEED KITCHEN-SEED SCENES FLAGS...
+extra_rooms() {
+  local name=$1 seed=$2 kitchen_seed=$3 n=$4
+  shift 4
+  cargo build --release --locked -p pnvs-cli
+  for set in easy hard; do
+    "$pnvs" dataset --out "$work/$name/$set" --set "$set" --scenes "$n" --seed "$seed" \
+      --resolution 128x256 --val-fraction 0.02 --furnishing living "$@"
+    "$pnvs" dataset --out "$work/$name-kitchens/$set" --set "$set" --scenes $((n / 2)) \
+      --seed "$kitchen_seed" --resolution 128x256 --val-fraction 0.02 --furnishing with-kitchens "$@"
+    for d in "$work/$name/$set" "$work/$name-kitchens/$set"; do
+      "$pnvs" layout-maps "$d" --resolution 128x256
+      "$pnvs" layout-maps "$d" --resolution 128x256 --fitted models
+    done
+  done
 }
 
 # G_D of RUN's last.pt interpolated ALPHA (default half) of the way from its start.pt
@@ -203,6 +224,38 @@ trusted-depth)
     --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/trusted-depth")
   if [ -n "${SHIP:-}" ]; then
     cp "$work/models/trusted-depth/depth.onnx" "$work/models/trusted-depth/model.json" models/
+    cp "$run/last.pt" models/checkpoints/structure.pt
+  fi
+  ;;
+data-more)
+  # More rooms for G_D, which reads its training rooms' furniture twice as well as new rooms'
+  # (object AbsRel 0.09 on its training sources against 0.17 held out): fresh seeds, SCENES
+  # (default 800) living rooms and half as many with kitchens per set.
+  extra_rooms train-more 20000 40000 "${SCENES:-800}"
+  ;;
+data-mirrors)
+  # Rooms with one to three framed wall mirrors (`dataset --mirrors`: the glass shows the room
+  # reflected, the depth keeps the wall's distance), fresh seeds: SCENES (default 300) living
+  # rooms and half as many with kitchens per set.
+  extra_rooms train-mirrors 60000 70000 "${SCENES:-300}" --mirrors
+  ;;
+more-depth)
+  # The G_D that reads the room's trust (`trusted-depth`'s, committed) trained on over the rooms
+  # of `data-more` and `data-mirrors` and the ones before, with the same flags, a fresh
+  # optimizer at lr 1e-4 dropped at 80 %, to MINUTES of step time; exported with the committed
+  # synthesis checkpoint into $work/models/more-depth, and with SHIP=1 into models/.
+  run="$work/runs/more-depth"
+  mkdir -p "$run"
+  [ -f "$run/start.pt" ] || cp models/checkpoints/structure.pt "$run/start.pt"
+  train structure --data "$work"/train{,-kitchens,-more,-more-kitchens,-mirrors,-mirrors-kitchens}/{easy,hard} \
+    --free-floor --depth-only --depth-widths 8,16,32,96,128 --depth-blocks 2 --out "$run" \
+    --init-structure "$run/start.pt" --w-objects 2 --photometric --room-trust --scaled-rooms \
+    --threads "${THREADS:-2}" --save-every 100 --resume --bf16 --lr 1e-4 \
+    --minutes "${MINUTES:-65}" --drop 0.8
+  (cd train && "$py" -m pnvs_train.export --structure "$run/last.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/more-depth")
+  if [ -n "${SHIP:-}" ]; then
+    cp "$work/models/more-depth/depth.onnx" "$work/models/more-depth/model.json" models/
     cp "$run/last.pt" models/checkpoints/structure.pt
   fi
   ;;
