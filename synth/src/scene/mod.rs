@@ -40,7 +40,7 @@ pub enum OpeningKind {
     Window,
     /// A framed picture hanging on the wall.
     Picture,
-    /// A framed mirror on the wall ([`Scene::add_mirrors`]): its glass shows the room reflected,
+    /// A framed mirror on the wall ([`Scene::with_mirrors`]): its glass shows the room reflected,
     /// and the distance map keeps the wall's distance there.
     Mirror,
 }
