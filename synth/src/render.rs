@@ -87,45 +87,12 @@ fn trace(scene: &Scene, room: &Room, camera: DVec3, ll: LonLat, dir: DVec3) -> H
     nearest_box(scene, camera, dir, best)
 }
 
-/// Ray from any point inside the room (world frame; a mirror's reflection) against the walls,
-/// floor, ceiling and boxes.
-fn trace_from(scene: &Scene, origin: DVec3, dir: DVec3) -> Hit {
-    let mut best = Hit {
-        t: f64::INFINITY,
-        surface: Surface::Floor,
-    };
-    let (o, d) = (origin.truncate(), dir.truncate());
-    let n = scene.polygon.len();
-    for k in 0..n {
-        let (a, b) = (scene.polygon[k], scene.polygon[(k + 1) % n]);
-        let e = b - a;
-        let denom = d.perp_dot(e);
-        if denom.abs() < 1e-12 {
-            continue;
-        }
-        // origin + t·dir meets a + u·(b − a) on the plan.
-        let ao = a - o;
-        let (t, u) = (ao.perp_dot(e) / denom, ao.perp_dot(d) / denom);
-        if t > 0.0 && (0.0..=1.0).contains(&u) && t < best.t {
-            best = Hit {
-                t,
-                surface: Surface::Wall(k),
-            };
-        }
-    }
-    let plane = if dir.z > 0.0 {
-        Some(((scene.height - origin.z) / dir.z, Surface::Ceiling))
-    } else if dir.z < 0.0 {
-        Some((-origin.z / dir.z, Surface::Floor))
-    } else {
-        None
-    };
-    if let Some((t, surface)) = plane {
-        if t < best.t {
-            best = Hit { t, surface };
-        }
-    }
-    nearest_box(scene, origin, dir, best)
+/// Ray from any point inside the room (world frame; a mirror's reflection): the camera's ray
+/// from a camera there, or `None` where the room cannot be seen from it.
+fn trace_from(scene: &Scene, origin: DVec3, dir: DVec3) -> Option<Hit> {
+    let room = scene.room_from(origin).ok()?;
+    let ll = LonLat::from_vector(dir).ok()?;
+    Some(trace(scene, &room, origin, ll, dir))
 }
 
 /// `best`, or the nearest box face the ray from `origin` along `dir` enters before it.
@@ -255,23 +222,21 @@ fn shade(
             let opening = scene.openings.iter().find(|o| {
                 o.wall == k && s >= o.s[0] && s <= o.s[1] && p.z >= o.z[0] && p.z <= o.z[1]
             });
+            // The glass (away from the frame): what the reflected ray sees, a little darker.
+            // The distance map keeps the mirror's own distance, as a depth sensor measures it.
+            let glass = opening.filter(|o| {
+                o.kind == OpeningKind::Mirror
+                    && bounces > 0
+                    && s >= o.s[0] + MIRROR_FRAME
+                    && s <= o.s[1] - MIRROR_FRAME
+                    && p.z >= o.z[0] + MIRROR_FRAME
+                    && p.z <= o.z[1] - MIRROR_FRAME
+            });
+            if let Some(c) = glass.and_then(|_| reflection(scene, p, dir, normal, jitter, bounces))
+            {
+                return c;
+            }
             match opening {
-                Some(o)
-                    if o.kind == OpeningKind::Mirror
-                        && bounces > 0
-                        && s >= o.s[0] + MIRROR_FRAME
-                        && s <= o.s[1] - MIRROR_FRAME
-                        && p.z >= o.z[0] + MIRROR_FRAME
-                        && p.z <= o.z[1] - MIRROR_FRAME =>
-                {
-                    // The glass: what the reflected ray sees, a little darker. The distance map
-                    // keeps the mirror's own distance, as a depth sensor would measure it.
-                    let reflected = dir - 2.0 * dir.dot(normal) * normal;
-                    let start = p + normal * 1e-6;
-                    let seen = trace_from(scene, start, reflected);
-                    let c = shade(scene, start, reflected, &seen, jitter, bounces - 1);
-                    return c.map(|x| x * MIRROR_REFLECTANCE);
-                }
                 Some(o) => (
                     o.material,
                     (s - o.s[0]) / (o.s[1] - o.s[0]),
@@ -325,6 +290,23 @@ fn shade(
         occlusion,
         jitter,
     )
+}
+
+/// The light a mirror's glass at `p` (normal `normal`) reflects towards a ray along `dir`, as the
+/// reflected ray sees it with `bounces − 1` more mirrors.
+fn reflection(
+    scene: &Scene,
+    p: DVec3,
+    dir: DVec3,
+    normal: DVec3,
+    jitter: [f64; 2],
+    bounces: u32,
+) -> Option<Rgb> {
+    let reflected = dir - 2.0 * dir.dot(normal) * normal;
+    let start = p + normal * 1e-6;
+    let seen = trace_from(scene, start, reflected)?;
+    let c = shade(scene, start, reflected, &seen, jitter, bounces - 1);
+    Some(c.map(|x| x * MIRROR_REFLECTANCE))
 }
 
 /// Ambient and direct light on a point of albedo `albedo` and specular strength `gloss`.
@@ -550,33 +532,6 @@ mod tests {
     }
 
     #[test]
-    fn a_ray_from_any_point_meets_what_the_cameras_ray_meets() {
-        let (scene, camera, _) = bare_scene_facing_wall(0, 1.2);
-        let mut scene = scene;
-        scene.boxes = Scene::generate(3).boxes;
-        let room = scene.room_from(camera).unwrap();
-        let grid = Equirect::new(96, 48).unwrap();
-        for j in 0..48 {
-            for i in 0..96 {
-                let uv = DVec2::new(i as f64 + 0.37, j as f64 + 0.61);
-                let ll = grid.uv_to_lonlat(uv).unwrap();
-                let dir = ll.direction();
-                let (a, b) = (
-                    trace(&scene, &room, camera, ll, dir),
-                    trace_from(&scene, camera, dir),
-                );
-                assert!(
-                    (a.t - b.t).abs() <= 1e-9 * a.t,
-                    "({i}, {j}): {} vs {}",
-                    a.t,
-                    b.t
-                );
-                assert_eq!(a.surface, b.surface, "({i}, {j})");
-            }
-        }
-    }
-
-    #[test]
     fn a_mirror_shows_the_window_opposite_it_and_keeps_the_walls_distance() {
         let k = 0;
         let (mut scene, camera, normal) = bare_scene_facing_wall(k, 1.0);
@@ -587,10 +542,13 @@ mod tests {
         };
         // The window: on the wall the mirror's normal meets, round that point.
         let mid = camera.truncate().extend(1.5) - normal * 1.0;
-        let Surface::Wall(m) = trace_from(&scene, mid + normal * 1e-6, normal).surface else {
+        let Surface::Wall(m) = trace_from(&scene, mid + normal * 1e-6, normal)
+            .unwrap()
+            .surface
+        else {
             panic!("the normal meets a wall");
         };
-        let hit = mid + normal * trace_from(&scene, mid + normal * 1e-6, normal).t;
+        let hit = mid + normal * trace_from(&scene, mid + normal * 1e-6, normal).unwrap().t;
         let (a, len) = wall(&scene, m);
         let s = (hit.truncate() - a).length();
         let window = scene.materials.len();
@@ -646,7 +604,7 @@ mod tests {
                 }
                 glass_pixels += 1;
                 let reflected = dir - 2.0 * dir.dot(normal) * normal;
-                let seen = trace_from(&scene, p, reflected);
+                let seen = trace_from(&scene, p + normal * 1e-6, reflected).unwrap();
                 let q = p + reflected * seen.t;
                 let (w0, _) = wall(&scene, m);
                 let (s, z) = ((q.truncate() - w0).length(), q.z);
