@@ -3,6 +3,7 @@
 
 use pnvs_core::DVec2;
 
+use super::furniture::rects_overlap;
 use super::*;
 
 /// A rectangle `[0, w] × [0, d]` with up to four corner notches and one edge notch, walked
@@ -138,14 +139,9 @@ impl Scene {
         let along = (b - a).normalize();
         let normal = DVec2::new(-along.y, along.x);
         let (p, q) = (a + along * s[0], a + along * s[1] + normal * 0.4);
-        let (lo, hi) = (p.min(q), p.max(q));
+        let front = (p.min(q), p.max(q));
         self.boxes.iter().any(|b| {
-            b.min.x < hi.x
-                && b.max.x > lo.x
-                && b.min.y < hi.y
-                && b.max.y > lo.y
-                && b.max.z > z[0] + 0.05
-                && b.min.z < z[1]
+            rects_overlap(footprint(b), front, 0.0) && b.max.z > z[0] + 0.05 && b.min.z < z[1]
         })
     }
 
