@@ -280,6 +280,13 @@ impl Models {
     /// ([`Models::depth_priors`]). Cheap next to the encoder, so a corrected room only re-runs
     /// this.
     ///
+    /// The estimate is the mean of G_D's reading of the panorama and of its mirror image
+    /// (brought back), as G_L's room is the consensus of views ([`Models::layout_views`]): two
+    /// passes side by side on the pool. G_D was trained on mirrored rooms, but it reads the two
+    /// differently where it is unsure, and their mean gains 0.07–0.10 dB on the held-out hard
+    /// set's `pnvs-full` (`models/MODEL_CARD.md`). Turning the panorama instead gains nothing:
+    /// G_D pads around the seam, so it reads a turned panorama the same.
+    ///
     /// # Errors
     /// [`PipelineError::Model`] when tract fails or the output is not finite.
     pub fn estimate_depth(
@@ -290,16 +297,31 @@ impl Models {
     ) -> Result<FeatureMap, PipelineError> {
         let h = self.info.height;
         self.check(&encoded.image, 3, "the panorama")?;
-        let mut inputs = tvec![tensor(encoded.image.view())?];
-        for prior in self.depth_priors(encoded, room, trust)? {
-            inputs.push(tensor(prior.view())?);
+        let priors = self.depth_priors(encoded, room, trust)?;
+        let read = |image: &FeatureMap, priors: &[FeatureMap]| {
+            let mut inputs = tvec![tensor(image.view())?];
+            for prior in priors {
+                inputs.push(tensor(prior.view())?);
+            }
+            let out = run("depth", &self.depth, inputs)?;
+            let first = out.first().ok_or(PipelineError::Model {
+                name: "depth",
+                message: "no output".into(),
+            })?;
+            output("depth", first, 1, h, 2 * h)
+        };
+        let (depth, mirror) = crate::join(
+            || read(&encoded.image, &priors),
+            || {
+                let priors: Vec<_> = priors.iter().map(mirrored).collect();
+                Ok::<_, PipelineError>(mirrored(&read(&mirrored(&encoded.image), &priors)?))
+            },
+        );
+        let (mut depth, mirror) = (depth?, mirror?);
+        for (d, m) in depth.as_mut_slice().iter_mut().zip(mirror.as_slice()) {
+            *d = 0.5 * (*d + m);
         }
-        let out = run("depth", &self.depth, inputs)?;
-        let first = out.first().ok_or(PipelineError::Model {
-            name: "depth",
-            message: "no output".into(),
-        })?;
-        output("depth", first, 1, h, 2 * h)
+        Ok(depth)
     }
 
     fn check(&self, map: &FeatureMap, channels: usize, what: &str) -> Result<(), PipelineError> {

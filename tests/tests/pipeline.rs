@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use pnvs_core::{CameraHeight, CornerOptions, DVec2, DVec3, FeatureMap, Room};
 use pnvs_formats::dataset::Axes;
 use pnvs_pipeline::{
-    DepthInput, LayoutInput, ModelInfo, Models, PipelineError, Preview, RoomTrust, View,
+    DepthInput, Encoded, LayoutInput, ModelInfo, Models, PipelineError, Preview, RoomTrust, View,
 };
 use pnvs_tools::{files, image_io, metrics, samples};
 
@@ -444,6 +444,56 @@ fn the_depth_follows_a_given_room() {
         "G_D follows {:.0} % of a given room's growth on average",
         100.0 * mean
     );
+}
+
+/// `map` with its columns mirrored (longitude `φ → −φ`, so `x → −x` in the camera frame).
+fn mirrored(map: &FeatureMap) -> FeatureMap {
+    let mut out = map.clone();
+    let w = map.width();
+    out.as_mut_slice().chunks_mut(w).for_each(<[f32]>::reverse);
+    out
+}
+
+#[test]
+fn the_depth_of_a_mirrored_panorama_is_the_mirrored_depth() {
+    // G_D's estimate is the mean of its reading of the panorama and of its mirror image, so it
+    // commutes with the mirror whatever G_D learned; one reading alone does not (G_D was trained
+    // on mirrored rooms, and on this sample one reading differs from the other by up to 40 %).
+    let models = models();
+    let s = &samples()[0];
+    let room = room_of(s);
+    let encoded = models
+        .encode(&models.fit_image(&s.source).unwrap())
+        .unwrap();
+    let mirror = Encoded {
+        image: mirrored(&encoded.image),
+        features: mirrored(&encoded.features),
+        boundary: mirrored(&encoded.boundary),
+        corner: mirrored(&encoded.corner),
+        free_floor: encoded.free_floor.as_ref().map(mirrored),
+    };
+    let corners: Vec<DVec2> = room
+        .corners()
+        .iter()
+        .rev()
+        .map(|p| DVec2::new(-p.x, p.y))
+        .collect();
+    let mirror_room = Room::new(&corners, room.floor_z(), room.ceiling_z()).unwrap();
+    for trust in [RoomTrust::Estimated, RoomTrust::Given] {
+        let depth = models.estimate_depth(&encoded, Some(&room), trust).unwrap();
+        let back = mirrored(
+            &models
+                .estimate_depth(&mirror, Some(&mirror_room), trust)
+                .unwrap(),
+        );
+        let worst = depth
+            .as_slice()
+            .iter()
+            .zip(back.as_slice())
+            .map(|(&a, &b)| (a - b).abs() / a)
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-4, "{trust:?}: relative difference up to {worst}");
+    }
 }
 
 #[test]
