@@ -6,12 +6,12 @@
 # SCENES=200), `free-floor` (stage 1 with the free floor), `two-blocks` (a cheaper G_S) and
 # `objects` (G_D alone, its loss weighted up on furniture), `photometric-depth` (a wider G_D
 # trained with photometric augmentation, from `objects`' result), `trusted-depth` (that G_D told
-# whether its room is given or estimated) and `eval`: the shipped model is the result of all of
-# them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured in the model card
-# and not shipped; so are `wide-depth` (a deeper, wider G_D from the shipped one),
-# `continue-depth` (the photometric G_D's run trained further) and `more-depth` (the trusted G_D
-# trained on over the rooms of `data-more` and `data-mirrors`: more rooms, and rooms with
-# mirrors).
+# whether its room is given or estimated), `data-more`, `data-mirrors` and `more-depth` (that G_D
+# trained on over three times the rooms, mirrors among them) and `eval`: the shipped model is the
+# result of all of them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured
+# in the model card and not shipped; so are `wide-depth` (a deeper, wider G_D from the shipped
+# one), `continue-depth` (the photometric G_D's run trained further) and `data-more2` with
+# `more-depth2` (the shipped G_D over another draw of rooms).
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -55,6 +55,17 @@ extra_rooms() {
       "$pnvs" layout-maps "$d" --resolution 128x256 --fitted models
     done
   done
+}
+
+# RUN's last.pt exported with the committed synthesis checkpoint into $work/models/NAME; with
+# SHIP=1 its G_D is also copied into models/ and the checkpoint back: export_depth RUN NAME
+export_depth() {
+  (cd train && "$py" -m pnvs_train.export --structure "$1/last.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/$2")
+  if [ -n "${SHIP:-}" ]; then
+    cp "$work/models/$2/depth.onnx" "$work/models/$2/model.json" models/
+    cp "$1/last.pt" models/checkpoints/structure.pt
+  fi
 }
 
 # G_D of RUN's last.pt interpolated ALPHA (default half) of the way from its start.pt
@@ -220,18 +231,18 @@ trusted-depth)
     --lr 1.5e-4)
   train "${trusted[@]}" --steps 12500 --drop 1.0
   train "${trusted[@]}" --scaled-rooms --minutes "${MINUTES:-70}" --drop 0.85
-  (cd train && "$py" -m pnvs_train.export --structure "$run/last.pt" \
-    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/trusted-depth")
-  if [ -n "${SHIP:-}" ]; then
-    cp "$work/models/trusted-depth/depth.onnx" "$work/models/trusted-depth/model.json" models/
-    cp "$run/last.pt" models/checkpoints/structure.pt
-  fi
+  export_depth "$run" trusted-depth
   ;;
 data-more)
   # More rooms for G_D, which reads its training rooms' furniture twice as well as new rooms'
   # (object AbsRel 0.09 on its training sources against 0.17 held out): fresh seeds, SCENES
   # (default 800) living rooms and half as many with kitchens per set.
   extra_rooms train-more 20000 40000 "${SCENES:-800}"
+  ;;
+data-more2)
+  # A second draw of data-more's rooms, fresh seeds: SCENES (default 1200) living rooms and half
+  # as many with kitchens per set.
+  extra_rooms train-more2 80000 90000 "${SCENES:-1200}"
   ;;
 data-mirrors)
   # Rooms with one to three framed wall mirrors (`dataset --mirrors`: the glass shows the room
@@ -252,12 +263,22 @@ more-depth)
     --init-structure "$run/start.pt" --w-objects 2 --photometric --room-trust --scaled-rooms \
     --threads "${THREADS:-2}" --save-every 100 --resume --bf16 --lr 1e-4 \
     --minutes "${MINUTES:-65}" --drop 0.8
-  (cd train && "$py" -m pnvs_train.export --structure "$run/last.pt" \
-    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/more-depth")
-  if [ -n "${SHIP:-}" ]; then
-    cp "$work/models/more-depth/depth.onnx" "$work/models/more-depth/model.json" models/
-    cp "$run/last.pt" models/checkpoints/structure.pt
-  fi
+  export_depth "$run" more-depth
+  ;;
+more-depth2)
+  # This release's G_D (`more-depth`'s, committed) trained on over the rooms of `data-more2` too
+  # (8 600 sources; `--sources-only` keeps them in memory), the same flags, a fresh optimizer at
+  # lr 1e-4 dropped at 80 %, to MINUTES of step time; exported with the committed synthesis
+  # checkpoint into $work/models/more-depth2, and with SHIP=1 into models/.
+  run="$work/runs/more-depth2"
+  mkdir -p "$run"
+  [ -f "$run/start.pt" ] || cp models/checkpoints/structure.pt "$run/start.pt"
+  train structure --data "$work"/train{,-kitchens,-more,-more-kitchens,-more2,-more2-kitchens,-mirrors,-mirrors-kitchens}/{easy,hard} \
+    --free-floor --depth-only --sources-only --depth-widths 8,16,32,96,128 --depth-blocks 2 \
+    --out "$run" --init-structure "$run/start.pt" --w-objects 2 --photometric --room-trust \
+    --scaled-rooms --threads "${THREADS:-2}" --save-every 100 --resume --bf16 --lr 1e-4 \
+    --minutes "${MINUTES:-60}" --drop 0.8
+  export_depth "$run" more-depth2
   ;;
 eval)
   cargo build --release --locked -p pnvs-cli

@@ -152,13 +152,18 @@ class PanoramaPairs(torch.utils.data.Dataset):
     `source_fitted_depth` (1, H, W) where the
     set has them, and the free floor of the source and (with its depth) the target,
     `source_free_floor`, `target_free_floor` (`free_floor_mask`).
+
+    With `sources_only` the items keep the source's maps and the translation and leave the
+    target's out: what G_D alone trains on, in a third of the memory (a source's maps are shared
+    by its targets' items, each target's are its own), so three times the rooms fit.
     """
 
     def __init__(self, folders, split, size, axes=AXES_IDENTITY, augment=False, limit=None, seed=0,
-                 photometric=False):
+                 photometric=False, sources_only=False):
         self.size = tuple(size)
         self.augment = augment
         self.photometric = photometric
+        self.sources_only = sources_only
         self.rng = np.random.default_rng(seed)
         self.items = []
         self._sources = {}
@@ -191,6 +196,9 @@ class PanoramaPairs(torch.utils.data.Dataset):
                 if os.path.exists(p(f"source_{prior}", source)):
                     self._sources[key][f"source_{prior}"] = read_depth(p(f"source_{prior}", source), self.size)
             self._sources[key] = {k: torch.from_numpy(v).half() for k, v in self._sources[key].items()}
+        if self.sources_only:
+            return {"name": name, **self._sources[key], "translation": t,
+                    "camera_height": np.float32(src_cam[2])}
         item = {
             "name": name,
             **self._sources[key],

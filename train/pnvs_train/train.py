@@ -109,7 +109,12 @@ def arguments(argv=None):
     p.add_argument("--photometric", action="store_true",
                    help="structure stage: random exposure, white balance, gamma, contrast and noise "
                         "on the images (data.photometric)")
+    p.add_argument("--sources-only", action="store_true",
+                   help="with --depth-only: keep only the sources' maps in memory (a third of it; "
+                        "the targets' are not read), so three times the rooms fit")
     a = p.parse_args(argv)
+    if a.sources_only and not a.depth_only:
+        p.error("--sources-only leaves the targets out: with --depth-only only")
     if a.photometric and a.stage != "structure":
         p.error("--photometric changes the target images: structure stage only")
     return a
@@ -167,7 +172,8 @@ def config(args):
     keys = ("stage", "size", "batch", "lr", "drop", "no_upsample", "no_prior", "no_consistency",
             "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
             "seed", "init_onnx", "free_floor", "synth_blocks", "depth_only", "w_objects",
-            "depth_berhu", "depth_widths", "depth_blocks", "photometric", "room_trust", "scaled_rooms")
+            "depth_berhu", "depth_widths", "depth_blocks", "photometric", "room_trust", "scaled_rooms",
+            "sources_only")
     return {k: getattr(args, k) for k in keys}
 
 
@@ -363,7 +369,7 @@ class Run:
         a = self.args
         train = data.PanoramaPairs(a.data, "train", a.size, data.parse_axes(a.axes), augment=True,
                                    limit=a.limit, seed=a.seed + self.rank,
-                                   photometric=a.photometric)
+                                   photometric=a.photometric, sources_only=a.sources_only)
         sampler = (torch.utils.data.distributed.DistributedSampler(train) if self.distributed else None)
         loader = torch.utils.data.DataLoader(train, batch_size=a.batch, shuffle=sampler is None,
                                              sampler=sampler, drop_last=True, num_workers=0)

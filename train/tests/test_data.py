@@ -34,6 +34,19 @@ def test_reader_loads_the_sample(sample_sets):
         data.PanoramaPairs(sample_sets[:1], "train", (100, 200))
 
 
+def test_sources_only_keeps_the_sources_maps_and_no_target(sample_sets):
+    full = data.PanoramaPairs(sample_sets, "train", (128, 256))
+    lean = data.PanoramaPairs(sample_sets, "train", (128, 256), sources_only=True)
+    assert len(lean) == len(full)
+    for i in (0, len(full) - 1):
+        a, b = full[i], lean[i]
+        assert not any(k.startswith("target") for k in b)
+        assert set(b) == {k for k in a if not k.startswith("target")}
+        for k in b:
+            if torch.is_tensor(b[k]):
+                assert torch.equal(a[k], b[k]), k
+
+
 @pytest.mark.parametrize("roll,flip", [(37, False), (0, True), (200, True)])
 def test_augmentations_keep_source_and_target_consistent(sample_sets, roll, flip):
     ds = data.PanoramaPairs(sample_sets[1:], "train", (128, 256), limit=1)
@@ -106,3 +119,12 @@ def test_photometric_is_for_the_structure_stage_only():
     with pytest.raises(SystemExit):
         train.arguments(["synthesis", "--data", "x", "--out", "y", "--photometric"])
     assert train.arguments(["structure", "--data", "x", "--out", "y", "--photometric"]).photometric
+
+
+def test_sources_only_is_for_g_d_alone():
+    from pnvs_train import train
+    with pytest.raises(SystemExit):
+        train.arguments(["structure", "--data", "x", "--out", "y", "--sources-only"])
+    args = train.arguments(["structure", "--data", "x", "--out", "y", "--depth-only",
+                            "--sources-only"])
+    assert args.sources_only and "sources_only" in train.config(args)
