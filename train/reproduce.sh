@@ -68,6 +68,23 @@ export_depth() {
   fi
 }
 
+# The committed G_D trained on over the sets SET... into runs/NAME with the trusted G_D's flags, a
+# fresh optimizer at lr 1e-4 dropped at 80 %, to MINUTES (default DEFAULT) of step time, then
+# export_depth: more_depth NAME DEFAULT SET... [-- EXTRA-FLAGS...]
+more_depth() {
+  local name=$1 minutes=$2 sets=() run="$work/runs/$1"
+  shift 2
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do sets+=("$1"); shift; done
+  [ $# -gt 0 ] && shift
+  mkdir -p "$run"
+  [ -f "$run/start.pt" ] || cp models/checkpoints/structure.pt "$run/start.pt"
+  train structure --data "${sets[@]}" --free-floor --depth-only --depth-widths 8,16,32,96,128 \
+    --depth-blocks 2 --out "$run" --init-structure "$run/start.pt" --w-objects 2 --photometric \
+    --room-trust --scaled-rooms --threads "${THREADS:-2}" --save-every 100 --resume --bf16 \
+    --lr 1e-4 --minutes "${MINUTES:-$minutes}" --drop 0.8 "$@"
+  export_depth "$run" "$name"
+}
+
 # G_D of RUN's last.pt interpolated ALPHA (default half) of the way from its start.pt
 # (pnvs_train.interpolate, into RUN/mixed.pt), exported with the committed synthesis checkpoint
 # into OUT: depth_mixed RUN OUT
@@ -255,30 +272,15 @@ more-depth)
   # of `data-more` and `data-mirrors` and the ones before, with the same flags, a fresh
   # optimizer at lr 1e-4 dropped at 80 %, to MINUTES of step time; exported with the committed
   # synthesis checkpoint into $work/models/more-depth, and with SHIP=1 into models/.
-  run="$work/runs/more-depth"
-  mkdir -p "$run"
-  [ -f "$run/start.pt" ] || cp models/checkpoints/structure.pt "$run/start.pt"
-  train structure --data "$work"/train{,-kitchens,-more,-more-kitchens,-mirrors,-mirrors-kitchens}/{easy,hard} \
-    --free-floor --depth-only --depth-widths 8,16,32,96,128 --depth-blocks 2 --out "$run" \
-    --init-structure "$run/start.pt" --w-objects 2 --photometric --room-trust --scaled-rooms \
-    --threads "${THREADS:-2}" --save-every 100 --resume --bf16 --lr 1e-4 \
-    --minutes "${MINUTES:-65}" --drop 0.8
-  export_depth "$run" more-depth
+  more_depth more-depth 65 "$work"/train{,-kitchens,-more,-more-kitchens,-mirrors,-mirrors-kitchens}/{easy,hard}
   ;;
 more-depth2)
   # This release's G_D (`more-depth`'s, committed) trained on over the rooms of `data-more2` too
   # (8 600 sources; `--sources-only` keeps them in memory), the same flags, a fresh optimizer at
   # lr 1e-4 dropped at 80 %, to MINUTES of step time; exported with the committed synthesis
   # checkpoint into $work/models/more-depth2, and with SHIP=1 into models/.
-  run="$work/runs/more-depth2"
-  mkdir -p "$run"
-  [ -f "$run/start.pt" ] || cp models/checkpoints/structure.pt "$run/start.pt"
-  train structure --data "$work"/train{,-kitchens,-more,-more-kitchens,-more2,-more2-kitchens,-mirrors,-mirrors-kitchens}/{easy,hard} \
-    --free-floor --depth-only --sources-only --depth-widths 8,16,32,96,128 --depth-blocks 2 \
-    --out "$run" --init-structure "$run/start.pt" --w-objects 2 --photometric --room-trust \
-    --scaled-rooms --threads "${THREADS:-2}" --save-every 100 --resume --bf16 --lr 1e-4 \
-    --minutes "${MINUTES:-60}" --drop 0.8
-  export_depth "$run" more-depth2
+  more_depth more-depth2 60 "$work"/train{,-kitchens,-more,-more-kitchens,-more2,-more2-kitchens,-mirrors,-mirrors-kitchens}/{easy,hard} \
+    -- --sources-only
   ;;
 eval)
   cargo build --release --locked -p pnvs-cli

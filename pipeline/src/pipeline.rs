@@ -119,8 +119,17 @@ pub fn layout_turn(w: usize) -> usize {
     w / 32
 }
 
-/// `map` with its columns mirrored (`i → W − 1 − i`: longitude `φ → −φ`).
-fn mirrored(map: &FeatureMap) -> FeatureMap {
+/// `map` with its columns mirrored (`i → W − 1 − i`: longitude `φ → −φ`, so `x → −x` in the
+/// camera frame): the second view G_L ([`Models::layout_views`]) and G_D
+/// ([`Models::estimate_depth`]) read.
+///
+/// ```
+/// use pnvs_pipeline::pipeline::mirrored;
+/// let map = pnvs_core::FeatureMap::from_vec((0..8).map(|v| v as f32).collect(), 1, 2, 4).unwrap();
+/// assert_eq!(mirrored(&map).as_slice(), &[3.0, 2.0, 1.0, 0.0, 7.0, 6.0, 5.0, 4.0]);
+/// ```
+#[must_use]
+pub fn mirrored(map: &FeatureMap) -> FeatureMap {
     let mut out = map.clone();
     let w = map.width();
     out.as_mut_slice().chunks_mut(w).for_each(<[f32]>::reverse);

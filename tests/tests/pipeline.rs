@@ -446,16 +446,9 @@ fn the_depth_follows_a_given_room() {
     );
 }
 
-/// `map` with its columns mirrored (longitude `φ → −φ`, so `x → −x` in the camera frame).
-fn mirrored(map: &FeatureMap) -> FeatureMap {
-    let mut out = map.clone();
-    let w = map.width();
-    out.as_mut_slice().chunks_mut(w).for_each(<[f32]>::reverse);
-    out
-}
-
 #[test]
 fn the_depth_of_a_mirrored_panorama_is_the_mirrored_depth() {
+    use pnvs_pipeline::pipeline::mirrored;
     // G_D's estimate is the mean of its reading of the panorama and of its mirror image, so it
     // commutes with the mirror whatever G_D learned; one reading alone does not (G_D was trained
     // on mirrored rooms, and on this sample one reading differs from the other by up to 40 %).
