@@ -574,7 +574,7 @@ impl Warp {
 
     /// Target image position and distance of `q`, a point relative to the target camera.
     #[inline(always)]
-    fn project(&self, q: DVec3) -> (DVec2, f64) {
+    pub(crate) fn project(&self, q: DVec3) -> (DVec2, f64) {
         let horizontal2 = q.x * q.x + q.y * q.y;
         let distance = math::sqrt(horizontal2 + q.z * q.z);
         // The squares are finite for a finite distance, so √(x² + y²) needs no hypot.

@@ -145,6 +145,10 @@ pub enum Buffer {
     MeshDepth,
     /// The layout depth map beside it ([`crate::mesh`]).
     MeshLayout,
+    /// A mesh's vertex arrays ([`crate::mesh::Mesh`]): three positions and two uvs per vertex.
+    MeshVertices,
+    /// A mesh's triangle indices ([`crate::mesh::Mesh`]): three per triangle.
+    MeshIndices,
     /// The output of a tone map or of its inverse ([`crate::tonemap`]).
     ToneMapped,
 }
@@ -220,6 +224,8 @@ pub enum Param {
     MeshEdge,
     /// The relative depth jump at which [`crate::mesh::depth_mesh`] always cuts.
     MeshStrong,
+    /// A vertex index of a mesh's triangle ([`crate::mesh::Mesh`]).
+    MeshIndex,
     /// The window radius of [`crate::resample::open_far_islands`], pixels.
     IslandRadius,
     /// A rotation matrix ([`crate::upright::Rotation`]).
@@ -268,6 +274,7 @@ impl Param {
             Self::FieldOfView => "within (0, π) radians",
             Self::MeshEdge => "positive",
             Self::MeshStrong => "a number at least the mesh edge threshold",
+            Self::MeshIndex => "below the mesh's number of vertices",
             Self::IslandRadius => "at most 64 pixels",
             Self::Rotation => "orthonormal with determinant +1 (to 1e-6)",
             Self::Pitch => "within [−π/2, π/2]",
@@ -315,6 +322,7 @@ impl Param {
             Self::FieldOfView => "field of view",
             Self::MeshEdge => "mesh edge threshold",
             Self::MeshStrong => "mesh strong-edge threshold",
+            Self::MeshIndex => "mesh vertex index",
             Self::IslandRadius => "island radius",
             Self::Rotation => "rotation",
             Self::Pitch => "pitch",
@@ -495,6 +503,8 @@ impl fmt::Display for Buffer {
             Self::FreeFloorRows => "free-floor rows",
             Self::MeshDepth => "mesh depth",
             Self::MeshLayout => "mesh layout depth",
+            Self::MeshVertices => "mesh vertices",
+            Self::MeshIndices => "mesh triangle indices",
             Self::ToneMapped => "tone-mapped map",
         })
     }

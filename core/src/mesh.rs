@@ -15,10 +15,18 @@
 //! object into fragments with the background showing between them, and kept they stretch it by
 //! no more than the step. What lies behind a cut shows whatever the renderer draws behind the
 //! mesh.
+//!
+//! [`fill_holes`] draws a mesh on the CPU where a forward splat left holes: a move towards a
+//! surface magnifies it, its source pixels land further apart than the splat's points reach, and
+//! the cracks between them are surface the source saw. The mesh's triangles span them; its cuts
+//! leave the disocclusions, which the source did not see, as holes.
 
 use alloc::vec::Vec;
 
-use crate::buffers::FeatureMapRef;
+use glam::DVec3;
+
+use crate::buffers::{FeatureMapMut, FeatureMapRef};
+use crate::coords::Warp;
 use crate::error::{self, Buffer, Error, Param};
 use crate::math;
 
@@ -218,6 +226,319 @@ pub fn depth_mesh(
     Ok(mesh)
 }
 
+/// The largest angle, radians, between two vertices of a triangle that [`fill_holes`] draws, seen
+/// from the target camera: 0.1 (about 6°, 16 pixels of a 512-row panorama). A triangle of a mesh
+/// of 256 rows spans 0.7° from the source, and a move magnifies it eight times only when it
+/// brings the surface several times nearer or turns it from edge-on to face-on; a larger one
+/// spans a depth step the cut let through, and drawn it would smear the object over what it
+/// hides.
+pub const MAX_FILL_ANGLE: f64 = 0.1;
+
+/// Side of the blocks of pixels by which [`fill_holes`] passes over triangles that cover no hole.
+const BLOCK: usize = 8;
+
+/// Fills the `holes` of a splat into the camera moved by `translation` (source frame, metres)
+/// with the surface of `mesh` ([`depth_mesh`] of the source's depth): each hole pixel whose ray
+/// meets a triangle takes the nearest such hit, its colour sampled bilinearly from `texture` (the
+/// source, any 2:1 size, at the hit's interpolated `uv`) into `image`, its distance into
+/// `zbuffer`, and stops being a hole. Other pixels are not touched. Triangles spanning more than
+/// [`MAX_FILL_ANGLE`] from the target, seen edge-on, with a vertex at the source or target camera
+/// or a `uv` that is not finite are not drawn. Returns how many pixels were filled.
+///
+/// The hit is exact on the triangle's plane (the ray–plane intersection, whose barycentric
+/// weights interpolate `uv`), so a triangle around the target's zenith or nadir, or across its
+/// seam, fills as any other.
+///
+/// # Errors
+/// [`Error::NonFinite`] for a translation that is not finite, [`Error::Grid`] for maps that are
+/// not panoramas, [`Error::Channels`] unless `image` has `texture`'s channels,
+/// [`Error::BufferLength`] unless `holes` and `zbuffer` have one entry per pixel of `image` and
+/// the mesh has two `uvs` for every three `positions` and whole triangles,
+/// [`Error::OutOfRange`] ([`Param::MeshIndex`]) for an index past its vertices.
+///
+/// # Examples
+/// ```
+/// use pnvs_core::mesh::{Cut, depth_mesh, fill_holes};
+/// use pnvs_core::FeatureMap;
+/// // A room 2 m away all round, its texture coloured by column; the unmoved camera with every
+/// // pixel a hole gets the texture back.
+/// let (h, w) = (64, 128);
+/// let depth = FeatureMap::from_vec(vec![2.0; h * w], 1, h, w).unwrap();
+/// let mesh = depth_mesh(depth.view(), depth.view(), Cut { edge: 0.1, strong: 0.1 }).unwrap();
+/// let texture = FeatureMap::from_vec((0..h * w).map(|k| (k % w) as f32).collect(), 1, h, w).unwrap();
+/// let mut image = FeatureMap::zeros(1, h, w).unwrap();
+/// let (mut holes, mut zbuffer) = (vec![true; h * w], vec![0.0; h * w]);
+/// let n = fill_holes(&mesh, texture.view(), glam::DVec3::ZERO, image.view_mut(), &mut holes, &mut zbuffer);
+/// assert_eq!(n.unwrap(), h * w);
+/// assert!(!holes.contains(&true) && zbuffer.iter().all(|&z| (z - 2.0).abs() < 0.01));
+/// // Away from the seam (where the texture wraps from its last column to its first) and the
+/// // poles, every pixel is its own column.
+/// let row = &image.as_slice()[32 * w..33 * w];
+/// assert!(row[1..w - 1].iter().enumerate().all(|(i, &x)| (x - (i + 1) as f32).abs() < 0.01));
+/// ```
+pub fn fill_holes(
+    mesh: &Mesh,
+    texture: FeatureMapRef<'_>,
+    translation: DVec3,
+    mut image: FeatureMapMut<'_>,
+    holes: &mut [bool],
+    zbuffer: &mut [f32],
+) -> Result<usize, Error> {
+    if !translation.is_finite() {
+        return Err(Error::NonFinite(Param::Translation));
+    }
+    let (grid, source) = (image.grid()?, texture.grid()?);
+    error::channels(Buffer::SplatTarget, image.channels(), texture.channels())?;
+    let pixels = grid.pixels();
+    error::length(Buffer::HoleMask, holes.len(), pixels)?;
+    error::length(Buffer::SplatDepth, zbuffer.len(), pixels)?;
+    let vertices = mesh.positions.len() / 3;
+    error::length(Buffer::MeshVertices, mesh.positions.len(), 3 * vertices)?;
+    error::length(Buffer::MeshVertices, mesh.uvs.len(), 2 * vertices)?;
+    error::length(
+        Buffer::MeshIndices,
+        mesh.indices.len(),
+        mesh.indices.len() / 3 * 3,
+    )?;
+    if mesh.indices.iter().any(|&k| k as usize >= vertices) {
+        return Err(Error::OutOfRange(Param::MeshIndex));
+    }
+    if !holes.contains(&true) {
+        return Ok(0);
+    }
+    let (w, h) = (grid.width() as usize, grid.height() as usize);
+    // Each vertex seen from the target: its offset from the target camera, the unit direction
+    // and where that lands on the target grid; `None` where it has no depth or lies at either
+    // camera.
+    let warp = Warp::new(grid, grid, translation)?;
+    let seen: Vec<Option<Seen>> = mesh
+        .positions
+        .chunks_exact(3)
+        .map(|p| {
+            let p = DVec3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+            let (uv, distance) = warp.project(p - translation);
+            let ok = p.is_finite()
+                && p.length_squared() > Warp::MIN_DISTANCE * Warp::MIN_DISTANCE
+                && distance > Warp::MIN_DISTANCE;
+            ok.then(|| Seen {
+                unit: (p - translation) / distance,
+                distance,
+                uv: [uv.x as f32, uv.y as f32],
+            })
+        })
+        .collect();
+    let columns: Vec<(f64, f64)> = (0..w)
+        .map(|i| math::sin_cos(grid.lon_of_u(i as f64 + 0.5)))
+        .collect();
+    let rows: Vec<(f64, f64)> = (0..h)
+        .map(|j| math::sin_cos(grid.lat_of_v(j as f64 + 0.5)))
+        .collect();
+    let least_cos = math::sin_cos(MAX_FILL_ANGLE).1;
+    // Which blocks of BLOCK × BLOCK pixels hold a hole, so that a triangle over none is passed
+    // over before any work on it.
+    let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
+    let mut blocks = alloc::vec![false; bw * bh];
+    for p in (0..pixels).filter(|&p| holes[p]) {
+        blocks[(p / w) / BLOCK * bw + (p % w) / BLOCK] = true;
+    }
+    // A triangle round a pole has its corners within MAX_FILL_ANGLE of it: so many rows.
+    let polar_rows = MAX_FILL_ANGLE / math::PI * h as f64 + 1.0;
+    // A triangle that covers a hole has every corner within MAX_FILL_ANGLE of it: within
+    // `reach` blocks of a hole's block, or (where a turn is few columns) near a pole. Marking
+    // the blocks so reached lets most triangles be passed over on their corners alone.
+    let reach = (polar_rows / BLOCK as f64) as usize + 1;
+    let mut across = alloc::vec![false; bw * bh];
+    for bj in 0..bh {
+        // MAX_FILL_ANGLE of arc is 1/cos(latitude) times as many columns as rows: at the most
+        // polar row a corner may lie on.
+        let (top, bottom) = (
+            bj.saturating_sub(reach) * BLOCK,
+            ((bj + reach + 1) * BLOCK).min(h),
+        );
+        let polar = [top, bottom].map(|v| math::abs(grid.lat_of_v(v as f64)));
+        let cos = math::sin_cos(polar[0].max(polar[1])).1.max(1e-3);
+        let columns = ((polar_rows / cos / BLOCK as f64) as usize + 1).min(bw / 2);
+        let row = &blocks[bj * bw..(bj + 1) * bw];
+        for (bi, &hole) in row.iter().enumerate() {
+            if hole {
+                for d in 0..=2 * columns {
+                    across[bj * bw + (bi + bw + d - columns) % bw] = true;
+                }
+            }
+        }
+    }
+    let mut reached = alloc::vec![false; bw * bh];
+    for bj in 0..bh {
+        for bi in 0..bw {
+            let rows = bj.saturating_sub(reach)..(bj + reach + 1).min(bh);
+            reached[bj * bw + bi] = rows.clone().any(|r| across[r * bw + bi]);
+        }
+    }
+    let near_hole = |s: &Seen| {
+        let (u, v) = (f64::from(s.uv[0]), f64::from(s.uv[1]));
+        if v < polar_rows || v > h as f64 - polar_rows {
+            return true;
+        }
+        let (bi, bj) = (
+            (u as usize).min(w - 1) / BLOCK,
+            (v as usize).min(h - 1) / BLOCK,
+        );
+        reached[bj * bw + bi]
+    };
+    // The nearest hit of each pixel so far and its interpolated uv.
+    let mut nearest = alloc::vec![f32::INFINITY; pixels];
+    let mut hit_uv = alloc::vec![[0.0f32; 2]; pixels];
+    for t in mesh.indices.chunks_exact(3) {
+        let k = [t[0] as usize, t[1] as usize, t[2] as usize];
+        let (Some(sa), Some(sb), Some(sc)) = (seen[k[0]], seen[k[1]], seen[k[2]]) else {
+            continue;
+        };
+        if !near_hole(&sa) {
+            continue;
+        }
+        // The triangle's columns and rows on the target grid, from its corners: across the
+        // seam the corners on the left are taken round to the right, and round a pole it spans
+        // every column from its corners' rows to the pole.
+        let wf = w as f64;
+        let mut us = [sa, sb, sc].map(|s| f64::from(s.uv[0]));
+        let vs = [sa, sb, sc].map(|s| f64::from(s.uv[1]));
+        let (lo, hi) = us
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &u| {
+                (lo.min(u), hi.max(u))
+            });
+        if hi - lo > wf / 2.0 {
+            for u in &mut us {
+                if *u < wf / 2.0 {
+                    *u += wf;
+                }
+            }
+        }
+        let (mut u0, mut u1) = us
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &u| {
+                (lo.min(u), hi.max(u))
+            });
+        let (mut v0, mut v1) = vs
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        let (a, b, c) = (sa.offset(), sb.offset(), sc.offset());
+        // A ray d meets the triangle where d·(b×c), d·(c×a), d·(a×b) all share the sign of
+        // a·(b×c); those products over their sum are the hit's barycentric weights, and
+        // |a·(b×c)| over it its distance.
+        let (na, nb, nc) = (b.cross(c), c.cross(a), a.cross(b));
+        let det = a.dot(na);
+        let sign = det.signum();
+        let (na, nb, nc) = (na * sign, nb * sign, nc * sign);
+        let inside = |d: DVec3| d.dot(na) >= 0.0 && d.dot(nb) >= 0.0 && d.dot(nc) >= 0.0;
+        if v0 < polar_rows && inside(DVec3::Z) {
+            (u0, u1, v0) = (0.0, wf - 1.0, 0.0);
+        } else if v1 > h as f64 - polar_rows && inside(DVec3::NEG_Z) {
+            (u0, u1, v1) = (0.0, wf - 1.0, h as f64);
+        }
+        // A great-circle edge bows from the straight line between its corners' (u, v) by a
+        // fraction of a pixel for these small triangles: a pixel of margin.
+        let (i0, i1) = (math::floor(u0 - 1.0) as i64, math::ceil(u1 + 1.0) as i64);
+        let j0 = math::floor(v0 - 1.0).max(0.0) as usize;
+        let j1 = (math::ceil(v1 + 1.0).max(0.0) as usize).min(h);
+        let blocks_of = |i: i64| i.rem_euclid(w as i64) as usize / BLOCK;
+        let any_hole = (j0 / BLOCK..j1.div_ceil(BLOCK).min(bh)).any(|bj| {
+            let row = &blocks[bj * bw..(bj + 1) * bw];
+            (i0..=i1)
+                .step_by(BLOCK)
+                .chain([i1])
+                .any(|i| row[blocks_of(i)])
+        });
+        if !any_hole {
+            continue;
+        }
+        let (ua, ub, uc) = (sa.unit, sb.unit, sc.unit);
+        if ua.dot(ub).min(ub.dot(uc)).min(uc.dot(ua)) < least_cos
+            || det.abs() <= 1e-12 * a.length() * b.length() * c.length()
+        {
+            continue;
+        }
+        let uvs = k.map(|v| [mesh.uvs[2 * v], mesh.uvs[2 * v + 1]]);
+        if !uvs.iter().flatten().all(|x| x.is_finite()) {
+            continue;
+        }
+        for (j, &(sin_lat, cos_lat)) in rows.iter().enumerate().take(j1).skip(j0) {
+            for i in i0..=i1 {
+                let i = i.rem_euclid(w as i64) as usize;
+                let p = j * w + i;
+                if !holes[p] {
+                    continue;
+                }
+                let (sin_lon, cos_lon) = columns[i];
+                let d = DVec3::new(cos_lat * sin_lon, cos_lat * cos_lon, sin_lat);
+                let e = [d.dot(na), d.dot(nb), d.dot(nc)];
+                if e.iter().any(|&x| x < 0.0) {
+                    continue;
+                }
+                let sum = e[0] + e[1] + e[2];
+                let distance = (det.abs() / sum) as f32;
+                if distance >= nearest[p] {
+                    continue;
+                }
+                nearest[p] = distance;
+                let weight = e.map(|x| (x / sum) as f32);
+                hit_uv[p] = [0, 1]
+                    .map(|a| weight[0] * uvs[0][a] + weight[1] * uvs[1][a] + weight[2] * uvs[2][a]);
+            }
+        }
+    }
+    let (sw, sh) = (source.width() as usize, source.height() as usize);
+    let channels = image.channels();
+    let (src, out) = (texture.as_slice(), image.as_mut_slice());
+    let mut filled = 0;
+    for p in 0..pixels {
+        if !nearest[p].is_finite() {
+            continue;
+        }
+        let [u, v] = hit_uv[p];
+        let x = f64::from(u) * sw as f64 - 0.5;
+        let y = (f64::from(v) * sh as f64 - 0.5).clamp(0.0, (sh - 1) as f64);
+        let (x0, y0) = (math::floor(x), math::floor(y));
+        let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
+        let (c0, r0) = ((x0 as i64).rem_euclid(sw as i64) as usize, y0 as usize);
+        let (c1, r1) = ((c0 + 1) % sw, (r0 + 1).min(sh - 1));
+        let taps = [
+            (r0 * sw + c0, (1.0 - fx) * (1.0 - fy)),
+            (r0 * sw + c1, fx * (1.0 - fy)),
+            (r1 * sw + c0, (1.0 - fx) * fy),
+            (r1 * sw + c1, fx * fy),
+        ];
+        for ch in 0..channels {
+            let plane = &src[ch * sw * sh..(ch + 1) * sw * sh];
+            out[ch * pixels + p] = taps.iter().map(|&(k, b)| b * plane[k]).sum();
+        }
+        holes[p] = false;
+        zbuffer[p] = nearest[p];
+        filled += 1;
+    }
+    Ok(filled)
+}
+
+/// A mesh vertex seen from [`fill_holes`]'s target camera.
+#[derive(Clone, Copy)]
+struct Seen {
+    /// Its unit direction from the target camera.
+    unit: DVec3,
+    /// Its distance from the target camera, metres.
+    distance: f64,
+    /// Where the direction lands on the target grid, `(u, v)`.
+    uv: [f32; 2],
+}
+
+impl Seen {
+    /// From the target camera to the vertex, metres.
+    fn offset(self) -> DVec3 {
+        self.unit * self.distance
+    }
+}
+
 /// The median of the valid (finite, positive) values of image row `row`, 0 when there are none.
 fn pole(map: &[f32], row: usize, w: usize) -> f32 {
     let mut values: Vec<f32> = map[row * w..(row + 1) * w]
@@ -396,5 +717,183 @@ mod tests {
             ),
             Err(Error::OutOfRange(Param::MeshStrong))
         );
+    }
+
+    /// A sphere of radius `r` (metres) round the source, `h` rows, with an object at `near`
+    /// metres over rows `rows` and columns `columns`, and its texture: each pixel its column.
+    fn sphere_with_object(
+        h: usize,
+        r: f32,
+        near: f32,
+        rows: core::ops::Range<usize>,
+        columns: core::ops::Range<usize>,
+    ) -> (FeatureMap, FeatureMap, FeatureMap) {
+        let w = 2 * h;
+        let layout = FeatureMap::from_vec(alloc::vec![r; h * w], 1, h, w).unwrap();
+        let mut depth = layout.clone();
+        for j in rows {
+            for i in columns.clone() {
+                depth.as_mut_slice()[j * w + i] = near;
+            }
+        }
+        let texture =
+            FeatureMap::from_vec((0..h * w).map(|k| (k % w) as f32).collect(), 1, h, w).unwrap();
+        (depth, layout, texture)
+    }
+
+    #[test]
+    fn a_move_fills_seen_surface_at_its_place_and_leaves_the_disocclusion() {
+        // A wall 3 m away all round and an object at 1.5 m in front of the camera (around the
+        // forward direction, column w/2); the camera steps 0.25 m to the right, which opens a gap
+        // beside it narrower than MAX_FILL_ANGLE: only the cut keeps it open.
+        let h = 128;
+        let w = 2 * h;
+        let (depth, layout, texture) = sphere_with_object(h, 3.0, 1.5, 56..72, 120..136);
+        let mesh = depth_mesh(depth.view(), layout.view(), WALK).unwrap();
+        let t = DVec3::new(0.25, 0.0, 0.0);
+        let mut image = FeatureMap::zeros(1, h, w).unwrap();
+        let (mut holes, mut zbuffer) = (alloc::vec![true; h * w], alloc::vec![0.0; h * w]);
+        // One pixel is no hole: it is left as it is.
+        let (kept, kept_value) = (10 * w + 10, -7.0);
+        holes[kept] = false;
+        image.as_mut_slice()[kept] = kept_value;
+        let filled = fill_holes(
+            &mesh,
+            texture.view(),
+            t,
+            image.view_mut(),
+            &mut holes,
+            &mut zbuffer,
+        )
+        .unwrap();
+        assert_eq!(image.as_slice()[kept], kept_value);
+        assert_eq!(filled, h * w - 1 - holes.iter().filter(|&&x| x).count());
+        let grid = image.grid().unwrap();
+        let (mut checked, mut disoccluded) = (0, 0);
+        for j in 0..h {
+            for i in 0..w {
+                let p = j * w + i;
+                let d = grid
+                    .uv_to_direction(grid.pixel_center(i as u32, j as u32))
+                    .unwrap();
+                // Where the target's ray meets the wall, and where the source sees that point.
+                let s = -t.dot(d) + (t.dot(d).powi(2) - t.length_squared() + 9.0).sqrt();
+                let wall = t + d * s;
+                let seen = grid.point_to_uv(wall).unwrap().0;
+                let (row, column) = (seen.y, seen.x);
+                let behind = (56.0..72.0).contains(&row) && (120.0..136.0).contains(&column);
+                if holes[p] {
+                    disoccluded += 1;
+                    // What stays a hole is wall the object hides from the source, or next to
+                    // it (the cut takes the object's rim with it).
+                    assert!(
+                        (52.0..76.0).contains(&row) && (116.0..140.0).contains(&column),
+                        "({i}, {j}) stayed a hole"
+                    );
+                } else if p != kept && !behind && zbuffer[p] > 2.9 && (8..h - 8).contains(&j) {
+                    // Wall pixels away from the poles and the seam: at the wall's distance,
+                    // coloured by the source column that saw it.
+                    assert!((f64::from(zbuffer[p]) - s).abs() < 0.02 * s, "({i}, {j})");
+                    if (2.0..w as f64 - 2.0).contains(&column) {
+                        let colour = f64::from(image.as_slice()[p]);
+                        assert!(
+                            (colour - (column - 0.5)).abs() < 0.6,
+                            "({i}, {j}): {colour} against {column}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > h * w / 3, "{checked}");
+        assert!(
+            disoccluded > 20,
+            "the move opens a gap beside the object: {disoccluded}"
+        );
+    }
+
+    #[test]
+    fn fill_holes_refuses_bad_inputs() {
+        let h = 64;
+        let w = 2 * h;
+        let (depth, layout, texture) = sphere_with_object(h, 2.0, 2.0, 0..0, 0..0);
+        let mesh = depth_mesh(depth.view(), layout.view(), WALK).unwrap();
+        let mut image = FeatureMap::zeros(1, h, w).unwrap();
+        let (mut holes, mut zbuffer) = (alloc::vec![true; h * w], alloc::vec![0.0; h * w]);
+        let mut run = |mesh: &Mesh, t: DVec3, holes: &mut [bool], zbuffer: &mut [f32]| {
+            fill_holes(mesh, texture.view(), t, image.view_mut(), holes, zbuffer)
+        };
+        let t = DVec3::ZERO;
+        assert_eq!(
+            run(
+                &mesh,
+                DVec3::new(f64::NAN, 0.0, 0.0),
+                &mut holes,
+                &mut zbuffer
+            ),
+            Err(Error::NonFinite(Param::Translation))
+        );
+        assert!(matches!(
+            run(&mesh, t, &mut holes[1..], &mut zbuffer),
+            Err(Error::BufferLength {
+                buffer: Buffer::HoleMask,
+                ..
+            })
+        ));
+        assert!(matches!(
+            run(&mesh, t, &mut holes, &mut zbuffer[1..]),
+            Err(Error::BufferLength {
+                buffer: Buffer::SplatDepth,
+                ..
+            })
+        ));
+        let mut short = mesh.clone();
+        short.uvs.pop();
+        assert!(matches!(
+            run(&short, t, &mut holes, &mut zbuffer),
+            Err(Error::BufferLength {
+                buffer: Buffer::MeshVertices,
+                ..
+            })
+        ));
+        let mut torn = mesh.clone();
+        torn.indices.pop();
+        assert!(matches!(
+            run(&torn, t, &mut holes, &mut zbuffer),
+            Err(Error::BufferLength {
+                buffer: Buffer::MeshIndices,
+                ..
+            })
+        ));
+        let mut past = mesh.clone();
+        past.indices[4] = (mesh.positions.len() / 3) as u32;
+        assert_eq!(
+            run(&past, t, &mut holes, &mut zbuffer),
+            Err(Error::OutOfRange(Param::MeshIndex))
+        );
+        let two = FeatureMap::zeros(2, h, w).unwrap();
+        let mut image = FeatureMap::zeros(1, h, w).unwrap();
+        assert!(matches!(
+            fill_holes(
+                &mesh,
+                two.view(),
+                t,
+                image.view_mut(),
+                &mut holes,
+                &mut zbuffer
+            ),
+            Err(Error::Channels { .. })
+        ));
+        // Nothing was filled by the refused calls; a valid one fills every hole.
+        assert!(holes.iter().all(|&x| x));
+        let n = fill_holes(
+            &mesh,
+            texture.view(),
+            t,
+            image.view_mut(),
+            &mut holes,
+            &mut zbuffer,
+        );
+        assert_eq!(n, Ok(h * w));
     }
 }

@@ -1,6 +1,8 @@
 //! The walk viewer's mesh over arbitrary depths, layout depths and edge thresholds: a typed
 //! error, or finite vertices, texture coordinates in `[0, 1 + ½/W]`, indices in range, and every
-//! triangle of the grid either kept or counted as cut.
+//! triangle of the grid either kept or counted as cut. Then the mesh fills arbitrary holes of a
+//! view from an arbitrary move (`fill_holes`), its indices sometimes broken: a typed error, or
+//! only holes filled, each with a convex mix of the texture and a positive finite distance.
 #![no_main]
 
 use arbitrary::{Arbitrary, Unstructured};
@@ -48,6 +50,64 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
     );
     assert!(m.indices.iter().all(|&k| (k as usize) < vertices));
     assert_eq!(m.indices.len() / 3 + m.cut, 2 * (h + 1) * w);
+    fill(u, m, g)
+}
+
+fn fill(
+    u: &mut Unstructured<'_>,
+    mut m: mesh::Mesh,
+    g: pnvs_core::Equirect,
+) -> arbitrary::Result<()> {
+    let target = grid(u, 12)?;
+    let (h, w) = (g.height() as usize, g.width() as usize);
+    let texture: Vec<f32> = (0..h * w)
+        .map(|_| float(u, 1.0).map(|x| if x.abs() < 1e6 { x as f32 } else { 0.5 }))
+        .collect::<Result<_, _>>()?;
+    let texture = FeatureMap::from_vec(texture, 1, h, w).unwrap();
+    let pixels = target.pixels();
+    let mut holes: Vec<bool> = (0..pixels)
+        .map(|_| bool::arbitrary(u))
+        .collect::<Result<_, _>>()?;
+    let translation = pnvs_core::DVec3::new(float(u, 3.0)?, float(u, 3.0)?, float(u, 3.0)?);
+    if bool::arbitrary(u)? && !m.indices.is_empty() {
+        let at = usize::arbitrary(u)? % m.indices.len();
+        m.indices[at] = u32::arbitrary(u)?;
+    }
+    let mut image =
+        FeatureMap::zeros(1, target.height() as usize, target.width() as usize).unwrap();
+    image.as_mut_slice().fill(-1.0);
+    let mut zbuffer = vec![-1.0f32; pixels];
+    let before = holes.clone();
+    let Ok(filled) = mesh::fill_holes(
+        &m,
+        texture.view(),
+        translation,
+        image.view_mut(),
+        &mut holes,
+        &mut zbuffer,
+    ) else {
+        assert_eq!(holes, before, "a refused fill changes nothing");
+        return Ok(());
+    };
+    let (lo, hi) = texture
+        .as_slice()
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        });
+    let mut count = 0;
+    for k in 0..pixels {
+        if before[k] && !holes[k] {
+            count += 1;
+            let x = image.as_slice()[k];
+            assert!(x >= lo - 1e-4 && x <= hi + 1e-4, "{x} outside [{lo}, {hi}]");
+            assert!(zbuffer[k].is_finite() && zbuffer[k] > 0.0, "{}", zbuffer[k]);
+        } else {
+            assert_eq!(holes[k], before[k], "only holes are filled");
+            assert_eq!((image.as_slice()[k], zbuffer[k]), (-1.0, -1.0));
+        }
+    }
+    assert_eq!(count, filled);
     Ok(())
 }
 

@@ -67,6 +67,11 @@ fn bench(c: &mut Criterion) {
     group.bench_function("composite", |b| {
         b.iter(|| full.composite(&learned, t).unwrap());
     });
+    // What the composite's source costs to make once per panorama (and per corrected room):
+    // the sharpened, upsampled estimate and the mesh over it.
+    group.bench_function("source", |b| {
+        b.iter(|| FullSource::estimated(&pano, &depth, Some(&room), &image).unwrap());
+    });
     let out = full.composite(&learned, t).unwrap();
     let grid = out.image.grid().unwrap();
     group.bench_function("share_by_parallax", |b| {

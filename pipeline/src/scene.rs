@@ -21,12 +21,17 @@
 //! [`SUPERSAMPLE_SPACING`] target pixels of each other: 1.4 points per pixel instead of 4 for the
 //! real bedroom moved by (0.4, 0.8, 0) m). With a given depth the source is 2× upsampled as in
 //! the paper, every pixel four points, since the sharper z-buffer of [`composite_zbuffer`] weighs
-//! each target pixel's points against the nearest one there and needs one on every pixel; its
-//! holes round the target's zenith and nadir, surface the source saw but too few points for the
-//! rows the target stretches round the panorama, are looked up along the room
-//! ([`FullSource::with_room`], [`pnvs_core::splat::fill_from_source`]). Where that splat covers
-//! the target
-//! (`Σw >` [`HOLE_WEIGHT`]) it is used, elsewhere the learned view, bilinearly upsampled. The
+//! each target pixel's points against the nearest one there and needs one on every pixel.
+//!
+//! Where the move magnifies a surface more than the points reach (a metre towards a bed below
+//! the camera), the splat leaves cracks between them: surface the source saw. A mesh over the
+//! depth ([`crack_mesh`], cut at its discontinuities) spans them, and each crack pixel takes the
+//! source's colour where its ray meets the mesh ([`pnvs_core::mesh::fill_holes`]); the gaps
+//! behind objects, which the source did not see, stay holes. With a given depth, the holes left
+//! round the target's zenith and nadir, rows the target stretches round the panorama, are then
+//! looked up along the room ([`FullSource::with_room`], [`pnvs_core::splat::fill_from_source`]).
+//! Where the splat covers the target (`Σw >` [`HOLE_WEIGHT`], or filled) it is used, elsewhere
+//! the learned view, bilinearly upsampled. The
 //! weight of the splat, `α`, falls smoothly to zero at the holes' edges:
 //! `α = s(clamp(2·box_r(covered) − 1, 0, 1))` inside the covered area and `0` in holes, with `box_r`
 //! a box filter of radius `r = max(2, W/256)` px that wraps around the seam (and clamps at the
@@ -63,6 +68,7 @@ use crate::pipeline::move_in;
 use crate::{
     Encoded, Estimate, LayoutInput, Models, PipelineError, Prepared, RoomTrust, Synthesis,
 };
+use pnvs_core::mesh::{Cut, Mesh, depth_mesh, fill_holes};
 use pnvs_core::resample::{
     fit, fit_depth, open_far_islands, snap_depth_edges, upsample_bilinear, upsample_depth_guided,
 };
@@ -205,6 +211,8 @@ pub struct FullSource {
     /// The relative error of the depth, for the splat's share of the composite (module docs);
     /// `None` for a depth taken as exact.
     depth_error: Option<f64>,
+    /// The mesh over the depth that fills the splat's cracks ([`crack_mesh`]).
+    mesh: Mesh,
 }
 
 impl FullSource {
@@ -221,15 +229,18 @@ impl FullSource {
     ) -> Result<Self, PipelineError> {
         check_panorama(source)?;
         let height = source.height();
+        let depth = fit_depth(depth, 2 * height)?;
+        let mesh = crack_mesh(&depth, None)?;
         Ok(Self {
             height,
             source: upsampled_2x(source)?,
-            depth: fit_depth(depth, 2 * height)?.into_vec(),
+            depth: depth.into_vec(),
             supersampled: false,
             zbuffer,
             tone: None,
             room: None,
             depth_error: None,
+            mesh,
         })
     }
 
@@ -260,10 +271,12 @@ impl FullSource {
         guide: &FeatureMap,
     ) -> Result<Self, PipelineError> {
         check_panorama(source)?;
+        let depth = sharpen_estimate(depth, room, guide, source)?;
+        let mesh = crack_mesh(&depth, room)?;
         Ok(Self {
             height: source.height(),
             source: source.clone(),
-            depth: sharpen_estimate(depth, room, guide, source)?.into_vec(),
+            depth: depth.into_vec(),
             supersampled: true,
             zbuffer: composite_zbuffer(false),
             tone: None,
@@ -272,6 +285,7 @@ impl FullSource {
             // moved `pnvs-full` by −0.01 dB (`models/MODEL_CARD.md`), so only a given depth does.
             room: None,
             depth_error: Some(ESTIMATE_ERROR),
+            mesh,
         })
     }
 
@@ -358,6 +372,15 @@ impl FullSource {
             let (source, depth) = self.upsampled()?;
             splat_into(&source, &depth, translation, h, zbuffer, None)?
         };
+        let (image, holes, zbuf) = &mut out;
+        fill_holes(
+            &self.mesh,
+            self.source.view(),
+            translation,
+            image.view_mut(),
+            holes,
+            zbuf,
+        )?;
         self.fill_seen_holes(translation, &mut out)?;
         Ok(out)
     }
@@ -579,6 +602,30 @@ struct Covered {
     holes: Vec<bool>,
     depth: Vec<f32>,
     alpha: Vec<f32>,
+}
+
+/// Rows of the mesh that fills the composite's cracks ([`crack_mesh`]; the output's own rows
+/// when it has fewer).
+pub const CRACK_MESH_ROWS: usize = 256;
+
+/// Where the mesh that fills the composite's cracks is cut ([`crack_mesh`]).
+pub const CRACK_CUT: Cut = Cut {
+    edge: 0.1,
+    strong: 0.1,
+};
+
+/// The mesh over a composite's depth (at the output size) that fills the cracks of its splat
+/// ([`pnvs_core::mesh::fill_holes`]): at most [`CRACK_MESH_ROWS`] rows of the depth's lower
+/// block medians, cut against `room`'s layout depth ([`pnvs_core::mesh::depth_mesh`], [`CRACK_CUT`]).
+///
+/// # Errors
+/// [`PipelineError::Input`] for a depth that is not 2:1, [`PipelineError::Geometry`] when the
+/// room cannot be drawn.
+pub fn crack_mesh(depth: &FeatureMap, room: Option<&Room>) -> Result<Mesh, PipelineError> {
+    let rows = depth.height().min(CRACK_MESH_ROWS);
+    let depth = fit_depth(depth, rows)?;
+    let layout = crate::pipeline::prior_depth(room, rows)?;
+    Ok(depth_mesh(depth.view(), layout.view(), CRACK_CUT)?)
 }
 
 /// Radius of the neighbourhood in which [`sharpen_estimate`] looks for an edge's two sides,
@@ -1483,6 +1530,18 @@ mod tests {
         (room, layout, depth, guide)
     }
 
+    /// The pixels that are holes of `without` and not of `with`, after checking that `without`
+    /// has more than `w` holes and `with` fills all but a tenth of them.
+    fn most_holes_filled(with: &Composite, without: &Composite, w: usize) -> Vec<usize> {
+        let count = |holes: &[bool]| holes.iter().filter(|&&x| x).count();
+        let (left, before) = (count(&with.holes), count(&without.holes));
+        assert!(before > w, "{before} holes");
+        assert!(left * 10 < before, "{left} of {before} holes left");
+        (0..with.holes.len())
+            .filter(|&k| without.holes[k] && !with.holes[k])
+            .collect()
+    }
+
     #[test]
     fn the_holes_of_a_given_depth_look_back_along_the_room() {
         // The square room's own layout depth, its ceiling coloured by where it is; moved 1 m,
@@ -1500,25 +1559,18 @@ mod tests {
         }
         let learned = FeatureMap::from_vec(vec![0.0; 3 * plane], 3, h, w).unwrap();
         let t = DVec3::new(1.0, 0.0, 0.0);
-        let plain = FullSource::new(&source, &layout, composite_zbuffer(true)).unwrap();
+        // Without the crack mesh, whose triangles span these holes too (the next test).
+        let plain = FullSource {
+            mesh: Mesh::default(),
+            ..FullSource::new(&source, &layout, composite_zbuffer(true)).unwrap()
+        };
         let without = plain.clone().composite(&learned, t).unwrap();
         let with = plain.with_room(Some(&room)).composite(&learned, t).unwrap();
-        let count = |holes: &[bool]| holes.iter().filter(|&&x| x).count();
-        assert!(count(&without.holes) > w, "{} holes", count(&without.holes));
-        assert!(
-            count(&with.holes) * 10 < count(&without.holes),
-            "{} of {} holes left",
-            count(&with.holes),
-            count(&without.holes)
-        );
         // A filled pixel has the blue of the room's surface (the learned view is black) and the
         // room's distance in the z-buffer.
         let moved = room.moved(t).unwrap();
         let surface = crate::pipeline::prior_depth(Some(&moved), h).unwrap();
-        let filled: Vec<usize> = (0..plane)
-            .filter(|&k| without.holes[k] && !with.holes[k])
-            .collect();
-        for &k in &filled {
+        for k in most_holes_filled(&with, &without, w) {
             assert!((with.geometry.as_slice()[2 * plane + k] - 0.5).abs() < 1e-5);
             assert!((with.depth[k] - surface.as_slice()[k]).abs() < 1e-5);
         }
@@ -1528,6 +1580,37 @@ mod tests {
             deep.iter()
                 .all(|&k| with.image.as_slice()[k] == without.image.as_slice()[k])
         );
+    }
+
+    #[test]
+    fn the_crack_mesh_fills_the_stretched_rows_of_a_move() {
+        // The room of the test before (at twice the rows, so that the mesh's triangles span
+        // less than `pnvs_core::mesh::MAX_FILL_ANGLE` from the moved camera), moved 1 m,
+        // without the room to look along: the mesh over the depth fills the stretched rows
+        // round the target's zenith and nadir with the surface's colours and distances.
+        let (h, w) = (64, 128);
+        let (room, layout) = square_room(h);
+        let plane = h * w;
+        let mut source = FeatureMap::zeros(3, h, w).unwrap();
+        source.as_mut_slice()[2 * plane..].fill(0.5);
+        let learned = FeatureMap::zeros(3, h, w).unwrap();
+        let t = DVec3::new(1.0, 0.0, 0.0);
+        let full = FullSource::new(&source, &layout, composite_zbuffer(true)).unwrap();
+        let without = FullSource {
+            mesh: Mesh::default(),
+            ..full.clone()
+        };
+        let (with, without) = (
+            full.composite(&learned, t).unwrap(),
+            without.composite(&learned, t).unwrap(),
+        );
+        let moved = room.moved(t).unwrap();
+        let surface = crate::pipeline::prior_depth(Some(&moved), h).unwrap();
+        for k in most_holes_filled(&with, &without, w) {
+            assert!((with.geometry.as_slice()[2 * plane + k] - 0.5).abs() < 1e-5);
+            let (z, truth) = (with.depth[k], surface.as_slice()[k]);
+            assert!((z - truth).abs() < 0.02 * truth, "{k}: {z} against {truth}");
+        }
     }
 
     #[test]
