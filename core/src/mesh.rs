@@ -237,13 +237,39 @@ pub const MAX_FILL_ANGLE: f64 = 0.1;
 /// Side of the blocks of pixels by which [`fill_holes`] passes over triangles that cover no hole.
 const BLOCK: usize = 8;
 
+/// How many times its area in the source a triangle must cover in the target for
+/// [`FillMode::SeeThrough`] to draw it over covered pixels: 2. The supersampled splat splits a
+/// pixel into up to four points, and a surface magnified more than about twice in area leaves
+/// gaps between them that a soft z-buffer fills with the surface behind.
+pub const SEE_THROUGH_MAGNIFIED: f64 = 2.0;
+
+/// How much nearer than a covered pixel's z-buffer distance (a fraction of it) a magnified
+/// triangle's hit must be for [`FillMode::SeeThrough`] to take the pixel: 5 %, so the splat's
+/// own points of the same surface keep their pixels.
+pub const SEE_THROUGH_NEARER: f32 = 0.05;
+
+/// Which pixels [`fill_holes`] draws the mesh into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FillMode {
+    /// The splat's holes only.
+    Holes,
+    /// The holes, and the covered pixels where a triangle magnified more than
+    /// [`SEE_THROUGH_MAGNIFIED`] times lies nearer than the pixel's z-buffer distance by more
+    /// than [`SEE_THROUGH_NEARER`]: through a surface the move magnifies, the splat's points are
+    /// sparse and a soft z-buffer lets what lies behind show between them (the floor through a
+    /// bed's hanging cover after a step to the side: a moiré of the two). A covered pixel
+    /// without a z-buffer distance (`0`) keeps its colour.
+    SeeThrough,
+}
+
 /// Fills the `holes` of a splat into the camera moved by `translation` (source frame, metres)
 /// with the surface of `mesh` ([`depth_mesh`] of the source's depth): each hole pixel whose ray
 /// meets a triangle takes the nearest such hit, its colour sampled bilinearly from `texture` (the
 /// source, any 2:1 size, at the hit's interpolated `uv`) into `image`, its distance into
-/// `zbuffer`, and stops being a hole. Other pixels are not touched. Triangles spanning more than
+/// `zbuffer`, and stops being a hole; with [`FillMode::SeeThrough`] so do the covered pixels the
+/// splat's background shows through. Other pixels are not touched. Triangles spanning more than
 /// [`MAX_FILL_ANGLE`] from the target, seen edge-on, with a vertex at the source or target camera
-/// or a `uv` that is not finite are not drawn. Returns how many pixels were filled.
+/// or a `uv` that is not finite are not drawn. Returns how many pixels were filled or taken.
 ///
 /// The hit is exact on the triangle's plane (the ray–plane intersection, whose barycentric
 /// weights interpolate `uv`), so a triangle around the target's zenith or nadir, or across its
@@ -258,7 +284,7 @@ const BLOCK: usize = 8;
 ///
 /// # Examples
 /// ```
-/// use pnvs_core::mesh::{Cut, depth_mesh, fill_holes};
+/// use pnvs_core::mesh::{Cut, FillMode, depth_mesh, fill_holes};
 /// use pnvs_core::FeatureMap;
 /// // A room 2 m away all round, its texture coloured by column; the unmoved camera with every
 /// // pixel a hole gets the texture back.
@@ -268,7 +294,7 @@ const BLOCK: usize = 8;
 /// let texture = FeatureMap::from_vec((0..h * w).map(|k| (k % w) as f32).collect(), 1, h, w).unwrap();
 /// let mut image = FeatureMap::zeros(1, h, w).unwrap();
 /// let (mut holes, mut zbuffer) = (vec![true; h * w], vec![0.0; h * w]);
-/// let n = fill_holes(&mesh, texture.view(), glam::DVec3::ZERO, image.view_mut(), &mut holes, &mut zbuffer);
+/// let n = fill_holes(&mesh, texture.view(), glam::DVec3::ZERO, image.view_mut(), &mut holes, &mut zbuffer, FillMode::Holes);
 /// assert_eq!(n.unwrap(), h * w);
 /// assert!(!holes.contains(&true) && zbuffer.iter().all(|&z| (z - 2.0).abs() < 0.01));
 /// // Away from the seam (where the texture wraps from its last column to its first) and the
@@ -283,6 +309,7 @@ pub fn fill_holes(
     mut image: FeatureMapMut<'_>,
     holes: &mut [bool],
     zbuffer: &mut [f32],
+    mode: FillMode,
 ) -> Result<usize, Error> {
     if !translation.is_finite() {
         return Err(Error::NonFinite(Param::Translation));
@@ -303,7 +330,7 @@ pub fn fill_holes(
     if mesh.indices.iter().any(|&k| k as usize >= vertices) {
         return Err(Error::OutOfRange(Param::MeshIndex));
     }
-    if !holes.contains(&true) {
+    if mode == FillMode::Holes && !holes.contains(&true) {
         return Ok(0);
     }
     let (w, h) = (grid.width() as usize, grid.height() as usize);
@@ -334,6 +361,7 @@ pub fn fill_holes(
         .map(|j| math::sin_cos(grid.lat_of_v(j as f64 + 0.5)))
         .collect();
     let least_cos = math::sin_cos(MAX_FILL_ANGLE).1;
+    let over = mode == FillMode::SeeThrough;
     // Which blocks of BLOCK × BLOCK pixels hold a hole, so that a triangle over none is passed
     // over before any work on it.
     let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
@@ -393,7 +421,7 @@ pub fn fill_holes(
         let (Some(sa), Some(sb), Some(sc)) = (seen[k[0]], seen[k[1]], seen[k[2]]) else {
             continue;
         };
-        if !near_hole(&sa) {
+        if !over && !near_hole(&sa) {
             continue;
         }
         // The triangle's columns and rows on the target grid, from its corners: across the
@@ -451,7 +479,17 @@ pub fn fill_holes(
                 .chain([i1])
                 .any(|i| row[blocks_of(i)])
         });
-        if !any_hole {
+        let uvs = k.map(|v| [mesh.uvs[2 * v], mesh.uvs[2 * v + 1]]);
+        let magnified = over && {
+            let target =
+                ((us[1] - us[0]) * (vs[2] - vs[0]) - (us[2] - us[0]) * (vs[1] - vs[0])).abs();
+            let src = (f64::from(uvs[1][0] - uvs[0][0]) * f64::from(uvs[2][1] - uvs[0][1])
+                - f64::from(uvs[2][0] - uvs[0][0]) * f64::from(uvs[1][1] - uvs[0][1]))
+            .abs()
+                * (w * h) as f64;
+            target > SEE_THROUGH_MAGNIFIED * src
+        };
+        if !any_hole && !magnified {
             continue;
         }
         let (ua, ub, uc) = (sa.unit, sb.unit, sc.unit);
@@ -460,7 +498,6 @@ pub fn fill_holes(
         {
             continue;
         }
-        let uvs = k.map(|v| [mesh.uvs[2 * v], mesh.uvs[2 * v + 1]]);
         if !uvs.iter().flatten().all(|x| x.is_finite()) {
             continue;
         }
@@ -468,7 +505,7 @@ pub fn fill_holes(
             for i in i0..=i1 {
                 let i = i.rem_euclid(w as i64) as usize;
                 let p = j * w + i;
-                if !holes[p] {
+                if !holes[p] && !magnified {
                     continue;
                 }
                 let (sin_lon, cos_lon) = columns[i];
@@ -479,7 +516,9 @@ pub fn fill_holes(
                 }
                 let sum = e[0] + e[1] + e[2];
                 let distance = (det.abs() / sum) as f32;
-                if distance >= nearest[p] {
+                // A covered pixel is open to a nearer hit (NaN compares false: kept).
+                let open = holes[p] || distance < zbuffer[p] * (1.0 - SEE_THROUGH_NEARER);
+                if !open || distance >= nearest[p] {
                     continue;
                 }
                 nearest[p] = distance;
@@ -741,6 +780,12 @@ mod tests {
         (depth, layout, texture)
     }
 
+    /// How far along the unit ray `d` from `t` (inside the sphere) it meets the sphere of radius
+    /// `r` round the source camera.
+    fn sphere_hit(t: DVec3, d: DVec3, r: f64) -> f64 {
+        -t.dot(d) + (t.dot(d).powi(2) - t.length_squared() + r * r).sqrt()
+    }
+
     #[test]
     fn a_move_fills_seen_surface_at_its_place_and_leaves_the_disocclusion() {
         // A wall 3 m away all round and an object at 1.5 m in front of the camera (around the
@@ -764,6 +809,7 @@ mod tests {
             image.view_mut(),
             &mut holes,
             &mut zbuffer,
+            FillMode::Holes,
         )
         .unwrap();
         assert_eq!(image.as_slice()[kept], kept_value);
@@ -777,7 +823,7 @@ mod tests {
                     .uv_to_direction(grid.pixel_center(i as u32, j as u32))
                     .unwrap();
                 // Where the target's ray meets the wall, and where the source sees that point.
-                let s = -t.dot(d) + (t.dot(d).powi(2) - t.length_squared() + 9.0).sqrt();
+                let s = sphere_hit(t, d, 3.0);
                 let wall = t + d * s;
                 let seen = grid.point_to_uv(wall).unwrap().0;
                 let (row, column) = (seen.y, seen.x);
@@ -821,7 +867,15 @@ mod tests {
         let mut image = FeatureMap::zeros(1, h, w).unwrap();
         let (mut holes, mut zbuffer) = (alloc::vec![true; h * w], alloc::vec![0.0; h * w]);
         let mut run = |mesh: &Mesh, t: DVec3, holes: &mut [bool], zbuffer: &mut [f32]| {
-            fill_holes(mesh, texture.view(), t, image.view_mut(), holes, zbuffer)
+            fill_holes(
+                mesh,
+                texture.view(),
+                t,
+                image.view_mut(),
+                holes,
+                zbuffer,
+                FillMode::Holes,
+            )
         };
         let t = DVec3::ZERO;
         assert_eq!(
@@ -880,7 +934,8 @@ mod tests {
                 t,
                 image.view_mut(),
                 &mut holes,
-                &mut zbuffer
+                &mut zbuffer,
+                FillMode::Holes
             ),
             Err(Error::Channels { .. })
         ));
@@ -893,7 +948,64 @@ mod tests {
             image.view_mut(),
             &mut holes,
             &mut zbuffer,
+            FillMode::Holes,
         );
         assert_eq!(n, Ok(h * w));
+    }
+
+    #[test]
+    fn a_magnified_surface_covers_what_shows_through_it() {
+        // An object at 1.5 m in front of a wall at 3 m; the camera steps 1 m towards it, which
+        // magnifies it about three times along each axis (at 256 rows, so that its triangles
+        // stay within MAX_FILL_ANGLE from 0.5 m). The splat is taken to have covered every
+        // pixel with the wall (its colour -1, its distance), as a soft z-buffer does between an
+        // object's sparse points.
+        let h = 256;
+        let w = 2 * h;
+        let (depth, layout, texture) = sphere_with_object(h, 3.0, 1.5, 112..144, 240..272);
+        let mesh = depth_mesh(depth.view(), layout.view(), WALK).unwrap();
+        let t = DVec3::new(0.0, 1.0, 0.0);
+        let grid = depth.grid().unwrap();
+        let direction = |k: usize| {
+            grid.uv_to_direction(grid.pixel_center((k % w) as u32, (k / w) as u32))
+                .unwrap()
+        };
+        // The wall's distance from the moved camera along each pixel's ray.
+        let walls: Vec<f32> = (0..h * w)
+            .map(|k| sphere_hit(t, direction(k), 3.0) as f32)
+            .collect();
+        let wall = |mode| {
+            let mut image = FeatureMap::from_vec(alloc::vec![-1.0; h * w], 1, h, w).unwrap();
+            let mut holes = alloc::vec![false; h * w];
+            let mut zbuffer = walls.clone();
+            let n = fill_holes(
+                &mesh,
+                texture.view(),
+                t,
+                image.view_mut(),
+                &mut holes,
+                &mut zbuffer,
+                mode,
+            )
+            .unwrap();
+            (n, image, zbuffer)
+        };
+        assert_eq!(wall(FillMode::Holes).0, 0, "no holes, nothing to fill");
+        let (n, image, zbuffer) = wall(FillMode::SeeThrough);
+        // The object's pixels, and only they, take its colours (its source columns) and its
+        // distance from the moved camera, about 0.5 m; it spans about ±31° of the view.
+        assert!(n > 200, "{n}");
+        for (k, (&colour, &z)) in image.as_slice().iter().zip(&zbuffer).enumerate() {
+            let ahead = direction(k).y;
+            if ahead > 0.95 {
+                assert_ne!(colour, -1.0, "{k}: the object straight ahead");
+            }
+            if colour == -1.0 {
+                continue;
+            }
+            assert!(ahead > 0.7, "{k}: only ahead");
+            assert!((0.45..0.8).contains(&z), "{k}: {z}");
+            assert!((239.0..273.0).contains(&colour), "{k}");
+        }
     }
 }

@@ -1,8 +1,9 @@
 //! The walk viewer's mesh over arbitrary depths, layout depths and edge thresholds: a typed
 //! error, or finite vertices, texture coordinates in `[0, 1 + ½/W]`, indices in range, and every
 //! triangle of the grid either kept or counted as cut. Then the mesh fills arbitrary holes of a
-//! view from an arbitrary move (`fill_holes`), its indices sometimes broken: a typed error, or
-//! only holes filled, each with a convex mix of the texture and a positive finite distance.
+//! view from an arbitrary move (`fill_holes`, both modes), its indices sometimes broken: a typed
+//! error, or only holes filled (and, seeing through, covered pixels taken by a nearer hit), each
+//! with a convex mix of the texture and a positive finite distance.
 #![no_main]
 
 use arbitrary::{Arbitrary, Unstructured};
@@ -76,7 +77,17 @@ fn fill(
     let mut image =
         FeatureMap::zeros(1, target.height() as usize, target.width() as usize).unwrap();
     image.as_mut_slice().fill(-1.0);
-    let mut zbuffer = vec![-1.0f32; pixels];
+    // Covered pixels at some distance, so that a see-through fill may take them.
+    let mut zbuffer: Vec<f32> = (0..pixels)
+        .map(|_| float(u, 4.0).map(|x| x as f32))
+        .collect::<Result<_, _>>()?;
+    let see_through = bool::arbitrary(u)?;
+    let mode = if see_through {
+        mesh::FillMode::SeeThrough
+    } else {
+        mesh::FillMode::Holes
+    };
+    let (image_before, zbuffer_before) = (image.as_slice().to_vec(), zbuffer.clone());
     let before = holes.clone();
     let Ok(filled) = mesh::fill_holes(
         &m,
@@ -85,6 +96,7 @@ fn fill(
         image.view_mut(),
         &mut holes,
         &mut zbuffer,
+        mode,
     ) else {
         assert_eq!(holes, before, "a refused fill changes nothing");
         return Ok(());
@@ -97,14 +109,26 @@ fn fill(
         });
     let mut count = 0;
     for k in 0..pixels {
-        if before[k] && !holes[k] {
+        let taken = if before[k] {
+            !holes[k]
+        } else {
+            assert!(!holes[k], "a covered pixel stays covered");
+            image.as_slice()[k].to_bits() != image_before[k].to_bits()
+                || zbuffer[k].to_bits() != zbuffer_before[k].to_bits()
+        };
+        if taken {
             count += 1;
             let x = image.as_slice()[k];
             assert!(x >= lo - 1e-4 && x <= hi + 1e-4, "{x} outside [{lo}, {hi}]");
             assert!(zbuffer[k].is_finite() && zbuffer[k] > 0.0, "{}", zbuffer[k]);
+            if !before[k] {
+                assert!(see_through, "only a see-through fill takes covered pixels");
+                assert!(zbuffer[k] < zbuffer_before[k], "and only with a nearer hit");
+            }
         } else {
-            assert_eq!(holes[k], before[k], "only holes are filled");
-            assert_eq!((image.as_slice()[k], zbuffer[k]), (-1.0, -1.0));
+            assert_eq!(holes[k], before[k]);
+            assert_eq!(image.as_slice()[k].to_bits(), image_before[k].to_bits());
+            assert_eq!(zbuffer[k].to_bits(), zbuffer_before[k].to_bits());
         }
     }
     assert_eq!(count, filled);

@@ -27,7 +27,11 @@
 //! the camera), the splat leaves cracks between them: surface the source saw. A mesh over the
 //! depth ([`crack_mesh`], cut at its discontinuities) spans them, and each crack pixel takes the
 //! source's colour where its ray meets the mesh ([`pnvs_core::mesh::fill_holes`]); the gaps
-//! behind objects, which the source did not see, stay holes. With a given depth, the holes left
+//! behind objects, which the source did not see, stay holes. With a given depth the mesh also
+//! takes the pixels where a magnified surface's background shows through its sparse points
+//! ([`FillMode::SeeThrough`]: +0.15 dB with the true depth on the held-out hard rooms); with the
+//! estimate that scored the same, and in one synthetic room 1 m forward it drew a lattice of
+//! taken and kept pixels behind the camera, so the estimate fills holes only. With a given depth, the holes left
 //! round the target's zenith and nadir, rows the target stretches round the panorama, are then
 //! looked up along the room ([`FullSource::with_room`], [`pnvs_core::splat::fill_from_source`]).
 //! Where the splat covers the target (`Σw >` [`HOLE_WEIGHT`], or filled) it is used, elsewhere
@@ -68,7 +72,7 @@ use crate::pipeline::move_in;
 use crate::{
     Encoded, Estimate, LayoutInput, Models, PipelineError, Prepared, RoomTrust, Synthesis,
 };
-use pnvs_core::mesh::{Cut, Mesh, depth_mesh, fill_holes};
+use pnvs_core::mesh::{Cut, FillMode, Mesh, depth_mesh, fill_holes};
 use pnvs_core::resample::{
     fit, fit_depth, open_far_islands, snap_depth_edges, upsample_bilinear, upsample_depth_guided,
 };
@@ -211,8 +215,11 @@ pub struct FullSource {
     /// The relative error of the depth, for the splat's share of the composite (module docs);
     /// `None` for a depth taken as exact.
     depth_error: Option<f64>,
-    /// The mesh over the depth that fills the splat's cracks ([`crack_mesh`]).
+    /// The mesh over the depth that fills the splat's cracks ([`crack_mesh`]), and which pixels
+    /// it fills: for a given depth also those a magnified surface's background shows through
+    /// ([`FillMode::SeeThrough`]); for the estimate the holes only (module docs).
     mesh: Mesh,
+    fill: FillMode,
 }
 
 impl FullSource {
@@ -241,6 +248,7 @@ impl FullSource {
             room: None,
             depth_error: None,
             mesh,
+            fill: FillMode::SeeThrough,
         })
     }
 
@@ -286,6 +294,7 @@ impl FullSource {
             room: None,
             depth_error: Some(ESTIMATE_ERROR),
             mesh,
+            fill: FillMode::Holes,
         })
     }
 
@@ -380,6 +389,7 @@ impl FullSource {
             image.view_mut(),
             holes,
             zbuf,
+            self.fill,
         )?;
         self.fill_seen_holes(translation, &mut out)?;
         Ok(out)
