@@ -238,9 +238,10 @@ pub const MAX_FILL_ANGLE: f64 = 0.1;
 const BLOCK: usize = 8;
 
 /// How many times its area in the source a triangle must cover in the target for
-/// [`FillMode::SeeThrough`] to draw it over covered pixels: 2. The supersampled splat splits a
-/// pixel into up to four points, and a surface magnified more than about twice in area leaves
-/// gaps between them that a soft z-buffer fills with the surface behind.
+/// [`FillMode::SeeThrough`] to draw it over covered pixels: 2. Less magnified, the splat's points
+/// lie densely enough that nothing shows between them; with the true depth on the held-out hard
+/// rooms 1, 2 and 4 times score within 0.03 dB of each other (`models/MODEL_CARD.md`), and 2
+/// leaves the densely covered surfaces to the splat's own points.
 pub const SEE_THROUGH_MAGNIFIED: f64 = 2.0;
 
 /// How much nearer than a covered pixel's z-buffer distance (a fraction of it) a magnified
@@ -334,9 +335,9 @@ pub fn fill_holes(
         return Ok(0);
     }
     let (w, h) = (grid.width() as usize, grid.height() as usize);
-    // Each vertex seen from the target: its offset from the target camera, the unit direction
-    // and where that lands on the target grid; `None` where it has no depth or lies at either
-    // camera.
+    // Each vertex seen from the target: its unit direction and distance from the target camera
+    // and where the direction lands on the target grid; `None` where it has no depth or lies at
+    // either camera.
     let warp = Warp::new(grid, grid, translation)?;
     let seen: Vec<Option<Seen>> = mesh
         .positions
@@ -385,12 +386,12 @@ pub fn fill_holes(
         );
         let polar = [top, bottom].map(|v| math::abs(grid.lat_of_v(v as f64)));
         let cos = math::sin_cos(polar[0].max(polar[1])).1.max(1e-3);
-        let columns = ((polar_rows / cos / BLOCK as f64) as usize + 1).min(bw / 2);
+        let sideways = ((polar_rows / cos / BLOCK as f64) as usize + 1).min(bw / 2);
         let row = &blocks[bj * bw..(bj + 1) * bw];
         for (bi, &hole) in row.iter().enumerate() {
             if hole {
-                for d in 0..=2 * columns {
-                    across[bj * bw + (bi + bw + d - columns) % bw] = true;
+                for d in 0..=2 * sideways {
+                    across[bj * bw + (bi + bw + d - sideways) % bw] = true;
                 }
             }
         }
@@ -398,8 +399,8 @@ pub fn fill_holes(
     let mut reached = alloc::vec![false; bw * bh];
     for bj in 0..bh {
         for bi in 0..bw {
-            let rows = bj.saturating_sub(reach)..(bj + reach + 1).min(bh);
-            reached[bj * bw + bi] = rows.clone().any(|r| across[r * bw + bi]);
+            let mut band = bj.saturating_sub(reach)..(bj + reach + 1).min(bh);
+            reached[bj * bw + bi] = band.any(|r| across[r * bw + bi]);
         }
     }
     let near_hole = |s: &Seen| {
@@ -480,14 +481,16 @@ pub fn fill_holes(
                 .any(|i| row[blocks_of(i)])
         });
         let uvs = k.map(|v| [mesh.uvs[2 * v], mesh.uvs[2 * v + 1]]);
+        // Twice the triangle's area in target pixels, and in the source (its texture
+        // coordinates, in pixels of the target's size).
         let magnified = over && {
-            let target =
+            let target_area =
                 ((us[1] - us[0]) * (vs[2] - vs[0]) - (us[2] - us[0]) * (vs[1] - vs[0])).abs();
-            let src = (f64::from(uvs[1][0] - uvs[0][0]) * f64::from(uvs[2][1] - uvs[0][1])
+            let source_area = (f64::from(uvs[1][0] - uvs[0][0]) * f64::from(uvs[2][1] - uvs[0][1])
                 - f64::from(uvs[2][0] - uvs[0][0]) * f64::from(uvs[1][1] - uvs[0][1]))
             .abs()
                 * (w * h) as f64;
-            target > SEE_THROUGH_MAGNIFIED * src
+            target_area > SEE_THROUGH_MAGNIFIED * source_area
         };
         if !any_hole && !magnified {
             continue;
