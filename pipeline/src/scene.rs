@@ -29,9 +29,10 @@
 //! source's colour where its ray meets the mesh ([`pnvs_core::mesh::fill_holes`]); the gaps
 //! behind objects, which the source did not see, stay holes. With a given depth the mesh also
 //! takes the pixels where a magnified surface's background shows through its sparse points
-//! ([`FillMode::SeeThrough`]: +0.15 dB with the true depth on the held-out hard rooms); with the
-//! estimate that scored the same, and in one synthetic room 1 m forward it drew a lattice of
-//! taken and kept pixels behind the camera, so the estimate fills holes only. With a given depth, the holes left
+//! ([`FillMode::SeeThrough`]: +0.15 dB with the true depth on the held-out hard rooms). With the
+//! estimate that scored the same, and over a magnified surface near the camera (a bed cover in
+//! a synthetic room) the pixels between its sparse points took it while those holding one kept
+//! the soft z-buffer's blend with the wall behind: a lattice. So the estimate fills holes only. With a given depth, the holes left
 //! round the target's zenith and nadir, rows the target stretches round the panorama, are then
 //! looked up along the room ([`FullSource::with_room`], [`pnvs_core::splat::fill_from_source`]).
 //! Where the splat covers the target (`Σw >` [`HOLE_WEIGHT`], or filled) it is used, elsewhere
