@@ -29,6 +29,7 @@ use crate::buffers::{FeatureMapMut, FeatureMapRef};
 use crate::coords::Warp;
 use crate::error::{self, Buffer, Error, Param};
 use crate::math;
+use crate::resample::bilinear;
 
 /// A triangle mesh ([`depth_mesh`]).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -431,11 +432,7 @@ pub fn fill_holes(
         let wf = w as f64;
         let mut us = [sa, sb, sc].map(|s| f64::from(s.uv[0]));
         let vs = [sa, sb, sc].map(|s| f64::from(s.uv[1]));
-        let (lo, hi) = us
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &u| {
-                (lo.min(u), hi.max(u))
-            });
+        let (lo, hi) = span(us);
         if hi - lo > wf / 2.0 {
             for u in &mut us {
                 if *u < wf / 2.0 {
@@ -443,16 +440,7 @@ pub fn fill_holes(
                 }
             }
         }
-        let (mut u0, mut u1) = us
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &u| {
-                (lo.min(u), hi.max(u))
-            });
-        let (mut v0, mut v1) = vs
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                (lo.min(v), hi.max(v))
-            });
+        let ((mut u0, mut u1), (mut v0, mut v1)) = (span(us), span(vs));
         let (a, b, c) = (sa.offset(), sb.offset(), sc.offset());
         // A ray d meets the triangle where d·(b×c), d·(c×a), d·(a×b) all share the sign of
         // a·(b×c); those products over their sum are the hit's barycentric weights, and
@@ -546,21 +534,21 @@ pub fn fill_holes(
         let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
         let (c0, r0) = ((x0 as i64).rem_euclid(sw as i64) as usize, y0 as usize);
         let (c1, r1) = ((c0 + 1) % sw, (r0 + 1).min(sh - 1));
-        let taps = [
-            (r0 * sw + c0, (1.0 - fx) * (1.0 - fy)),
-            (r0 * sw + c1, fx * (1.0 - fy)),
-            (r1 * sw + c0, (1.0 - fx) * fy),
-            (r1 * sw + c1, fx * fy),
-        ];
+        let taps = [r0 * sw + c0, r0 * sw + c1, r1 * sw + c0, r1 * sw + c1];
         for ch in 0..channels {
             let plane = &src[ch * sw * sh..(ch + 1) * sw * sh];
-            out[ch * pixels + p] = taps.iter().map(|&(k, b)| b * plane[k]).sum();
+            out[ch * pixels + p] = bilinear(taps.map(|k| plane[k]), fx, fy);
         }
         holes[p] = false;
         zbuffer[p] = nearest[p];
         filled += 1;
     }
     Ok(filled)
+}
+
+/// The smallest and the largest of `xs`.
+fn span(xs: [f64; 3]) -> (f64, f64) {
+    (xs[0].min(xs[1]).min(xs[2]), xs[0].max(xs[1]).max(xs[2]))
 }
 
 /// A mesh vertex seen from [`fill_holes`]'s target camera.
@@ -881,6 +869,11 @@ mod tests {
             )
         };
         let t = DVec3::ZERO;
+        // Which buffer a length error names.
+        let length_error = |r: Result<usize, Error>| match r {
+            Err(Error::BufferLength { buffer, .. }) => Some(buffer),
+            _ => None,
+        };
         assert_eq!(
             run(
                 &mesh,
@@ -890,38 +883,26 @@ mod tests {
             ),
             Err(Error::NonFinite(Param::Translation))
         );
-        assert!(matches!(
-            run(&mesh, t, &mut holes[1..], &mut zbuffer),
-            Err(Error::BufferLength {
-                buffer: Buffer::HoleMask,
-                ..
-            })
-        ));
-        assert!(matches!(
-            run(&mesh, t, &mut holes, &mut zbuffer[1..]),
-            Err(Error::BufferLength {
-                buffer: Buffer::SplatDepth,
-                ..
-            })
-        ));
+        assert_eq!(
+            length_error(run(&mesh, t, &mut holes[1..], &mut zbuffer)),
+            Some(Buffer::HoleMask)
+        );
+        assert_eq!(
+            length_error(run(&mesh, t, &mut holes, &mut zbuffer[1..])),
+            Some(Buffer::SplatDepth)
+        );
         let mut short = mesh.clone();
         short.uvs.pop();
-        assert!(matches!(
-            run(&short, t, &mut holes, &mut zbuffer),
-            Err(Error::BufferLength {
-                buffer: Buffer::MeshVertices,
-                ..
-            })
-        ));
+        assert_eq!(
+            length_error(run(&short, t, &mut holes, &mut zbuffer)),
+            Some(Buffer::MeshVertices)
+        );
         let mut torn = mesh.clone();
         torn.indices.pop();
-        assert!(matches!(
-            run(&torn, t, &mut holes, &mut zbuffer),
-            Err(Error::BufferLength {
-                buffer: Buffer::MeshIndices,
-                ..
-            })
-        ));
+        assert_eq!(
+            length_error(run(&torn, t, &mut holes, &mut zbuffer)),
+            Some(Buffer::MeshIndices)
+        );
         let mut past = mesh.clone();
         past.indices[4] = (mesh.positions.len() / 3) as u32;
         assert_eq!(

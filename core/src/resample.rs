@@ -297,8 +297,10 @@ fn check_up(src: &FeatureMapRef<'_>, dst: &FeatureMapMut<'_>) -> Result<(), Erro
     Ok(())
 }
 
+/// The bilinear mix of the four `taps` (top-left, top-right, bottom-left, bottom-right) at the
+/// weights `fx` of the right and `fy` of the bottom ones.
 #[cfg(feature = "alloc")]
-fn bilinear(taps: [f32; 4], fx: f32, fy: f32) -> f32 {
+pub(crate) fn bilinear(taps: [f32; 4], fx: f32, fy: f32) -> f32 {
     let t = taps[0] + fx * (taps[1] - taps[0]);
     let b = taps[2] + fx * (taps[3] - taps[2]);
     t + fy * (b - t)

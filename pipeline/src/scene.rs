@@ -626,17 +626,25 @@ pub const CRACK_CUT: Cut = Cut {
 };
 
 /// The mesh over a composite's depth (at the output size) that fills the cracks of its splat
-/// ([`pnvs_core::mesh::fill_holes`]): at most [`CRACK_MESH_ROWS`] rows of the depth's lower
-/// block medians, cut against `room`'s layout depth ([`pnvs_core::mesh::depth_mesh`], [`CRACK_CUT`]).
+/// ([`pnvs_core::mesh::fill_holes`]): [`mesh_over`] at most [`CRACK_MESH_ROWS`] rows of the
+/// depth's lower block medians, cut against `room`'s layout depth as [`CRACK_CUT`] says.
 ///
 /// # Errors
-/// [`PipelineError::Input`] for a depth that is not 2:1, [`PipelineError::Geometry`] when the
-/// room cannot be drawn.
+/// As [`mesh_over`]; [`PipelineError::Input`] for a depth that is not 2:1.
 pub fn crack_mesh(depth: &FeatureMap, room: Option<&Room>) -> Result<Mesh, PipelineError> {
     let rows = depth.height().min(CRACK_MESH_ROWS);
-    let depth = fit_depth(depth, rows)?;
-    let layout = crate::pipeline::prior_depth(room, rows)?;
-    Ok(depth_mesh(depth.view(), layout.view(), CRACK_CUT)?)
+    mesh_over(&fit_depth(depth, rows)?, room, CRACK_CUT)
+}
+
+/// The mesh over a distance map ([`pnvs_core::mesh::depth_mesh`]), its discontinuities found
+/// against `room`'s layout depth on the same grid (the flat prior without a room) and cut as
+/// `cut` says: the walk view's mesh ([`Scene::mesh`]) and the composite's crack mesh.
+///
+/// # Errors
+/// [`PipelineError::Geometry`] when the room cannot be drawn or `cut` is refused.
+pub fn mesh_over(depth: &FeatureMap, room: Option<&Room>, cut: Cut) -> Result<Mesh, PipelineError> {
+    let layout = crate::pipeline::prior_depth(room, depth.height())?;
+    Ok(depth_mesh(depth.view(), layout.view(), cut)?)
 }
 
 /// Radius of the neighbourhood in which [`sharpen_estimate`] looks for an edge's two sides,
@@ -1261,6 +1269,16 @@ impl Scene {
     /// As [`FullSource::depth_at`].
     pub fn composite_depth(&self, height: usize) -> Result<FeatureMap, PipelineError> {
         self.full_source.depth_at(height)
+    }
+
+    /// The mesh of the source over [`Scene::composite_depth`] at `rows × 2·rows` vertices, cut
+    /// against the room's layout depth as `cut` says ([`mesh_over`]): what a renderer that walks
+    /// inside the panorama draws (the page's walk view).
+    ///
+    /// # Errors
+    /// As [`Scene::composite_depth`] and [`mesh_over`].
+    pub fn mesh(&self, rows: usize, cut: Cut) -> Result<Mesh, PipelineError> {
+        mesh_over(&self.composite_depth(rows)?, Some(&self.room), cut)
     }
 
     /// The source at the output grid, `3 × H × W`.

@@ -14,7 +14,7 @@ use pnvs_core::{
 };
 use wasm_bindgen::prelude::*;
 
-use pnvs_core::mesh::{Cut, depth_mesh};
+use pnvs_core::mesh::Cut;
 use pnvs_formats::metadata::CroppedArea;
 use pnvs_formats::path::{self, CameraPath, Keyframe};
 use pnvs_formats::radiance::{self, HdrFormat};
@@ -917,7 +917,7 @@ impl Panorama {
         ))
     }
 
-    /// The walk viewer's mesh at `rows × 2·rows` vertices ([`pnvs_core::mesh::depth_mesh`]):
+    /// The walk viewer's mesh at `rows × 2·rows` vertices (`Scene::mesh`):
     /// over the depth the composite splats, cut where its ratio to the room's layout depth jumps
     /// within a triangle by more than `strong`, and by more than `edge` where that continues such
     /// a jump ([`pnvs_core::mesh::Cut`]).
@@ -926,13 +926,7 @@ impl Panorama {
     /// `rows` of 0 or over twice the output height; an `edge` that is not positive, a `strong`
     /// below it.
     pub fn mesh(&self, rows: usize, edge: f32, strong: f32) -> Result<Mesh, JsError> {
-        let depth = self.scene.composite_depth(rows).map_err(js)?;
-        let mut layout = FeatureMap::zeros(1, rows, 2 * rows).map_err(js)?;
-        self.scene
-            .room()
-            .layout_depth(layout.view_mut())
-            .map_err(js)?;
-        let inner = depth_mesh(depth.view(), layout.view(), Cut { edge, strong }).map_err(js)?;
+        let inner = self.scene.mesh(rows, Cut { edge, strong }).map_err(js)?;
         Ok(Mesh { inner })
     }
 
