@@ -42,9 +42,17 @@
 //!    candidate whose toggle lowers the cost most is toggled until none does. If no set gives
 //!    a valid simple room around the camera, a cuboid is fitted instead (the median offsets of
 //!    the columns facing ±X and ±Y), and [`FittedLayout::cuboid_fallback`] says so.
+//! 7. Refinement ([`FitOptions::refine`], on by default): the votes of steps 3–4 take one point
+//!    per column, and a row off by a fraction of a pixel near the horizon is a wall tens of
+//!    centimetres away. So the chosen room's walls, its ceiling height and its Manhattan turn are
+//!    moved, one at a time by steps from 4 cm down to 5 mm, while the sum of the boundary maps
+//!    along the room's projected ceiling–wall and floor–wall lines grows, the floor's values at
+//!    half weight (as LayoutNet scores its layouts by the maps along them). A notch the maps
+//!    do not support shrinks. [`fit_layout_views`] refines the consensus room only.
 //!
 //! Measured on the held-out synthetic rooms at 128×256 and on the real bedroom fixture
-//! (`models/MODEL_CARD.md`): the ceiling placement and the selection halve the corner error.
+//! (`models/MODEL_CARD.md`): the ceiling placement and the selection halve the corner error;
+//! the refinement lifts the bedroom's 3D IoU from 0.82 to 0.90.
 //!
 //! Layout quality measures (IoU, corner errors) are in [`crate::layout_metrics`].
 
@@ -97,6 +105,10 @@ pub struct FitOptions {
     /// only where one wall hides another, so a short bright detection off the curve (a ceiling
     /// lamp, a smoke detector) is not taken for a far wall. `0` takes each column's maximum.
     pub boundary_jump: f32,
+    /// Whether the chosen room is refined to the boundary maps (step 7 of the module docs):
+    /// its walls, ceiling height and turn moved while the sum of the ceiling–wall and floor–wall
+    /// maps along its projected boundaries grows.
+    pub refine: bool,
 }
 
 /// The largest row step, at a map height of 128, that a boundary's path takes between
@@ -132,6 +144,7 @@ impl Default for FitOptions {
             min_candidate: 0.2,
             corner_cost: 0.01,
             boundary_jump: 3.0,
+            refine: true,
         }
     }
 }
@@ -440,6 +453,7 @@ pub fn fit_layout(
     let confidence = (strength / w as f64 + corner_strength) * 0.5;
 
     let (room, cuboid_fallback) = match best {
+        Some((_, room)) if options.refine => (refine_to_maps(room, boundary), false),
         Some((_, room)) => (room, false),
         None => (cuboid(&points, hc, ceiling_z, grid)?, true),
     };
@@ -463,7 +477,11 @@ const CONSENSUS_RESOLUTION: usize = 128;
 /// A network that is not equivariant to every turn of the panorama (a strided one is only to
 /// turns by multiples of its stride) reads a real photo a little differently at each, and the
 /// model selection may keep a wall split or a notch in one reading and not in the next. The
-/// room most alike to the others is the reading least owed to one sampling.
+/// room most alike to the others is the reading least owed to one sampling. The readings are
+/// compared unrefined, and only the consensus is refined to its own view's maps
+/// ([`FitOptions::refine`]): in a third of the time, rooms as good as refining all three
+/// (measured with the floor at full weight: mean 3D IoU within 0.006 on the held-out sets and
+/// the real bedroom).
 ///
 /// # Errors
 /// [`FitFault::NoViews`] for no views; when no view's maps fit a room, the first view's error
@@ -491,17 +509,30 @@ pub fn fit_layout_views(
 ) -> Result<FittedLayout, Error> {
     let mut fits = Vec::with_capacity(views.len());
     let mut first_error = None;
-    for (boundary, corners) in views {
-        match fit_layout(*boundary, *corners, camera_height, options) {
-            Ok(fit) => fits.push(fit),
+    // Each reading unrefined, the consensus refined: the readings' rooms are compared as their
+    // walls were voted, and one refinement costs a third of three.
+    let unrefined = FitOptions {
+        refine: false,
+        ..options
+    };
+    for (k, (boundary, corners)) in views.iter().enumerate() {
+        match fit_layout(*boundary, *corners, camera_height, unrefined) {
+            Ok(fit) => fits.push((fit, k)),
             Err(e) => {
                 first_error.get_or_insert(e);
             }
         }
     }
+    let refined = |(mut fit, k): (FittedLayout, usize)| {
+        if options.refine && !fit.cuboid_fallback {
+            fit.room = refine_to_maps(fit.room, views[k].0);
+        }
+        fit
+    };
     if fits.len() < 2 {
         return fits
             .pop()
+            .map(refined)
             .ok_or_else(|| first_error.unwrap_or(FitFault::NoViews.into()));
     }
     let n = fits.len();
@@ -509,7 +540,8 @@ pub fn fit_layout_views(
     for i in 0..n {
         for j in i + 1..n {
             let x =
-                layout_metrics::layout_iou(&fits[i].room, &fits[j].room, CONSENSUS_RESOLUTION)?.1;
+                layout_metrics::layout_iou(&fits[i].0.room, &fits[j].0.room, CONSENSUS_RESOLUTION)?
+                    .1;
             iou[i * n + j] = x;
             iou[j * n + i] = x;
         }
@@ -522,7 +554,7 @@ pub fn fit_layout_views(
         }
     }
     let agreement = summed(best) / (n - 1) as f64;
-    let mut fit = fits.swap_remove(best);
+    let mut fit = refined(fits.swap_remove(best));
     fit.agreement = Some(agreement);
     Ok(fit)
 }
@@ -780,4 +812,198 @@ fn cuboid(
         DVec2::new(x0, y1),
     ];
     Room::new(&rect, -h, ceiling_z)
+}
+
+/// First step of [`refine_to_maps`], metres (for the turn: the step at 4 m from the camera).
+const REFINE_STEP_M: f64 = 0.04;
+
+/// [`refine_to_maps`] stops when its step falls below this, metres.
+const REFINE_LAST_STEP_M: f64 = 0.004;
+
+/// What the floor–wall map's values weigh in [`refine_to_maps`]'s sum against the ceiling–wall
+/// map's: furniture against a wall hides its floor line, and where it does G_L spreads its
+/// floor response down to the furniture's base, which at full weight pulls a far wall nearer.
+/// Measured at 1, 0.5, 0.25 and 0 on 360 held-out rooms and the real bedroom
+/// (`models/MODEL_CARD.md`): at 0.5 the rooms fit as well as without the refinement or better;
+/// at 0 nothing holds the room's scale, as the ceiling's rows fix only the ratio of the ceiling
+/// height to the walls' distances.
+const REFINE_FLOOR_WEIGHT: f64 = 0.5;
+
+/// Most passes over the parameters [`refine_to_maps`] makes (each that moves one raises the sum):
+/// on 150 held-out rooms it makes 14 on average, and 64 gives the same rooms to the last digit.
+const REFINE_MAX_PASSES: usize = 64;
+
+/// Step 7: a pattern search from `room` over its walls' offsets, its ceiling height and the
+/// turn of its Manhattan frame for the greatest sum of the ceiling–wall and floor–wall maps of
+/// `boundary` along the room's boundaries, each moved by a step in turn and kept where the sum
+/// grows, the
+/// step halved when none grows, from [`REFINE_STEP_M`] to [`REFINE_LAST_STEP_M`]. The corners
+/// stay the intersections of neighbouring walls, so the room stays Manhattan; a notch whose
+/// walls the maps do not support shrinks. `room` itself when it is not one of alternating
+/// axis-aligned walls (never, for the fit's rooms), a ray misses its walls or the map is not
+/// a boundary map.
+fn refine_to_maps(room: Room, boundary: FeatureMapRef<'_>) -> Room {
+    let Ok(grid) = boundary.grid() else {
+        return room;
+    };
+    let (w, h) = (grid.width() as usize, grid.height() as usize);
+    if boundary.channels() != 3 || h < 2 {
+        return room;
+    }
+    let (ceiling_map, floor_map) = boundary.as_slice()[w * h..].split_at(w * h);
+    // The columns' directions, once: the score casts every column's ray at every step.
+    let rays: Vec<DVec2> = (0..w)
+        .map(|i| {
+            let (s, c) = math::sin_cos(grid.lon_of_u(i as f64 + 0.5));
+            DVec2::new(s, c)
+        })
+        .collect();
+    // A map's value at continuous row `v` of column `i` (row j's centre is at v = j + 0.5),
+    // cubic (Catmull–Rom) between rows: linear interpolation peaks at a row's centre whatever
+    // the boundary's sub-pixel row, and would pull every boundary onto one. A boundary off the
+    // map scores nothing.
+    let sample = |map: &[f32], i: usize, v: f64| -> f64 {
+        let y = v - 0.5;
+        if !(0.0..=(h - 1) as f64).contains(&y) {
+            return 0.0;
+        }
+        let j = y as usize;
+        let t = y - j as f64;
+        let at = |j: usize| {
+            let x = map[j.min(h - 1) * w + i];
+            if x.is_finite() {
+                f64::from(x.clamp(0.0, 1.0))
+            } else {
+                0.0
+            }
+        };
+        let (p0, p1, p2, p3) = (at(j.saturating_sub(1)), at(j), at(j + 1), at(j + 2));
+        p1 + 0.5
+            * t
+            * ((p2 - p0)
+                + t * ((2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) + t * (3.0 * (p1 - p2) + p3 - p0)))
+    };
+    let score = |room: &Room| -> Option<f64> {
+        rays.iter().enumerate().try_fold(0.0, |sum, (i, &ray)| {
+            let (ceiling_v, floor_v) = room.boundary_rows(grid, room.cast(ray).ok()?.distance);
+            Some(
+                sum + REFINE_FLOOR_WEIGHT * sample(floor_map, i, floor_v)
+                    + sample(ceiling_map, i, ceiling_v),
+            )
+        })
+    };
+    let corners = room.corners();
+    let n = corners.len();
+    let edge = corners[1] - corners[0];
+    let turn = math::rem_euclid(
+        math::atan2(edge.y, edge.x) + math::FRAC_PI_4,
+        math::FRAC_PI_2,
+    ) - math::FRAC_PI_4;
+    let to_frame = DVec2::from_angle(-turn);
+    let local: Vec<DVec2> = corners.iter().map(|&c| to_frame.rotate(c)).collect();
+    // Wall k joins corner k to corner k + 1, so corner k is where walls k − 1 and k meet.
+    let walls: Vec<Line> = (0..n)
+        .map(|k| {
+            let (a, b) = (local[k], local[(k + 1) % n]);
+            let along_y = math::abs(b.x - a.x) < math::abs(b.y - a.y);
+            let offset = if along_y { a.x + b.x } else { a.y + b.y } * 0.5;
+            Line { along_y, offset }
+        })
+        .collect();
+    if (0..n).any(|k| walls[k].along_y == walls[(k + 1) % n].along_y) {
+        return room;
+    }
+    let floor_z = room.floor_z();
+    // The parameters: the n walls' offsets, the ceiling height, the turn.
+    let mut x: Vec<f64> = walls.iter().map(|l| l.offset).collect();
+    x.extend([room.ceiling_z(), turn]);
+    let build = |x: &[f64]| -> Option<Room> {
+        let from_frame = DVec2::from_angle(x[n + 1]);
+        let line = |k: usize| Line {
+            offset: x[k],
+            ..walls[k]
+        };
+        let corners: Vec<DVec2> = (0..n)
+            .map(|k| from_frame.rotate(intersect(line((k + n - 1) % n), line(k))))
+            .collect();
+        Room::new(&corners, floor_z, x[n]).ok()
+    };
+    let Some(mut best) = score(&room) else {
+        return room;
+    };
+    let mut step = REFINE_STEP_M;
+    for _ in 0..REFINE_MAX_PASSES {
+        if step < REFINE_LAST_STEP_M {
+            break;
+        }
+        let mut moved = false;
+        for p in 0..x.len() {
+            let delta = if p == n + 1 { step / 4.0 } else { step };
+            for sign in [1.0, -1.0] {
+                let mut y = x.clone();
+                y[p] += sign * delta;
+                if let Some(s) = build(&y).as_ref().and_then(score) {
+                    if s > best {
+                        (best, x, moved) = (s, y, true);
+                        break;
+                    }
+                }
+            }
+        }
+        if !moved {
+            step *= 0.5;
+        }
+    }
+    build(&x).unwrap_or(room)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{FeatureMap, Sigma, draw_boundaries};
+
+    fn l_room(dx: f64, turn: f64, ceiling_z: f64) -> Room {
+        let p = DVec2::new;
+        let plan = [
+            p(-1.0, -1.5),
+            p(3.0 + dx, -1.5),
+            p(3.0 + dx, 1.0),
+            p(1.0, 1.0),
+            p(1.0, 3.5),
+            p(-1.0, 3.5),
+        ];
+        let r = DVec2::from_angle(turn);
+        let plan: Vec<DVec2> = plan.iter().map(|&c| r.rotate(c)).collect();
+        Room::new(&plan, -1.6, ceiling_z).unwrap()
+    }
+
+    #[test]
+    fn refinement_moves_walls_ceiling_and_turn_onto_the_maps() {
+        let truth = l_room(0.0, 0.1, 1.1);
+        let mut b = FeatureMap::zeros(3, 128, 256).unwrap();
+        draw_boundaries(&truth, b.view_mut(), Sigma::default()).unwrap();
+        // A wall 0.25 m out, the ceiling 0.12 m high and the frame 1.5° off.
+        let start = l_room(0.25, 0.1 + 0.026, 1.22);
+        let refined = refine_to_maps(start.clone(), b.view());
+        let worst = |room: &Room| {
+            room.corners()
+                .iter()
+                .zip(truth.corners())
+                .map(|(a, b)| (*a - *b).length())
+                .fold(0.0, f64::max)
+        };
+        assert!(worst(&start) > 0.2);
+        assert!(worst(&refined) < 0.03, "{:?}", refined.corners());
+        assert!(
+            (refined.ceiling_z() - 1.1).abs() < 0.02,
+            "{}",
+            refined.ceiling_z()
+        );
+        // Maps that are not a boundary map leave the room as it is.
+        let c = FeatureMap::zeros(1, 128, 256).unwrap();
+        assert_eq!(
+            refine_to_maps(start.clone(), c.view()).corners(),
+            start.corners()
+        );
+    }
 }

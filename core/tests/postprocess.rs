@@ -321,22 +321,29 @@ fn false_corners_do_not_bend_walls() {
 
 #[test]
 fn a_ceiling_fixture_is_not_taken_for_a_far_wall() {
-    let per_column = FitOptions {
-        boundary_jump: 0.0,
+    // Unrefined, so that the path is compared with the columns' maxima alone: the refinement
+    // to the maps mends part of what the maxima get wrong.
+    let unrefined = FitOptions {
+        refine: false,
         ..FitOptions::default()
     };
+    let per_column = FitOptions {
+        boundary_jump: 0.0,
+        ..unrefined
+    };
     let (_, taken, _, _) = run_with(Degradation::CeilingSpots, 60, false, per_column);
+    let (_, path, _, _) = run_with(Degradation::CeilingSpots, 60, false, unrefined);
     let (error, iou3, _, ok) = run(Degradation::CeilingSpots, 60, false);
     eprintln!(
-        "ceiling spots: median 3D IoU {iou3:.4} ({taken:.4} per column), median corner error \
-         {error:.3} px, {:.0}% fitted",
+        "ceiling spots: median 3D IoU {iou3:.4} ({path:.4} unrefined, {taken:.4} per column), \
+         median corner error {error:.3} px, {:.0}% fitted",
         100.0 * ok
     );
     assert!(
         ok >= 0.95 && iou3 >= 0.95 && error <= 1.0,
         "{error} {iou3} {ok}"
     );
-    assert!(iou3 > taken + 0.01, "{iou3} against {taken}");
+    assert!(path > taken + 0.01, "{path} against {taken}");
 }
 
 #[test]

@@ -47,6 +47,7 @@ fn run(u: &mut Unstructured<'_>) -> arbitrary::Result<()> {
         min_candidate: float(u, 1.0)? as f32,
         corner_cost: float(u, 0.05)?,
         boundary_jump: float(u, 8.0)? as f32,
+        refine: u.arbitrary()?,
     };
     if let Ok(fit) = fit_layout(b.view(), c.view(), height, options) {
         assert!((0.0..=1.0).contains(&fit.confidence), "{}", fit.confidence);

@@ -1,5 +1,6 @@
 //! Latency of the learned pipeline on the shipped networks (`models/`), natively, one thread:
-//! the encoder, G_D alone over a room's layout depth (what a layout edit costs), and a whole
+//! the encoder, the room's fit to G_L's three readings with and without its refinement, G_D
+//! alone over a room's layout depth (what a layout edit costs), and a whole
 //! synthesis (encoder, post-processing, upsampling, splat, layout maps,
 //! synthesis network) with estimated depth and layout, on the real bedroom panorama; and the
 //! full-resolution composite of the estimate at the panorama's 1024×512 with, beside it, the
@@ -9,7 +10,7 @@
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pnvs_core::{CameraHeight, DVec3};
+use pnvs_core::{CameraHeight, DVec3, FitOptions, fit_layout_views};
 use pnvs_pipeline::scene::{ESTIMATE_ERROR, FullSource, share_by_parallax};
 use pnvs_pipeline::{DepthInput, LayoutInput, Models, RoomTrust};
 
@@ -32,6 +33,26 @@ fn bench(c: &mut Criterion) {
         .fit_room(&encoded, height)
         .expect("a room fits the bedroom")
         .room;
+    // The room's fit to the three readings of G_L, unrefined and refined to the consensus
+    // reading's maps (`FitOptions::refine`), alternating in one run.
+    let others = models.layout_views(&encoded).unwrap();
+    let views: Vec<_> = std::iter::once((encoded.boundary.view(), encoded.corner.view()))
+        .chain(others.iter().map(|(b, c)| (b.view(), c.view())))
+        .collect();
+    for refine in [false, true] {
+        let options = FitOptions {
+            refine,
+            ..FitOptions::default()
+        };
+        let name = if refine {
+            "fit_refined"
+        } else {
+            "fit_unrefined"
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| fit_layout_views(&views, height, options).unwrap());
+        });
+    }
     group.bench_function("depth", |b| {
         b.iter(|| {
             models
