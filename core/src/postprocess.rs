@@ -823,10 +823,10 @@ const REFINE_LAST_STEP_M: f64 = 0.004;
 /// What the floor–wall map's values weigh in [`refine_to_maps`]'s sum against the ceiling–wall
 /// map's: furniture against a wall hides its floor line, and where it does G_L spreads its
 /// floor response down to the furniture's base, which at full weight pulls a far wall nearer.
-/// Measured at 1, 0.5, 0.25 and 0 on 360 held-out rooms and the real bedroom
-/// (`models/MODEL_CARD.md`): at 0.5 the rooms fit as well as without the refinement or better;
-/// at 0 nothing holds the room's scale, as the ceiling's rows fix only the ratio of the ceiling
-/// height to the walls' distances.
+/// Measured at 1, 0.5 and 0.25 on 360 held-out rooms and the real bedroom (and at 0, with the
+/// maps read linearly; `models/MODEL_CARD.md`): at 0.5 the rooms fit as well as without the
+/// refinement or better; at 0 nothing holds the room's scale, as the ceiling's rows fix only
+/// the ratio of the ceiling height to the walls' distances.
 const REFINE_FLOOR_WEIGHT: f64 = 0.5;
 
 /// Most passes over the parameters [`refine_to_maps`] makes (each that moves one raises the sum):
@@ -835,13 +835,12 @@ const REFINE_MAX_PASSES: usize = 64;
 
 /// Step 7: a pattern search from `room` over its walls' offsets, its ceiling height and the
 /// turn of its Manhattan frame for the greatest sum of the ceiling–wall and floor–wall maps of
-/// `boundary` along the room's boundaries, each moved by a step in turn and kept where the sum
-/// grows, the
-/// step halved when none grows, from [`REFINE_STEP_M`] to [`REFINE_LAST_STEP_M`]. The corners
-/// stay the intersections of neighbouring walls, so the room stays Manhattan; a notch whose
-/// walls the maps do not support shrinks. `room` itself when it is not one of alternating
-/// axis-aligned walls (never, for the fit's rooms), a ray misses its walls or the map is not
-/// a boundary map.
+/// `boundary` along the room's boundaries: each moved by a step in turn and kept where the sum
+/// grows, the step halved when none grows, from [`REFINE_STEP_M`] to [`REFINE_LAST_STEP_M`].
+/// The corners stay the intersections of neighbouring walls, so the room stays Manhattan; a
+/// notch whose walls the maps do not support shrinks. `room` itself when it is not one of
+/// alternating axis-aligned walls (never, for the fit's rooms), a ray misses its walls or the
+/// map is not a boundary map.
 fn refine_to_maps(room: Room, boundary: FeatureMapRef<'_>) -> Room {
     let Ok(grid) = boundary.grid() else {
         return room;
