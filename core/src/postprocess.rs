@@ -47,8 +47,9 @@
 //!    centimetres away. So the chosen room's walls, its ceiling height and its Manhattan turn are
 //!    moved, one at a time by steps from 4 cm down to 5 mm, while the sum of the boundary maps
 //!    along the room's projected ceiling–wall and floor–wall lines grows, the floor's values at
-//!    half weight (as LayoutNet scores its layouts by the maps along them). A notch the maps
-//!    do not support shrinks. [`fit_layout_views`] refines the consensus room only.
+//!    half weight (as LayoutNet scores its layouts by the maps along them). The corners stay
+//!    those the selection chose, but a notch the maps do not support shrinks.
+//!    [`fit_layout_views`] refines the consensus room only.
 //!
 //! Measured on the held-out synthetic rooms at 128×256 and on the real bedroom fixture
 //! (`models/MODEL_CARD.md`): the ceiling placement and the selection halve the corner error;
