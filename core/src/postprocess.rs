@@ -181,6 +181,20 @@ struct Line {
     offset: f64,
 }
 
+/// A map value as the fit reads it: in `[0, 1]`, and `0` where it is not finite.
+fn clean(x: f32) -> f32 {
+    if x.is_finite() {
+        x.clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
+}
+
+/// `angle` folded into `[−45°, 45°)`: a Manhattan frame's turn, whichever wall gave it.
+fn quarter_turn(angle: f64) -> f64 {
+    math::rem_euclid(angle + math::FRAC_PI_4, math::FRAC_PI_2) - math::FRAC_PI_4
+}
+
 fn median(xs: &mut [f64]) -> f64 {
     xs.sort_unstable_by(f64::total_cmp);
     let n = xs.len();
@@ -265,13 +279,6 @@ pub fn fit_layout(
     let (wall_map, rest) = boundary.as_slice().split_at(w * h);
     let (ceiling_map, floor_map) = rest.split_at(w * h);
     let corner_map = corners.as_slice();
-    let clean = |x: f32| {
-        if x.is_finite() {
-            x.clamp(0.0, 1.0)
-        } else {
-            0.0
-        }
-    };
 
     // 1. Per-column boundaries: the best path through each half, refined to sub-pixel.
     let half = h / 2;
@@ -665,8 +672,7 @@ fn fit_walls(
                 sxy += d.x * d.y;
             }
             let angle = 0.5 * math::atan2(2.0 * sxy, sxx - syy);
-            // Fold into [−45°, 45°).
-            math::rem_euclid(angle + math::FRAC_PI_2 / 2.0, math::FRAC_PI_2) - math::FRAC_PI_2 / 2.0
+            quarter_turn(angle)
         })
         .collect();
     if angles.is_empty() {
@@ -869,14 +875,7 @@ fn refine_to_maps(room: Room, boundary: FeatureMapRef<'_>) -> Room {
         }
         let j = y as usize;
         let t = y - j as f64;
-        let at = |j: usize| {
-            let x = map[j.min(h - 1) * w + i];
-            if x.is_finite() {
-                f64::from(x.clamp(0.0, 1.0))
-            } else {
-                0.0
-            }
-        };
+        let at = |j: usize| f64::from(clean(map[j.min(h - 1) * w + i]));
         let (p0, p1, p2, p3) = (at(j.saturating_sub(1)), at(j), at(j + 1), at(j + 2));
         p1 + 0.5
             * t
@@ -895,10 +894,7 @@ fn refine_to_maps(room: Room, boundary: FeatureMapRef<'_>) -> Room {
     let corners = room.corners();
     let n = corners.len();
     let edge = corners[1] - corners[0];
-    let turn = math::rem_euclid(
-        math::atan2(edge.y, edge.x) + math::FRAC_PI_4,
-        math::FRAC_PI_2,
-    ) - math::FRAC_PI_4;
+    let turn = quarter_turn(math::atan2(edge.y, edge.x));
     let to_frame = DVec2::from_angle(-turn);
     let local: Vec<DVec2> = corners.iter().map(|&c| to_frame.rotate(c)).collect();
     // Wall k joins corner k to corner k + 1, so corner k is where walls k − 1 and k meet.
