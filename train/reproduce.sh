@@ -11,7 +11,8 @@
 # result of all of them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured
 # in the model card and not shipped; so are `wide-depth` (a deeper, wider G_D from the shipped
 # one), `continue-depth` (the photometric G_D's run trained further) and `data-more2` with
-# `more-depth2` (the shipped G_D over another draw of rooms).
+# `more-depth2` (the shipped G_D over another draw of rooms), and `synthesis-over-depth` (G_S
+# trained over the shipped G_D).
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -405,8 +406,28 @@ two-blocks)
     --synthesis "$work/runs/two-blocks/last.pt" --out "$PWD/../models")
   cp "$work/runs/two-blocks/last.pt" models/checkpoints/synthesis.pt
   ;;
+synthesis-over-depth)
+  # G_F, Conv(Upsample) and G_S fine-tuned over the shipped G_D and G_L (G_S last trained over
+  # the stage 1 of `two-blocks`, three G_Ds before this one): the shipped networks' weights with a
+  # fresh optimizer and discriminator, after `data` and `fitted`, the share FRACTION (default
+  # half) of the samples splatted with the rendered depth, MINUTES (default 50) of step time on
+  # THREADS (default 1) in bfloat16, lr 1e-4 dropped at 80 %; exported into
+  # $work/models/synthesis-over-depth-FRACTION, and with SHIP=1 into models/ with its checkpoint.
+  fraction=${FRACTION:-0.5}
+  run="$work/runs/synthesis-over-depth-$fraction"
+  train synthesis --data "$work/train/easy" "$work/train/hard" --out "$run" \
+    --structure "$PWD/models/checkpoints/structure.pt" --init-onnx "$PWD/models" \
+    --synth-blocks 2 --gt-depth-fraction "$fraction" --minutes "${MINUTES:-50}" --lr 1e-4 \
+    --drop 0.8 --threads "${THREADS:-1}" --save-every 50 --resume --bf16
+  (cd train && "$py" -m pnvs_train.export --structure "$PWD/../models/checkpoints/structure.pt" \
+    --synthesis "$run/last.pt" --out "$work/models/synthesis-over-depth-$fraction")
+  if [ -n "${SHIP:-}" ]; then
+    cp "$work/models/synthesis-over-depth-$fraction"/{encoder.onnx,upsample.onnx,synth.onnx,model.json} models/
+    cp "$run/last.pt" models/checkpoints/synthesis.pt
+  fi
+  ;;
 *)
-  echo "usage: $0 data|init|structure|synthesis|ablation|export|eval|fitted|continue-structure|continue|data-kitchens|kitchens|free-floor|two-blocks" >&2
+  echo "usage: $0 data|init|structure|synthesis|ablation|export|berhu|objects|wide-depth|photometric-depth|continue-depth|trusted-depth|data-more|data-more2|data-mirrors|more-depth|more-depth2|eval|fitted|continue-structure|data-kitchens|kitchens|free-floor|continue|two-blocks|synthesis-over-depth" >&2
   exit 2
   ;;
 esac
