@@ -34,10 +34,12 @@ pub fn layout_iou(a: &Room, b: &Room, resolution: usize) -> Result<(f64, f64), E
     let (lo, hi) = (alo.min(blo), ahi.max(bhi));
     let step = (hi - lo) / n as f64;
     let (mut both, mut either, mut in_a, mut in_b) = (0usize, 0usize, 0usize, 0usize);
+    let (mut row_a, mut row_b) = (alloc::vec![false; n], alloc::vec![false; n]);
     for j in 0..n {
-        for i in 0..n {
-            let p = lo + DVec2::new((i as f64 + 0.5) * step.x, (j as f64 + 0.5) * step.y);
-            let (ia, ib) = (a.plan().contains(p), b.plan().contains(p));
+        let y = lo.y + (j as f64 + 0.5) * step.y;
+        a.plan().contains_row(y, lo.x, step.x, &mut row_a);
+        b.plan().contains_row(y, lo.x, step.x, &mut row_b);
+        for (&ia, &ib) in row_a.iter().zip(&row_b) {
             both += usize::from(ia && ib);
             either += usize::from(ia || ib);
             in_a += usize::from(ia);

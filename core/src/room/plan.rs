@@ -10,6 +10,11 @@ const MIN_AREA: f64 = 1e-6;
 /// Smallest accepted wall length and camera clearance, metres.
 const MIN_LENGTH: f64 = 1e-9;
 
+/// How near a wall (metres) a point of [`FloorPlan::contains_row`] is asked
+/// [`FloorPlan::contains`] itself: far more than its 1 nm, so that rounding in finding the
+/// wall's part near the row cannot leave one out.
+const ROW_NEAR_WALL: f64 = 1e-6;
+
 /// A floor plan: a simple polygon of 3 to [`MAX_CORNERS`] corners in polygon order, metres, in
 /// any frame of the floor plane. Wall `k` runs from corner `k` to corner `k + 1` (mod N).
 ///
@@ -222,6 +227,69 @@ impl FloorPlan {
         inside
     }
 
+    /// [`FloorPlan::contains`] of the points `(x0 + (i + ½)·step, y)` into `inside[i]`, the same
+    /// answers at a fraction of the cost: the row's wall crossings are found once and each point
+    /// counts those to its right, as `contains` does for one point. A point within
+    /// [`ROW_NEAR_WALL`] of a wall is asked `contains` itself, for its 1 nm rule.
+    pub(crate) fn contains_row(&self, y: f64, x0: f64, step: f64, inside: &mut [bool]) {
+        // At most one crossing per wall; the plan has at most MAX_CORNERS walls.
+        let mut crossings = [0.0f64; MAX_CORNERS];
+        let mut count = 0;
+        // Where a point may lie within ROW_NEAR_WALL of a wall: the x-extents of each wall's
+        // part in the strip |y' − y| ≤ ROW_NEAR_WALL, widened by as much.
+        let mut near = [(0.0f64, 0.0f64); MAX_CORNERS];
+        let mut near_count = 0;
+        for k in 0..self.len {
+            let (a, b) = self.wall(k);
+            if (a.y > y) != (b.y > y) {
+                crossings[count] = a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x);
+                count += 1;
+            }
+            let (lo, hi) = (y - ROW_NEAR_WALL, y + ROW_NEAR_WALL);
+            if a.y.max(b.y) < lo || a.y.min(b.y) > hi {
+                continue;
+            }
+            let dy = b.y - a.y;
+            let (t0, t1) = if math::abs(dy) < f64::EPSILON {
+                (0.0, 1.0)
+            } else {
+                let (u, v) = ((lo - a.y) / dy, (hi - a.y) / dy);
+                (u.min(v).max(0.0), u.max(v).min(1.0))
+            };
+            let (xa, xb) = (a.x + (b.x - a.x) * t0, a.x + (b.x - a.x) * t1);
+            near[near_count] = (xa.min(xb) - ROW_NEAR_WALL, xa.max(xb) + ROW_NEAR_WALL);
+            near_count += 1;
+        }
+        // The points must move right for the crossings to be passed in order; a step that is
+        // not positive (or NaN) asks each point.
+        if step.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
+            for (i, out) in inside.iter_mut().enumerate() {
+                *out = self.contains(DVec2::new(x0 + (i as f64 + 0.5) * step, y));
+            }
+            return;
+        }
+        let crossings = &mut crossings[..count];
+        crossings.sort_unstable_by(f64::total_cmp);
+        let near = &near[..near_count];
+        // The crossings strictly right of the point, as the points move right.
+        let mut passed = 0;
+        for (i, out) in inside.iter_mut().enumerate() {
+            let x = x0 + (i as f64 + 0.5) * step;
+            if !x.is_finite() || !y.is_finite() {
+                *out = false;
+                continue;
+            }
+            if near.iter().any(|&(l, h)| (l..=h).contains(&x)) {
+                *out = self.contains(DVec2::new(x, y));
+                continue;
+            }
+            while passed < crossings.len() && crossings[passed] <= x {
+                passed += 1;
+            }
+            *out = (crossings.len() - passed) % 2 == 1;
+        }
+    }
+
     /// Distance from a point to the nearest wall, metres.
     ///
     /// # Examples
@@ -265,5 +333,84 @@ impl FloorPlan {
             *c += d;
         }
         plan
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use alloc::vec;
+
+    /// `contains_row` against `contains` point by point, on plans whose walls run through the
+    /// rows' points exactly (a square on the grid), turned ones, and star-shaped ones drawn
+    /// from a fixed sequence.
+    #[test]
+    fn a_row_answers_as_its_points_do() {
+        let p = DVec2::new;
+        let mut plans = vec![
+            vec![p(-1.0, -1.0), p(1.0, -1.0), p(1.0, 1.0), p(-1.0, 1.0)],
+            vec![
+                p(-1.0, -1.5),
+                p(3.0, -1.5),
+                p(3.0, 1.0),
+                p(1.0, 1.0),
+                p(1.0, 3.5),
+                p(-1.0, 3.5),
+            ],
+        ];
+        let mut seed = 12_345u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for turn in [0.1, 0.5, core::f64::consts::FRAC_PI_4] {
+            let r = DVec2::from_angle(turn);
+            plans.push(plans[1].iter().map(|&c| r.rotate(c)).collect());
+        }
+        for n in [5, 9, 12] {
+            plans.push(
+                (0..n)
+                    .map(|k| {
+                        let a = core::f64::consts::TAU * (k as f64 + 0.3 * next()) / n as f64;
+                        DVec2::from_angle(a) * (1.0 + 2.0 * next())
+                    })
+                    .collect(),
+            );
+        }
+        let mut checked = 0;
+        for corners in &plans {
+            let plan = FloorPlan::new(corners).unwrap();
+            let (lo, hi) = plan.bounds();
+            // Grids of several sizes and margins (points on the walls are asked below).
+            for (n, pad) in [(8, 0.25), (10, 0.25), (37, 0.0), (64, 0.1)] {
+                let (lo, hi) = (lo - DVec2::splat(pad), hi + DVec2::splat(pad));
+                let step = (hi - lo) / n as f64;
+                let mut row = vec![false; n];
+                for j in 0..n {
+                    let y = lo.y + (j as f64 + 0.5) * step.y;
+                    plan.contains_row(y, lo.x, step.x, &mut row);
+                    for (i, &inside) in row.iter().enumerate() {
+                        let x = lo.x + (i as f64 + 0.5) * step.x;
+                        assert_eq!(
+                            inside,
+                            plan.contains(DVec2::new(x, y)),
+                            "{corners:?} {n} ({x}, {y})"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 10_000, "{checked}");
+        // Points on the square's walls are outside, as `contains` says: a row along its top
+        // wall, and a row whose ends lie on its side walls (x = −1 and 1).
+        let square = FloorPlan::new(&plans[0]).unwrap();
+        let mut row = vec![true; 5];
+        square.contains_row(1.0, -1.5, 0.5, &mut row);
+        assert_eq!(row, [false; 5]);
+        square.contains_row(0.0, -1.5, 0.5, &mut row);
+        assert_eq!(row, [false, true, true, true, true]);
+        square.contains_row(0.0, -1.25, 0.5, &mut row);
+        assert_eq!(row, [false, true, true, true, false]);
     }
 }
