@@ -62,6 +62,7 @@ use alloc::vec::Vec;
 use glam::DVec2;
 
 use crate::error::{self, Buffer, FitFault, Param, finite};
+use crate::room::ray_hit;
 use crate::{
     CameraHeight, Equirect, Error, FeatureMapRef, MAX_CORNERS, Room, layout_metrics, math,
 };
@@ -840,6 +841,19 @@ const REFINE_FLOOR_WEIGHT: f64 = 0.5;
 /// on 150 held-out rooms it makes 14 on average, and 64 gives the same rooms to the last digit.
 const REFINE_MAX_PASSES: usize = 64;
 
+/// What one column of a room scores in [`refine_to_maps`].
+#[derive(Clone, Copy)]
+struct Column {
+    /// The wall its ray meets first, as its two corners.
+    wall: (DVec2, DVec2),
+    /// That wall's horizontal distance along the ray, metres.
+    distance: f64,
+    /// The ceiling–wall map at the room's ceiling row there.
+    ceiling: f64,
+    /// The floor–wall map at the room's floor row there.
+    floor: f64,
+}
+
 /// Step 7: a pattern search from `room` over its walls' offsets, its ceiling height and the
 /// turn of its Manhattan frame for the greatest sum of the ceiling–wall and floor–wall maps of
 /// `boundary` along the room's boundaries: each moved by a step in turn and kept where the sum
@@ -882,15 +896,6 @@ fn refine_to_maps(room: Room, boundary: FeatureMapRef<'_>) -> Room {
             * ((p2 - p0)
                 + t * ((2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) + t * (3.0 * (p1 - p2) + p3 - p0)))
     };
-    let score = |room: &Room| -> Option<f64> {
-        rays.iter().enumerate().try_fold(0.0, |sum, (i, &ray)| {
-            let (ceiling_v, floor_v) = room.boundary_rows(grid, room.cast(ray).ok()?.distance);
-            Some(
-                sum + REFINE_FLOOR_WEIGHT * sample(floor_map, i, floor_v)
-                    + sample(ceiling_map, i, ceiling_v),
-            )
-        })
-    };
     let corners = room.corners();
     let n = corners.len();
     let edge = corners[1] - corners[0];
@@ -924,9 +929,72 @@ fn refine_to_maps(room: Room, boundary: FeatureMapRef<'_>) -> Room {
             .collect();
         Room::new(&corners, floor_z, x[n]).ok()
     };
-    let Some(mut best) = score(&room) else {
+    // What column `i` of `room` scores: the wall its ray meets, that wall's distance, and the
+    // two maps' values at the room's boundary rows there.
+    let column = |room: &Room, i: usize| -> Option<Column> {
+        let hit = room.cast(rays[i]).ok()?;
+        let (ceiling_v, floor_v) = room.boundary_rows(grid, hit.distance);
+        Some(Column {
+            wall: room.wall(hit.wall),
+            distance: hit.distance,
+            ceiling: sample(ceiling_map, i, ceiling_v),
+            floor: sample(floor_map, i, floor_v),
+        })
+    };
+    let total = |columns: &[Column]| {
+        columns.iter().fold(0.0, |sum, c| {
+            sum + REFINE_FLOOR_WEIGHT * c.floor + c.ceiling
+        })
+    };
+    // The columns of `room`, which differs from the room of `before` in one parameter `p`:
+    // the same values as `column` for every column, found again only where they can change.
+    // A wall's move changes the walls through its two corners; a column whose ray met none
+    // of those and meets none of them now sees the same wall at the same distance. The
+    // ceiling's height changes the ceiling rows alone; the turn, everything.
+    let columns_after = |room: &Room, p: usize, before: &[Column]| -> Option<Vec<Column>> {
+        if p == n + 1 {
+            return (0..w).map(|i| column(room, i)).collect();
+        }
+        let walls: Vec<(DVec2, DVec2)> = (0..room.len()).map(|k| room.wall(k)).collect();
+        if p == n {
+            // The plan is the same unless `before` is the room the refinement started from,
+            // whose corners the parameters rebuild only to rounding.
+            return before
+                .iter()
+                .enumerate()
+                .map(|(i, c)| {
+                    if !walls.contains(&c.wall) {
+                        return column(room, i);
+                    }
+                    let ceiling_v = room.boundary_rows(grid, c.distance).0;
+                    Some(Column {
+                        ceiling: sample(ceiling_map, i, ceiling_v),
+                        ..*c
+                    })
+                })
+                .collect();
+        }
+        // The new room's walls that no column met before: the moved ones, and any hidden
+        // before (asked too, which costs a little and changes nothing).
+        let moved: Vec<(DVec2, DVec2)> = walls
+            .iter()
+            .copied()
+            .filter(|w| !before.iter().any(|c| c.wall == *w))
+            .collect();
+        before
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let kept = walls.contains(&c.wall)
+                    && !moved.iter().any(|&(a, b)| ray_hit(a, b, rays[i]).is_some());
+                if kept { Some(*c) } else { column(room, i) }
+            })
+            .collect()
+    };
+    let Some(mut columns) = (0..w).map(|i| column(&room, i)).collect::<Option<Vec<_>>>() else {
         return room;
     };
+    let mut best = total(&columns);
     let mut step = REFINE_STEP_M;
     for _ in 0..REFINE_MAX_PASSES {
         if step < REFINE_LAST_STEP_M {
@@ -938,11 +1006,22 @@ fn refine_to_maps(room: Room, boundary: FeatureMapRef<'_>) -> Room {
             for sign in [1.0, -1.0] {
                 let mut y = x.clone();
                 y[p] += sign * delta;
-                if let Some(s) = build(&y).as_ref().and_then(score) {
-                    if s > best {
-                        (best, x, moved) = (s, y, true);
-                        break;
-                    }
+                let Some((candidate, after)) =
+                    build(&y).and_then(|r| columns_after(&r, p, &columns).map(|after| (r, after)))
+                else {
+                    continue;
+                };
+                let s = total(&after);
+                debug_assert!(
+                    (0..w)
+                        .map(|i| column(&candidate, i))
+                        .collect::<Option<Vec<_>>>()
+                        .is_some_and(|own| total(&own).to_bits() == s.to_bits()),
+                    "the columns found again score as the room's own"
+                );
+                if s > best {
+                    (best, x, columns, moved) = (s, y, after, true);
+                    break;
                 }
             }
         }

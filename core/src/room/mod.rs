@@ -16,6 +16,7 @@
 
 mod plan;
 mod view;
+pub(crate) use view::ray_hit;
 
 pub use plan::FloorPlan;
 

@@ -9,6 +9,21 @@ use crate::coords::LonLat;
 use crate::error::{self, finite};
 use crate::{Buffer, Equirect, Error, FeatureMapMut, MAX_CORNERS, Param, math};
 
+/// Distance along the horizontal direction `d` (unit) from the origin to the wall from `a` to
+/// `b`, where the ray meets it ahead: [`Room::cast`]'s test, wall by wall.
+pub(crate) fn ray_hit(a: DVec2, b: DVec2, d: DVec2) -> Option<f64> {
+    let e = b - a;
+    let denom = cross(d, e);
+    if denom == 0.0 {
+        return None;
+    }
+    let s = cross(a, e) / denom;
+    let tau = cross(a, d) / denom;
+    // A little slack at the wall's ends: a ray through a corner must not slip between the two
+    // walls that meet there by rounding.
+    (s > 0.0 && (-1e-9..=1.0 + 1e-9).contains(&tau)).then_some(s)
+}
+
 impl Room {
     /// The wall that the horizontal ray at longitude `lon` from the camera hits first.
     ///
@@ -37,16 +52,8 @@ impl Room {
         let mut best: Option<WallHit> = None;
         for k in 0..self.len() {
             let (a, b) = self.wall(k);
-            let e = b - a;
-            let denom = cross(d, e);
-            if denom == 0.0 {
-                continue;
-            }
-            let s = cross(a, e) / denom;
-            let tau = cross(a, d) / denom;
-            // A little slack at the wall's ends: a ray through a corner must not slip between
-            // the two walls that meet there by rounding.
-            if s > 0.0 && (-1e-9..=1.0 + 1e-9).contains(&tau) && best.is_none_or(|b| s < b.distance)
+            if let Some(s) = ray_hit(a, b, d)
+                && best.is_none_or(|b| s < b.distance)
             {
                 best = Some(WallHit {
                     wall: k,
