@@ -16,6 +16,7 @@
 
 mod plan;
 mod view;
+#[cfg(feature = "alloc")]
 pub(crate) use view::ray_hit;
 
 pub use plan::FloorPlan;

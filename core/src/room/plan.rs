@@ -13,6 +13,7 @@ const MIN_LENGTH: f64 = 1e-9;
 /// How near a wall (metres) a point of [`FloorPlan::contains_row`] is asked
 /// [`FloorPlan::contains`] itself: far more than its 1 nm, so that rounding in finding the
 /// wall's part near the row cannot leave one out.
+#[cfg(feature = "alloc")]
 const ROW_NEAR_WALL: f64 = 1e-6;
 
 /// A floor plan: a simple polygon of 3 to [`MAX_CORNERS`] corners in polygon order, metres, in
@@ -231,6 +232,7 @@ impl FloorPlan {
     /// answers at a fraction of the cost: the row's wall crossings are found once and each point
     /// counts those to its right, as `contains` does for one point. A point within
     /// [`ROW_NEAR_WALL`] of a wall is asked `contains` itself, for its 1 nm rule.
+    #[cfg(feature = "alloc")]
     pub(crate) fn contains_row(&self, y: f64, x0: f64, step: f64, inside: &mut [bool]) {
         // At most one crossing per wall; the plan has at most MAX_CORNERS walls.
         let mut crossings = [0.0f64; MAX_CORNERS];

@@ -52,13 +52,14 @@ impl Room {
         let mut best: Option<WallHit> = None;
         for k in 0..self.len() {
             let (a, b) = self.wall(k);
-            if let Some(s) = ray_hit(a, b, d)
-                && best.is_none_or(|b| s < b.distance)
-            {
-                best = Some(WallHit {
-                    wall: k,
-                    distance: s,
-                });
+            match ray_hit(a, b, d) {
+                Some(s) if best.is_none_or(|b| s < b.distance) => {
+                    best = Some(WallHit {
+                        wall: k,
+                        distance: s,
+                    });
+                }
+                _ => {}
             }
         }
         best.ok_or(Error::NoWallHit)
