@@ -79,6 +79,13 @@ fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
 }
 
 /// Distance from `p` to the segment `ab`.
+/// Where the wall from `a` to `b` crosses the line at height `y`, if it does (its lower end on
+/// or below the line, its upper end above): the even–odd rule of [`FloorPlan::contains`] and
+/// [`FloorPlan::contains_row`], one expression for both so that they answer alike.
+fn crossing(a: DVec2, b: DVec2, y: f64) -> Option<f64> {
+    ((a.y > y) != (b.y > y)).then(|| a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x))
+}
+
 fn point_segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     let ab = b - a;
     let t = ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
@@ -221,7 +228,7 @@ impl FloorPlan {
             if point_segment_distance(p, a, b) < MIN_LENGTH {
                 return false;
             }
-            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+            if crossing(a, b, p.y).is_some_and(|x| p.x < x) {
                 inside = !inside;
             }
         }
@@ -243,8 +250,8 @@ impl FloorPlan {
         let mut near_count = 0;
         for k in 0..self.len {
             let (a, b) = self.wall(k);
-            if (a.y > y) != (b.y > y) {
-                crossings[count] = a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if let Some(x) = crossing(a, b, y) {
+                crossings[count] = x;
                 count += 1;
             }
             let (lo, hi) = (y - ROW_NEAR_WALL, y + ROW_NEAR_WALL);
