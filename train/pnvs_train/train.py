@@ -5,7 +5,8 @@ refines a layout depth drawn by pnvs-core: per sample that of the true room, of 
 room or of the room fitted to G_L's maps (`choose_prior`), so it stays right when the layout is
 off. `--w-objects W` weighs the depth loss 1 + W on furniture (`losses.depth_loss`),
 `--depth-berhu C` makes it quadratic beyond a log error of C; `--depth-only` trains G_D alone,
-G_L kept as its checkpoint has it. With `--room-trust` G_D also reads whether its room is given
+G_L kept as its checkpoint has it, and `--layout-only` G_L alone (its maps and free floor), G_D
+kept. With `--room-trust` G_D also reads whether its room is given
 (a layout file, a person's correction: followed) or estimated (corrected), and a share of the
 samples is given, their target the scene moved to that room (`trust_room`).
 Stage `synthesis`: G_D and G_L frozen; G_F, the upsampling conv, G_S and the discriminator,
@@ -94,6 +95,8 @@ def arguments(argv=None):
                    help="structure stage: G_L marks the free floor and G_D reads its depth")
     p.add_argument("--depth-only", action="store_true",
                    help="structure stage: G_L frozen (weights and normalization statistics), G_D trained")
+    p.add_argument("--layout-only", action="store_true",
+                   help="structure stage: G_D frozen, G_L trained (no depth loss, no G_D forward)")
     p.add_argument("--w-objects", type=float, default=0.0,
                    help="structure stage: extra depth-loss weight on object pixels (true depth "
                         f"{losses.OBJECT_MARGIN:.0%} or more in front of the true layout depth)")
@@ -113,6 +116,10 @@ def arguments(argv=None):
                    help="with --depth-only: keep only the sources' maps in memory (a third of it; "
                         "the targets' are not read), so three times the rooms fit")
     a = p.parse_args(argv)
+    if a.depth_only and a.layout_only:
+        p.error("--depth-only and --layout-only leave nothing to train")
+    if a.layout_only and a.stage != "structure":
+        p.error("--layout-only: structure stage only")
     if a.sources_only and not a.depth_only:
         p.error("--sources-only leaves the targets out: with --depth-only only")
     if a.photometric and a.stage != "structure":
@@ -163,7 +170,9 @@ def build(args):
 
 def trainable(args):
     if args.stage == "structure":
-        return [("g", ("depth",) if args.depth_only else ("depth", "layout"))]
+        if args.depth_only or args.layout_only:
+            return [("g", ("depth",) if args.depth_only else ("layout",))]
+        return [("g", ("depth", "layout"))]
     g = ("features", "synthesis") + (() if args.no_upsample else ("upsample",))
     return [("g", g), ("d", ("discriminator",))]
 
@@ -173,7 +182,7 @@ def config(args):
             "gt_depth", "gt_depth_fraction", "w_ssim", "w_adv", "w_layout", "w_holes", "bf16",
             "seed", "init_onnx", "free_floor", "synth_blocks", "depth_only", "w_objects",
             "depth_berhu", "depth_widths", "depth_blocks", "photometric", "room_trust", "scaled_rooms",
-            "sources_only")
+            "sources_only", "layout_only")
     return {k: getattr(args, k) for k in keys}
 
 
@@ -271,6 +280,14 @@ class Run:
         # Target views are panoramas with layout too: every other step G_L trains on them.
         trains_layout = not a.depth_only
         view = "target" if trains_layout and self.step % 2 and "target_depth" in batch else "source"
+        if a.layout_only:
+            with self.autocast():
+                b, c, *f = m["layout"](batch[view], logits=True)
+            loss = self.layout_loss(b, c, f, batch, view)
+            self.optims["g"].zero_grad(set_to_none=True)
+            loss.backward()
+            self.optims["g"].step()
+            return {"loss": loss.item(), "layout": loss.item()}
         prior = choose_prior(batch, self.step)
         target, layout, trust = batch["source_depth"], batch["source_layout_depth"], None
         if self.models["depth"].room_trust:
@@ -285,14 +302,19 @@ class Run:
         with self.autocast():
             depth = m["depth"](batch["source"], prior, floor, trust)
         ld = losses.depth_loss(depth.float(), target, layout, a.w_objects, a.depth_berhu)
-        ll = losses.layout_loss(b.float(), c.float(), batch[f"{view}_boundary"], batch[f"{view}_corner"])
-        if self.args.free_floor:
-            ll = ll + F.binary_cross_entropy_with_logits(f[0].float(), batch[f"{view}_free_floor"])
+        ll = self.layout_loss(b, c, f, batch, view)
         loss = ld + ll if trains_layout else ld
         self.optims["g"].zero_grad(set_to_none=True)
         loss.backward()
         self.optims["g"].step()
         return {"loss": loss.item(), "depth": ld.item(), "layout": ll.item()}
+
+    def layout_loss(self, b, c, f, batch, view):
+        """G_L's loss on `view`'s maps: boundaries and corners, and the free floor if it marks it."""
+        ll = losses.layout_loss(b.float(), c.float(), batch[f"{view}_boundary"], batch[f"{view}_corner"])
+        if self.args.free_floor:
+            ll = ll + F.binary_cross_entropy_with_logits(f[0].float(), batch[f"{view}_free_floor"])
+        return ll
 
     def synthesize(self, batch, depth=None):
         """I_t from a batch (the synthesis stage's generator, also used for validation)."""
@@ -379,7 +401,8 @@ class Run:
                    (a.steps if a.steps < 10**9 else int(budget_s)),
                    initial=self.step if a.steps < 10**9 else int(self.elapsed),
                    disable=self.rank != 0, unit="step" if a.steps < 10**9 else "s")
-        frozen = ("depth", "layout") if a.stage == "synthesis" else ("layout",) if a.depth_only else ()
+        frozen = (("depth", "layout") if a.stage == "synthesis" else ("layout",) if a.depth_only
+                  else ("depth",) if a.layout_only else ())
         for k in self.models:
             if k in frozen:
                 self.models[k].requires_grad_(False).eval()

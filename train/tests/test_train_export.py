@@ -241,6 +241,26 @@ def test_depth_only_keeps_the_layout_net_and_trains_the_depth_net(sample_sets, r
     assert all(np.isfinite(h["depth"]) for h in after["history"])
 
 
+def test_layout_only_keeps_the_depth_net_and_trains_the_layout_net(sample_sets, runs, tmp_path):
+    """`--layout-only` from a stage 1 checkpoint: G_D comes out bit for bit as it went in (its
+    weights and its normalization statistics), G_L does not, and the checkpoint says so."""
+    start = os.path.join(runs[0], "last.pt")
+    out = os.path.join(tmp_path, "layout-only")
+    train.main(["structure", "--data", *sample_sets, "--size", "128x256", "--batch", "2",
+                "--threads", "2", "--out", out, "--init-structure", start, "--steps", "2",
+                "--layout-only", "--lr", "1e-3"])
+    before = torch.load(start, weights_only=False)["models"]
+    after = torch.load(os.path.join(out, "last.pt"), weights_only=False)
+    assert after["config"]["layout_only"] and not after["config"]["depth_only"]
+    for key, value in before["depth"].items():
+        assert torch.equal(value, after["models"]["depth"][key]), key
+    changed = [k for k, v in before["layout"].items() if not torch.equal(v, after["models"]["layout"][k])]
+    assert changed, "G_L was not trained"
+    assert all(np.isfinite(h["layout"]) for h in after["history"])
+    with pytest.raises(SystemExit):
+        train.arguments(["structure", "--data", "x", "--out", "y", "--layout-only", "--depth-only"])
+
+
 def test_object_weight_counts_the_pixels_in_front_of_the_room():
     """The depth loss with `w_objects`: a pixel 10 % in front of the room weighs 1 + w, one 2 % in
     front (within the margin) and one on the wall weigh 1, one without a reading nothing."""
