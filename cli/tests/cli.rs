@@ -454,6 +454,55 @@ fn missing_rate_grows_with_the_translation() {
     assert!(rate("1.5", "2x") < rate("1.5", "none"), "{rows:?}");
 }
 
+/// The number after `label` on the line of `stdout` that starts with it.
+fn figure_after(stdout: &str, label: &str) -> f64 {
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with(label))
+        .unwrap_or_else(|| panic!("no {label:?} in: {stdout}"));
+    line[label.len()..].trim().parse().unwrap()
+}
+
+#[test]
+fn eval_reference_scores_the_bedroom_corner_by_corner() {
+    let out = pnvs(&[
+        "eval-reference",
+        "--image",
+        fixture("bedroom.png").to_str().unwrap(),
+        "--layout",
+        fixture("bedroom.layout.json").to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let median = figure_after(&stdout, "corner error (median, 1024×512 px):");
+    let iou = figure_after(&stdout, "3D IoU:");
+    // The shipped networks' floor on this photograph: 12 px and 0.78.
+    assert!(median <= 12.0 && iou >= 0.78, "{stdout}");
+    let label = "by reference corner (column: ceiling / floor px): ";
+    let line = stdout.lines().find(|l| l.starts_with(label)).unwrap();
+    let mut errors = Vec::new();
+    let mut columns = Vec::new();
+    for corner in line[label.len()..].split(", ") {
+        let (column, pair) = corner.split_once(": ").unwrap();
+        let (ceiling, floor) = pair.split_once(" / ").unwrap();
+        columns.push(column.parse::<f64>().unwrap());
+        errors.extend([
+            ceiling.parse::<f64>().unwrap(),
+            floor.parse::<f64>().unwrap(),
+        ]);
+    }
+    // The reference's 8 corners, one hidden from the camera by a wall.
+    assert_eq!(columns.len(), 7, "{line}");
+    assert!(columns.iter().all(|c| (0.0..1024.0).contains(c)), "{line}");
+    // The median is the upper median of the listed errors (printed to 2 decimals).
+    errors.sort_by(f64::total_cmp);
+    assert!((errors[errors.len() / 2] - median).abs() < 0.006, "{line}");
+}
+
 #[test]
 fn layout_fits_maps_of_the_bedroom() {
     use pnvs_core::{

@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use pnvs_core::{CameraHeight, CornerOptions, Room, layout_metrics};
+use pnvs_core::{CameraHeight, CornerOptions, ProjectedCorner, Room, layout_metrics};
 use pnvs_pipeline::{Models, RoomTrust};
 
 use crate::samples;
@@ -161,6 +161,20 @@ pub struct ReferenceScore {
     /// How much the layout network's readings agree on the fitted room
     /// ([`pnvs_core::FittedLayout::agreement`]).
     pub agreement: Option<f64>,
+    /// Each visible reference corner's errors, in the reference room's order (empty when no
+    /// room fits): which corners make the median.
+    pub corners: Vec<CornerError>,
+}
+
+/// One reference corner's distance to the fitted room's nearest corner points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CornerError {
+    /// The corner's column on the panorama's grid, pixels.
+    pub column: f64,
+    /// Its ceiling point's error, pixels.
+    pub ceiling: f64,
+    /// Its floor point's error, pixels.
+    pub floor: f64,
 }
 
 /// Scores G_L (through the post-processing) and G_D on `image` against the reference layout
@@ -178,16 +192,30 @@ pub fn reference_scores(
         .context("the reference layout is not a room around the camera")?;
     let estimate = models.estimate(image, height)?;
     let fitted = estimate.room();
-    let (corner_error, iou_3d) = match fitted {
+    let (corner_error, iou_3d, corners) = match fitted {
         Some(room) => {
             let mut errors = layout_metrics::corner_errors(&truth_full, room, image.grid()?)?;
+            let mut projected = vec![ProjectedCorner::default(); truth_full.corners().len()];
+            truth_full.project_corners(image.grid()?, &mut projected)?;
+            // `corner_errors` gives a ceiling and a floor error per visible corner, in order.
+            let corners = projected
+                .iter()
+                .filter(|c| c.visible)
+                .zip(errors.chunks_exact(2))
+                .map(|(c, e)| CornerError {
+                    column: c.ceiling.x,
+                    ceiling: e[0],
+                    floor: e[1],
+                })
+                .collect();
             errors.sort_by(f64::total_cmp);
             (
                 errors.get(errors.len() / 2).copied(),
                 layout_metrics::layout_iou(&truth_full, room, 256)?.1,
+                corners,
             )
         }
-        None => (None, 0.0),
+        None => (None, 0.0, Vec::new()),
     };
     let reference = models.layout_depth(Some(&truth_full))?;
     let upper = reference.as_slice().len() / 2;
@@ -206,6 +234,7 @@ pub fn reference_scores(
         prior_abs_rel: score(&models.layout_depth(fitted)?),
         room: fitted.cloned(),
         agreement: estimate.fitted.as_ref().ok().and_then(|f| f.agreement),
+        corners,
     })
 }
 

@@ -61,6 +61,17 @@ pub fn run(args: EvalReferenceArgs) -> Result<()> {
         Some(e) => println!("corner error (median, {w}×{h} px): {e:.2}"),
         None => println!("corner error: no room fits the estimated layout"),
     }
+    if !s.corners.is_empty() {
+        let each: Vec<String> = s
+            .corners
+            .iter()
+            .map(|c| format!("{:.0}: {:.2} / {:.2}", c.column, c.ceiling, c.floor))
+            .collect();
+        println!(
+            "by reference corner (column: ceiling / floor px): {}",
+            each.join(", ")
+        );
+    }
     println!("3D IoU: {:.4}", s.iou_3d);
     if let Some(a) = s.agreement {
         println!("the layout network's readings agree on the room: mean 3D IoU {a:.4}");
