@@ -471,6 +471,8 @@ fn eval_reference_scores_the_bedroom_corner_by_corner() {
         fixture("bedroom.png").to_str().unwrap(),
         "--layout",
         fixture("bedroom.layout.json").to_str().unwrap(),
+        "--turns",
+        "3",
     ]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
@@ -501,6 +503,58 @@ fn eval_reference_scores_the_bedroom_corner_by_corner() {
     // The median is the upper median of the listed errors (printed to 2 decimals).
     errors.sort_by(f64::total_cmp);
     assert!((errors[errors.len() / 2] - median).abs() < 0.006, "{line}");
+    // Turned by 0, 4 and 8 columns (one network column is 4 of 1024): the first is the
+    // panorama as it is, and the means are those of the turns listed.
+    let label = "by turn (columns: corner error px / 3D IoU): ";
+    let line = stdout.lines().find(|l| l.starts_with(label)).unwrap();
+    let turns: Vec<(&str, f64, f64)> = line[label.len()..]
+        .split(", ")
+        .map(|t| {
+            let (columns, pair) = t.split_once(": ").unwrap();
+            let (e, i) = pair.split_once(" / ").unwrap();
+            (columns, e.parse().unwrap(), i.parse().unwrap())
+        })
+        .collect();
+    assert_eq!(
+        turns.iter().map(|t| t.0).collect::<Vec<_>>(),
+        ["0", "4", "8"]
+    );
+    assert!((turns[0].1 - median).abs() < 0.006 && (turns[0].2 - iou).abs() < 6e-5);
+    // The layout file turns with the panorama (unturned, its room would miss the fitted one),
+    // and G_L, which downsamples by 16, reads the turned panoramas differently.
+    assert!(turns.iter().all(|t| t.2 >= 0.78), "{line}");
+    assert!(turns[1..].iter().any(|t| t.2 != turns[0].2), "{line}");
+    let summary = stdout
+        .lines()
+        .find(|l| l.starts_with("over 3 turns: "))
+        .unwrap();
+    let mean_iou = turns.iter().map(|t| t.2).sum::<f64>() / 3.0;
+    let mean_error = turns.iter().map(|t| t.1).sum::<f64>() / 3.0;
+    // The means are of the unrounded figures: within a rounding step of the listed ones'.
+    let after = |key: &str| -> f64 {
+        let rest = summary.split(key).nth(1).unwrap();
+        rest.split([' ', ',']).next().unwrap().parse().unwrap()
+    };
+    assert!(
+        (after("mean corner error ") - mean_error).abs() < 0.01,
+        "{summary}"
+    );
+    assert!(summary.contains(" px (0 without a fit)"), "{summary}");
+    assert!((after("mean 3D IoU ") - mean_iou).abs() < 1e-4, "{summary}");
+    let least = turns.iter().map(|t| t.2).fold(f64::INFINITY, f64::min);
+    assert!(summary.ends_with(&format!("least {least:.4}")), "{summary}");
+    assert_clean_failure(
+        &pnvs(&[
+            "eval-reference",
+            "--image",
+            fixture("bedroom.png").to_str().unwrap(),
+            "--layout",
+            fixture("bedroom.layout.json").to_str().unwrap(),
+            "--turns",
+            "0",
+        ]),
+        "--turns",
+    );
 }
 
 #[test]

@@ -136,8 +136,17 @@ pub fn mirrored(map: &FeatureMap) -> FeatureMap {
     out
 }
 
-/// `map` turned by `columns` (column `i` moves to `i + columns`, around the seam).
-fn turned(map: &FeatureMap, columns: usize) -> FeatureMap {
+/// `map` turned by `columns` (column `i` moves to `i + columns`, around the seam): the same room
+/// seen by the camera turned about the vertical.
+///
+/// ```
+/// use pnvs_pipeline::pipeline::turned;
+/// let map = pnvs_core::FeatureMap::from_vec((0..8).map(|v| v as f32).collect(), 1, 2, 4).unwrap();
+/// assert_eq!(turned(&map, 1).as_slice(), &[3.0, 0.0, 1.0, 2.0, 7.0, 4.0, 5.0, 6.0]);
+/// assert_eq!(turned(&map, 5).as_slice(), turned(&map, 1).as_slice());
+/// ```
+#[must_use]
+pub fn turned(map: &FeatureMap, columns: usize) -> FeatureMap {
     let mut out = map.clone();
     let w = map.width();
     for o in out.as_mut_slice().chunks_mut(w) {

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use pnvs_core::{CameraHeight, CornerOptions, Room, Sigma};
+use pnvs_pipeline::pipeline::turned;
 use pnvs_tools::{files, image_io, structure, warp};
 
 use crate::common::load_models;
@@ -26,6 +27,11 @@ pub struct EvalReferenceArgs {
     /// room in colour (wall–wall red, ceiling–wall green, floor–wall blue, corners yellow).
     #[arg(long)]
     pub draw: Option<PathBuf>,
+    /// Also score the panorama turned by 1, 2, … TURNS − 1 network columns, the layout turned
+    /// with it, and print each turn's figures and their means: G_L reads a turned panorama a
+    /// little differently, so one orientation is one draw of its error.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub turns: u32,
 }
 
 /// Runs `pnvs eval-reference`.
@@ -73,6 +79,44 @@ pub fn run(args: EvalReferenceArgs) -> Result<()> {
         );
     }
     println!("3D IoU: {:.4}", s.iou_3d);
+    if args.turns > 1 {
+        let step = (w / (2 * models.info().height)).max(1);
+        let mut each = vec![format!("0: {} / {:.4}", shown(s.corner_error), s.iou_3d)];
+        let (mut errors, mut ious) = (Vec::from_iter(s.corner_error), vec![s.iou_3d]);
+        for k in 1..args.turns as usize {
+            let columns = (k * step) % w;
+            let points: Vec<_> = layout
+                .points
+                .iter()
+                .map(|p| pnvs_core::DVec2::new((p.x + columns as f64) % w as f64, p.y))
+                .collect();
+            let t = structure::reference_scores(&models, &turned(&image, columns), &points, height)
+                .with_context(|| {
+                    format!("{} turned by {columns} columns", args.layout.display())
+                })?;
+            each.push(format!(
+                "{columns}: {} / {:.4}",
+                shown(t.corner_error),
+                t.iou_3d
+            ));
+            errors.extend(t.corner_error);
+            ious.push(t.iou_3d);
+        }
+        println!(
+            "by turn (columns: corner error px / 3D IoU): {}",
+            each.join(", ")
+        );
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        println!(
+            "over {} turns: mean corner error {:.2} px ({} without a fit), mean 3D IoU {:.4}, \
+             least {:.4}",
+            args.turns,
+            mean(&errors),
+            ious.len() - errors.len(),
+            mean(&ious),
+            ious.iter().copied().fold(f64::INFINITY, f64::min)
+        );
+    }
     if let Some(a) = s.agreement {
         println!("the layout network's readings agree on the room: mean 3D IoU {a:.4}");
     }
@@ -82,4 +126,9 @@ pub fn run(args: EvalReferenceArgs) -> Result<()> {
         s.depth_abs_rel, s.depth_abs_rel_reference, s.prior_abs_rel
     );
     Ok(())
+}
+
+/// A corner error as printed, or `-` where no room fits.
+fn shown(error: Option<f64>) -> String {
+    error.map_or_else(|| "-".to_owned(), |e| format!("{e:.2}"))
 }
