@@ -11,8 +11,8 @@
 # result of all of them in this order. `berhu` (G_D with a reverse Huber depth loss) is measured
 # in the model card and not shipped; so are `wide-depth` (a deeper, wider G_D from the shipped
 # one), `continue-depth` (the photometric G_D's run trained further) and `data-more2` with
-# `more-depth2` (the shipped G_D over another draw of rooms), and `synthesis-over-depth` (G_S
-# trained over the shipped G_D).
+# `more-depth2` (the shipped G_D over another draw of rooms), `synthesis-over-depth` (G_S
+# trained over the shipped G_D) and `layout-mirrors` (G_L alone over rooms with mirrors).
 # Budgets are step time (minutes: a faster machine takes more steps) or steps; the figures in
 # models/MODEL_CARD.md come from the 2-core CPU machine named there, where structure and the first
 # part of synthesis ran side by side (one thread each), then the second part of synthesis beside
@@ -307,7 +307,7 @@ eval)
   "$pnvs" eval-structure --data "$work/test/easy" --data "$work/test/hard" --downsample 4 \
     --models models
   "$pnvs" eval-reference --image tests/fixtures/bedroom.png \
-    --layout tests/fixtures/bedroom.layout.json --camera-height 1.6
+    --layout tests/fixtures/bedroom.layout.json --camera-height 1.6 --turns 16
   ;;
 fitted)
   # The layout depth of the room fitted to the shipped G_L's maps of every training source
@@ -426,8 +426,36 @@ synthesis-over-depth)
     cp "$run/last.pt" models/checkpoints/synthesis.pt
   fi
   ;;
+layout-mirrors)
+  # G_L alone (G_D kept bit for bit; measured in the model card, not shipped) trained on from
+  # the committed stage 1 over `data`'s rooms and, with MIRRORS (default 1; 0 for the control
+  # arm), `data-mirrors`' rooms with wall mirrors: a fresh optimizer, MINUTES (default 45) of
+  # step time on THREADS (default 1) in bfloat16 with photometric augmentation, lr 1e-4 dropped
+  # at 80 %; then interpolated ALPHA (default half; 1: the run's end) of the way from the
+  # committed G_L (RUN/mixed.pt) and exported with the committed synthesis checkpoint into
+  # $work/models/layout-mirrors-MIRRORS; with SHIP=1 its encoder and model.json into models/ and
+  # mixed.pt as the stage 1 checkpoint.
+  mirrors=${MIRRORS:-1}
+  run="$work/runs/layout-mirrors-$mirrors"
+  sets=("$work/train/easy" "$work/train/hard")
+  [ "$mirrors" = 1 ] && sets+=("$work"/train-mirrors{,-kitchens}/{easy,hard})
+  mkdir -p "$run"
+  [ -f "$run/start.pt" ] || cp models/checkpoints/structure.pt "$run/start.pt"
+  train structure --data "${sets[@]}" --out "$run" --init-structure "$run/start.pt" \
+    --layout-only --free-floor --depth-widths 8,16,32,96,128 --depth-blocks 2 --room-trust \
+    --photometric --minutes "${MINUTES:-45}" --lr 1e-4 --drop 0.8 --threads "${THREADS:-1}" \
+    --save-every 200 --resume --bf16
+  (cd train && "$py" -m pnvs_train.interpolate "$run/start.pt" "$run/last.pt" \
+    --alpha "${ALPHA:-0.5}" --only layout --out "$run/mixed.pt")
+  (cd train && "$py" -m pnvs_train.export --structure "$run/mixed.pt" \
+    --synthesis "$PWD/../models/checkpoints/synthesis.pt" --out "$work/models/layout-mirrors-$mirrors")
+  if [ -n "${SHIP:-}" ]; then
+    cp "$work/models/layout-mirrors-$mirrors"/{encoder.onnx,model.json} models/
+    cp "$run/mixed.pt" models/checkpoints/structure.pt
+  fi
+  ;;
 *)
-  echo "usage: $0 data|init|structure|synthesis|ablation|export|berhu|objects|wide-depth|photometric-depth|continue-depth|trusted-depth|data-more|data-more2|data-mirrors|more-depth|more-depth2|eval|fitted|continue-structure|data-kitchens|kitchens|free-floor|continue|two-blocks|synthesis-over-depth" >&2
+  echo "usage: $0 data|init|structure|synthesis|ablation|export|berhu|objects|wide-depth|photometric-depth|continue-depth|trusted-depth|data-more|data-more2|data-mirrors|more-depth|more-depth2|eval|fitted|continue-structure|data-kitchens|kitchens|free-floor|continue|two-blocks|synthesis-over-depth|layout-mirrors" >&2
   exit 2
   ;;
 esac
