@@ -463,17 +463,38 @@ fn figure_after(stdout: &str, label: &str) -> f64 {
     line[label.len()..].trim().parse().unwrap()
 }
 
-#[test]
-fn eval_reference_scores_the_bedroom_corner_by_corner() {
-    let out = pnvs(&[
+/// The entries `key: a / b` of the line of `stdout` that starts with `label`, in order.
+fn listed(stdout: &str, label: &str) -> Vec<(String, f64, f64)> {
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with(label))
+        .unwrap_or_else(|| panic!("no {label:?} in: {stdout}"));
+    line[label.len()..]
+        .split(", ")
+        .map(|entry| {
+            let (key, pair) = entry.split_once(": ").unwrap();
+            let (a, b) = pair.split_once(" / ").unwrap();
+            (key.to_owned(), a.parse().unwrap(), b.parse().unwrap())
+        })
+        .collect()
+}
+
+/// `pnvs eval-reference` on the real bedroom and its layout file, over `turns` turns.
+fn eval_reference_bedroom(turns: &str) -> Output {
+    pnvs(&[
         "eval-reference",
         "--image",
         fixture("bedroom.png").to_str().unwrap(),
         "--layout",
         fixture("bedroom.layout.json").to_str().unwrap(),
         "--turns",
-        "3",
-    ]);
+        turns,
+    ])
+}
+
+#[test]
+fn eval_reference_scores_the_bedroom_corner_by_corner() {
+    let out = eval_reference_bedroom("3");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
@@ -484,19 +505,13 @@ fn eval_reference_scores_the_bedroom_corner_by_corner() {
     let iou = figure_after(&stdout, "3D IoU:");
     // The shipped networks' floor on this photograph: 12 px and 0.78.
     assert!(median <= 12.0 && iou >= 0.78, "{stdout}");
-    let label = "by reference corner (column: ceiling / floor px): ";
-    let line = stdout.lines().find(|l| l.starts_with(label)).unwrap();
-    let mut errors = Vec::new();
-    let mut columns = Vec::new();
-    for corner in line[label.len()..].split(", ") {
-        let (column, pair) = corner.split_once(": ").unwrap();
-        let (ceiling, floor) = pair.split_once(" / ").unwrap();
-        columns.push(column.parse::<f64>().unwrap());
-        errors.extend([
-            ceiling.parse::<f64>().unwrap(),
-            floor.parse::<f64>().unwrap(),
-        ]);
-    }
+    let corners = listed(
+        &stdout,
+        "by reference corner (column: ceiling / floor px): ",
+    );
+    let line = format!("{corners:?}");
+    let columns: Vec<f64> = corners.iter().map(|c| c.0.parse().unwrap()).collect();
+    let mut errors: Vec<f64> = corners.iter().flat_map(|c| [c.1, c.2]).collect();
     // The reference's 8 corners, one hidden from the camera by a wall.
     assert_eq!(columns.len(), 7, "{line}");
     assert!(columns.iter().all(|c| (0.0..1024.0).contains(c)), "{line}");
@@ -505,18 +520,10 @@ fn eval_reference_scores_the_bedroom_corner_by_corner() {
     assert!((errors[errors.len() / 2] - median).abs() < 0.006, "{line}");
     // Turned by 0, 4 and 8 columns (one network column is 4 of 1024): the first is the
     // panorama as it is, and the means are those of the turns listed.
-    let label = "by turn (columns: corner error px / 3D IoU): ";
-    let line = stdout.lines().find(|l| l.starts_with(label)).unwrap();
-    let turns: Vec<(&str, f64, f64)> = line[label.len()..]
-        .split(", ")
-        .map(|t| {
-            let (columns, pair) = t.split_once(": ").unwrap();
-            let (e, i) = pair.split_once(" / ").unwrap();
-            (columns, e.parse().unwrap(), i.parse().unwrap())
-        })
-        .collect();
+    let turns = listed(&stdout, "by turn (columns: corner error px / 3D IoU): ");
+    let line = format!("{turns:?}");
     assert_eq!(
-        turns.iter().map(|t| t.0).collect::<Vec<_>>(),
+        turns.iter().map(|t| t.0.as_str()).collect::<Vec<_>>(),
         ["0", "4", "8"]
     );
     assert!((turns[0].1 - median).abs() < 0.006 && (turns[0].2 - iou).abs() < 6e-5);
@@ -543,18 +550,7 @@ fn eval_reference_scores_the_bedroom_corner_by_corner() {
     assert!((after("mean 3D IoU ") - mean_iou).abs() < 1e-4, "{summary}");
     let least = turns.iter().map(|t| t.2).fold(f64::INFINITY, f64::min);
     assert!(summary.ends_with(&format!("least {least:.4}")), "{summary}");
-    assert_clean_failure(
-        &pnvs(&[
-            "eval-reference",
-            "--image",
-            fixture("bedroom.png").to_str().unwrap(),
-            "--layout",
-            fixture("bedroom.layout.json").to_str().unwrap(),
-            "--turns",
-            "0",
-        ]),
-        "--turns",
-    );
+    assert_clean_failure(&eval_reference_bedroom("0"), "--turns");
 }
 
 #[test]
