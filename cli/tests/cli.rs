@@ -527,9 +527,11 @@ fn eval_reference_scores_the_bedroom_corner_by_corner() {
         ["0", "4", "8"]
     );
     assert!((turns[0].1 - median).abs() < 0.006 && (turns[0].2 - iou).abs() < 6e-5);
-    // The layout file turns with the panorama (unturned, its room would miss the fitted one),
-    // and G_L, which downsamples by 16, reads the turned panoramas differently.
-    assert!(turns.iter().all(|t| t.2 >= 0.78), "{line}");
+    // The layout file turns with the panorama: every turn holds the floor. A turn of a few
+    // degrees barely moves the IoU, but left unturned the file's corners would stand the turn
+    // away from the fitted ones (8 columns: 15.1 px). G_L, which downsamples by 16, reads the
+    // turned panoramas differently.
+    assert!(turns.iter().all(|t| t.1 <= 12.0 && t.2 >= 0.78), "{line}");
     assert!(turns[1..].iter().any(|t| t.2 != turns[0].2), "{line}");
     let summary = stdout
         .lines()
